@@ -1,0 +1,25 @@
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Output formats of a run directory: CSV, the HTML report and the golden comparison.
+add_library(ipsim_outputs
+  csv.cc
+  report.cc
+  golden.cc
+)
+target_include_directories(ipsim_outputs PUBLIC ${IPSIM_SOURCE_ROOT})
+target_link_libraries(ipsim_outputs PUBLIC nlohmann_json::nlohmann_json ipsim_flags)
+
+# Scenario files, runs, golden updates and benchmarks: everything the command line does.
+add_library(ipsim_app
+  scenario.cc
+  run.cc
+  bench.cc
+)
+target_include_directories(ipsim_app PUBLIC ${IPSIM_SOURCE_ROOT})
+target_link_libraries(ipsim_app PUBLIC ipsim_world ipsim_outputs PRIVATE yaml-cpp)
+target_compile_definitions(ipsim_app PRIVATE IPSIM_SOURCE_ROOT="${IPSIM_SOURCE_ROOT}")
+
+add_executable(ipsim main.cc)
+target_link_libraries(ipsim PRIVATE ipsim_app CLI11::CLI11)

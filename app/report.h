@@ -1,0 +1,29 @@
+#pragma once
+
+/// @file
+/// The run report: one self-contained HTML page a person opens in a browser.
+
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "world/time_series.h"
+
+namespace ipsim::app {
+
+/// What a report shows.
+struct ReportInput {
+  std::string title;            ///< E.g. the scenario name.
+  std::string scenario_yaml;    ///< The resolved scenario, shown verbatim (HTML-escaped).
+  const nlohmann::json* summary = nullptr;       ///< summary.json, shown as a table.
+  const world::TimeSeries* series = nullptr;     ///< Plotted as inline SVG figures.
+};
+
+/// Writes `report.html` to `path`: the title, the summary as a table, one inline-SVG figure per
+/// group of channels (joint positions "q_*", joint velocities "qdot_*", applied force "f_*"; any
+/// other column group by the prefix before its first '_'), each against time "t", with axes, tick
+/// labels, units and a legend; then the scenario text. No external resources (no scripts, fonts
+/// or images from elsewhere). Throws std::runtime_error if the file cannot be written.
+void WriteReport(const std::string& path, const ReportInput& input);
+
+}  // namespace ipsim::app

@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per module; CTest sees every GoogleTest case on its own.
+function(ipsim_add_test_executable name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE IPSIM_SOURCE_ROOT="${IPSIM_SOURCE_ROOT}"
+                                             IPSIM_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+ipsim_add_test_executable(world_tests
+  SOURCES articulated_object_test.cc joint_friction_test.cc urdf_import_test.cc
+  LIBS ipsim_world)
+ipsim_add_test_executable(outputs_tests
+  SOURCES csv_test.cc report_test.cc golden_compare_test.cc
+  LIBS ipsim_outputs)
+ipsim_add_test_executable(app_tests
+  SOURCES scenario_test.cc bad_input_test.cc golden_regression_test.cc determinism_test.cc
+  LIBS ipsim_app)

@@ -1,0 +1,28 @@
+find_package(Simbody 3.7 REQUIRED CONFIG)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED CONFIG)
+
+# The articulated-object description, its URDF import and its Simbody simulation. Simbody headers
+# stay inside the .cc files so that users of the world only pay for Eigen.
+add_library(ipsim_world
+  articulated_object.cc
+  mesh_io.cc
+  urdf_import.cc
+  joint_friction.cc
+  simbody_object.cc
+  scripted_interaction.cc
+  simulation.cc
+)
+target_include_directories(ipsim_world PUBLIC ${IPSIM_SOURCE_ROOT})
+target_link_libraries(ipsim_world
+  PUBLIC Eigen3::Eigen ipsim_flags
+  PRIVATE ${Simbody_LIBRARIES} urdfdom::urdfdom_model)
+target_include_directories(ipsim_world SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
+# Simbody 3.7's index types declare operator== both as members and as templates, which C++20's
+# rewritten comparisons make ambiguous; the translation units that include Simbody are C++17.
+# The public headers of this folder do not include Simbody, so its users stay on C++20.
+set_target_properties(ipsim_world PROPERTIES CXX_STANDARD 17)
+# Debian builds Simbody without NDEBUG, and some of its classes (StateImpl's cache entries) change
+# layout with NDEBUG; code that includes Simbody must see the same definition or it corrupts the
+# State.
+target_compile_options(ipsim_world PRIVATE -UNDEBUG)

@@ -1,0 +1,32 @@
+#pragma once
+
+/// @file
+/// Reading triangle-mesh files of link shapes.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace ipsim::world {
+
+/// The axis-aligned bounds of a mesh's vertices, in the mesh's own frame.
+struct MeshBounds {
+  Eigen::Vector3d min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max = Eigen::Vector3d::Zero();
+};
+
+/// A triangle mesh in memory: vertices (metres, scale applied) and triangles as vertex indices.
+struct TriangleMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> triangles;  ///< Polygons with more sides are fanned.
+};
+
+/// Reads a Wavefront OBJ, STL or VTK polydata (.vtp) file and scales its vertices. Throws
+/// std::runtime_error naming the file if it is missing, unreadable or has no faces.
+TriangleMesh ReadMesh(const std::string& file, const Eigen::Vector3d& scale);
+
+/// The bounds of ReadMesh(file, scale).
+MeshBounds ReadMeshBounds(const std::string& file, const Eigen::Vector3d& scale);
+
+}  // namespace ipsim::world
