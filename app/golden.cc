@@ -8,7 +8,6 @@
 #include <iterator>
 #include <limits>
 #include <stdexcept>
-#include <string_view>
 #include <utility>
 
 #include <nlohmann/json.hpp>
@@ -114,7 +113,8 @@ std::string JsonTypeName(const nlohmann::json& value) {
 
 std::string JsonValueText(const nlohmann::json& value) {
   if (value.is_number_float()) return FormatShortest(value.get<double>());
-  return Truncate(value.dump());
+  // Replacing invalid UTF-8 keeps a message from throwing over a corrupt string.
+  return Truncate(value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 std::string PathText(const std::string& path) { return path.empty() ? "(root)" : path; }
@@ -249,7 +249,6 @@ GoldenResult CompareSeries(const world::TimeSeries& actual, const world::TimeSer
   bool diverged = false;
   WorstCell first_divergence;  // The worst cell of the first row that diverges.
   WorstCell worst;
-  std::vector<std::string> ragged_rows;
   for (size_t r = 0; r < common_rows; ++r) {
     const std::vector<double>& a = actual.rows[r];
     const std::vector<double>& b = golden.rows[r];

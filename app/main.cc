@@ -1,0 +1,126 @@
+// The ipsim command line: run scenarios, keep their golden files, and benchmark.
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "app/bench.h"
+#include "app/run.h"
+#include "app/scenario.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace ipsim::app;
+
+/// Exit statuses, documented in README.md.
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;     // A golden mismatch, an I/O error.
+constexpr int kExitBadInput = 2;    // A scenario that cannot be loaded.
+constexpr int kExitDiverged = 3;    // The simulation diverged (recorded in summary.json).
+
+std::vector<std::string> ShippedScenarios() {
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(ShippedScenarioDir()))
+    if (entry.is_regular_file() && entry.path().extension() == ".yaml")
+      files.push_back(entry.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+int Run(const std::string& scenario_file, const std::string& out_dir) {
+  const Scenario scenario = LoadScenario(scenario_file);
+  const std::string dir = out_dir.empty() ? "runs/" + scenario.name : out_dir;
+  const RunOutcome outcome = RunScenario(scenario, dir);
+  std::cout << "scenario " << scenario.name << ": " << outcome.summary["status"].get<std::string>()
+            << "\nrun directory: " << outcome.run_dir
+            << "\nreport: " << outcome.run_dir << "/report.html\n";
+  if (outcome.result.status != ipsim::world::SimulationStatus::kOk) {
+    std::cerr << "simulation diverged: " << outcome.result.message << "\n";
+    return kExitDiverged;
+  }
+  return kExitOk;
+}
+
+int Golden(bool update, std::vector<std::string> files) {
+  if (files.empty()) files = ShippedScenarios();
+  int status = kExitOk;
+  for (const std::string& file : files) {
+    const Scenario scenario = LoadScenario(file);
+    if (update) {
+      UpdateGolden(scenario);
+      std::cout << "updated " << scenario.golden.dir << "\n";
+      continue;
+    }
+    const GoldenResult result = CheckGolden(scenario);
+    std::cout << (result.ok ? "PASS " : "FAIL ") << scenario.name << "\n";
+    for (const std::string& failure : result.failures) std::cout << "  " << failure << "\n";
+    if (!result.ok) status = kExitFailure;
+  }
+  return status;
+}
+
+int BenchWorldCommand(bool json, int repetitions) {
+  const std::vector<std::string> files = {ShippedScenarioDir() + "/drawer.yaml",
+                                          ShippedScenarioDir() + "/cabinet.yaml"};
+  const std::vector<WorldBenchmark> results = BenchWorld(files, repetitions);
+  if (json) {
+    std::cout << ToJson(results).dump() << "\n";
+    return kExitOk;
+  }
+  for (const WorldBenchmark& bench : results)
+    std::cout << bench.scenario << ": " << bench.ms_per_sim_second << " ms per simulated second ("
+              << bench.median_wall_ms << " ms median for " << bench.simulated_seconds
+              << " s, " << bench.steps << " steps, " << bench.repetitions << " runs)\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ipsim: a simulation testbed for interactive perception of articulated objects"};
+  app.require_subcommand(1);
+
+  std::string scenario_file;
+  std::string out_dir;
+  CLI::App* run = app.add_subcommand("run", "Simulate a scenario and write its run directory");
+  run->add_option("scenario", scenario_file, "Scenario file (default: the built-in default)");
+  run->add_option("--out", out_dir, "Run directory (default: runs/<scenario name>)");
+
+  CLI::App* golden = app.add_subcommand("golden", "Check or rewrite golden files");
+  golden->require_subcommand(1);
+  std::vector<std::string> golden_files;
+  CLI::App* update = golden->add_subcommand("update", "Rewrite golden files from new runs");
+  update->add_option("scenarios", golden_files, "Scenario files (default: all shipped)");
+  CLI::App* check = golden->add_subcommand("check", "Compare new runs with golden files");
+  check->add_option("scenarios", golden_files, "Scenario files (default: all shipped)");
+
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks");
+  bench->require_subcommand(1);
+  bool json = false;
+  int repetitions = 5;
+  CLI::App* bench_world =
+      bench->add_subcommand("world", "Wall time per simulated second of the shipped mechanisms");
+  bench_world->add_flag("--json", json, "Print one JSON object");
+  bench_world->add_option("--repetitions", repetitions, "Runs per scenario (median reported)")
+      ->check(CLI::PositiveNumber);
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) return Run(scenario_file.empty() ? DefaultScenarioPath() : scenario_file, out_dir);
+    if (*update) return Golden(true, golden_files);
+    if (*check) return Golden(false, golden_files);
+    if (*bench_world) return BenchWorldCommand(json, repetitions);
+  } catch (const ScenarioError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  return kExitFailure;
+}

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <cstdint>
 #include <fstream>
 #include <limits>
 #include <stdexcept>
@@ -87,19 +86,14 @@ std::string FormatShortest(double value) {
 std::string Coord(double value) { return FormatFixed(value, 2); }
 
 // ---------------------------------------------------------------------------------------------
-// Axes with "nice" ticks (Heckbert, "Nice numbers for graph labels", Graphics Gems 1990).
+// Axes with "nice" ticks, after Heckbert, "Nice numbers for graph labels" (Graphics Gems, 1990).
 
-// The closest (round) or next larger (!round) number of the form {1, 2, 5} * 10^k.
-double NiceNumber(double x, bool round) {
+// The number of the form {1, 2, 5} * 10^k closest to x (on a log scale, roughly).
+double NiceNumber(double x) {
   const double exponent = std::floor(std::log10(x));
   const double power = std::pow(10.0, exponent);
   const double fraction = x / power;
-  double nice_fraction;
-  if (round) {
-    nice_fraction = fraction < 1.5 ? 1 : fraction < 3 ? 2 : fraction < 7 ? 5 : 10;
-  } else {
-    nice_fraction = fraction <= 1 ? 1 : fraction <= 2 ? 2 : fraction <= 5 ? 5 : 10;
-  }
+  const double nice_fraction = fraction < 1.5 ? 1 : fraction < 3 ? 2 : fraction < 7 ? 5 : 10;
   return nice_fraction * power;
 }
 
@@ -131,7 +125,7 @@ Axis MakeAxis(double data_lo, double data_hi, int target_ticks) {
     axis.ticks = {{data_lo, FormatScientific(data_lo, 2)}, {data_hi, FormatScientific(data_hi, 2)}};
     return axis;
   }
-  const double step = NiceNumber(NiceNumber(span, false) / (target_ticks - 1), true);
+  const double step = NiceNumber(span / (target_ticks - 1));
   const double first = std::floor(data_lo / step);
   const double last = std::ceil(data_hi / step);
   axis.lo = first * step;
@@ -300,8 +294,9 @@ void AppendFigure(const world::TimeSeries& series, int time_column, const Channe
   size_t longest_name = 0;
   for (const int column : group.columns)
     longest_name = std::max(longest_name, series.columns[static_cast<size_t>(column)].size());
+  // Swatch, the gaps around it and at the right end, then the text.
   const double legend_width = std::clamp(
-      kLegendSwatchWidth + 8 + kLegendCharWidth * static_cast<double>(longest_name), 90.0, 320.0);
+      kLegendSwatchWidth + 22 + kLegendCharWidth * static_cast<double>(longest_name), 90.0, 360.0);
   const double legend_height = kLegendRowHeight * static_cast<double>(group.columns.size()) + 8;
   const double plot_height = std::max(kPlotHeight, legend_height);
   const double width = kMarginLeft + kPlotWidth + kLegendGap + legend_width + 8;
@@ -352,7 +347,7 @@ void AppendFigure(const world::TimeSeries& series, int time_column, const Channe
     out += "<line x1=\"" + Coord(left - 5) + "\" y1=\"" + py + "\" x2=\"" + Coord(left) +
            "\" y2=\"" + py + "\"/>\n";
     out += "<text x=\"" + Coord(left - 8) + "\" y=\"" + py +
-           "\" text-anchor=\"end\" dominant-baseline=\"middle\">" + HtmlEscape(label) + "</text>\n";
+           "\" text-anchor=\"end\" dy=\"0.35em\">" + HtmlEscape(label) + "</text>\n";
   }
   out += "</g>\n";
 
@@ -406,8 +401,8 @@ void AppendFigure(const world::TimeSeries& series, int time_column, const Channe
            Coord(legend_left + 6 + kLegendSwatchWidth) + "\" y2=\"" + Coord(row_y) +
            "\" stroke=\"" + SeriesColour(s) + "\"/>\n";
     out += "<text x=\"" + Coord(legend_left + 12 + kLegendSwatchWidth) + "\" y=\"" + Coord(row_y) +
-           "\" dominant-baseline=\"middle\">" +
-           HtmlEscape(series.columns[static_cast<size_t>(group.columns[s])]) + "</text>\n";
+           "\" dy=\"0.35em\">" + HtmlEscape(series.columns[static_cast<size_t>(group.columns[s])]) +
+           "</text>\n";
   }
   out += "</g>\n</svg>\n";
   if (n > kMaxPointsPerSeries) {

@@ -1,0 +1,188 @@
+// Bad scenario input gives a clear error naming file:line:column and the key path, exit status 2
+// and no run directory; a diverging simulation is recorded, not a crash.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "app/run.h"
+#include "app/scenario.h"
+#include "test_support.h"
+
+namespace ipsim::app {
+namespace {
+
+namespace fs = std::filesystem;
+using ipsim::testing::IpsimBinary;
+using ipsim::testing::ReadFile;
+using ipsim::testing::RunCommand;
+using ipsim::testing::ScenarioDir;
+using ipsim::testing::ScratchDir;
+using ipsim::testing::WriteFile;
+
+// Line numbers below refer to this text (line 1 is "name: slide").
+constexpr const char* kValid = R"(name: slide
+world:
+  object:
+    links:
+      - name: base
+        mass: 1.0
+      - name: slider
+        mass: 2.0
+        shapes:
+          - {box: {size: [0.1, 0.1, 0.1]}}
+    joints:
+      - name: x
+        type: prismatic
+        parent: base
+        child: slider
+        axis: [1, 0, 0]
+        limits: {lower: 0.0, upper: 0.4}
+        friction: {stiction: 2.0, kinetic: 1.0}
+interaction:
+  - type: force
+    link: slider
+    direction: [1, 0, 0]
+    profile: {times: [0, 1], values: [0, 5]}
+simulation: {duration: 0.5}
+)";
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+struct BadCase {
+  const char* name;
+  std::string text;
+  int line;                 // Expected 1-based line.
+  std::string key_path;     // Expected key path.
+  std::string message_part; // Expected part of the message.
+};
+
+std::vector<BadCase> BadCases() {
+  const std::string mesh_dir = ScenarioDir() + "/meshes";
+  return {
+      {"malformed_yaml", Replace(kValid, "axis: [1, 0, 0]", "axis: [1, 0, 0"), 17, "",
+       "malformed YAML"},
+      {"unknown_key", Replace(kValid, "        mass: 2.0\n", "        mass: 2.0\n        colour: red\n"),
+       9, "world.object.links[1].colour", "unknown key"},
+      {"unknown_top_level_key", std::string(kValid) + "outputs_dir: /tmp\n", 25, "outputs_dir",
+       "unknown key"},
+      {"wrong_type", Replace(kValid, "mass: 2.0", "mass: heavy"), 8, "world.object.links[1].mass",
+       "expected a finite number, got 'heavy'"},
+      {"wrong_type_sequence", Replace(kValid, "axis: [1, 0, 0]", "axis: up"), 16,
+       "world.object.joints[0].axis", "expected a sequence"},
+      {"missing_urdf", "name: u\nworld:\n  object:\n    urdf: absent.urdf\n", 4,
+       "world.object.urdf", "does not exist"},
+      {"missing_mesh",
+       Replace(kValid, "{box: {size: [0.1, 0.1, 0.1]}}", "{mesh: {file: meshes/absent.obj}}"), 10,
+       "world.object.links[1].shapes[0].mesh.file", "does not exist"},
+      {"negative_mass", Replace(kValid, "mass: 2.0", "mass: -2.0"), 8, "world.object.links[1].mass",
+       "must be positive (-2)"},
+      {"inverted_limits", Replace(kValid, "{lower: 0.0, upper: 0.4}", "{lower: 0.4, upper: 0.1}"), 17,
+       "world.object.joints[0].limits", "lower (0.4) above upper (0.1)"},
+      {"unknown_joint_in_friction",
+       Replace(kValid, "    joints:\n", "    friction:\n      hinge: {kinetic: 1.0}\n    joints:\n"),
+       12, "world.object.friction.hinge", "unknown joint 'hinge'"},
+      {"stiction_below_kinetic", Replace(kValid, "stiction: 2.0", "stiction: 0.5"), 18,
+       "world.object.joints[0].friction", "stiction (0.5) below kinetic (1)"},
+      {"unknown_link_in_interaction", Replace(kValid, "    link: slider", "    link: lid"), 21,
+       "interaction[0].link", "unknown link 'lid'"},
+      {"unknown_parent", Replace(kValid, "parent: base", "parent: wall"), 14,
+       "world.object.joints[0].parent", "unknown link 'wall'"},
+      {"times_not_increasing", Replace(kValid, "times: [0, 1]", "times: [1, 0]"), 23,
+       "interaction[0].profile.times[1]", "strictly increase"},
+      {"missing_required_key", Replace(kValid, "    link: slider\n", ""), 20, "interaction[0]",
+       "missing required key 'link'"},
+      {"unknown_integrator", Replace(kValid, "{duration: 0.5}", "{integrator: {type: euler}}"), 24,
+       "simulation.integrator.type", "unknown integrator 'euler'"},
+  };
+}
+
+// Test names show the case, not the bytes of the struct.
+void PrintTo(const BadCase& bad, std::ostream* out) { *out << bad.name; }
+
+class BadScenario : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadScenario, NamesFileLineColumnAndKey) {
+  const BadCase& bad = GetParam();
+  const fs::path dir = ScratchDir(std::string("bad_") + bad.name);
+  // The scenario sits next to scenarios/ so that relative mesh paths resolve against it.
+  const fs::path file = dir / "bad.yaml";
+  WriteFile(file, bad.text);
+  try {
+    LoadScenario(file.string());
+    FAIL() << "no error for " << bad.name;
+  } catch (const ScenarioError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(e.file(), file.string());
+    EXPECT_EQ(e.line(), bad.line) << what;
+    EXPECT_GT(e.column(), 0) << what;
+    EXPECT_EQ(e.key_path(), bad.key_path) << what;
+    EXPECT_NE(e.message().find(bad.message_part), std::string::npos) << what;
+    EXPECT_EQ(what.rfind(file.string() + ":" + std::to_string(e.line()) + ":", 0), 0u) << what;
+  }
+
+  // The command line: exit status 2, the message on stderr, no run directory.
+  const fs::path out = dir / "run";
+  const fs::path err = dir / "stderr.txt";
+  const int status = RunCommand(IpsimBinary() + " run " + file.string() + " --out " +
+                                out.string() + " 2> " + err.string());
+  EXPECT_EQ(status, 2);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_NE(ReadFile(err).find(file.string() + ":"), std::string::npos) << ReadFile(err);
+  for (const auto& entry : fs::directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find(".run.partial"), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllKinds, BadScenario, ::testing::ValuesIn(BadCases()),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(BadScenarioFile, MissingScenarioFile) {
+  const fs::path dir = ScratchDir("missing_scenario");
+  EXPECT_THROW(LoadScenario((dir / "absent.yaml").string()), ScenarioError);
+  EXPECT_EQ(RunCommand(IpsimBinary() + " run " + (dir / "absent.yaml").string() + " --out " +
+                       (dir / "run").string() + " 2> /dev/null"),
+            2);
+  EXPECT_FALSE(fs::exists(dir / "run"));
+}
+
+TEST(DivergingSimulation, IsRecordedWithItsOutputs) {
+  const fs::path dir = ScratchDir("diverging");
+  // 1e9 N on 2 kg: the kinetic energy blows through any physical bound within milliseconds.
+  WriteFile(dir / "blowup.yaml",
+            Replace(Replace(kValid, "values: [0, 5]", "values: [1.0e9, 1.0e9]"),
+                    "        limits: {lower: 0.0, upper: 0.4}\n", ""));
+  const Scenario scenario = LoadScenario((dir / "blowup.yaml").string());
+  const RunOutcome outcome = RunScenario(scenario, (dir / "run").string());
+  EXPECT_EQ(outcome.result.status, world::SimulationStatus::kDiverged);
+  EXPECT_NE(outcome.result.message.find("kinetic energy"), std::string::npos)
+      << outcome.result.message;
+  const nlohmann::json summary = nlohmann::json::parse(ReadFile(dir / "run" / "summary.json"));
+  EXPECT_EQ(summary["status"], "diverged");
+  EXPECT_TRUE(fs::exists(dir / "run" / "timeseries.csv"));
+  EXPECT_TRUE(fs::exists(dir / "run" / "report.html"));
+  EXPECT_EQ(RunCommand(IpsimBinary() + " run " + (dir / "blowup.yaml").string() + " --out " +
+                       (dir / "cli").string() + " > /dev/null 2>&1"),
+            3);
+}
+
+TEST(DivergingSimulation, StepBudgetStopsARunThatWouldNotFinish) {
+  const fs::path dir = ScratchDir("step_budget");
+  WriteFile(dir / "budget.yaml",
+            Replace(kValid, "simulation: {duration: 0.5}",
+                    "simulation: {duration: 100.0, integrator: {max_step: 0.001, max_steps: 50}}"));
+  const Scenario scenario = LoadScenario((dir / "budget.yaml").string());
+  const RunOutcome outcome = RunScenario(scenario, (dir / "run").string());
+  EXPECT_EQ(outcome.result.status, world::SimulationStatus::kDiverged);
+  EXPECT_NE(outcome.result.message.find("step budget"), std::string::npos);
+  EXPECT_LT(outcome.result.end_time, 1.0);
+}
+
+}  // namespace
+}  // namespace ipsim::app

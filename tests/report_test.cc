@@ -179,10 +179,11 @@ TEST_F(ReportTest, AxesHaveUnitsAndNiceTicks) {
   // Time spans [0, 1]: ticks every 0.2 s, labelled with one decimal.
   for (const char* tick : {">0.0</text>", ">0.2</text>", ">0.4</text>", ">1.0</text>"})
     EXPECT_NE(figures[0].find(tick), std::string::npos) << tick;
-  // Positions reach 1.2 rad: ticks every 0.5, and the y axis is widened to the whole tick above.
-  EXPECT_NE(figures[0].find(">0.5</text>"), std::string::npos);
-  EXPECT_NE(figures[0].find(">1.5</text>"), std::string::npos);
-  EXPECT_EQ(figures[0].find(">1.2</text>"), std::string::npos);
+  // Positions span [0, 1.2] rad: ticks every 0.2, not at odd values such as 0.24.
+  EXPECT_NE(figures[0].find(">1.2</text>"), std::string::npos);
+  EXPECT_NE(figures[0].find(">0.6</text>"), std::string::npos);
+  EXPECT_EQ(figures[0].find(">0.24</text>"), std::string::npos);
+  EXPECT_EQ(figures[0].find(">1.4</text>"), std::string::npos);
 }
 
 TEST_F(ReportTest, ScenarioAndSummaryAreEscaped) {

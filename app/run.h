@@ -1,0 +1,49 @@
+#pragma once
+
+/// @file
+/// Running a scenario into a run directory, and the golden-file workflow built on it.
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "app/golden.h"
+#include "app/scenario.h"
+#include "world/simulation.h"
+
+namespace ipsim::app {
+
+/// The outcome of RunScenario().
+struct RunOutcome {
+  std::string run_dir;              ///< Where the outputs were written.
+  world::SimulationResult result;
+  nlohmann::json summary;           ///< As written to summary.json.
+};
+
+/// The contents of summary.json: the scenario name, status, and per movable joint the final
+/// configuration and velocity, range, maximum speed, breakaway time and switch counts, plus the
+/// integrator's step, realization and event counts. Everything in it is deterministic.
+nlohmann::json MakeSummary(const Scenario& scenario, const world::SimulationResult& result);
+
+/// Simulates `scenario` and writes `out_dir`: scenario.resolved.yaml, summary.json,
+/// timeseries.csv and report.html. The files are first written to a sibling temporary folder
+/// that then replaces `out_dir`, so a failure leaves no partial run directory. A simulation that
+/// diverges is not an error: it is recorded in the summary ("status": "diverged").
+RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir);
+
+/// The files of a run directory that golden folders keep.
+inline constexpr const char* kGoldenFiles[] = {"summary.json", "timeseries.csv"};
+
+/// Runs `scenario` into a temporary folder and compares it with its golden folder.
+GoldenResult CheckGolden(const Scenario& scenario);
+
+/// Runs `scenario` and replaces its golden folder's files with the new outputs.
+void UpdateGolden(const Scenario& scenario);
+
+/// The folder of the shipped scenarios (scenarios/ of the source tree this was built from).
+std::string ShippedScenarioDir();
+
+/// The built-in default scenario that `ipsim run` runs without an argument.
+std::string DefaultScenarioPath();
+
+}  // namespace ipsim::app

@@ -1,0 +1,72 @@
+#pragma once
+
+/// @file
+/// Scenario files: a strict, typed YAML description of one run (world, scripted interaction,
+/// simulation settings, golden folder). See docs/scenario-format.md for every key.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "app/golden.h"
+#include "world/articulated_object.h"
+#include "world/scripted_interaction.h"
+#include "world/simulation.h"
+
+namespace ipsim::app {
+
+/// Where a scenario's outputs are compared with approved ones.
+struct GoldenSettings {
+  std::string dir;  ///< Absolute path of the golden folder.
+  Tolerance tolerance;
+};
+
+/// A fully resolved scenario: every default filled in, every file read.
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::uint64_t seed = 0;
+  std::string source_file;  ///< Absolute path of the file it was loaded from.
+  world::ArticulatedObject object;
+  std::vector<world::Interaction> interactions;
+  world::SimulationSettings simulation;
+  GoldenSettings golden;
+};
+
+/// A scenario that cannot be loaded. what() reads "file:line:column: key.path: message" (line and
+/// column 1-based), e.g. "scenarios/drawer.yaml:12:5: world.object.joints[0].limits: lower (0.4)
+/// above upper (0.1)".
+class ScenarioError : public std::runtime_error {
+ public:
+  ScenarioError(std::string file, int line, int column, std::string key_path,
+                std::string message);
+
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  int column() const { return column_; }
+  const std::string& key_path() const { return key_path_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  std::string file_;
+  int line_;
+  int column_;
+  std::string key_path_;
+  std::string message_;
+};
+
+/// Loads the scenario file at `path`. Relative file names inside it (URDF, meshes, golden folder)
+/// are relative to the file's folder. Throws ScenarioError for malformed YAML, an unknown key, a
+/// wrong type, a missing file or a physically impossible value.
+Scenario LoadScenario(const std::string& path);
+
+/// Parses scenario text as if it were the file `file_name` (used in messages and to resolve
+/// relative paths). Throws ScenarioError as LoadScenario does.
+Scenario ParseScenario(const std::string& yaml_text, const std::string& file_name);
+
+/// The scenario as YAML with every default written out and the object inlined (a URDF object
+/// becomes links and joints, file names become absolute). Loading it again gives the same run.
+std::string ToResolvedYaml(const Scenario& scenario);
+
+}  // namespace ipsim::app
