@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 
 #include "app/bench.h"
@@ -19,9 +21,9 @@ using namespace ipsim::app;
 
 /// Exit statuses, documented in README.md.
 constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;     // A golden mismatch, an I/O error.
-constexpr int kExitBadInput = 2;    // A scenario that cannot be loaded.
-constexpr int kExitDiverged = 3;    // The simulation diverged (recorded in summary.json).
+constexpr int kExitFailure = 1;   // A golden mismatch, an I/O error.
+constexpr int kExitBadInput = 2;  // A scenario that cannot be loaded.
+constexpr int kExitDiverged = 3;  // The simulation diverged (recorded in summary.json).
 
 std::vector<std::string> ShippedScenarios() {
   std::vector<std::string> files;
@@ -32,13 +34,20 @@ std::vector<std::string> ShippedScenarios() {
   return files;
 }
 
-int Run(const std::string& scenario_file, const std::string& out_dir) {
+int Run(const std::string& scenario_file, const std::string& out_dir, bool progress) {
   const Scenario scenario = LoadScenario(scenario_file);
   const std::string dir = out_dir.empty() ? "runs/" + scenario.name : out_dir;
-  const RunOutcome outcome = RunScenario(scenario, dir);
+  ipsim::world::ProgressCallback report_progress;
+  if (progress || isatty(STDERR_FILENO)) {
+    report_progress = [&](double t) {
+      std::cerr << scenario.name << ": t = " << t << " s of " << scenario.simulation.duration
+                << " s\n";
+    };
+  }
+  const RunOutcome outcome = RunScenario(scenario, dir, report_progress);
   std::cout << "scenario " << scenario.name << ": " << outcome.summary["status"].get<std::string>()
-            << "\nrun directory: " << outcome.run_dir
-            << "\nreport: " << outcome.run_dir << "/report.html\n";
+            << "\nrun directory: " << outcome.run_dir << "\nreport: " << outcome.run_dir
+            << "/report.html\n";
   if (outcome.result.status != ipsim::world::SimulationStatus::kOk) {
     std::cerr << "simulation diverged: " << outcome.result.message << "\n";
     return kExitDiverged;
@@ -74,8 +83,8 @@ int BenchWorldCommand(bool json, int repetitions) {
   }
   for (const WorldBenchmark& bench : results)
     std::cout << bench.scenario << ": " << bench.ms_per_sim_second << " ms per simulated second ("
-              << bench.median_wall_ms << " ms median for " << bench.simulated_seconds
-              << " s, " << bench.steps << " steps, " << bench.repetitions << " runs)\n";
+              << bench.median_wall_ms << " ms median for " << bench.simulated_seconds << " s, "
+              << bench.steps << " steps, " << bench.repetitions << " runs)\n";
   return kExitOk;
 }
 
@@ -90,6 +99,9 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "Simulate a scenario and write its run directory");
   run->add_option("scenario", scenario_file, "Scenario file (default: the built-in default)");
   run->add_option("--out", out_dir, "Run directory (default: runs/<scenario name>)");
+  bool progress = false;
+  run->add_flag("--progress", progress,
+                "Progress on stderr per simulated second even when stderr is not a terminal");
 
   CLI::App* golden = app.add_subcommand("golden", "Check or rewrite golden files");
   golden->require_subcommand(1);
@@ -111,7 +123,8 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run) return Run(scenario_file.empty() ? DefaultScenarioPath() : scenario_file, out_dir);
+    if (*run)
+      return Run(scenario_file.empty() ? DefaultScenarioPath() : scenario_file, out_dir, progress);
     if (*update) return Golden(true, golden_files);
     if (*check) return Golden(false, golden_files);
     if (*bench_world) return BenchWorldCommand(json, repetitions);

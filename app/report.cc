@@ -183,7 +183,8 @@ std::string GroupTitle(const std::string& prefix) {
   if (prefix == "q") return "Joint positions (q_*)";
   if (prefix == "qdot") return "Joint velocities (qdot_*)";
   if (prefix == "f") return "Applied force (f_*)";
-  if (prefix == "mode") return "Joint modes (mode_*)";
+  if (prefix == "mode") return "Stick (0) or slide direction (+1/-1) (mode_*)";
+  if (prefix == "friction") return "Joint friction force (friction_*)";
   return prefix + "_*";
 }
 
@@ -191,6 +192,7 @@ std::string GroupAxisLabel(const std::string& prefix) {
   if (prefix == "q") return "q [m or rad]";
   if (prefix == "qdot") return "qdot [m/s or rad/s]";
   if (prefix == "f") return "f [N]";
+  if (prefix == "friction") return "friction [N or N m]";
   return prefix;
 }
 

@@ -13,10 +13,10 @@ namespace ipsim::app {
 
 /// What a report shows.
 struct ReportInput {
-  std::string title;            ///< E.g. the scenario name.
-  std::string scenario_yaml;    ///< The resolved scenario, shown verbatim (HTML-escaped).
-  const nlohmann::json* summary = nullptr;       ///< summary.json, shown as a table.
-  const world::TimeSeries* series = nullptr;     ///< Plotted as inline SVG figures.
+  std::string title;          ///< E.g. the scenario name.
+  std::string scenario_yaml;  ///< The resolved scenario, shown verbatim (HTML-escaped).
+  const nlohmann::json* summary = nullptr;    ///< summary.json, shown as a table.
+  const world::TimeSeries* series = nullptr;  ///< Plotted as inline SVG figures.
 };
 
 /// Writes `report.html` to `path`: the title, the summary as a table, one inline-SVG figure per

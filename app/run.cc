@@ -74,9 +74,11 @@ nlohmann::json MakeSummary(const Scenario& scenario, const world::SimulationResu
   return summary;
 }
 
-RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir) {
+RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
+                       const world::ProgressCallback& progress) {
   RunOutcome outcome;
-  outcome.result = world::Simulate(scenario.object, scenario.interactions, scenario.simulation);
+  outcome.result =
+      world::Simulate(scenario.object, scenario.interactions, scenario.simulation, progress);
   outcome.summary = MakeSummary(scenario, outcome.result);
 
   const fs::path target = fs::absolute(fs::path(out_dir)).lexically_normal();
@@ -85,13 +87,16 @@ RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir) {
     const std::string resolved = ToResolvedYaml(scenario);
     WriteText(staging / "scenario.resolved.yaml", resolved);
     WriteText(staging / "summary.json", outcome.summary.dump(2) + "\n");
-    WriteCsv((staging / "timeseries.csv").string(), outcome.result.series);
-    ReportInput report;
-    report.title = scenario.name;
-    report.scenario_yaml = resolved;
-    report.summary = &outcome.summary;
-    report.series = &outcome.result.series;
-    WriteReport((staging / "report.html").string(), report);
+    if (scenario.outputs.timeseries)
+      WriteCsv((staging / "timeseries.csv").string(), outcome.result.series);
+    if (scenario.outputs.report) {
+      ReportInput report;
+      report.title = scenario.name;
+      report.scenario_yaml = resolved;
+      report.summary = &outcome.summary;
+      report.series = &outcome.result.series;
+      WriteReport((staging / "report.html").string(), report);
+    }
     fs::remove_all(target);
     fs::rename(staging, target);
   } catch (...) {
@@ -131,9 +136,13 @@ GoldenResult CheckGolden(const Scenario& scenario) {
 void UpdateGolden(const Scenario& scenario) {
   WithScratchRun(scenario, [&](const fs::path& run_dir) {
     fs::create_directories(scenario.golden.dir);
-    for (const char* file : kGoldenFiles)
-      fs::copy_file(run_dir / file, fs::path(scenario.golden.dir) / file,
-                    fs::copy_options::overwrite_existing);
+    for (const char* file : kGoldenFiles) {
+      const fs::path golden_file = fs::path(scenario.golden.dir) / file;
+      if (fs::exists(run_dir / file))
+        fs::copy_file(run_dir / file, golden_file, fs::copy_options::overwrite_existing);
+      else
+        fs::remove(golden_file);
+    }
   });
 }
 

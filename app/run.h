@@ -15,9 +15,9 @@ namespace ipsim::app {
 
 /// The outcome of RunScenario().
 struct RunOutcome {
-  std::string run_dir;              ///< Where the outputs were written.
+  std::string run_dir;  ///< Where the outputs were written.
   world::SimulationResult result;
-  nlohmann::json summary;           ///< As written to summary.json.
+  nlohmann::json summary;  ///< As written to summary.json.
 };
 
 /// The contents of summary.json: the scenario name, status, and per movable joint the final
@@ -25,11 +25,13 @@ struct RunOutcome {
 /// integrator's step, realization and event counts. Everything in it is deterministic.
 nlohmann::json MakeSummary(const Scenario& scenario, const world::SimulationResult& result);
 
-/// Simulates `scenario` and writes `out_dir`: scenario.resolved.yaml, summary.json,
-/// timeseries.csv and report.html. The files are first written to a sibling temporary folder
+/// Simulates `scenario` and writes `out_dir`: scenario.resolved.yaml, summary.json, and as the
+/// scenario's outputs ask timeseries.csv and report.html. `progress`, if set, is called about once
+/// per simulated second. The files are first written to a sibling temporary folder
 /// that then replaces `out_dir`, so a failure leaves no partial run directory. A simulation that
 /// diverges is not an error: it is recorded in the summary ("status": "diverged").
-RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir);
+RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
+                       const world::ProgressCallback& progress = nullptr);
 
 /// The files of a run directory that golden folders keep.
 inline constexpr const char* kGoldenFiles[] = {"summary.json", "timeseries.csv"};
@@ -37,7 +39,8 @@ inline constexpr const char* kGoldenFiles[] = {"summary.json", "timeseries.csv"}
 /// Runs `scenario` into a temporary folder and compares it with its golden folder.
 GoldenResult CheckGolden(const Scenario& scenario);
 
-/// Runs `scenario` and replaces its golden folder's files with the new outputs.
+/// Runs `scenario` and replaces its golden folder's files with the new outputs (those of
+/// kGoldenFiles that the scenario writes).
 void UpdateGolden(const Scenario& scenario);
 
 /// The folder of the shipped scenarios (scenarios/ of the source tree this was built from).

@@ -181,12 +181,11 @@ class ScenarioReader {
   Scenario Read(const YAML::Node& root_node) {
     const Cursor root(root_node, "", &file_);
     if (!root_node.IsMap()) root.Fail("a scenario must be a mapping");
-    root.ExpectMap({"name", "description", "seed", "world", "interaction", "simulation",
-                    "golden"});
+    root.ExpectMap(
+        {"name", "description", "seed", "world", "interaction", "simulation", "outputs", "golden"});
     Scenario scenario;
     scenario.name = root.Child("name").String();
-    if (scenario.name.empty() ||
-        scenario.name.find_first_of("/\\ \t") != std::string::npos)
+    if (scenario.name.empty() || scenario.name.find_first_of("/\\ \t") != std::string::npos)
       root.Child("name").Fail("must be a non-empty name without spaces or slashes");
     if (root.Has("description")) scenario.description = root.Child("description").String();
     if (root.Has("seed")) {
@@ -203,6 +202,7 @@ class ScenarioReader {
       for (const Cursor& item : root.Child("interaction").Items())
         scenario.interactions.push_back(ReadInteraction(item, scenario.object));
     if (root.Has("simulation")) ReadSimulation(root.Child("simulation"), &scenario.simulation);
+    if (root.Has("outputs")) ReadOutputs(root.Child("outputs"), &scenario);
     scenario.golden.dir = (base_dir_ / ".." / "golden" / scenario.name).lexically_normal();
     if (root.Has("golden")) ReadGolden(root.Child("golden"), &scenario.golden);
     return scenario;
@@ -236,7 +236,8 @@ class ScenarioReader {
         urdf.Fail(e.what());
       }
     } else {
-      for (const Cursor& link : cursor.Child("links").Items()) object.links.push_back(ReadLink(link));
+      for (const Cursor& link : cursor.Child("links").Items())
+        object.links.push_back(ReadLink(link));
       if (cursor.Has("joints"))
         for (const Cursor& joint : cursor.Child("joints").Items())
           object.joints.push_back(ReadJoint(joint, object));
@@ -312,8 +313,8 @@ class ScenarioReader {
     } else if (cursor.Has("cylinder")) {
       const Cursor cylinder = cursor.Child("cylinder");
       cylinder.ExpectMap({"radius", "length"});
-      shape.geometry = world::Cylinder{cylinder.Child("radius").Positive(),
-                                       cylinder.Child("length").Positive()};
+      shape.geometry =
+          world::Cylinder{cylinder.Child("radius").Positive(), cylinder.Child("length").Positive()};
     } else {
       const Cursor mesh = cursor.Child("mesh");
       mesh.ExpectMap({"file", "scale"});
@@ -330,8 +331,8 @@ class ScenarioReader {
   }
 
   world::Joint ReadJoint(const Cursor& cursor, const world::ArticulatedObject& object) const {
-    cursor.ExpectMap({"name", "type", "parent", "child", "origin", "axis", "limits", "q0",
-                      "friction"});
+    cursor.ExpectMap(
+        {"name", "type", "parent", "child", "origin", "axis", "limits", "q0", "friction"});
     world::Joint joint;
     joint.name = cursor.Child("name").String();
     const Cursor type = cursor.Child("type");
@@ -446,10 +447,8 @@ class ScenarioReader {
   }
 
   static void ReadSimulation(const Cursor& cursor, world::SimulationSettings* settings) {
-    cursor.ExpectMap({"duration", "report_interval", "integrator"});
+    cursor.ExpectMap({"duration", "integrator"});
     if (cursor.Has("duration")) settings->duration = cursor.Child("duration").Positive();
-    if (cursor.Has("report_interval"))
-      settings->report_interval = cursor.Child("report_interval").Positive();
     if (!cursor.Has("integrator")) return;
     const Cursor integrator = cursor.Child("integrator");
     integrator.ExpectMap({"type", "accuracy", "max_step", "max_steps"});
@@ -469,6 +468,14 @@ class ScenarioReader {
       out.max_steps = integrator.Child("max_steps").Integer();
       if (out.max_steps <= 0) integrator.Child("max_steps").Fail("must be positive");
     }
+  }
+
+  static void ReadOutputs(const Cursor& cursor, Scenario* scenario) {
+    cursor.ExpectMap({"interval", "timeseries", "report"});
+    if (cursor.Has("interval"))
+      scenario->simulation.report_interval = cursor.Child("interval").Positive();
+    if (cursor.Has("timeseries")) scenario->outputs.timeseries = cursor.Child("timeseries").Bool();
+    if (cursor.Has("report")) scenario->outputs.report = cursor.Child("report").Bool();
   }
 
   void ReadGolden(const Cursor& cursor, GoldenSettings* golden) const {
@@ -527,9 +534,9 @@ void EmitObject(YAML::Emitter& out, const world::ArticulatedObject& object) {
         EmitVec3(out, box->size);
         out << YAML::EndMap;
       } else if (const auto* cylinder = std::get_if<world::Cylinder>(&shape.geometry)) {
-        out << YAML::Key << "cylinder" << YAML::Value << YAML::Flow << YAML::BeginMap
-            << YAML::Key << "radius" << YAML::Value << cylinder->radius << YAML::Key << "length"
-            << YAML::Value << cylinder->length << YAML::EndMap;
+        out << YAML::Key << "cylinder" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+            << "radius" << YAML::Value << cylinder->radius << YAML::Key << "length" << YAML::Value
+            << cylinder->length << YAML::EndMap;
       } else {
         const auto& mesh = std::get<world::Mesh>(shape.geometry);
         out << YAML::Key << "mesh" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
@@ -557,10 +564,10 @@ void EmitObject(YAML::Emitter& out, const world::ArticulatedObject& object) {
       EmitVec3(out, joint.axis_J);
       if (joint.limits) {
         out << YAML::Key << "limits" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
-            << "lower" << YAML::Value << joint.limits->lower << YAML::Key << "upper"
-            << YAML::Value << joint.limits->upper << YAML::Key << "stop_stiffness"
-            << YAML::Value << joint.limits->stop_stiffness << YAML::Key << "stop_dissipation"
-            << YAML::Value << joint.limits->stop_dissipation << YAML::EndMap;
+            << "lower" << YAML::Value << joint.limits->lower << YAML::Key << "upper" << YAML::Value
+            << joint.limits->upper << YAML::Key << "stop_stiffness" << YAML::Value
+            << joint.limits->stop_stiffness << YAML::Key << "stop_dissipation" << YAML::Value
+            << joint.limits->stop_dissipation << YAML::EndMap;
       }
       out << YAML::Key << "q0" << YAML::Value << joint.q0;
       out << YAML::Key << "friction" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
@@ -660,13 +667,17 @@ std::string ToResolvedYaml(const Scenario& scenario) {
   const world::SimulationSettings& simulation = scenario.simulation;
   out << YAML::Key << "simulation" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "duration" << YAML::Value << simulation.duration;
-  out << YAML::Key << "report_interval" << YAML::Value << simulation.report_interval;
   out << YAML::Key << "integrator" << YAML::Value << YAML::Flow << YAML::BeginMap;
   out << YAML::Key << "type" << YAML::Value << world::ToString(simulation.integrator.type);
   out << YAML::Key << "accuracy" << YAML::Value << simulation.integrator.accuracy;
   out << YAML::Key << "max_step" << YAML::Value << simulation.integrator.max_step;
   out << YAML::Key << "max_steps" << YAML::Value << simulation.integrator.max_steps;
   out << YAML::EndMap << YAML::EndMap;
+  out << YAML::Key << "outputs" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "interval" << YAML::Value << simulation.report_interval;
+  out << YAML::Key << "timeseries" << YAML::Value << scenario.outputs.timeseries;
+  out << YAML::Key << "report" << YAML::Value << scenario.outputs.report;
+  out << YAML::EndMap;
   out << YAML::Key << "golden" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "dir" << YAML::Value << scenario.golden.dir;
   out << YAML::Key << "atol" << YAML::Value << scenario.golden.tolerance.atol;

@@ -22,6 +22,12 @@ struct GoldenSettings {
   Tolerance tolerance;
 };
 
+/// Which files a run writes besides scenario.resolved.yaml and summary.json.
+struct OutputSettings {
+  bool timeseries = true;  ///< timeseries.csv, sampled every simulation.report_interval.
+  bool report = true;      ///< report.html.
+};
+
 /// A fully resolved scenario: every default filled in, every file read.
 struct Scenario {
   std::string name;
@@ -31,6 +37,7 @@ struct Scenario {
   world::ArticulatedObject object;
   std::vector<world::Interaction> interactions;
   world::SimulationSettings simulation;
+  OutputSettings outputs;
   GoldenSettings golden;
 };
 
@@ -39,8 +46,7 @@ struct Scenario {
 /// above upper (0.1)".
 class ScenarioError : public std::runtime_error {
  public:
-  ScenarioError(std::string file, int line, int column, std::string key_path,
-                std::string message);
+  ScenarioError(std::string file, int line, int column, std::string key_path, std::string message);
 
   const std::string& file() const { return file_; }
   int line() const { return line_; }

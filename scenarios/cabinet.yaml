@@ -29,4 +29,5 @@ interaction:
       values: [0.0, 0.0, 1.3, 1.3, 0.0]
 simulation:
   duration: 4.0
-  report_interval: 0.01
+outputs:
+  interval: 0.01                     # s between samples of timeseries.csv

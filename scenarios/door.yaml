@@ -51,4 +51,5 @@ interaction:
         - [0.5904, 0.1444, 0.4]
 simulation:
   duration: 3.5
-  report_interval: 0.01
+outputs:
+  interval: 0.01                     # s between samples of timeseries.csv

@@ -50,8 +50,11 @@ interaction:
       points: [[0.94, 0.0, 0.675], [0.94, 0.0, 0.675], [0.64, 0.0, 0.675], [0.64, 0.0, 0.675]]
 simulation:
   duration: 3.0                      # s
-  report_interval: 0.01              # s
   integrator: {type: rk-merson, accuracy: 1.0e-6, max_step: 0.01}
+outputs:
+  interval: 0.01                     # s between samples of timeseries.csv
+  timeseries: true
+  report: true
 golden:
   dir: ../golden/drawer
   atol: 1.0e-9

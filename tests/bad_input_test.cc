@@ -59,9 +59,9 @@ std::string Replace(std::string text, const std::string& from, const std::string
 struct BadCase {
   const char* name;
   std::string text;
-  int line;                 // Expected 1-based line.
-  std::string key_path;     // Expected key path.
-  std::string message_part; // Expected part of the message.
+  int line;                  // Expected 1-based line.
+  std::string key_path;      // Expected key path.
+  std::string message_part;  // Expected part of the message.
 };
 
 std::vector<BadCase> BadCases() {
@@ -69,8 +69,9 @@ std::vector<BadCase> BadCases() {
   return {
       {"malformed_yaml", Replace(kValid, "axis: [1, 0, 0]", "axis: [1, 0, 0"), 17, "",
        "malformed YAML"},
-      {"unknown_key", Replace(kValid, "        mass: 2.0\n", "        mass: 2.0\n        colour: red\n"),
-       9, "world.object.links[1].colour", "unknown key"},
+      {"unknown_key",
+       Replace(kValid, "        mass: 2.0\n", "        mass: 2.0\n        colour: red\n"), 9,
+       "world.object.links[1].colour", "unknown key"},
       {"unknown_top_level_key", std::string(kValid) + "outputs_dir: /tmp\n", 25, "outputs_dir",
        "unknown key"},
       {"wrong_type", Replace(kValid, "mass: 2.0", "mass: heavy"), 8, "world.object.links[1].mass",
@@ -84,10 +85,11 @@ std::vector<BadCase> BadCases() {
        "world.object.links[1].shapes[0].mesh.file", "does not exist"},
       {"negative_mass", Replace(kValid, "mass: 2.0", "mass: -2.0"), 8, "world.object.links[1].mass",
        "must be positive (-2)"},
-      {"inverted_limits", Replace(kValid, "{lower: 0.0, upper: 0.4}", "{lower: 0.4, upper: 0.1}"), 17,
-       "world.object.joints[0].limits", "lower (0.4) above upper (0.1)"},
+      {"inverted_limits", Replace(kValid, "{lower: 0.0, upper: 0.4}", "{lower: 0.4, upper: 0.1}"),
+       17, "world.object.joints[0].limits", "lower (0.4) above upper (0.1)"},
       {"unknown_joint_in_friction",
-       Replace(kValid, "    joints:\n", "    friction:\n      hinge: {kinetic: 1.0}\n    joints:\n"),
+       Replace(kValid, "    joints:\n",
+               "    friction:\n      hinge: {kinetic: 1.0}\n    joints:\n"),
        12, "world.object.friction.hinge", "unknown joint 'hinge'"},
       {"stiction_below_kinetic", Replace(kValid, "stiction: 2.0", "stiction: 0.5"), 18,
        "world.object.joints[0].friction", "stiction (0.5) below kinetic (1)"},
@@ -131,8 +133,8 @@ TEST_P(BadScenario, NamesFileLineColumnAndKey) {
   // The command line: exit status 2, the message on stderr, no run directory.
   const fs::path out = dir / "run";
   const fs::path err = dir / "stderr.txt";
-  const int status = RunCommand(IpsimBinary() + " run " + file.string() + " --out " +
-                                out.string() + " 2> " + err.string());
+  const int status = RunCommand(IpsimBinary() + " run " + file.string() + " --out " + out.string() +
+                                " 2> " + err.string());
   EXPECT_EQ(status, 2);
   EXPECT_FALSE(fs::exists(out));
   EXPECT_NE(ReadFile(err).find(file.string() + ":"), std::string::npos) << ReadFile(err);

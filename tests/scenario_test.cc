@@ -91,7 +91,8 @@ world:
          limits: {lower: -1, upper: 1}, q0: 0.2}
 interaction:
   - {type: spring, link: slider, stiffness: 100, path: {times: [0, 1], points: [[0.2, 0, 0], [0.5, 0, 0]]}}
-simulation: {duration: 0.5, report_interval: 0.1, integrator: {type: cpodes, accuracy: 1.0e-5}}
+simulation: {duration: 0.5, integrator: {type: cpodes, accuracy: 1.0e-5}}
+outputs: {interval: 0.1, report: false}
 golden: {dir: elsewhere, atol: 0.001}
 )";
   WriteFile(dir / "tiny.yaml", text);
@@ -107,6 +108,9 @@ golden: {dir: elsewhere, atol: 0.001}
   EXPECT_EQ(outcome.result.status, world::SimulationStatus::kOk);
   // Frictionless: the slider follows the spring's anchor outwards.
   EXPECT_GT(outcome.result.joints[0].final_q, 0.21);
+  EXPECT_EQ(outcome.result.series.rows.size(), 6u);
+  EXPECT_TRUE(std::filesystem::exists(dir / "run" / "timeseries.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "run" / "report.html"));
 }
 
 }  // namespace

@@ -70,9 +70,9 @@ TEST(UrdfImport, ReadsTheShippedCabinet) {
 }
 
 TEST(UrdfImport, ContinuousJointIsUnlimitedRevoluteWithDynamics) {
-  const std::string path = WriteTemporary(
-      "wheel.urdf", "<robot name='w'>" + LinkXml("base") + LinkXml("wheel") +
-                        R"(<joint name="spin" type="continuous"><parent link="base"/>
+  const std::string path =
+      WriteTemporary("wheel.urdf", "<robot name='w'>" + LinkXml("base") + LinkXml("wheel") +
+                                       R"(<joint name="spin" type="continuous"><parent link="base"/>
                            <child link="wheel"/><axis xyz="0 0 2"/>
                            <dynamics damping="0.1" friction="0.3"/></joint></robot>)");
   const ArticulatedObject object = ReadUrdf(path);
@@ -95,8 +95,8 @@ TEST(UrdfImport, MalformedXmlIsAnError) {
 }
 
 TEST(UrdfImport, MissingMeshNamesTheMesh) {
-  const std::string path = WriteTemporary(
-      "mesh.urdf", R"(<robot name="m"><link name="base"><visual><geometry>
+  const std::string path =
+      WriteTemporary("mesh.urdf", R"(<robot name="m"><link name="base"><visual><geometry>
                       <mesh filename="meshes/absent.obj"/></geometry></visual></link></robot>)");
   const std::string error = ErrorOf(path);
   EXPECT_NE(error.find("absent.obj"), std::string::npos) << error;
@@ -114,9 +114,9 @@ TEST(UrdfImport, UnsupportedJointTypeIsAnError) {
 }
 
 TEST(UrdfImport, MovingLinkWithoutInertialIsAnError) {
-  const std::string path = WriteTemporary(
-      "massless.urdf", "<robot name='m'>" + LinkXml("base") +
-                           R"(<link name="lid"/><joint name="hinge" type="revolute">
+  const std::string path =
+      WriteTemporary("massless.urdf", "<robot name='m'>" + LinkXml("base") +
+                                          R"(<link name="lid"/><joint name="hinge" type="revolute">
                               <parent link="base"/><child link="lid"/><axis xyz="1 0 0"/>
                               <limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>)");
   EXPECT_NE(ErrorOf(path).find("link 'lid' has no <inertial>"), std::string::npos);

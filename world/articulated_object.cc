@@ -128,14 +128,14 @@ std::string ValidateJoint(const Joint& joint, const std::string& path) {
     if (!std::isfinite(limits.lower) || !std::isfinite(limits.upper))
       return path + ".limits: not finite";
     if (limits.lower > limits.upper)
-      return path + ".limits: lower (" + Num(limits.lower) + ") above upper (" +
-             Num(limits.upper) + ")";
+      return path + ".limits: lower (" + Num(limits.lower) + ") above upper (" + Num(limits.upper) +
+             ")";
     if (!(limits.stop_stiffness > 0.0)) return path + ".limits.stop_stiffness: must be positive";
     if (!(limits.stop_dissipation >= 0.0))
       return path + ".limits.stop_dissipation: must not be negative";
     if (joint.q0 < limits.lower || joint.q0 > limits.upper)
-      return path + ".q0: " + Num(joint.q0) + " outside the limits [" + Num(limits.lower) +
-             ", " + Num(limits.upper) + "]";
+      return path + ".q0: " + Num(joint.q0) + " outside the limits [" + Num(limits.lower) + ", " +
+             Num(limits.upper) + "]";
   }
   const JointFriction& friction = joint.friction;
   if (!(friction.kinetic >= 0.0)) return path + ".friction.kinetic: must not be negative";

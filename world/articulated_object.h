@@ -61,8 +61,8 @@ struct Shape {
 
 /// Mass properties of a link, about its centre of mass, in the link frame.
 struct Inertial {
-  double mass = 1.0;                                   ///< kg, > 0.
-  Eigen::Vector3d p_LoLcm_L = Eigen::Vector3d::Zero();  ///< Centre of mass, metres.
+  double mass = 1.0;                                             ///< kg, > 0.
+  Eigen::Vector3d p_LoLcm_L = Eigen::Vector3d::Zero();           ///< Centre of mass, metres.
   Eigen::Matrix3d I_Lcm_L = Eigen::Matrix3d::Identity() * 1e-3;  ///< kg m^2, symmetric, > 0.
 };
 

@@ -63,9 +63,8 @@ class KineticFrictionForce : public SimTK::Force::Custom::Implementation {
   explicit KineticFrictionForce(std::shared_ptr<Shared> shared) : shared_(std::move(shared)) {}
 
   void realizeTopology(SimTK::State& state) const override {
-    shared_->direction_index =
-        shared_->forces->allocateDiscreteVariable(state, SimTK::Stage::Dynamics,
-                                                  new SimTK::Value<int>(0));
+    shared_->direction_index = shared_->forces->allocateDiscreteVariable(
+        state, SimTK::Stage::Dynamics, new SimTK::Value<int>(0));
   }
 
   void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>&,

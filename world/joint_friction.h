@@ -16,10 +16,10 @@ namespace ipsim::world {
 
 /// A switch between sticking and sliding, as recorded during a simulation.
 struct FrictionTransition {
-  double time = 0.0;      ///< Seconds.
-  int joint = -1;         ///< Index into ArticulatedObject::joints.
-  bool to_sliding = true; ///< Breakaway (true) or coming to rest (false).
-  int direction = 0;      ///< Direction of sliding (+1/-1) after a breakaway, 0 otherwise.
+  double time = 0.0;       ///< Seconds.
+  int joint = -1;          ///< Index into ArticulatedObject::joints.
+  bool to_sliding = true;  ///< Breakaway (true) or coming to rest (false).
+  int direction = 0;       ///< Direction of sliding (+1/-1) after a breakaway, 0 otherwise.
 };
 
 /// Stick-slip friction on the single mobility of a mobilizer.

@@ -16,7 +16,8 @@ TriangleMesh ReadMesh(const std::string& file, const Eigen::Vector3d& scale) {
   } catch (const std::exception& e) {
     throw std::runtime_error("mesh file '" + file + "' cannot be read: " + e.what());
   }
-  if (polygons.getNumFaces() == 0) throw std::runtime_error("mesh file '" + file + "' has no faces");
+  if (polygons.getNumFaces() == 0)
+    throw std::runtime_error("mesh file '" + file + "' has no faces");
   TriangleMesh mesh;
   mesh.vertices.reserve(polygons.getNumVertices());
   for (int v = 0; v < polygons.getNumVertices(); ++v) {

@@ -51,8 +51,7 @@ const std::string& InteractionLink(const Interaction& interaction) {
 }
 
 const Eigen::Vector3d& InteractionPoint(const Interaction& interaction) {
-  return std::visit([](const auto& i) -> const Eigen::Vector3d& { return i.p_LoP_L; },
-                    interaction);
+  return std::visit([](const auto& i) -> const Eigen::Vector3d& { return i.p_LoP_L; }, interaction);
 }
 
 Eigen::Vector3d InteractionForce(const Interaction& interaction, double t,

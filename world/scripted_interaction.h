@@ -37,11 +37,11 @@ struct PointForce {
 struct PulledSpring {
   std::string link;
   Eigen::Vector3d p_LoP_L = Eigen::Vector3d::Zero();
-  double stiffness = 500.0;  ///< N/m.
-  double damping = 10.0;     ///< N s/m, on the relative velocity.
-  double max_force = 1e9;    ///< N.
-  std::vector<double> times;            ///< Waypoint times, strictly increasing.
-  std::vector<Eigen::Vector3d> p_WA;    ///< Waypoints of the anchor in the world, metres.
+  double stiffness = 500.0;           ///< N/m.
+  double damping = 10.0;              ///< N s/m, on the relative velocity.
+  double max_force = 1e9;             ///< N.
+  std::vector<double> times;          ///< Waypoint times, strictly increasing.
+  std::vector<Eigen::Vector3d> p_WA;  ///< Waypoints of the anchor in the world, metres.
 
   /// The anchor's position and velocity at time t.
   void Anchor(double t, Eigen::Vector3d* p_WA_t, Eigen::Vector3d* v_WA_t) const;

@@ -33,17 +33,16 @@ Pose AlignAxis(const Eigen::Vector3d& mobilizer_axis, const Eigen::Vector3d& axi
 
 }  // namespace
 
-SimbodyObject::SimbodyObject(SimTK::MultibodySystem& system,
-                             SimTK::SimbodyMatterSubsystem& matter,
+SimbodyObject::SimbodyObject(SimTK::MultibodySystem& system, SimTK::SimbodyMatterSubsystem& matter,
                              SimTK::GeneralForceSubsystem& forces, const ArticulatedObject& object,
                              std::vector<FrictionTransition>* friction_log)
     : object_(object), link_bodies_(object.links.size()), friction_(object.joints.size()) {
   if (std::string error = Validate(object_); !error.empty())
     throw std::invalid_argument("object '" + object_.name + "': " + error);
   const int root = object_.RootLink();
-  link_bodies_[root] = SimTK::MobilizedBody::Weld(matter.updGround(), ToTransform(object_.X_WR),
-                                                  ToBody(object_.links[root].inertial),
-                                                  SimTK::Transform());
+  link_bodies_[root] =
+      SimTK::MobilizedBody::Weld(matter.updGround(), ToTransform(object_.X_WR),
+                                 ToBody(object_.links[root].inertial), SimTK::Transform());
   // Simbody needs every parent before its children: add joints breadth-first from the root.
   std::queue<int> ready;
   ready.push(root);
@@ -65,9 +64,8 @@ SimbodyObject::SimbodyObject(SimTK::MultibodySystem& system,
         case JointType::kPrismatic:
         case JointType::kRevolute: {
           const bool prismatic = joint.type == JointType::kPrismatic;
-          const Pose X_JF =
-              AlignAxis(prismatic ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ(),
-                        joint.axis_J);
+          const Pose X_JF = AlignAxis(
+              prismatic ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ(), joint.axis_J);
           const SimTK::Transform X_PF = ToTransform(joint.X_PJ * X_JF);
           const SimTK::Transform X_CM = ToTransform(X_JF);
           if (prismatic)
@@ -76,10 +74,9 @@ SimbodyObject::SimbodyObject(SimTK::MultibodySystem& system,
             link_bodies_[child] = SimTK::MobilizedBody::Pin(parent_body, X_PF, body, X_CM);
           SimTK::MobilizedBody& mobod = link_bodies_[child];
           if (joint.limits) {
-            SimTK::Force::MobilityLinearStop(forces, mobod, SimTK::MobilizerQIndex(0),
-                                             joint.limits->stop_stiffness,
-                                             joint.limits->stop_dissipation, joint.limits->lower,
-                                             joint.limits->upper);
+            SimTK::Force::MobilityLinearStop(
+                forces, mobod, SimTK::MobilizerQIndex(0), joint.limits->stop_stiffness,
+                joint.limits->stop_dissipation, joint.limits->lower, joint.limits->upper);
           }
           if (joint.friction.damping > 0.0)
             SimTK::Force::MobilityLinearDamper(forces, mobod, SimTK::MobilizerUIndex(0),

@@ -43,7 +43,7 @@ class SimbodyObject {
 
  private:
   ArticulatedObject object_;
-  std::vector<SimTK::MobilizedBody> link_bodies_;          // Per link.
+  std::vector<SimTK::MobilizedBody> link_bodies_;             // Per link.
   std::vector<std::unique_ptr<StickSlipFriction>> friction_;  // Per joint; null if none.
 };
 

@@ -132,7 +132,7 @@ constexpr double kDivergedKineticEnergy = 1e6;  // J
 
 SimulationResult Simulate(const ArticulatedObject& object,
                           const std::vector<Interaction>& interactions,
-                          const SimulationSettings& settings) {
+                          const SimulationSettings& settings, const ProgressCallback& progress) {
   if (std::string error = ValidateSettings(settings); !error.empty())
     throw std::invalid_argument("simulation." + error);
   for (size_t i = 0; i < interactions.size(); ++i) {
@@ -212,7 +212,8 @@ SimulationResult Simulate(const ArticulatedObject& object,
   try {
     stepper.initialize(state);
     record(integrator->getState());
-    const long reports = std::lround(std::ceil(settings.duration / settings.report_interval - 1e-9));
+    const long reports =
+        std::lround(std::ceil(settings.duration / settings.report_interval - 1e-9));
     for (long r = 1; r <= reports; ++r) {
       const double t = std::min(settings.duration, r * settings.report_interval);
       stepper.stepTo(t);
@@ -222,6 +223,10 @@ SimulationResult Simulate(const ArticulatedObject& object,
         break;
       }
       record(now);
+      if (progress &&
+          (std::floor(now.getTime()) > std::floor(now.getTime() - settings.report_interval) ||
+           r == reports))
+        progress(now.getTime());
       if (system.calcKineticEnergy(now) > kDivergedKineticEnergy) {
         diverged("kinetic energy blew up at t = " + std::to_string(now.getTime()) + " s");
         break;

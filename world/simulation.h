@@ -3,6 +3,7 @@
 /// @file
 /// Simulating an articulated object under scripted interactions: the testbed's spine.
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,12 +18,12 @@ namespace ipsim::world {
 
 /// The Simbody integrators a simulation may use.
 enum class IntegratorType {
-  kCpodes,             ///< SUNDIALS CVODE via Simbody's CPodes: BDF, Newton; for stiff systems.
-  kRungeKuttaMerson,   ///< Explicit, 4th order, error-controlled; the default for mechanisms.
-  kRungeKutta3,        ///< Explicit, 3rd order, error-controlled.
-  kRungeKuttaFeldberg, ///< Explicit, 4th/5th order, error-controlled.
-  kSemiExplicitEuler2, ///< Semi-explicit Euler with error control.
-  kVerlet,             ///< Velocity Verlet with error control.
+  kCpodes,              ///< SUNDIALS CVODE via Simbody's CPodes: BDF, Newton; for stiff systems.
+  kRungeKuttaMerson,    ///< Explicit, 4th order, error-controlled; the default for mechanisms.
+  kRungeKutta3,         ///< Explicit, 3rd order, error-controlled.
+  kRungeKuttaFeldberg,  ///< Explicit, 4th/5th order, error-controlled.
+  kSemiExplicitEuler2,  ///< Semi-explicit Euler with error control.
+  kVerlet,              ///< Velocity Verlet with error control.
 };
 
 /// The name used in scenario files: "cpodes", "rk-merson", "rk3", "rk-feldberg",
@@ -35,15 +36,15 @@ bool ParseIntegratorType(const std::string& name, IntegratorType* type);
 /// How to integrate.
 struct IntegratorSettings {
   IntegratorType type = IntegratorType::kRungeKuttaMerson;
-  double accuracy = 1e-6;   ///< Relative local error target.
-  double max_step = 0.01;   ///< Seconds.
+  double accuracy = 1e-6;       ///< Relative local error target.
+  double max_step = 0.01;       ///< Seconds.
   long max_steps = 20'000'000;  ///< A run that needs more is recorded as diverged.
 };
 
 /// What to simulate for how long and how to record it.
 struct SimulationSettings {
-  double duration = 1.0;           ///< Seconds of simulated time.
-  double report_interval = 0.01;   ///< Seconds between recorded samples.
+  double duration = 1.0;          ///< Seconds of simulated time.
+  double report_interval = 0.01;  ///< Seconds between recorded samples.
   Eigen::Vector3d gravity_W = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< m/s^2.
   IntegratorSettings integrator;
 };
@@ -71,8 +72,8 @@ struct JointOutcome {
 /// The outcome of Simulate().
 struct SimulationResult {
   SimulationStatus status = SimulationStatus::kOk;
-  std::string message;         ///< Why it diverged; empty when ok.
-  double end_time = 0.0;       ///< Time reached, seconds.
+  std::string message;    ///< Why it diverged; empty when ok.
+  double end_time = 0.0;  ///< Time reached, seconds.
   /// Columns: t, then per movable joint q_<name>, qdot_<name>, friction_<name> (generalized
   /// friction force acting, N or N m) and mode_<name> (0 sticking, +1/-1 sliding direction), then
   /// f_x, f_y, f_z: the total scripted force in the world frame, N.
@@ -83,11 +84,15 @@ struct SimulationResult {
   long events = 0;                   ///< Stick/slip events handled.
 };
 
+/// Called with the simulated time reached, about once per simulated second and at the end.
+using ProgressCallback = std::function<void(double time)>;
+
 /// Simulates `object` under `interactions` from rest at each joint's q0. Never throws for a
 /// simulation that fails: divergence is recorded in the result. Throws std::invalid_argument for
 /// an invalid object, interaction or settings (see Validate()).
 SimulationResult Simulate(const ArticulatedObject& object,
                           const std::vector<Interaction>& interactions,
-                          const SimulationSettings& settings);
+                          const SimulationSettings& settings,
+                          const ProgressCallback& progress = nullptr);
 
 }  // namespace ipsim::world

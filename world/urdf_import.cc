@@ -22,8 +22,9 @@ std::string ResolveMeshFile(const std::string& uri, const std::filesystem::path&
   std::string file = uri;
   if (file.rfind("file://", 0) == 0) file = file.substr(7);
   if (file.find("://") != std::string::npos)
-    throw std::runtime_error(where + ": mesh '" + uri +
-                             "': only plain paths (relative to the URDF) and file:// are supported");
+    throw std::runtime_error(
+        where + ": mesh '" + uri +
+        "': only plain paths (relative to the URDF) and file:// are supported");
   std::filesystem::path path(file);
   if (path.is_relative()) path = urdf_folder / path;
   return path.lexically_normal().string();
@@ -120,8 +121,8 @@ ArticulatedObject ReadUrdf(const std::string& path) {
         break;
       case urdf::Joint::REVOLUTE:
       case urdf::Joint::PRISMATIC:
-        out.type = joint->type == urdf::Joint::REVOLUTE ? JointType::kRevolute
-                                                        : JointType::kPrismatic;
+        out.type =
+            joint->type == urdf::Joint::REVOLUTE ? JointType::kRevolute : JointType::kPrismatic;
         if (!joint->limits) throw std::runtime_error(where + " needs <limit lower upper>");
         out.limits = JointLimits{joint->limits->lower, joint->limits->upper};
         break;
