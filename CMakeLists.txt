@@ -23,6 +23,7 @@ set(IPSIM_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 option(IPSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 add_subdirectory(world)
+add_subdirectory(robot)
 add_subdirectory(app)
 
 if(IPSIM_BUILD_TESTS)

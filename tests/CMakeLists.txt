@@ -22,3 +22,6 @@ ipsim_add_test_executable(app_tests
   LIBS ipsim_app)
 # The app tests run the ipsim command line too.
 add_dependencies(app_tests ipsim)
+ipsim_add_test_executable(robot_tests
+  SOURCES hand_action_test.cc wam_kinematics_test.cc
+  LIBS ipsim_robot ipsim_app)

@@ -12,6 +12,10 @@ add_library(ipsim_world
   simbody_object.cc
   scripted_interaction.cc
   simulation.cc
+  stepping.cc
+  contact_geometry.cc
+  soft_hand.cc
+  hand_object_simulation.cc
 )
 target_include_directories(ipsim_world PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_world

@@ -1,27 +1,12 @@
 #include "world/simbody_object.h"
 
+#include "world/simbody_conversions.h"
+
 #include <queue>
 #include <stdexcept>
 
 namespace ipsim::world {
 namespace {
-
-SimTK::Transform ToTransform(const Pose& X) {
-  SimTK::Mat33 R;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) R(i, j) = X.R(i, j);
-  return SimTK::Transform(SimTK::Rotation(R, true), SimTK::Vec3(X.p.x(), X.p.y(), X.p.z()));
-}
-
-SimTK::Body::Rigid ToBody(const Inertial& inertial) {
-  const Eigen::Vector3d& c = inertial.p_LoLcm_L;
-  const Eigen::Matrix3d& I = inertial.I_Lcm_L;
-  const SimTK::Inertia I_cm(SimTK::Vec3(I(0, 0), I(1, 1), I(2, 2)),
-                            SimTK::Vec3(I(0, 1), I(0, 2), I(1, 2)));
-  const SimTK::Vec3 com(c.x(), c.y(), c.z());
-  return SimTK::Body::Rigid(
-      SimTK::MassProperties(inertial.mass, com, I_cm.shiftFromMassCenter(-com, inertial.mass)));
-}
 
 /// R_JF: a rotation of the joint frame whose `mobilizer_axis` (x for Simbody's Slider, z for its
 /// Pin) lies along the joint axis.

@@ -1,0 +1,101 @@
+#include "robot/action.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+
+namespace ipsim::robot {
+
+double MoveTarget(const JointBelief& joint) {
+  return std::abs(joint.range_upper - joint.q) >= std::abs(joint.q - joint.range_lower)
+             ? joint.range_upper
+             : joint.range_lower;
+}
+
+namespace {
+
+/// The rigid motion the believed joint applies to every point of its child when q changes by dq.
+world::Pose JointMotion(const JointBelief& joint, double dq) {
+  world::Pose X;
+  if (joint.type == world::JointType::kPrismatic) {
+    X.p = joint.axis_W * dq;
+  } else if (joint.type == world::JointType::kRevolute) {
+    X.R = Eigen::AngleAxisd(dq, joint.axis_W).toRotationMatrix();
+    X.p = joint.point_W - X.R * joint.point_W;
+  }
+  return X;
+}
+
+}  // namespace
+
+world::HandCommand PlanAction(const Action& action, const JointBelief& belief,
+                              const ActionTiming& timing) {
+  if (!(timing.reach >= 0.0 && timing.close > 0.0 && timing.move > 0.0 && timing.hold >= 0.0))
+    throw std::invalid_argument(
+        "action timing: close and move must be positive, reach and hold not negative");
+  world::HandCommand command;
+  double t = 0.0;
+  if (timing.reach > 0.0) {
+    world::Pose pre_grasp = action.X_WG;
+    pre_grasp.p -= action.approach_W.normalized() * timing.pre_grasp_distance;
+    command.times = {t};
+    command.X_WH = {pre_grasp};
+    t += timing.reach;
+  }
+  command.times.push_back(t);
+  command.X_WH.push_back(action.X_WG);
+  t += timing.close;
+  command.times.push_back(t);
+  command.X_WH.push_back(action.X_WG);
+  const double dq = MoveTarget(belief) - belief.q;
+  for (int k = 1; k <= timing.move_knots; ++k) {
+    const double s = static_cast<double>(k) / timing.move_knots;
+    command.times.push_back(t + s * timing.move);
+    command.X_WH.push_back(JointMotion(belief, s * dq) * action.X_WG);
+  }
+  t += timing.move;
+  if (timing.hold > 0.0) {
+    command.times.push_back(t + timing.hold);
+    command.X_WH.push_back(command.X_WH.back());
+  }
+  command.pressure.times = {timing.reach, timing.reach + timing.close};
+  command.pressure.values = {0.0, timing.pressure};
+  return command;
+}
+
+JointBelief GroundTruthBelief(const world::ArticulatedObject& object, int joint_index) {
+  const world::Joint& joint = object.joints.at(joint_index);
+  // The joint frame in the world at the initial configuration: walk from the root.
+  world::Pose X_WP = object.X_WR;
+  std::vector<int> chain;
+  for (std::string link = joint.parent; link != object.links[object.RootLink()].name;) {
+    int parent_joint = -1;
+    for (size_t j = 0; j < object.joints.size(); ++j)
+      if (object.joints[j].child == link) parent_joint = static_cast<int>(j);
+    if (parent_joint < 0) throw std::invalid_argument("joint's parent is not in the tree");
+    chain.insert(chain.begin(), parent_joint);
+    link = object.joints[parent_joint].parent;
+  }
+  for (int j : chain) {
+    const world::Joint& up = object.joints[j];
+    world::Pose X_JC;
+    if (up.type == world::JointType::kPrismatic) X_JC.p = up.axis_J * up.q0;
+    if (up.type == world::JointType::kRevolute)
+      X_JC.R = Eigen::AngleAxisd(up.q0, up.axis_J).toRotationMatrix();
+    X_WP = X_WP * up.X_PJ * X_JC;
+  }
+  const world::Pose X_WJ = X_WP * joint.X_PJ;
+  JointBelief belief;
+  belief.type = joint.type;
+  belief.axis_W = X_WJ.R * joint.axis_J;
+  belief.point_W = X_WJ.p;
+  belief.q = joint.q0;
+  if (joint.limits) {
+    belief.range_lower = joint.limits->lower;
+    belief.range_upper = joint.limits->upper;
+  }
+  return belief;
+}
+
+}  // namespace ipsim::robot

@@ -1,0 +1,67 @@
+#pragma once
+
+/// @file
+/// The paper's action (section III-B): a grasp or push frame on the surface of the movable link
+/// and an approach direction, executed in three phases: reach to a pre-grasp pose along the
+/// approach vector, close the hand, move the hand along the believed direction of the mechanism's
+/// DoF between the borders of the joint range observed so far.
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "world/articulated_object.h"
+#include "world/soft_hand.h"
+
+namespace ipsim::robot {
+
+/// What is believed about the joint to actuate: from the estimator's belief, or the ground truth
+/// in scripted runs. World frame.
+struct JointBelief {
+  world::JointType type = world::JointType::kPrismatic;
+  Eigen::Vector3d axis_W = Eigen::Vector3d::UnitX();    ///< Unit; positive q moves along it.
+  Eigen::Vector3d point_W = Eigen::Vector3d::Zero();    ///< A point on a revolute axis.
+  double q = 0.0;                                       ///< Current configuration.
+  double range_lower = 0.0;  ///< Borders of the range observed so far.
+  double range_upper = 0.0;
+};
+
+/// One action a in S^2 x SE(3).
+struct Action {
+  /// The hand frame H at the grasp (see world::SoftHandDescription): z_H points into the surface.
+  world::Pose X_WG;
+  /// Direction of travel while reaching, world frame, unit; usually z_H.
+  Eigen::Vector3d approach_W = Eigen::Vector3d::UnitX();
+};
+
+/// Durations and extents of the three phases.
+struct ActionTiming {
+  double pre_grasp_distance = 0.06;  ///< Metres back along the approach.
+  /// Seconds from pre-grasp to grasp; 0 starts at the grasp pose (the selector's reduced world,
+  /// where the arm's reach is checked kinematically instead).
+  double reach = 0.3;
+  double close = 0.3;                ///< Seconds of pressure ramp to `pressure`.
+  double move = 1.2;                 ///< Seconds of motion along the DoF.
+  double hold = 0.1;                 ///< Seconds at the end, hand still closed.
+  double pressure = 1.0;             ///< Actuation pressure when closed, [0, 1].
+  int move_knots = 12;               ///< Waypoints of the move (an arc for revolute joints).
+
+  /// Total duration of the plan, seconds.
+  double Duration() const { return reach + close + move + hold; }
+};
+
+/// The configuration the move phase drives towards: the border of the observed range farther
+/// from the current configuration.
+double MoveTarget(const JointBelief& joint);
+
+/// The hand command that executes `action` under `belief`: the hand starts at the pre-grasp pose,
+/// reaches the grasp pose, closes, then follows the motion the believed joint would give the
+/// grasp frame from q to MoveTarget(belief), and holds.
+world::HandCommand PlanAction(const Action& action, const JointBelief& belief,
+                              const ActionTiming& timing);
+
+/// The believed joint of `object`'s joint `joint_index` when the whole range is known (scripted
+/// runs and tests): axis and point in the world at the object's initial configuration.
+JointBelief GroundTruthBelief(const world::ArticulatedObject& object, int joint_index);
+
+}  // namespace ipsim::robot

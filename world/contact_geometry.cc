@@ -1,0 +1,203 @@
+#include "world/contact_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "world/mesh_io.h"
+
+namespace ipsim::world {
+
+double ContactShape::BoundingRadius() const {
+  switch (kind) {
+    case Kind::kSphere:
+      return radius;
+    case Kind::kCapsule:
+      return half_length + radius;
+    case Kind::kBox:
+      return half_extents.norm();
+  }
+  return 0.0;
+}
+
+double BoxSignedDistance(const Eigen::Vector3d& half_extents, const Eigen::Vector3d& p_S,
+                         Eigen::Vector3d* gradient_S) {
+  const Eigen::Vector3d q = p_S.cwiseAbs() - half_extents;
+  const Eigen::Vector3d outside = q.cwiseMax(0.0);
+  const double outside_distance = outside.norm();
+  if (outside_distance > 0.0) {
+    if (gradient_S) {
+      *gradient_S = outside / outside_distance;
+      for (int i = 0; i < 3; ++i)
+        if (p_S[i] < 0.0) (*gradient_S)[i] = -(*gradient_S)[i];
+    }
+    return outside_distance;
+  }
+  // Inside: the nearest face is the one with the largest (least negative) q.
+  int axis = 0;
+  q.maxCoeff(&axis);
+  if (gradient_S) {
+    gradient_S->setZero();
+    (*gradient_S)[axis] = p_S[axis] < 0.0 ? -1.0 : 1.0;
+  }
+  return q[axis];
+}
+
+void ClosestSegmentParameters(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                              const Eigen::Vector3d& q0, const Eigen::Vector3d& q1, double* s,
+                              double* t) {
+  // The classic clamped solution of the 2x2 least-squares problem (Ericson, Real-Time
+  // Collision Detection, 5.1.9), written out for degenerate (point) segments too.
+  const Eigen::Vector3d d1 = p1 - p0;
+  const Eigen::Vector3d d2 = q1 - q0;
+  const Eigen::Vector3d r = p0 - q0;
+  const double a = d1.squaredNorm();
+  const double e = d2.squaredNorm();
+  const double f = d2.dot(r);
+  constexpr double kTiny = 1e-18;
+  if (a <= kTiny && e <= kTiny) {
+    *s = *t = 0.0;
+    return;
+  }
+  if (a <= kTiny) {
+    *s = 0.0;
+    *t = std::clamp(f / e, 0.0, 1.0);
+    return;
+  }
+  const double c = d1.dot(r);
+  if (e <= kTiny) {
+    *t = 0.0;
+    *s = std::clamp(-c / a, 0.0, 1.0);
+    return;
+  }
+  const double b = d1.dot(d2);
+  const double denominator = a * e - b * b;
+  *s = denominator > kTiny ? std::clamp((b * f - c * e) / denominator, 0.0, 1.0) : 0.0;
+  *t = (b * *s + f) / e;
+  if (*t < 0.0) {
+    *t = 0.0;
+    *s = std::clamp(-c / a, 0.0, 1.0);
+  } else if (*t > 1.0) {
+    *t = 1.0;
+    *s = std::clamp((b - c) / a, 0.0, 1.0);
+  }
+}
+
+namespace {
+
+using Kind = ContactShape::Kind;
+
+/// The segment of a sphere (a point) or capsule, in the world.
+void Segment(const ContactShape& shape, const Pose& X_WS, Eigen::Vector3d* a, Eigen::Vector3d* b) {
+  const Eigen::Vector3d axis = X_WS.R.col(2) * shape.half_length;
+  *a = X_WS.p - axis;
+  *b = X_WS.p + axis;
+}
+
+std::optional<ContactPoint> RoundRound(const ContactShape& a, const Pose& X_WA,
+                                       const ContactShape& b, const Pose& X_WB) {
+  Eigen::Vector3d a0, a1, b0, b1;
+  Segment(a, X_WA, &a0, &a1);
+  Segment(b, X_WB, &b0, &b1);
+  double s = 0.0, t = 0.0;
+  ClosestSegmentParameters(a0, a1, b0, b1, &s, &t);
+  const Eigen::Vector3d pa = a0 + s * (a1 - a0);
+  const Eigen::Vector3d pb = b0 + t * (b1 - b0);
+  const Eigen::Vector3d d = pa - pb;
+  const double distance = d.norm();
+  const double depth = a.radius + b.radius - distance;
+  if (depth <= 0.0) return std::nullopt;
+  // Coincident axes have no preferred normal; any is as good, pick B's x.
+  const Eigen::Vector3d n = distance > 1e-12 ? Eigen::Vector3d(d / distance) : X_WB.R.col(0);
+  return ContactPoint{pb + n * (b.radius - 0.5 * depth), n, depth};
+}
+
+/// A sphere or capsule A against a box B. The box's signed distance is convex and so is its
+/// restriction to A's segment, so a ternary search finds the segment point that dips deepest.
+std::optional<ContactPoint> RoundBox(const ContactShape& a, const Pose& X_WA,
+                                     const ContactShape& box, const Pose& X_WB) {
+  Eigen::Vector3d a0, a1;
+  Segment(a, X_WA, &a0, &a1);
+  const Pose X_BW = X_WB.inverse();
+  const Eigen::Vector3d s0 = X_BW * a0;
+  const Eigen::Vector3d s1 = X_BW * a1;
+  const auto distance_at = [&](double t) {
+    return BoxSignedDistance(box.half_extents, s0 + t * (s1 - s0), nullptr);
+  };
+  // Cheap rejection: the segment's midpoint is farther from the box than half the segment plus
+  // the radius (the box's signed distance is 1-Lipschitz).
+  if (distance_at(0.5) > a.half_length + a.radius) return std::nullopt;
+  double lo = 0.0, hi = 1.0;
+  if (a.half_length > 0.0) {
+    // Golden-section search: one new evaluation per iteration; 30 iterations shrink the bracket
+    // to 0.618^30 ~ 5e-7 of the segment, well below a micrometre for a finger segment.
+    constexpr double kInverseGolden = 0.6180339887498949;
+    double m1 = hi - kInverseGolden * (hi - lo);
+    double m2 = lo + kInverseGolden * (hi - lo);
+    double f1 = distance_at(m1);
+    double f2 = distance_at(m2);
+    for (int i = 0; i < 30; ++i) {
+      if (f1 < f2) {
+        hi = m2;
+        m2 = m1;
+        f2 = f1;
+        m1 = hi - kInverseGolden * (hi - lo);
+        f1 = distance_at(m1);
+      } else {
+        lo = m1;
+        m1 = m2;
+        f1 = f2;
+        m2 = lo + kInverseGolden * (hi - lo);
+        f2 = distance_at(m2);
+      }
+    }
+  }
+  const double t = 0.5 * (lo + hi);
+  const Eigen::Vector3d p_B = s0 + t * (s1 - s0);
+  Eigen::Vector3d n_B;
+  const double signed_distance = BoxSignedDistance(box.half_extents, p_B, &n_B);
+  const double depth = a.radius - signed_distance;
+  if (depth <= 0.0) return std::nullopt;
+  const Eigen::Vector3d n_W = X_WB.R * n_B;
+  const Eigen::Vector3d surface_W = X_WB * p_B - n_W * signed_distance;
+  return ContactPoint{surface_W - n_W * (0.5 * depth), n_W, depth};
+}
+
+}  // namespace
+
+std::optional<ContactPoint> FindContact(const ContactShape& a, const Pose& X_WA,
+                                        const ContactShape& b, const Pose& X_WB) {
+  const bool a_box = a.kind == Kind::kBox;
+  const bool b_box = b.kind == Kind::kBox;
+  if (a_box && b_box) return std::nullopt;
+  if (!a_box && !b_box) return RoundRound(a, X_WA, b, X_WB);
+  if (b_box) return RoundBox(a, X_WA, b, X_WB);
+  std::optional<ContactPoint> contact = RoundBox(b, X_WB, a, X_WA);
+  if (contact) contact->n_W = -contact->n_W;
+  return contact;
+}
+
+std::vector<ContactShape> ContactShapesOf(const Link& link) {
+  std::vector<ContactShape> shapes;
+  for (const Shape& shape : link.shapes) {
+    ContactShape contact;
+    contact.X_BS = shape.X_LG;
+    if (const auto* box = std::get_if<Box>(&shape.geometry)) {
+      contact.kind = Kind::kBox;
+      contact.half_extents = box->size / 2.0;
+    } else if (const auto* cylinder = std::get_if<Cylinder>(&shape.geometry)) {
+      contact.kind = Kind::kCapsule;
+      contact.radius = cylinder->radius;
+      contact.half_length = std::max(0.0, cylinder->length / 2.0 - cylinder->radius);
+    } else {
+      const auto& mesh = std::get<Mesh>(shape.geometry);
+      const MeshBounds bounds = ReadMeshBounds(mesh.file, mesh.scale);
+      contact.kind = Kind::kBox;
+      contact.half_extents = (bounds.max - bounds.min) / 2.0;
+      contact.X_BS = shape.X_LG * Pose{Eigen::Matrix3d::Identity(), (bounds.max + bounds.min) / 2.0};
+    }
+    shapes.push_back(contact);
+  }
+  return shapes;
+}
+
+}  // namespace ipsim::world

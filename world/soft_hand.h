@@ -1,0 +1,72 @@
+#pragma once
+
+/// @file
+/// An RBO-Hand-2-like soft hand as a pseudo-rigid model, and its command trajectory.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "world/articulated_object.h"
+#include "world/scripted_interaction.h"
+
+namespace ipsim::world {
+
+/// Parameters of the soft hand. The hand frame H has its origin at the centre of the palm's
+/// contact face, z_H out of that face (the approach direction), y_H along the fingers and x_H
+/// across them. Fingers leave the palm's +y edge, the opposing thumb its -y edge; every finger is
+/// a chain of capsule segments on pin joints about x_H whose bending torque follows the actuation
+/// pressure, so that pressure curls all of them towards +z_H and they wrap around what lies in
+/// front of the palm.
+///
+/// Sources: dimensions and mass follow the RBO Hand 2 (Deimel and Brock, IJRR 2016: PneuFlex
+/// actuators about 9 cm long and 2 cm wide, a whole hand of about 180 g); the pseudo-rigid joint
+/// stiffness, damping and full-pressure torque are those of the reference scene in
+/// shared/notes/simulation-cost.md (0.5 N m/rad, 0.01 N m s/rad, 0.3 N m), which give a
+/// free finger's equilibrium curl of 3 x 0.6 rad at full pressure, like a PneuFlex finger's.
+/// Contact stiffness is Hertzian for silicone (E about 1 MPa) on wood with a 9 mm radius.
+struct SoftHandDescription {
+  Eigen::Vector3d palm_size = Eigen::Vector3d(0.09, 0.10, 0.03);  ///< x, y, z edges, metres.
+  double palm_mass = 0.10;                                        ///< kg.
+  int fingers = 3;                   ///< Fingers on the +y edge, spaced along x.
+  double finger_spacing = 0.03;      ///< Metres between neighbouring fingers.
+  int segments = 3;                  ///< Segments per finger and thumb.
+  double segment_length = 0.03;      ///< Metres.
+  double segment_radius = 0.009;     ///< Metres.
+  double segment_mass = 0.01;        ///< kg.
+  double joint_stiffness = 0.5;      ///< N m/rad, per pseudo-joint.
+  double joint_damping = 0.01;       ///< N m s/rad.
+  double full_pressure_torque = 0.6; ///< Bending torque per joint at pressure 1, N m.
+  double joint_lower = -0.3;         ///< Pseudo-joint range, rad (a finger bends backwards little).
+  double joint_upper = 1.6;
+
+  // Contact between the hand and the object (Hertz + Hunt-Crossley + regularized Coulomb).
+  double contact_stiffness = 1.5e5;     ///< N / m^1.5.
+  double contact_dissipation = 1.0;     ///< s/m.
+  double contact_friction = 0.9;        ///< Coefficient, silicone on wood.
+  double friction_transition_velocity = 0.02;  ///< m/s.
+
+  // The wrist: the palm follows its commanded pose through a spatial spring-damper, standing in
+  // for the arm's Cartesian compliance (the arm itself is simulated separately).
+  double drive_stiffness = 2000.0;          ///< N/m.
+  double drive_damping = 60.0;              ///< N s/m.
+  double drive_rotational_stiffness = 40.0; ///< N m/rad.
+  double drive_rotational_damping = 1.0;    ///< N m s/rad.
+};
+
+/// Checks the description; returns "" or a message naming the first bad field.
+std::string Validate(const SoftHandDescription& hand);
+
+/// What the hand is told to do over time: the commanded hand pose X_WH (piecewise linear in
+/// position, spherical-linear in rotation between knots, held outside them) and the actuation
+/// pressure in [0, 1] (piecewise linear).
+struct HandCommand {
+  std::vector<double> times;   ///< Strictly increasing, seconds.
+  std::vector<Pose> X_WH;      ///< One pose per time.
+  Profile pressure;
+
+  /// The commanded pose at time t, and its spatial velocity (angular w_WH, linear v_WH).
+  void At(double t, Pose* X_WH_t, Eigen::Vector3d* w_WH, Eigen::Vector3d* v_WH) const;
+};
+
+}  // namespace ipsim::world

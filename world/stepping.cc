@@ -1,0 +1,168 @@
+#include "world/stepping.h"
+
+#include <cmath>
+
+namespace ipsim::world {
+namespace {
+
+bool AllFinite(const SimTK::Vector& v) {
+  for (int i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
+/// Kinetic energy above which a scene of this testbed's scale has certainly blown up.
+constexpr double kDivergedKineticEnergy = 1e6;  // J
+
+}  // namespace
+
+std::string ValidateSettings(const SimulationSettings& settings) {
+  if (!(settings.duration > 0.0) || !std::isfinite(settings.duration))
+    return "duration: must be positive";
+  if (!(settings.report_interval > 0.0) || !std::isfinite(settings.report_interval))
+    return "report_interval: must be positive";
+  if (!settings.gravity_W.allFinite()) return "gravity: not finite";
+  const IntegratorSettings& integrator = settings.integrator;
+  if (!(integrator.accuracy > 0.0 && integrator.accuracy < 1.0))
+    return "integrator.accuracy: must lie in (0, 1)";
+  if (!(integrator.max_step > 0.0)) return "integrator.max_step: must be positive";
+  if (integrator.max_steps <= 0) return "integrator.max_steps: must be positive";
+  return "";
+}
+
+std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& system,
+                                                  const IntegratorSettings& settings) {
+  std::unique_ptr<SimTK::Integrator> integrator;
+  switch (settings.type) {
+    case IntegratorType::kCpodes:
+      integrator = std::make_unique<SimTK::CPodesIntegrator>(system, SimTK::CPodes::BDF,
+                                                             SimTK::CPodes::Newton);
+      break;
+    case IntegratorType::kRungeKuttaMerson:
+      integrator = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
+      break;
+    case IntegratorType::kRungeKutta3:
+      integrator = std::make_unique<SimTK::RungeKutta3Integrator>(system);
+      break;
+    case IntegratorType::kRungeKuttaFeldberg:
+      integrator = std::make_unique<SimTK::RungeKuttaFeldbergIntegrator>(system);
+      break;
+    case IntegratorType::kSemiExplicitEuler2:
+      integrator = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
+      break;
+    case IntegratorType::kVerlet:
+      integrator = std::make_unique<SimTK::VerletIntegrator>(system);
+      break;
+  }
+  integrator->setAccuracy(settings.accuracy);
+  integrator->setMaximumStepSize(settings.max_step);
+  // Our events switch constraints on and off; the integrator must re-project afterwards.
+  integrator->setProjectEveryStep(false);
+  return integrator;
+}
+
+SteppingOutcome StepAndRecord(const SimTK::MultibodySystem& system, const SimTK::State& initial,
+                              const SimulationSettings& settings,
+                              const std::function<void(const SimTK::State&)>& record,
+                              const ProgressCallback& progress) {
+  SteppingOutcome outcome;
+  const auto diverged = [&](const std::string& why) {
+    outcome.status = SimulationStatus::kDiverged;
+    outcome.message = why;
+  };
+  std::unique_ptr<SimTK::Integrator> integrator = MakeIntegrator(system, settings.integrator);
+  SimTK::TimeStepper stepper(system, *integrator);
+  try {
+    stepper.initialize(initial);
+    record(integrator->getState());
+    const long reports =
+        std::lround(std::ceil(settings.duration / settings.report_interval - 1e-9));
+    for (long r = 1; r <= reports; ++r) {
+      const double t = std::min(settings.duration, r * settings.report_interval);
+      stepper.stepTo(t);
+      const SimTK::State& now = integrator->getState();
+      const std::string at = " at t = " + std::to_string(now.getTime()) + " s";
+      if (!AllFinite(now.getY())) {
+        diverged("non-finite state" + at);
+        break;
+      }
+      record(now);
+      if (progress &&
+          (std::floor(now.getTime()) > std::floor(now.getTime() - settings.report_interval) ||
+           r == reports))
+        progress(now.getTime());
+      if (system.calcKineticEnergy(now) > kDivergedKineticEnergy) {
+        diverged("kinetic energy blew up" + at);
+        break;
+      }
+      if (integrator->getNumStepsTaken() > settings.integrator.max_steps) {
+        diverged("step budget of " + std::to_string(settings.integrator.max_steps) + " spent" +
+                 at);
+        break;
+      }
+    }
+  } catch (const std::exception& e) {
+    diverged(std::string("integrator failure: ") + e.what());
+  }
+  outcome.end_time = integrator->getTime();
+  outcome.steps = integrator->getNumStepsTaken();
+  outcome.realizations = integrator->getNumRealizations();
+  return outcome;
+}
+
+JointRecorder::JointRecorder(const SimbodyObject& object)
+    : object_(object), movable_(object.object().MovableJoints()) {
+  for (int j : movable_) {
+    const Joint& joint = object.object().joints[j];
+    JointOutcome outcome;
+    outcome.name = joint.name;
+    outcome.type = joint.type;
+    outcome.min_q = outcome.max_q = joint.q0;
+    outcomes_.push_back(outcome);
+  }
+}
+
+void JointRecorder::AppendColumns(std::vector<std::string>* columns) const {
+  for (int j : movable_)
+    for (const char* prefix : {"q_", "qdot_", "friction_", "mode_"})
+      columns->push_back(prefix + object_.object().joints[j].name);
+}
+
+void JointRecorder::Sample(const SimTK::State& state, std::vector<double>* row) {
+  for (size_t k = 0; k < movable_.size(); ++k) {
+    const int j = movable_[k];
+    const double q = object_.JointQ(state, j);
+    const double u = object_.JointU(state, j);
+    const StickSlipFriction* friction = object_.Friction(j);
+    row->push_back(q);
+    row->push_back(u);
+    row->push_back(friction ? friction->FrictionForce(state) : 0.0);
+    row->push_back(friction ? friction->SlidingDirection(state) : (u > 0.0) - (u < 0.0));
+    JointOutcome& outcome = outcomes_[k];
+    outcome.final_q = q;
+    outcome.final_qdot = u;
+    outcome.min_q = std::min(outcome.min_q, q);
+    outcome.max_q = std::max(outcome.max_q, q);
+    outcome.max_abs_qdot = std::max(outcome.max_abs_qdot, std::abs(u));
+  }
+}
+
+std::vector<JointOutcome> JointRecorder::Finish(
+    const std::vector<FrictionTransition>& transitions) const {
+  std::vector<JointOutcome> outcomes = outcomes_;
+  for (const FrictionTransition& transition : transitions) {
+    for (size_t k = 0; k < movable_.size(); ++k) {
+      if (movable_[k] != transition.joint) continue;
+      JointOutcome& outcome = outcomes[k];
+      if (transition.to_sliding) {
+        ++outcome.breakaways;
+        if (!outcome.breakaway_time) outcome.breakaway_time = transition.time;
+      } else {
+        ++outcome.rests;
+      }
+    }
+  }
+  return outcomes;
+}
+
+}  // namespace ipsim::world

@@ -1,0 +1,65 @@
+#pragma once
+
+/// @file
+/// What every simulation of the world shares: integrator construction, stepping to report times
+/// with divergence checks, and recording the object's joints. World-internal; exposes Simbody.
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Simbody.h>
+
+#include "world/joint_friction.h"
+#include "world/simbody_object.h"
+#include "world/simulation.h"
+
+namespace ipsim::world {
+
+/// Checks simulation settings; returns "" or a message with the key relative to "simulation.".
+std::string ValidateSettings(const SimulationSettings& settings);
+
+/// The integrator `settings` ask for, on `system`.
+std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& system,
+                                                  const IntegratorSettings& settings);
+
+/// How a stepped simulation ended.
+struct SteppingOutcome {
+  SimulationStatus status = SimulationStatus::kOk;
+  std::string message;
+  double end_time = 0.0;
+  long steps = 0;
+  long realizations = 0;
+};
+
+/// Integrates `system` from `initial` to settings.duration, calling `record` at t = 0 and at every
+/// report time, and `progress` about once per simulated second. Stops early, recording why, on a
+/// non-finite state, a kinetic-energy blow-up, an integrator failure or a spent step budget.
+SteppingOutcome StepAndRecord(const SimTK::MultibodySystem& system, const SimTK::State& initial,
+                              const SimulationSettings& settings,
+                              const std::function<void(const SimTK::State&)>& record,
+                              const ProgressCallback& progress);
+
+/// Records the object's movable joints: the columns q_, qdot_, friction_ and mode_ per joint, and
+/// their JointOutcome.
+class JointRecorder {
+ public:
+  explicit JointRecorder(const SimbodyObject& object);
+
+  /// Appends the column names for every movable joint.
+  void AppendColumns(std::vector<std::string>* columns) const;
+
+  /// Appends the values at `state` (realized to Acceleration) and updates the outcomes.
+  void Sample(const SimTK::State& state, std::vector<double>* row);
+
+  /// The outcomes, with breakaway times and counts taken from `transitions`.
+  std::vector<JointOutcome> Finish(const std::vector<FrictionTransition>& transitions) const;
+
+ private:
+  const SimbodyObject& object_;
+  std::vector<int> movable_;
+  std::vector<JointOutcome> outcomes_;
+};
+
+}  // namespace ipsim::world
