@@ -19,10 +19,10 @@ namespace ipsim::robot {
 /// in scripted runs. World frame.
 struct JointBelief {
   world::JointType type = world::JointType::kPrismatic;
-  Eigen::Vector3d axis_W = Eigen::Vector3d::UnitX();    ///< Unit; positive q moves along it.
-  Eigen::Vector3d point_W = Eigen::Vector3d::Zero();    ///< A point on a revolute axis.
-  double q = 0.0;                                       ///< Current configuration.
-  double range_lower = 0.0;  ///< Borders of the range observed so far.
+  Eigen::Vector3d axis_W = Eigen::Vector3d::UnitX();  ///< Unit; positive q moves along it.
+  Eigen::Vector3d point_W = Eigen::Vector3d::Zero();  ///< A point on a revolute axis.
+  double q = 0.0;                                     ///< Current configuration.
+  double range_lower = 0.0;                           ///< Borders of the range observed so far.
   double range_upper = 0.0;
 };
 
@@ -40,11 +40,11 @@ struct ActionTiming {
   /// Seconds from pre-grasp to grasp; 0 starts at the grasp pose (the selector's reduced world,
   /// where the arm's reach is checked kinematically instead).
   double reach = 0.3;
-  double close = 0.3;                ///< Seconds of pressure ramp to `pressure`.
-  double move = 1.2;                 ///< Seconds of motion along the DoF.
-  double hold = 0.1;                 ///< Seconds at the end, hand still closed.
-  double pressure = 1.0;             ///< Actuation pressure when closed, [0, 1].
-  int move_knots = 12;               ///< Waypoints of the move (an arc for revolute joints).
+  double close = 0.3;     ///< Seconds of pressure ramp to `pressure`.
+  double move = 1.2;      ///< Seconds of motion along the DoF.
+  double hold = 0.1;      ///< Seconds at the end, hand still closed.
+  double pressure = 1.0;  ///< Actuation pressure when closed, [0, 1].
+  int move_knots = 12;    ///< Waypoints of the move (an arc for revolute joints).
 
   /// Total duration of the plan, seconds.
   double Duration() const { return reach + close + move + hold; }

@@ -19,9 +19,9 @@ world:
         mass: 3.0
         shapes:
           - {box: {size: [0.02, 0.48, 0.76]}, origin: {xyz: [-0.01, -0.24, 0.0]}}    # leaf
-          - {cylinder: {radius: 0.01, length: 0.12}, origin: {xyz: [-0.05, -0.42, 0.0]}}  # bar
-          - {cylinder: {radius: 0.006, length: 0.03}, origin: {xyz: [-0.035, -0.42, 0.04], rpy_deg: [0, 90, 0]}}
-          - {cylinder: {radius: 0.006, length: 0.03}, origin: {xyz: [-0.035, -0.42, -0.04], rpy_deg: [0, 90, 0]}}
+          - {cylinder: {radius: 0.01, length: 0.14}, origin: {xyz: [-0.05, -0.42, 0.0]}}  # bar
+          - {cylinder: {radius: 0.006, length: 0.03}, origin: {xyz: [-0.035, -0.42, 0.06], rpy_deg: [0, 90, 0]}}
+          - {cylinder: {radius: 0.006, length: 0.03}, origin: {xyz: [-0.035, -0.42, -0.06], rpy_deg: [0, 90, 0]}}
     joints:
       - name: door_hinge
         type: revolute

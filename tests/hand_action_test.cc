@@ -2,10 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
-#include <cstdio>
-#include <cstdlib>
-
 #include <Eigen/Geometry>
 
 #include "app/scenario.h"
@@ -25,13 +21,14 @@ world::SimulationSettings HandSettings(double duration) {
   settings.duration = duration;
   settings.report_interval = 0.01;
   settings.integrator.type = world::IntegratorType::kCpodes;
-  settings.integrator.accuracy = std::getenv("ACC") ? std::atof(std::getenv("ACC")) : 1e-3;
+  settings.integrator.accuracy = 1e-2;
   settings.integrator.max_step = 0.01;
   return settings;
 }
 
 /// A hook grasp of a horizontal bar handle along world y, approaching along +x: the bar lies just
-/// beyond the fingers' roots, in front of the palm, so that curling fingers wrap over and behind it.
+/// beyond the fingers' roots, in front of the palm, so that curling fingers wrap over and behind
+/// it.
 Action BarGrasp(const Eigen::Vector3d& p_W_bar, double bar_radius, double bar_height_in_hand) {
   Action action;
   Eigen::Matrix3d R;
@@ -44,37 +41,109 @@ Action BarGrasp(const Eigen::Vector3d& p_W_bar, double bar_radius, double bar_he
   return action;
 }
 
-void Dump(const world::HandSimulationResult& result, const char* path) {
-  FILE* f = std::fopen(path, "w");
-  if (!f) return;
-  for (size_t c = 0; c < result.series.columns.size(); ++c)
-    std::fprintf(f, "%s%s", c ? "," : "", result.series.columns[c].c_str());
-  std::fprintf(f, "\n");
-  for (const auto& row : result.series.rows) {
-    for (size_t c = 0; c < row.size(); ++c) std::fprintf(f, "%s%.6g", c ? "," : "", row[c]);
-    std::fprintf(f, "\n");
-  }
-  std::fclose(f);
-}
-
 TEST(HandAction, HandleGraspOpensTheDrawer) {
   const world::ArticulatedObject drawer = ShippedObject("drawer");
   const JointBelief belief = GroundTruthBelief(drawer, 0);
   const Action action = BarGrasp(Eigen::Vector3d(0.94, 0.0, 0.675), 0.01, 0.065);
   ActionTiming timing;
-  if (std::getenv("NOREACH")) { timing.reach = 0; timing.hold = 0; }
   const world::HandCommand command = PlanAction(action, belief, timing);
-  const auto t0 = std::chrono::steady_clock::now();
-  world::SoftHandDescription hand;
-  if (std::getenv("VT")) hand.friction_transition_velocity = std::atof(std::getenv("VT"));
-  const auto result = world::SimulateHandOnObject(drawer, hand, command,
+  const auto result = world::SimulateHandOnObject(drawer, world::SoftHandDescription{}, command,
                                                   HandSettings(timing.Duration()));
-  std::printf("wall %g ms\n", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  Dump(result, "/tmp/handexp/drawer.csv");
   ASSERT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
-  std::printf("drawer: q=%g steps=%ld realizations=%ld\n", result.joints[0].final_q, result.steps,
-              result.realizations);
   EXPECT_GE(result.joints[0].final_q, 0.2);
+}
+
+TEST(HandAction, HandleGraspOpensTheDoor) {
+  const world::ArticulatedObject door = ShippedObject("door");
+  const JointBelief belief = GroundTruthBelief(door, 0);
+  // The vertical bar handle: hand x along world z, approach +x, fingers towards -y.
+  Action action;
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d::UnitZ();
+  R.col(2) = Eigen::Vector3d::UnitX();
+  R.col(1) = R.col(2).cross(R.col(0));
+  action.X_WG.R = R;
+  const Eigen::Vector3d p_W_bar(0.95, -0.17, 0.4);
+  action.X_WG.p = p_W_bar - R.col(2) * (0.01 + 0.013) - R.col(1) * 0.065;
+  action.approach_W = R.col(2);
+  ActionTiming timing;
+  const world::HandCommand command = PlanAction(action, belief, timing);
+  const auto result = world::SimulateHandOnObject(door, world::SoftHandDescription{}, command,
+                                                  HandSettings(timing.Duration()));
+  ASSERT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
+  EXPECT_GE(result.joints[0].final_q, 0.5);
+}
+
+TEST(HandAction, PushOnTheWrongSideOfTheDoorSlipsOff) {
+  // A push frame on the door's outer face cannot pull the door open: the hand must come away and
+  // leave the door shut rather than drag it along.
+  const world::ArticulatedObject door = ShippedObject("door");
+  Action action;
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d::UnitZ();
+  R.col(2) = Eigen::Vector3d::UnitX();
+  R.col(1) = R.col(2).cross(R.col(0));
+  action.X_WG.R = R;
+  action.X_WG.p = Eigen::Vector3d(0.98 - 0.002, -0.02, 0.4);  // On the leaf, between its handle
+  action.approach_W = R.col(2);                               // and its hinge.
+  ActionTiming timing;
+  const auto result = world::SimulateHandOnObject(
+      door, world::SoftHandDescription{}, PlanAction(action, GroundTruthBelief(door, 0), timing),
+      HandSettings(timing.Duration()));
+  ASSERT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
+  EXPECT_LT(std::abs(result.joints[0].final_q), 0.01);
+  EXPECT_EQ(result.series.rows.back()[result.series.FindColumn("contacts")], 0.0);
+}
+
+/// The shipped drawer with room above its front (the cabinet's top raised by 10 cm) so that the
+/// fingers can hook over the front's top edge, and with the given friction.
+world::ArticulatedObject OpenTopDrawer(double stiction, double kinetic) {
+  world::ArticulatedObject drawer = ShippedObject("drawer");
+  world::Link& cabinet = drawer.links[drawer.FindLink("cabinet")];
+  for (world::Shape& shape : cabinet.shapes)
+    if (shape.X_LG.p.z() > 0.7) shape.X_LG.p.z() += 0.10;
+  drawer.joints[0].friction = {stiction, kinetic, 0.0};
+  return drawer;
+}
+
+/// Fingers over the top edge of the drawer's front, curling into the drawer.
+Action EdgeGrasp() {
+  Action action;
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d::UnitY();
+  R.col(1) = Eigen::Vector3d::UnitZ();
+  R.col(2) = Eigen::Vector3d::UnitX();
+  action.X_WG.R = R;
+  // Front face at x = 0.98, top edge at z = 0.77: the finger roots 1.5 cm above the edge.
+  action.X_WG.p = Eigen::Vector3d(0.975, 0.0, 0.77 + 0.015 - 0.05);
+  action.approach_W = R.col(2);
+  return action;
+}
+
+TEST(HandAction, EdgeGraspOpensALightDrawer) {
+  const world::ArticulatedObject drawer = OpenTopDrawer(1.0, 0.5);
+  ActionTiming timing;
+  const auto result =
+      world::SimulateHandOnObject(drawer, world::SoftHandDescription{},
+                                  PlanAction(EdgeGrasp(), GroundTruthBelief(drawer, 0), timing),
+                                  HandSettings(timing.Duration()));
+  ASSERT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
+  EXPECT_GE(result.joints[0].final_q, 0.2);
+}
+
+TEST(HandAction, EdgeGraspSlipsOffAHeavyDrawer) {
+  // A filled drawer: 40 N to break it loose, more than the fingers' hook can hold.
+  const world::ArticulatedObject drawer = OpenTopDrawer(40.0, 20.0);
+  ActionTiming timing;
+  const auto result =
+      world::SimulateHandOnObject(drawer, world::SoftHandDescription{},
+                                  PlanAction(EdgeGrasp(), GroundTruthBelief(drawer, 0), timing),
+                                  HandSettings(timing.Duration()));
+  ASSERT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
+  EXPECT_LT(result.joints[0].final_q, 0.01);
+  // The hand ends where it was commanded, off the drawer: it slipped, nothing dragged it along.
+  const auto& last = result.series.rows.back();
+  EXPECT_EQ(last[result.series.FindColumn("contacts")], 0.0);
 }
 
 }  // namespace

@@ -193,7 +193,8 @@ std::vector<ContactShape> ContactShapesOf(const Link& link) {
       const MeshBounds bounds = ReadMeshBounds(mesh.file, mesh.scale);
       contact.kind = Kind::kBox;
       contact.half_extents = (bounds.max - bounds.min) / 2.0;
-      contact.X_BS = shape.X_LG * Pose{Eigen::Matrix3d::Identity(), (bounds.max + bounds.min) / 2.0};
+      contact.X_BS =
+          shape.X_LG * Pose{Eigen::Matrix3d::Identity(), (bounds.max + bounds.min) / 2.0};
     }
     shapes.push_back(contact);
   }

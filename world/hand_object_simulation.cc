@@ -3,6 +3,7 @@
 #include <cmath>
 #include <memory>
 #include <stdexcept>
+#include <tuple>
 
 #include <Simbody.h>
 
@@ -25,22 +26,21 @@ Inertial CapsuleAlongY(double mass, double length, double radius, double sign) {
   inertial.mass = mass;
   inertial.p_LoLcm_L = Eigen::Vector3d(0.0, sign * length / 2.0, 0.0);
   const double transverse = mass * (3.0 * radius * radius + length * length) / 12.0;
-  inertial.I_Lcm_L = Eigen::Vector3d(transverse, mass * radius * radius / 2.0, transverse)
-                         .asDiagonal();
+  inertial.I_Lcm_L =
+      Eigen::Vector3d(transverse, mass * radius * radius / 2.0, transverse).asDiagonal();
   return inertial;
 }
 
 /// Adds the palm (a free body) and the finger chains.
-HandBodies AddHand(SimTK::SimbodyMatterSubsystem& matter, SimTK::GeneralForceSubsystem& forces,
-                   const SoftHandDescription& hand) {
+HandBodies AddHand(SimTK::SimbodyMatterSubsystem& matter, const SoftHandDescription& hand) {
   HandBodies bodies;
   Inertial palm;
   palm.mass = hand.palm_mass;
   palm.p_LoLcm_L = Eigen::Vector3d(0.0, 0.0, -hand.palm_size.z() / 2.0);
   const Eigen::Vector3d s2 = hand.palm_size.cwiseProduct(hand.palm_size);
-  palm.I_Lcm_L = (hand.palm_mass / 12.0 *
-                  Eigen::Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()))
-                     .asDiagonal();
+  palm.I_Lcm_L =
+      (hand.palm_mass / 12.0 * Eigen::Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()))
+          .asDiagonal();
   bodies.palm = SimTK::MobilizedBody::Free(matter.updGround(), SimTK::Transform(), ToBody(palm),
                                            SimTK::Transform());
 
@@ -64,15 +64,6 @@ HandBodies AddHand(SimTK::SimbodyMatterSubsystem& matter, SimTK::GeneralForceSub
     for (int s = 0; s < hand.segments; ++s) {
       SimTK::MobilizedBody::Pin segment(parent, ToTransform(Pose{R_HF, p_parent}), body,
                                         ToTransform(Pose{R_HF, Eigen::Vector3d::Zero()}));
-      SimTK::Force::MobilityLinearSpring(forces, segment, SimTK::MobilizerQIndex(0),
-                                         hand.joint_stiffness, 0.0);
-      SimTK::Force::MobilityLinearDamper(forces, segment, SimTK::MobilizerUIndex(0),
-                                         hand.joint_damping);
-      // A stiff stop an order of magnitude above the bending spring keeps the pseudo-joints in
-      // the range a PneuFlex finger bends through.
-      SimTK::Force::MobilityLinearStop(forces, segment, SimTK::MobilizerQIndex(0),
-                                       20.0 * hand.joint_stiffness, 1.0, hand.joint_lower,
-                                       hand.joint_upper);
       bodies.segments.push_back(segment);
       parent = segment;
       p_parent = Eigen::Vector3d(0.0, chain.sign * hand.segment_length, 0.0);
@@ -81,18 +72,33 @@ HandBodies AddHand(SimTK::SimbodyMatterSubsystem& matter, SimTK::GeneralForceSub
   return bodies;
 }
 
-/// The pneumatic actuation: the same bending torque, proportional to pressure, at every joint.
-/// One element for all joints keeps the per-realization overhead low.
-class FingerActuation : public SimTK::Force::Custom::Implementation {
+/// The finger pseudo-joints: bending spring, damper, range stop and the pneumatic actuation (the
+/// same bending torque, proportional to pressure, at every joint). One force element for all
+/// joints instead of four Simbody elements per joint keeps the per-realization overhead low.
+class FingerJoints : public SimTK::Force::Custom::Implementation {
  public:
-  FingerActuation(std::vector<SimTK::MobilizedBody> segments, Profile pressure, double torque)
-      : segments_(std::move(segments)), pressure_(std::move(pressure)), torque_(torque) {}
+  FingerJoints(std::vector<SimTK::MobilizedBody> segments, Profile pressure,
+               const SoftHandDescription& hand)
+      : segments_(std::move(segments)), pressure_(std::move(pressure)), hand_(hand) {}
 
   void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>&,
                  SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector& mobility_forces) const override {
-    const double tau = torque_ * std::clamp(pressure_(state.getTime()), 0.0, 1.0);
-    for (const SimTK::MobilizedBody& segment : segments_)
+    const double actuation =
+        hand_.full_pressure_torque * std::clamp(pressure_(state.getTime()), 0.0, 1.0);
+    // A stiff stop an order of magnitude above the bending spring keeps the pseudo-joints in the
+    // range a PneuFlex finger bends through.
+    const double stop_stiffness = 20.0 * hand_.joint_stiffness;
+    for (const SimTK::MobilizedBody& segment : segments_) {
+      const double q = segment.getOneQ(state, SimTK::MobilizerQIndex(0));
+      const double u = segment.getOneU(state, SimTK::MobilizerUIndex(0));
+      double tau = actuation - hand_.joint_stiffness * q - hand_.joint_damping * u;
+      // Hunt-Crossley stop (dissipation 1 s/rad) that never pulls.
+      if (q > hand_.joint_upper)
+        tau -= stop_stiffness * (q - hand_.joint_upper) * std::max(0.0, 1.0 + u);
+      if (q < hand_.joint_lower)
+        tau += stop_stiffness * (hand_.joint_lower - q) * std::max(0.0, 1.0 - u);
       segment.applyOneMobilityForce(state, SimTK::MobilizerUIndex(0), tau, mobility_forces);
+    }
   }
   SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0.0; }
   bool dependsOnlyOnPositions() const override { return false; }
@@ -100,7 +106,7 @@ class FingerActuation : public SimTK::Force::Custom::Implementation {
  private:
   std::vector<SimTK::MobilizedBody> segments_;
   Profile pressure_;
-  double torque_;
+  SoftHandDescription hand_;
 };
 
 /// The wrist: a spatial spring-damper pulling the palm's frame towards the commanded hand pose.
@@ -118,8 +124,8 @@ class WristDrive : public SimTK::Force::Custom::Implementation {
     const Pose X_WP = ToPose(palm_.getBodyTransform(state));
     const SimTK::SpatialVec& V_WP = palm_.getBodyVelocity(state);
     const Eigen::AngleAxisd error(X_WT.R * X_WP.R.transpose());
-    *force_W = hand_.drive_stiffness * (X_WT.p - X_WP.p) +
-               hand_.drive_damping * (v_WT - ToEigen(V_WP[1]));
+    *force_W =
+        hand_.drive_stiffness * (X_WT.p - X_WP.p) + hand_.drive_damping * (v_WT - ToEigen(V_WP[1]));
     *torque_W = hand_.drive_rotational_stiffness * error.angle() * error.axis() +
                 hand_.drive_rotational_damping * (w_WT - ToEigen(V_WP[0]));
   }
@@ -128,8 +134,7 @@ class WristDrive : public SimTK::Force::Custom::Implementation {
                  SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const override {
     Eigen::Vector3d torque_W, force_W;
     Wrench(state, &torque_W, &force_W);
-    palm_.applyBodyForce(state, SimTK::SpatialVec(ToVec3(torque_W), ToVec3(force_W)),
-                         body_forces);
+    palm_.applyBodyForce(state, SimTK::SpatialVec(ToVec3(torque_W), ToVec3(force_W)), body_forces);
   }
   SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0.0; }
   bool dependsOnlyOnPositions() const override { return false; }
@@ -158,7 +163,8 @@ class HandObjectContact : public SimTK::Force::Custom::Implementation {
       for (size_t b = 0; b < object_.size(); ++b)
         if (!(hand_[a].shape.kind == ContactShape::Kind::kBox &&
               object_[b].shape.kind == ContactShape::Kind::kBox))
-          pairs_.emplace_back(a, b);
+          pairs_.emplace_back(a, b,
+                              hand_[a].shape.BoundingRadius() + object_[b].shape.BoundingRadius());
   }
 
   /// The number of touching pairs at `state`.
@@ -173,8 +179,8 @@ class HandObjectContact : public SimTK::Force::Custom::Implementation {
     ForEachContact(state, [&](size_t a, size_t b, const ContactPoint& contact) {
       const SimTK::MobilizedBody& body_a = hand_[a].body;
       const SimTK::MobilizedBody& body_b = object_[b].body;
-      const Eigen::Vector3d v_rel = StationVelocity(state, body_a, contact.p_W) -
-                                    StationVelocity(state, body_b, contact.p_W);
+      const Eigen::Vector3d v_rel =
+          StationVelocity(state, body_a, contact.p_W) - StationVelocity(state, body_b, contact.p_W);
       const double separation_rate = v_rel.dot(contact.n_W);
       double normal = params_.contact_stiffness * contact.depth * std::sqrt(contact.depth) *
                       (1.0 - 1.5 * params_.contact_dissipation * separation_rate);
@@ -203,8 +209,7 @@ class HandObjectContact : public SimTK::Force::Custom::Implementation {
       hand_poses[a] = ToPose(hand_[a].body.getBodyTransform(state)) * hand_[a].shape.X_BS;
     for (size_t b = 0; b < object_.size(); ++b)
       object_poses[b] = ToPose(object_[b].body.getBodyTransform(state)) * object_[b].shape.X_BS;
-    for (const auto& [a, b] : pairs_) {
-      const double reach = hand_[a].shape.BoundingRadius() + object_[b].shape.BoundingRadius();
+    for (const auto& [a, b, reach] : pairs_) {
       if ((hand_poses[a].p - object_poses[b].p).squaredNorm() > reach * reach) continue;
       const std::optional<ContactPoint> contact =
           FindContact(hand_[a].shape, hand_poses[a], object_[b].shape, object_poses[b]);
@@ -230,7 +235,7 @@ class HandObjectContact : public SimTK::Force::Custom::Implementation {
 
   std::vector<BodyShape> hand_;
   std::vector<BodyShape> object_;
-  std::vector<std::pair<size_t, size_t>> pairs_;
+  std::vector<std::tuple<size_t, size_t, double>> pairs_;  // Hand shape, object shape, reach.
   SoftHandDescription params_;
   // Scratch space reused across evaluations (one simulation runs on one thread).
   mutable std::vector<Pose> hand_poses_, object_poses_;
@@ -265,7 +270,8 @@ std::vector<BodyShape> HandShapes(const HandBodies& bodies, const SoftHandDescri
     capsule.kind = ContactShape::Kind::kCapsule;
     capsule.radius = hand.segment_radius;
     capsule.half_length = std::max(0.0, hand.segment_length / 2.0 - hand.segment_radius / 2.0);
-    capsule.X_BS = Pose{R_BS, Eigen::Vector3d(0.0, (thumb ? -1.0 : 1.0) * hand.segment_length / 2.0, 0.0)};
+    capsule.X_BS =
+        Pose{R_BS, Eigen::Vector3d(0.0, (thumb ? -1.0 : 1.0) * hand.segment_length / 2.0, 0.0)};
     shapes.push_back({bodies.segments[i], capsule});
   }
   return shapes;
@@ -292,11 +298,9 @@ HandSimulationResult SimulateHandOnObject(const ArticulatedObject& object,
   SimTK::GeneralForceSubsystem forces(system);
   std::vector<FrictionTransition> transitions;
   const SimbodyObject simbody_object(system, matter, forces, object, &transitions);
-  const HandBodies bodies = AddHand(matter, forces, hand);
+  const HandBodies bodies = AddHand(matter, hand);
   SimTK::Force::Gravity(forces, matter, ToVec3(settings.gravity_W));
-  SimTK::Force::Custom(forces,
-                       new FingerActuation(bodies.segments, command.pressure,
-                                           hand.full_pressure_torque));
+  SimTK::Force::Custom(forces, new FingerJoints(bodies.segments, command.pressure, hand));
   auto* wrist = new WristDrive(bodies.palm, command, hand);
   SimTK::Force::Custom(forces, wrist);
   std::vector<BodyShape> object_shapes;
@@ -327,10 +331,10 @@ HandSimulationResult SimulateHandOnObject(const ArticulatedObject& object,
     const SimTK::Vec3& p_WH = bodies.palm.getBodyOriginLocation(s);
     Eigen::Vector3d torque_W, force_W;
     wrist->Wrench(s, &torque_W, &force_W);
-    row.insert(row.end(), {p_WH[0], p_WH[1], p_WH[2], force_W.x(), force_W.y(), force_W.z(),
-                           torque_W.x(), torque_W.y(), torque_W.z(),
-                           std::clamp(command.pressure(s.getTime()), 0.0, 1.0),
-                           static_cast<double>(contact->CountContacts(s))});
+    row.insert(row.end(),
+               {p_WH[0], p_WH[1], p_WH[2], force_W.x(), force_W.y(), force_W.z(), torque_W.x(),
+                torque_W.y(), torque_W.z(), std::clamp(command.pressure(s.getTime()), 0.0, 1.0),
+                static_cast<double>(contact->CountContacts(s))});
     for (const SimTK::MobilizedBody& segment : bodies.segments)
       row.push_back(segment.getOneQ(s, SimTK::MobilizerQIndex(0)));
     result.series.rows.push_back(std::move(row));

@@ -45,7 +45,6 @@ bool ParseIntegratorType(const std::string& name, IntegratorType* type) {
 
 namespace {
 
-
 /// Applies one scripted interaction to its link point.
 class ScriptedInteractionForce : public SimTK::Force::Custom::Implementation {
  public:

@@ -38,8 +38,8 @@ void HandCommand::At(double t, Pose* X_WH_t, Eigen::Vector3d* w_WH, Eigen::Vecto
     *X_WH_t = X_WH.back();
     return;
   }
-  const size_t i = static_cast<size_t>(std::upper_bound(times.begin(), times.end(), t) -
-                                       times.begin()) - 1;
+  const size_t i =
+      static_cast<size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
   const double dt = times[i + 1] - times[i];
   const double s = (t - times[i]) / dt;
   const Pose& A = X_WH[i];

@@ -28,30 +28,30 @@ namespace ipsim::world {
 struct SoftHandDescription {
   Eigen::Vector3d palm_size = Eigen::Vector3d(0.09, 0.10, 0.03);  ///< x, y, z edges, metres.
   double palm_mass = 0.10;                                        ///< kg.
-  int fingers = 3;                   ///< Fingers on the +y edge, spaced along x.
-  double finger_spacing = 0.03;      ///< Metres between neighbouring fingers.
-  int segments = 3;                  ///< Segments per finger and thumb.
-  double segment_length = 0.03;      ///< Metres.
-  double segment_radius = 0.009;     ///< Metres.
-  double segment_mass = 0.01;        ///< kg.
-  double joint_stiffness = 0.5;      ///< N m/rad, per pseudo-joint.
-  double joint_damping = 0.01;       ///< N m s/rad.
-  double full_pressure_torque = 0.6; ///< Bending torque per joint at pressure 1, N m.
-  double joint_lower = -0.3;         ///< Pseudo-joint range, rad (a finger bends backwards little).
+  int fingers = 3;                    ///< Fingers on the +y edge, spaced along x.
+  double finger_spacing = 0.03;       ///< Metres between neighbouring fingers.
+  int segments = 3;                   ///< Segments per finger and thumb.
+  double segment_length = 0.03;       ///< Metres.
+  double segment_radius = 0.009;      ///< Metres.
+  double segment_mass = 0.01;         ///< kg.
+  double joint_stiffness = 0.5;       ///< N m/rad, per pseudo-joint.
+  double joint_damping = 0.01;        ///< N m s/rad.
+  double full_pressure_torque = 0.6;  ///< Bending torque per joint at pressure 1, N m.
+  double joint_lower = -0.3;  ///< Pseudo-joint range, rad (a finger bends backwards little).
   double joint_upper = 1.6;
 
   // Contact between the hand and the object (Hertz + Hunt-Crossley + regularized Coulomb).
-  double contact_stiffness = 1.5e5;     ///< N / m^1.5.
-  double contact_dissipation = 1.0;     ///< s/m.
-  double contact_friction = 0.9;        ///< Coefficient, silicone on wood.
+  double contact_stiffness = 1.5e5;            ///< N / m^1.5.
+  double contact_dissipation = 1.0;            ///< s/m.
+  double contact_friction = 0.9;               ///< Coefficient, silicone on wood.
   double friction_transition_velocity = 0.02;  ///< m/s.
 
   // The wrist: the palm follows its commanded pose through a spatial spring-damper, standing in
   // for the arm's Cartesian compliance (the arm itself is simulated separately).
-  double drive_stiffness = 2000.0;          ///< N/m.
-  double drive_damping = 60.0;              ///< N s/m.
-  double drive_rotational_stiffness = 40.0; ///< N m/rad.
-  double drive_rotational_damping = 1.0;    ///< N m s/rad.
+  double drive_stiffness = 2000.0;           ///< N/m.
+  double drive_damping = 60.0;               ///< N s/m.
+  double drive_rotational_stiffness = 40.0;  ///< N m/rad.
+  double drive_rotational_damping = 1.0;     ///< N m s/rad.
 };
 
 /// Checks the description; returns "" or a message naming the first bad field.
@@ -61,8 +61,8 @@ std::string Validate(const SoftHandDescription& hand);
 /// position, spherical-linear in rotation between knots, held outside them) and the actuation
 /// pressure in [0, 1] (piecewise linear).
 struct HandCommand {
-  std::vector<double> times;   ///< Strictly increasing, seconds.
-  std::vector<Pose> X_WH;      ///< One pose per time.
+  std::vector<double> times;  ///< Strictly increasing, seconds.
+  std::vector<Pose> X_WH;     ///< One pose per time.
   Profile pressure;
 
   /// The commanded pose at time t, and its spatial velocity (angular w_WH, linear v_WH).

@@ -96,8 +96,7 @@ SteppingOutcome StepAndRecord(const SimTK::MultibodySystem& system, const SimTK:
         break;
       }
       if (integrator->getNumStepsTaken() > settings.integrator.max_steps) {
-        diverged("step budget of " + std::to_string(settings.integrator.max_steps) + " spent" +
-                 at);
+        diverged("step budget of " + std::to_string(settings.integrator.max_steps) + " spent" + at);
         break;
       }
     }
