@@ -11,6 +11,9 @@ endif()
 
 include(cmake/IpsimCompilerFlags.cmake)
 
+# Found once here: world/, robot/ and the tests build Simbody translation units.
+find_package(Simbody 3.7 REQUIRED CONFIG)
+
 find_program(IPSIM_CCACHE ccache)
 if(IPSIM_CCACHE)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${IPSIM_CCACHE})

@@ -3,9 +3,22 @@
 #include <algorithm>
 #include <chrono>
 
+#include "app/run.h"
 #include "app/scenario.h"
+#include "robot/action.h"
+#include "world/hand_object_simulation.h"
 
 namespace ipsim::app {
+
+namespace {
+
+double Median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+}  // namespace
 
 std::vector<WorldBenchmark> BenchWorld(const std::vector<std::string>& scenario_files,
                                        int repetitions) {
@@ -25,9 +38,7 @@ std::vector<WorldBenchmark> BenchWorld(const std::vector<std::string>& scenario_
       bench.simulated_seconds = result.end_time;
       bench.steps = result.steps;
     }
-    std::sort(wall_ms.begin(), wall_ms.end());
-    const size_t n = wall_ms.size();
-    bench.median_wall_ms = n % 2 ? wall_ms[n / 2] : 0.5 * (wall_ms[n / 2 - 1] + wall_ms[n / 2]);
+    bench.median_wall_ms = Median(wall_ms);
     bench.ms_per_sim_second = bench.median_wall_ms / bench.simulated_seconds;
     results.push_back(bench);
   }
@@ -44,6 +55,79 @@ nlohmann::json ToJson(const std::vector<WorldBenchmark>& results) {
                                  {"steps", bench.steps}};
   }
   return {{"benchmark", "world"}, {"scenarios", scenarios}};
+}
+
+std::vector<ActionBenchmark> BenchSimulate(int actions_per_object) {
+  struct Target {
+    const char* object;
+    Eigen::Vector3d p_W_bar;
+    Eigen::Vector3d bar_axis_W;
+  };
+  // The handles of the shipped drawer and door (see scenarios/*.yaml), at the closed position.
+  const Target targets[] = {{"drawer", {0.94, 0.0, 0.675}, Eigen::Vector3d::UnitY()},
+                            {"door", {0.95, -0.17, 0.4}, Eigen::Vector3d::UnitZ()}};
+  robot::ActionTiming timing;
+  timing.reach = 0.0;  // The selector's reduced world starts at the grasp pose.
+  timing.hold = 0.0;
+  world::SimulationSettings settings;
+  settings.duration = timing.Duration();
+  settings.report_interval = 0.05;
+  settings.integrator.type = world::IntegratorType::kCpodes;
+  settings.integrator.accuracy = 1e-2;
+  std::vector<ActionBenchmark> results;
+  for (const Target& target : targets) {
+    const world::ArticulatedObject object =
+        LoadScenario(ShippedScenarioDir() + "/" + target.object + ".yaml").object;
+    const robot::JointBelief belief = robot::GroundTruthBelief(object, 0);
+    std::vector<double> wall_ms, steps, realizations, opening;
+    for (int a = 0; a < actions_per_object; ++a) {
+      // A 5 x 4 grid of grasps: 2 cm of height in the hand, 2 cm along the handle.
+      const double height = 0.055 + 0.005 * (a % 5);
+      const double along = -0.01 + 0.02 / 3.0 * ((a / 5) % 4);
+      const robot::Action action =
+          robot::HookGrasp(target.p_W_bar + along * target.bar_axis_W, target.bar_axis_W,
+                           Eigen::Vector3d::UnitX(), 0.01, height);
+      const world::HandCommand command = robot::PlanAction(action, belief, timing);
+      const auto start = std::chrono::steady_clock::now();
+      const world::HandSimulationResult result =
+          world::SimulateHandOnObject(object, world::SoftHandDescription{}, command, settings);
+      const auto stop = std::chrono::steady_clock::now();
+      wall_ms.push_back(std::chrono::duration<double, std::milli>(stop - start).count());
+      steps.push_back(static_cast<double>(result.steps));
+      realizations.push_back(static_cast<double>(result.realizations));
+      opening.push_back(result.joints.at(0).final_q - result.joints.at(0).min_q);
+    }
+    ActionBenchmark bench;
+    bench.object = target.object;
+    bench.actions = actions_per_object;
+    bench.median_ms_per_action = Median(wall_ms);
+    bench.simulated_seconds_per_action = settings.duration;
+    bench.median_steps = Median(steps);
+    bench.median_realizations = Median(realizations);
+    bench.median_opening = Median(opening);
+    results.push_back(bench);
+  }
+  return results;
+}
+
+nlohmann::json ToJson(const std::vector<ActionBenchmark>& results) {
+  nlohmann::json objects = nlohmann::json::object();
+  std::vector<double> medians;
+  int actions = 0;
+  for (const ActionBenchmark& bench : results) {
+    objects[bench.object] = {{"median_ms_per_action", bench.median_ms_per_action},
+                             {"actions", bench.actions},
+                             {"simulated_seconds_per_action", bench.simulated_seconds_per_action},
+                             {"median_steps", bench.median_steps},
+                             {"median_realizations", bench.median_realizations},
+                             {"median_opening", bench.median_opening}};
+    medians.push_back(bench.median_ms_per_action);
+    actions += bench.actions;
+  }
+  return {{"benchmark", "simulate"},
+          {"median_ms_per_action", medians.empty() ? 0.0 : Median(medians)},
+          {"actions", actions},
+          {"objects", objects}};
 }
 
 }  // namespace ipsim::app

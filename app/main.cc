@@ -88,6 +88,21 @@ int BenchWorldCommand(bool json, int repetitions) {
   return kExitOk;
 }
 
+int BenchSimulateCommand(bool json, int actions) {
+  const std::vector<ActionBenchmark> results = BenchSimulate(actions);
+  if (json) {
+    std::cout << ToJson(results).dump() << "\n";
+    return kExitOk;
+  }
+  for (const ActionBenchmark& bench : results)
+    std::cout << bench.object << ": " << bench.median_ms_per_action << " ms per action (median of "
+              << bench.actions << ", " << bench.simulated_seconds_per_action
+              << " s simulated each, " << bench.median_steps << " steps, "
+              << bench.median_realizations << " realizations, median opening "
+              << bench.median_opening << ")\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -121,6 +136,13 @@ int main(int argc, char** argv) {
   bench_world->add_option("--repetitions", repetitions, "Runs per scenario (median reported)")
       ->check(CLI::PositiveNumber);
 
+  int actions = 20;
+  CLI::App* bench_simulate = bench->add_subcommand(
+      "simulate", "Wall time per simulated action (close + move) in the hand-object world");
+  bench_simulate->add_flag("--json", json, "Print one JSON object");
+  bench_simulate->add_option("--actions", actions, "Actions per object (median reported)")
+      ->check(CLI::PositiveNumber);
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run)
@@ -128,6 +150,7 @@ int main(int argc, char** argv) {
     if (*update) return Golden(true, golden_files);
     if (*check) return Golden(false, golden_files);
     if (*bench_world) return BenchWorldCommand(json, repetitions);
+    if (*bench_simulate) return BenchSimulateCommand(json, actions);
   } catch (const ScenarioError& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;

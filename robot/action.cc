@@ -29,6 +29,20 @@ world::Pose JointMotion(const JointBelief& joint, double dq) {
 
 }  // namespace
 
+Action HookGrasp(const Eigen::Vector3d& p_W_bar, const Eigen::Vector3d& bar_axis_W,
+                 const Eigen::Vector3d& approach_W, double bar_radius, double height_in_hand,
+                 double clearance) {
+  Action action;
+  const Eigen::Vector3d z = approach_W.normalized();
+  const Eigen::Vector3d x = (bar_axis_W - bar_axis_W.dot(z) * z).normalized();
+  action.X_WG.R.col(0) = x;
+  action.X_WG.R.col(1) = z.cross(x);
+  action.X_WG.R.col(2) = z;
+  action.X_WG.p = p_W_bar - z * (bar_radius + clearance) - z.cross(x) * height_in_hand;
+  action.approach_W = z;
+  return action;
+}
+
 world::HandCommand PlanAction(const Action& action, const JointBelief& belief,
                               const ActionTiming& timing) {
   if (!(timing.reach >= 0.0 && timing.close > 0.0 && timing.move > 0.0 && timing.hold >= 0.0))

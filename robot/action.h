@@ -50,6 +50,15 @@ struct ActionTiming {
   double Duration() const { return reach + close + move + hold; }
 };
 
+/// A hook grasp of a bar (a handle) of radius `bar_radius` centred at p_W_bar with its axis along
+/// `bar_axis_W`, approached along `approach_W` (perpendicular to the bar): the hand's x axis lies
+/// along the bar and the bar sits in front of the palm, `clearance` beyond its face and
+/// `height_in_hand` along the fingers from the palm's centre (just past the finger roots), so that
+/// curling fingers wrap over and behind it.
+Action HookGrasp(const Eigen::Vector3d& p_W_bar, const Eigen::Vector3d& bar_axis_W,
+                 const Eigen::Vector3d& approach_W, double bar_radius,
+                 double height_in_hand = 0.065, double clearance = 0.013);
+
 /// The configuration the move phase drives towards: the border of the observed range farther
 /// from the current configuration.
 double MoveTarget(const JointBelief& joint);

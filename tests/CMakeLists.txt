@@ -2,10 +2,17 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test executable per module; CTest sees every GoogleTest case on its own.
+# SIMBODY: the tests include Simbody themselves, so they build as world/ does (C++17, -UNDEBUG).
 function(ipsim_add_test_executable name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SIMBODY" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  if(ARG_SIMBODY)
+    target_link_libraries(${name} PRIVATE ${Simbody_LIBRARIES})
+    target_include_directories(${name} SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
+    set_target_properties(${name} PROPERTIES CXX_STANDARD 17)
+    target_compile_options(${name} PRIVATE -UNDEBUG)
+  endif()
   target_compile_definitions(${name} PRIVATE IPSIM_SOURCE_ROOT="${IPSIM_SOURCE_ROOT}"
                                              IPSIM_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
@@ -26,3 +33,6 @@ add_dependencies(app_tests ipsim)
 ipsim_add_test_executable(robot_tests
   SOURCES hand_action_test.cc wam_kinematics_test.cc
   LIBS ipsim_robot ipsim_app)
+ipsim_add_test_executable(robot_simbody_tests SIMBODY
+  SOURCES joint_impedance_controller_test.cc
+  LIBS ipsim_robot_sim)

@@ -26,25 +26,11 @@ world::SimulationSettings HandSettings(double duration) {
   return settings;
 }
 
-/// A hook grasp of a horizontal bar handle along world y, approaching along +x: the bar lies just
-/// beyond the fingers' roots, in front of the palm, so that curling fingers wrap over and behind
-/// it.
-Action BarGrasp(const Eigen::Vector3d& p_W_bar, double bar_radius, double bar_height_in_hand) {
-  Action action;
-  Eigen::Matrix3d R;
-  R.col(0) = Eigen::Vector3d::UnitY();
-  R.col(1) = Eigen::Vector3d::UnitZ();
-  R.col(2) = Eigen::Vector3d::UnitX();
-  action.X_WG.R = R;
-  action.X_WG.p = p_W_bar - R.col(2) * (bar_radius + 0.013) - R.col(1) * bar_height_in_hand;
-  action.approach_W = R.col(2);
-  return action;
-}
-
 TEST(HandAction, HandleGraspOpensTheDrawer) {
   const world::ArticulatedObject drawer = ShippedObject("drawer");
   const JointBelief belief = GroundTruthBelief(drawer, 0);
-  const Action action = BarGrasp(Eigen::Vector3d(0.94, 0.0, 0.675), 0.01, 0.065);
+  const Action action = HookGrasp(Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY(),
+                                  Eigen::Vector3d::UnitX(), 0.01);
   ActionTiming timing;
   const world::HandCommand command = PlanAction(action, belief, timing);
   const auto result = world::SimulateHandOnObject(drawer, world::SoftHandDescription{}, command,
@@ -57,15 +43,8 @@ TEST(HandAction, HandleGraspOpensTheDoor) {
   const world::ArticulatedObject door = ShippedObject("door");
   const JointBelief belief = GroundTruthBelief(door, 0);
   // The vertical bar handle: hand x along world z, approach +x, fingers towards -y.
-  Action action;
-  Eigen::Matrix3d R;
-  R.col(0) = Eigen::Vector3d::UnitZ();
-  R.col(2) = Eigen::Vector3d::UnitX();
-  R.col(1) = R.col(2).cross(R.col(0));
-  action.X_WG.R = R;
-  const Eigen::Vector3d p_W_bar(0.95, -0.17, 0.4);
-  action.X_WG.p = p_W_bar - R.col(2) * (0.01 + 0.013) - R.col(1) * 0.065;
-  action.approach_W = R.col(2);
+  const Action action = HookGrasp(Eigen::Vector3d(0.95, -0.17, 0.4), Eigen::Vector3d::UnitZ(),
+                                  Eigen::Vector3d::UnitX(), 0.01);
   ActionTiming timing;
   const world::HandCommand command = PlanAction(action, belief, timing);
   const auto result = world::SimulateHandOnObject(door, world::SoftHandDescription{}, command,
