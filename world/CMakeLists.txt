@@ -15,6 +15,7 @@ add_library(ipsim_world
   contact_geometry.cc
   soft_hand.cc
   hand_object_simulation.cc
+  simbody_hand.cc
 )
 target_include_directories(ipsim_world PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_world

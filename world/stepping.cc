@@ -58,7 +58,8 @@ std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& 
   integrator->setMaximumStepSize(settings.max_step);
   // CPodes gives up after 500 internal steps between two report times; a stiff contact episode
   // can need more. The run's own step budget (max_steps) is what bounds a runaway simulation.
-  integrator->setInternalStepLimit(static_cast<int>(std::min<long>(settings.max_steps, 1'000'000'000)));
+  integrator->setInternalStepLimit(
+      static_cast<int>(std::min<long>(settings.max_steps, 1'000'000'000)));
   // Our events switch constraints on and off; the integrator must re-project afterwards.
   integrator->setProjectEveryStep(false);
   return integrator;
