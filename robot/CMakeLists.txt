@@ -1,6 +1,7 @@
 # The robot: its kinematics and actions (no Simbody, C++20), and its simulated control.
 add_library(ipsim_robot
   action.cc
+  action_executor.cc
   wam_kinematics.cc
 )
 target_include_directories(ipsim_robot PUBLIC ${IPSIM_SOURCE_ROOT})
@@ -10,6 +11,7 @@ target_link_libraries(ipsim_robot PUBLIC ipsim_world ipsim_flags)
 # Debian's build without NDEBUG; the public headers do not include Simbody.
 add_library(ipsim_robot_sim
   joint_impedance_controller.cc
+  sim_backend.cc
 )
 target_include_directories(ipsim_robot_sim PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_robot_sim PUBLIC ipsim_robot ipsim_world ipsim_flags

@@ -31,8 +31,8 @@ ipsim_add_test_executable(app_tests
 # The app tests run the ipsim command line too.
 add_dependencies(app_tests ipsim)
 ipsim_add_test_executable(robot_tests
-  SOURCES hand_action_test.cc wam_kinematics_test.cc
-  LIBS ipsim_robot ipsim_app)
+  SOURCES hand_action_test.cc wam_kinematics_test.cc sim_backend_test.cc
+  LIBS ipsim_robot ipsim_robot_sim ipsim_app)
 ipsim_add_test_executable(robot_simbody_tests SIMBODY
   SOURCES joint_impedance_controller_test.cc
   LIBS ipsim_robot_sim)

@@ -1,0 +1,55 @@
+#pragma once
+
+/// @file
+/// Executing a planned action on a robot Backend: the hand poses of the plan become joint set
+/// points through inverse kinematics, checked for feasibility before the arm moves.
+
+#include <functional>
+#include <string>
+
+#include "robot/backend.h"
+#include "robot/wam_kinematics.h"
+#include "world/soft_hand.h"
+#include "world/time_series.h"
+
+namespace ipsim::robot {
+
+/// How to execute.
+struct ExecutionOptions {
+  double command_period = 0.02;  ///< Seconds between set points (the controller runs at 500 Hz).
+  double transfer_time = 1.0;    ///< Seconds to move from the current pose to the plan's start.
+  /// Largest joint change between two set points of a continuous path; more means the path
+  /// needs a reconfiguration of the arm and is infeasible as a motion.
+  double max_joint_jump = 0.3;  ///< rad.
+  InverseKinematicsOptions ik;
+};
+
+/// The outcome of ExecuteAction().
+struct ExecutionResult {
+  enum class Status {
+    kOk,          ///< Executed to the end.
+    kInfeasible,  ///< A pose of the plan is out of the arm's reach (nothing was executed).
+    kFailed,      ///< The backend could not go on (e.g. the simulation diverged).
+  };
+  Status status = Status::kOk;
+  std::string message;
+  /// Columns: t; q_j1..q_jn (measured); qd_j1..qd_jn (set point); ee_x, ee_y, ee_z (hand origin
+  /// by forward kinematics of the measured q, world frame); ft_fx, ft_fy, ft_fz, ft_tx, ft_ty,
+  /// ft_tz (wrist sensor, sensor frame); pressure (commanded).
+  world::TimeSeries series;
+};
+
+/// The name used in outputs: "ok", "infeasible" or "failed".
+const char* ToString(ExecutionResult::Status status);
+
+/// Executes `plan` (hand poses X_WH over time and a pressure profile, see robot::PlanAction) on
+/// `backend`, whose arm `arm` has its base at X_WA in the world and carries the hand frame at
+/// X_TH from its tip. The plan's times are relative to the start of the plan, which follows a
+/// joint-space transfer from the arm's current configuration. `after_step`, if set, is called
+/// after every set point with the backend's time (for recording ground truth).
+ExecutionResult ExecuteAction(Backend& backend, const ArmKinematics& arm, const world::Pose& X_WA,
+                              const world::Pose& X_TH, const world::HandCommand& plan,
+                              const ExecutionOptions& options,
+                              const std::function<void(double)>& after_step = nullptr);
+
+}  // namespace ipsim::robot

@@ -1,0 +1,242 @@
+#include "robot/sim_backend.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <Simbody.h>
+
+#include "world/simbody_conversions.h"
+#include "world/simbody_hand.h"
+#include "world/simbody_object.h"
+#include "world/stepping.h"
+#include "world/urdf_import.h"
+
+namespace ipsim::robot {
+
+namespace {
+
+world::ArticulatedObject LoadArm(const SimRobotDescription& robot) {
+  world::ArticulatedObject arm = world::ReadUrdf(robot.arm_urdf);
+  arm.X_WR = robot.X_WA;
+  const std::vector<int> movable = arm.MovableJoints();
+  if (robot.q0.size() != static_cast<Eigen::Index>(movable.size()))
+    throw std::invalid_argument("robot.q0: needs " + std::to_string(movable.size()) +
+                                " joint angles");
+  for (size_t k = 0; k < movable.size(); ++k) arm.joints[movable[k]].q0 = robot.q0[k];
+  if (arm.FindLink(robot.flange_link) < 0)
+    throw std::invalid_argument("robot.flange_link: no link '" + robot.flange_link + "'");
+  if (std::string error = world::Validate(arm); !error.empty())
+    throw std::invalid_argument("robot: " + error);
+  return arm;
+}
+
+/// The arm's mass matrix (its movable joints, in order) at q0 with the hand mounted.
+Eigen::MatrixXd ArmMassMatrix(const world::ArticulatedObject& arm,
+                              const SimRobotDescription& robot) {
+  SimTK::MultibodySystem system;
+  SimTK::SimbodyMatterSubsystem matter(system);
+  SimTK::GeneralForceSubsystem forces(system);
+  const world::SimbodyObject arm_body(system, matter, forces, arm, nullptr);
+  SimTK::MobilizedBody flange = arm_body.LinkBody(arm.FindLink(robot.flange_link));
+  const world::SimbodyHand hand(forces, robot.hand, flange, robot.X_FH, false,
+                                [](const SimTK::State&) { return 0.0; });
+  SimTK::State state = system.realizeTopology();
+  arm_body.SetInitialState(state);
+  system.realize(state, SimTK::Stage::Position);
+  SimTK::Matrix M;
+  matter.calcM(state, M);
+  const std::vector<int> movable = arm.MovableJoints();
+  std::vector<int> u_index;
+  for (int j : movable) {
+    const SimTK::MobilizedBody& body = arm_body.LinkBody(arm.FindLink(arm.joints[j].child));
+    u_index.push_back(body.getFirstUIndex(state));
+  }
+  Eigen::MatrixXd block(movable.size(), movable.size());
+  for (size_t r = 0; r < movable.size(); ++r)
+    for (size_t c = 0; c < movable.size(); ++c) block(r, c) = M(u_index[r], u_index[c]);
+  return block;
+}
+
+}  // namespace
+
+JointImpedanceGains SimBackend::DefaultGains(const Eigen::MatrixXd& M, double omega,
+                                             double period) {
+  const Eigen::MatrixXd M_inverse = M.inverse();
+  const int n = static_cast<int>(M.rows());
+  JointImpedanceGains gains;
+  gains.period = period;
+  gains.stiffness.resize(n);
+  gains.damping.resize(n);
+  gains.torque_limit = Eigen::VectorXd::Constant(n, 60.0);
+  for (int i = 0; i < n; ++i) {
+    // The inertia a joint moves while the others are free: the conservative one for the
+    // stability of the held damping (see JointImpedanceController::MassMatrix()).
+    const double inertia = 1.0 / M_inverse(i, i);
+    const double w = std::min(omega, 0.25 / period);  // D period / inertia <= 0.5.
+    gains.stiffness[i] = inertia * w * w;
+    gains.damping[i] = 2.0 * inertia * w;
+  }
+  return gains;
+}
+
+struct SimBackend::Impl {
+  world::ArticulatedObject arm_description;
+  SimRobotDescription robot;
+  world::SimulationSettings settings;
+
+  SimTK::MultibodySystem system;
+  SimTK::SimbodyMatterSubsystem matter{system};
+  SimTK::GeneralForceSubsystem forces{system};
+  std::vector<world::FrictionTransition> transitions;
+  std::unique_ptr<world::SimbodyObject> object;
+  std::unique_ptr<world::SimbodyObject> arm;
+  std::unique_ptr<world::SimbodyHand> hand;
+  std::unique_ptr<JointImpedanceController> controller;
+  std::unique_ptr<SimTK::Integrator> integrator;
+  std::unique_ptr<SimTK::TimeStepper> stepper;
+
+  // The pneumatic pressure: it relaxes from `from` towards `commanded` since `since`.
+  double pressure_commanded = 0.0;
+  double pressure_from = 0.0;
+  double pressure_since = 0.0;
+
+  double Pressure(double t) const {
+    const double tau = robot.pressure_time_constant;
+    if (tau <= 0.0) return pressure_commanded;
+    return pressure_commanded +
+           (pressure_from - pressure_commanded) * std::exp(-(t - pressure_since) / tau);
+  }
+
+  const SimTK::State& Now() const { return integrator->getState(); }
+};
+
+SimBackend::SimBackend(const world::ArticulatedObject& object, const SimRobotDescription& robot,
+                       const world::SimulationSettings& settings)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  if (std::string error = world::ValidateSettings(settings); !error.empty())
+    throw std::invalid_argument("simulation." + error);
+  s.robot = robot;
+  s.settings = settings;
+  s.arm_description = LoadArm(robot);
+  if (s.robot.gains.stiffness.size() == 0)
+    s.robot.gains = DefaultGains(ArmMassMatrix(s.arm_description, robot), 30.0, 0.002);
+
+  s.object =
+      std::make_unique<world::SimbodyObject>(s.system, s.matter, s.forces, object, &s.transitions);
+  s.arm = std::make_unique<world::SimbodyObject>(s.system, s.matter, s.forces, s.arm_description,
+                                                 nullptr);
+  SimTK::MobilizedBody flange = s.arm->LinkBody(s.arm_description.FindLink(robot.flange_link));
+  const Impl* self = &s;
+  s.hand = std::make_unique<world::SimbodyHand>(
+      s.forces, robot.hand, flange, robot.X_FH, /*free_palm=*/false,
+      [self](const SimTK::State& state) { return self->Pressure(state.getTime()); });
+  s.hand->AddContactWith(s.forces, *s.object);
+  SimTK::Force::Gravity(s.forces, s.matter, world::ToVec3(settings.gravity_W));
+  s.controller = std::make_unique<JointImpedanceController>(s.system, s.matter, s.forces, *s.arm,
+                                                            s.arm_description.MovableJoints(),
+                                                            s.robot.gains, settings.gravity_W);
+  s.system.setUseUniformBackground(true);
+
+  SimTK::State state = s.system.realizeTopology();
+  s.object->SetInitialState(state);
+  s.arm->SetInitialState(state);
+  s.integrator = world::MakeIntegrator(s.system, settings.integrator);
+  s.stepper = std::make_unique<SimTK::TimeStepper>(s.system, *s.integrator);
+  s.stepper->initialize(state);
+}
+
+SimBackend::~SimBackend() = default;
+
+int SimBackend::num_arm_joints() const { return impl_->controller->num_joints(); }
+
+double SimBackend::Now() const { return impl_->Now().getTime(); }
+
+void SimBackend::AdvanceTo(double time) {
+  Impl& s = *impl_;
+  if (time < Now()) throw std::invalid_argument("AdvanceTo: time runs forwards only");
+  if (time == Now()) return;
+  try {
+    s.stepper->stepTo(time);
+  } catch (const std::exception& e) {
+    throw BackendError(std::string("simulation failed: ") + e.what());
+  }
+  const SimTK::Vector& y = s.Now().getY();
+  for (int i = 0; i < y.size(); ++i)
+    if (!std::isfinite(y[i]))
+      throw BackendError("simulation diverged: non-finite state at t = " +
+                         std::to_string(s.Now().getTime()) + " s");
+  if (s.integrator->getNumStepsTaken() > s.settings.integrator.max_steps)
+    throw BackendError("simulation diverged: step budget spent at t = " +
+                       std::to_string(s.Now().getTime()) + " s");
+}
+
+ArmState SimBackend::GetArmState() const {
+  const SimTK::State& state = impl_->Now();
+  ArmState arm;
+  arm.time = state.getTime();
+  arm.q = impl_->controller->JointPositions(state);
+  arm.qdot = impl_->controller->JointVelocities(state);
+  arm.torque = impl_->controller->CommandedTorque(state);
+  return arm;
+}
+
+void SimBackend::CommandArm(const ArmCommand& command) {
+  Impl& s = *impl_;
+  s.controller->SetTarget(s.stepper->updIntegrator().updAdvancedState(), command.q_desired,
+                          command.qdot_desired);
+}
+
+void SimBackend::CommandHand(double pressure) {
+  Impl& s = *impl_;
+  if (!std::isfinite(pressure)) throw std::invalid_argument("CommandHand: pressure not finite");
+  pressure = std::clamp(pressure, 0.0, 1.0);
+  if (pressure == s.pressure_commanded) return;
+  const double t = Now();
+  s.pressure_from = s.Pressure(t);
+  s.pressure_since = t;
+  s.pressure_commanded = pressure;
+  // The finger torques now follow a different function of time: restart the integrator from the
+  // current state, as after any discontinuity.
+  const SimTK::State state = s.Now();
+  s.stepper->initialize(state);
+}
+
+Wrench SimBackend::GetWristWrench() const {
+  const Impl& s = *impl_;
+  const SimTK::State& state = s.Now();
+  s.system.realize(state, SimTK::Stage::Acceleration);
+  // The flange's reaction on the palm, at the palm's origin, in the world; the sensor reads what
+  // the hand exerts on it, the opposite.
+  const SimTK::SpatialVec reaction = s.hand->palm().findMobilizerReactionOnBodyAtMInGround(state);
+  const world::Pose X_WH = world::ToPose(s.hand->palm().getBodyTransform(state));
+  Wrench wrench;
+  wrench.time = state.getTime();
+  wrench.torque_S = -(X_WH.R.transpose() * world::ToEigen(reaction[0]));
+  wrench.force_S = -(X_WH.R.transpose() * world::ToEigen(reaction[1]));
+  return wrench;
+}
+
+double SimBackend::ObjectJointQ(int joint_index) const {
+  return impl_->object->JointQ(impl_->Now(), joint_index);
+}
+
+world::Pose SimBackend::HandPose() const {
+  return world::ToPose(impl_->hand->palm().getBodyTransform(impl_->Now()));
+}
+
+double SimBackend::HandMass() const {
+  const SimTK::State& state = impl_->Now();
+  double mass = impl_->hand->palm().getBodyMass(state);
+  for (const SimTK::MobilizedBody& segment : impl_->hand->segments())
+    mass += segment.getBodyMass(state);
+  return mass;
+}
+
+const JointImpedanceGains& SimBackend::gains() const { return impl_->controller->gains(); }
+
+long SimBackend::steps() const { return impl_->integrator->getNumStepsTaken(); }
+
+long SimBackend::realizations() const { return impl_->integrator->getNumRealizations(); }
+
+}  // namespace ipsim::robot

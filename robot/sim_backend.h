@@ -1,0 +1,78 @@
+#pragma once
+
+/// @file
+/// The simulated robot: the WAM with joint impedance control, the soft hand on its wrist through
+/// the F/T sensor, and the articulated object, in one Simbody system.
+
+#include <memory>
+#include <string>
+
+#include "robot/backend.h"
+#include "robot/joint_impedance_controller.h"
+#include "world/articulated_object.h"
+#include "world/simulation.h"
+#include "world/soft_hand.h"
+
+namespace ipsim::robot {
+
+/// What the simulated robot is made of.
+struct SimRobotDescription {
+  std::string arm_urdf;                   ///< The WAM (scenarios/robots/wam7.urdf).
+  std::string flange_link = "wam_link7";  ///< The link the hand is mounted on.
+  world::Pose X_WA;                       ///< The arm's base in the world.
+  Eigen::VectorXd q0;                     ///< Initial joint angles (size 7), rad.
+  /// Joint impedance gains; empty vectors choose gains from the arm's inertia at q0 (see
+  /// DefaultGains()).
+  JointImpedanceGains gains;
+  world::SoftHandDescription hand;
+  /// The hand frame H (= sensor frame S) relative to the flange frame F.
+  world::Pose X_FH;
+  /// Time constant of the hand's pneumatic pressure response, seconds: the pressure approaches
+  /// the commanded one exponentially (the RBO Hand 2's valves and tubing take a few tenths of a
+  /// second to inflate it).
+  double pressure_time_constant = 0.1;
+};
+
+/// A Backend simulated in Simbody. The estimator and selector see only the Backend interface;
+/// the ground-truth accessors below are for outputs and tests.
+class SimBackend : public Backend {
+ public:
+  /// Builds the world. Throws std::invalid_argument for an invalid object, robot or settings, or
+  /// std::runtime_error for a missing URDF.
+  SimBackend(const world::ArticulatedObject& object, const SimRobotDescription& robot,
+             const world::SimulationSettings& settings);
+  ~SimBackend() override;
+
+  int num_arm_joints() const override;
+  double Now() const override;
+  void AdvanceTo(double time) override;
+  ArmState GetArmState() const override;
+  void CommandArm(const ArmCommand& command) override;
+  void CommandHand(double pressure) override;
+  Wrench GetWristWrench() const override;
+  std::optional<RgbdFrame> GetRgbdFrame() const override { return std::nullopt; }
+
+  /// Ground truth: the object's joint `joint_index` configuration now.
+  double ObjectJointQ(int joint_index) const;
+  /// Ground truth: the hand frame in the world now.
+  world::Pose HandPose() const;
+  /// Ground truth: the hand's mass (palm and fingers), kg.
+  double HandMass() const;
+  /// The gains in use.
+  const JointImpedanceGains& gains() const;
+  /// Integrator steps and realizations so far.
+  long steps() const;
+  long realizations() const;
+
+  /// Gains for the arm from its mass matrix M at q0: each joint critically damped at a natural
+  /// frequency `omega` (rad/s), with stiffness and damping capped so that the 500 Hz zero-order
+  /// hold stays stable (D period / (M^-1)_ii^-1 <= 0.5).
+  static JointImpedanceGains DefaultGains(const Eigen::MatrixXd& M, double omega, double period);
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ipsim::robot

@@ -1,0 +1,110 @@
+// The simulated robot behind the Backend interface: WAM, impedance control, hand and F/T sensor.
+
+#include <gtest/gtest.h>
+
+#include "app/scenario.h"
+#include "robot/action.h"
+#include "robot/action_executor.h"
+#include "robot/sim_backend.h"
+#include "test_support.h"
+#include "world/urdf_import.h"
+
+namespace ipsim::robot {
+namespace {
+
+SimRobotDescription Wam() {
+  SimRobotDescription robot;
+  robot.arm_urdf = std::string(IPSIM_SOURCE_ROOT) + "/scenarios/robots/wam7.urdf";
+  robot.X_WA.p = Eigen::Vector3d(0.1, -0.2, 0.4);  // Beside the cabinet's axis, below the handle.
+  robot.q0.resize(7);
+  robot.q0 << 0.0, 0.6, 0.0, 1.6, 0.0, -0.6, 0.0;
+  robot.X_FH.p = Eigen::Vector3d(0.0, 0.0, 0.063);  // Sensor (33 mm) plus the palm (30 mm).
+  return robot;
+}
+
+world::SimulationSettings RobotSettings() {
+  world::SimulationSettings settings;
+  settings.integrator.type = world::IntegratorType::kCpodes;
+  settings.integrator.accuracy = 1e-3;
+  settings.integrator.max_step = 0.002;
+  return settings;
+}
+
+world::ArticulatedObject Drawer() {
+  return app::LoadScenario(ipsim::testing::ScenarioDir() + "/drawer.yaml").object;
+}
+
+TEST(SimBackend, StaticHandReadsItsOwnWeight) {
+  SimBackend backend(Drawer(), Wam(), RobotSettings());
+  EXPECT_EQ(backend.num_arm_joints(), 7);
+  backend.AdvanceTo(1.5);
+  const Wrench wrench = backend.GetWristWrench();
+  const world::Pose X_WH = backend.HandPose();
+  const Eigen::Vector3d weight_S =
+      X_WH.R.transpose() * (backend.HandMass() * Eigen::Vector3d(0, 0, -9.81));
+  EXPECT_NEAR((wrench.force_S - weight_S).norm() / weight_S.norm(), 0.0, 1e-3)
+      << wrench.force_S.transpose() << " vs " << weight_S.transpose();
+  // The arm holds its pose: gravity compensation covers the hand too.
+  const ArmState arm = backend.GetArmState();
+  EXPECT_LT((arm.q - Wam().q0).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_NEAR(arm.time, 1.5, 1e-12);
+}
+
+TEST(SimBackend, ArmFollowsACommand) {
+  SimBackend backend(Drawer(), Wam(), RobotSettings());
+  ArmCommand command;
+  command.q_desired = Wam().q0;
+  command.q_desired[0] += 0.2;
+  command.qdot_desired = Eigen::VectorXd::Zero(7);
+  backend.CommandArm(command);
+  backend.AdvanceTo(2.0);
+  EXPECT_NEAR(backend.GetArmState().q[0], Wam().q0[0] + 0.2, 5e-3);
+}
+
+TEST(SimBackend, TimeOnlyRunsForwards) {
+  SimBackend backend(Drawer(), Wam(), RobotSettings());
+  backend.AdvanceTo(0.1);
+  EXPECT_THROW(backend.AdvanceTo(0.05), std::invalid_argument);
+}
+
+ArmKinematics WamKinematics() {
+  return ArmKinematics(world::ReadUrdf(Wam().arm_urdf), "wam_base", "wam_link7");
+}
+
+TEST(ExecuteAction, HandleGraspOpensTheDrawerWithTheWholeRobot) {
+  const world::ArticulatedObject drawer = Drawer();
+  SimBackend backend(drawer, Wam(), RobotSettings());
+  const Action action = HookGrasp(Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY(),
+                                  Eigen::Vector3d::UnitX(), 0.01);
+  const world::HandCommand plan = PlanAction(action, GroundTruthBelief(drawer, 0), ActionTiming{});
+  std::vector<double> drawer_q;
+  const ExecutionResult result =
+      ExecuteAction(backend, WamKinematics(), Wam().X_WA, Wam().X_FH, plan, ExecutionOptions{},
+                    [&](double) { drawer_q.push_back(backend.ObjectJointQ(0)); });
+  ASSERT_EQ(result.status, ExecutionResult::Status::kOk) << result.message;
+  EXPECT_GE(backend.ObjectJointQ(0), 0.2);
+  ASSERT_EQ(drawer_q.size(), result.series.rows.size());
+  // The wrist sensor felt the drawer's resistance while pulling it (kinetic friction 1 N along
+  // the approach axis, z of the sensor frame).
+  const int fz = result.series.FindColumn("ft_fz");
+  double largest_pull = 0.0;
+  for (const auto& row : result.series.rows) largest_pull = std::max(largest_pull, -row[fz]);
+  EXPECT_GT(largest_pull, 0.5);
+}
+
+TEST(ExecuteAction, UnreachableActionIsInfeasibleAndDoesNotMove) {
+  const world::ArticulatedObject drawer = Drawer();
+  SimBackend backend(drawer, Wam(), RobotSettings());
+  // A handle 2.5 m away.
+  const Action action = HookGrasp(Eigen::Vector3d(2.7, 0.0, 0.675), Eigen::Vector3d::UnitY(),
+                                  Eigen::Vector3d::UnitX(), 0.01);
+  const world::HandCommand plan = PlanAction(action, GroundTruthBelief(drawer, 0), ActionTiming{});
+  const ExecutionResult result =
+      ExecuteAction(backend, WamKinematics(), Wam().X_WA, Wam().X_FH, plan, ExecutionOptions{});
+  EXPECT_EQ(result.status, ExecutionResult::Status::kInfeasible);
+  EXPECT_NE(result.message.find("unreachable"), std::string::npos) << result.message;
+  EXPECT_EQ(backend.Now(), 0.0);
+}
+
+}  // namespace
+}  // namespace ipsim::robot
