@@ -21,9 +21,10 @@ using namespace ipsim::app;
 
 /// Exit statuses, documented in README.md.
 constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;   // A golden mismatch, an I/O error.
-constexpr int kExitBadInput = 2;  // A scenario that cannot be loaded.
-constexpr int kExitDiverged = 3;  // The simulation diverged (recorded in summary.json).
+constexpr int kExitInfeasible = 4;  // The robot action is infeasible (recorded in summary.json).
+constexpr int kExitFailure = 1;     // A golden mismatch, an I/O error.
+constexpr int kExitBadInput = 2;    // A scenario that cannot be loaded.
+constexpr int kExitDiverged = 3;    // The simulation diverged (recorded in summary.json).
 
 std::vector<std::string> ShippedScenarios() {
   std::vector<std::string> files;
@@ -48,6 +49,10 @@ int Run(const std::string& scenario_file, const std::string& out_dir, bool progr
   std::cout << "scenario " << scenario.name << ": " << outcome.summary["status"].get<std::string>()
             << "\nrun directory: " << outcome.run_dir << "\nreport: " << outcome.run_dir
             << "/report.html\n";
+  if (outcome.action_status == ipsim::robot::ExecutionResult::Status::kInfeasible) {
+    std::cerr << "action infeasible: " << outcome.action_message << "\n";
+    return kExitInfeasible;
+  }
   if (outcome.result.status != ipsim::world::SimulationStatus::kOk) {
     std::cerr << "simulation diverged: " << outcome.result.message << "\n";
     return kExitDiverged;

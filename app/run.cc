@@ -1,5 +1,6 @@
 #include "app/run.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -7,6 +8,7 @@
 
 #include "app/csv.h"
 #include "app/report.h"
+#include "world/urdf_import.h"
 
 namespace ipsim::app {
 namespace {
@@ -41,10 +43,13 @@ nlohmann::json OptionalTime(const std::optional<double>& t) {
 
 }  // namespace
 
-nlohmann::json MakeSummary(const Scenario& scenario, const world::SimulationResult& result) {
+nlohmann::json MakeSummary(const Scenario& scenario, const RunOutcome& outcome) {
+  const world::SimulationResult& result = outcome.result;
   nlohmann::json summary;
   summary["scenario"] = scenario.name;
   summary["status"] = result.status == world::SimulationStatus::kOk ? "ok" : "diverged";
+  if (outcome.action_status == robot::ExecutionResult::Status::kInfeasible)
+    summary["status"] = "infeasible";
   summary["message"] = result.message;
   summary["end_time"] = result.end_time;
   summary["samples"] = result.series.rows.size();
@@ -71,15 +76,86 @@ nlohmann::json MakeSummary(const Scenario& scenario, const world::SimulationResu
       {"realizations", result.realizations},
       {"events", result.events},
   };
+  if (scenario.robot_action) {
+    const world::JointOutcome* actuated = nullptr;
+    const world::Joint& joint = scenario.object.joints[scenario.robot_action->joint_index];
+    const std::string& joint_name = joint.name;
+    for (const world::JointOutcome& joint : result.joints)
+      if (joint.name == joint_name) actuated = &joint;
+    summary["action"] = nlohmann::json{
+        {"status", robot::ToString(*outcome.action_status)},
+        {"message", outcome.action_message},
+        {"joint", joint_name},
+        {"opening", actuated ? actuated->final_q - joint.q0 : 0.0},
+    };
+  }
   return summary;
 }
+
+namespace {
+
+/// Executes the scenario's robot action on the simulated robot; the series joins what the robot
+/// measured (arm, end effector, wrist sensor) with the object's ground truth.
+void RunRobotAction(const Scenario& scenario, RunOutcome* outcome,
+                    const world::ProgressCallback& progress) {
+  const RobotAction& task = *scenario.robot_action;
+  world::SimulationResult& result = outcome->result;
+  robot::SimBackend backend(scenario.object, task.robot, scenario.simulation);
+  const robot::ArmKinematics kinematics(world::ReadUrdf(task.robot.arm_urdf),
+                                        world::ReadUrdf(task.robot.arm_urdf).links.at(0).name,
+                                        task.robot.flange_link);
+  robot::JointBelief belief = robot::GroundTruthBelief(scenario.object, task.joint_index);
+  if (task.observed_range) {
+    belief.range_lower = task.observed_range->first;
+    belief.range_upper = task.observed_range->second;
+  }
+  const world::HandCommand plan = robot::PlanAction(task.action, belief, task.timing);
+  std::vector<std::vector<double>> object_rows;
+  double next_progress = 1.0;
+  const robot::ExecutionResult execution = robot::ExecuteAction(
+      backend, kinematics, task.robot.X_WA, task.robot.X_FH, plan, task.execution, [&](double t) {
+        std::vector<double> row;
+        backend.SampleObject(&row);
+        const world::Pose X_WH = backend.HandPose();
+        row.insert(row.end(), {X_WH.p.x(), X_WH.p.y(), X_WH.p.z()});
+        object_rows.push_back(std::move(row));
+        if (progress && t >= next_progress) {
+          progress(t);
+          next_progress = std::floor(t) + 1.0;
+        }
+      });
+  outcome->action_status = execution.status;
+  outcome->action_message = execution.message;
+  result.series = execution.series;
+  std::vector<std::string> columns = backend.ObjectColumns();
+  columns.insert(columns.end(), {"hand_x", "hand_y", "hand_z"});
+  result.series.columns.insert(result.series.columns.end(), columns.begin(), columns.end());
+  for (size_t r = 0; r < result.series.rows.size() && r < object_rows.size(); ++r)
+    result.series.rows[r].insert(result.series.rows[r].end(), object_rows[r].begin(),
+                                 object_rows[r].end());
+  result.joints = backend.ObjectOutcomes();
+  for (const world::JointOutcome& joint : result.joints)
+    result.events += joint.breakaways + joint.rests;
+  result.end_time = backend.Now();
+  result.steps = backend.steps();
+  result.realizations = backend.realizations();
+  if (execution.status == robot::ExecutionResult::Status::kFailed) {
+    result.status = world::SimulationStatus::kDiverged;
+    result.message = execution.message;
+  }
+}
+
+}  // namespace
 
 RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
                        const world::ProgressCallback& progress) {
   RunOutcome outcome;
-  outcome.result =
-      world::Simulate(scenario.object, scenario.interactions, scenario.simulation, progress);
-  outcome.summary = MakeSummary(scenario, outcome.result);
+  if (scenario.robot_action)
+    RunRobotAction(scenario, &outcome, progress);
+  else
+    outcome.result =
+        world::Simulate(scenario.object, scenario.interactions, scenario.simulation, progress);
+  outcome.summary = MakeSummary(scenario, outcome);
 
   const fs::path target = fs::absolute(fs::path(out_dir)).lexically_normal();
   const fs::path staging = TemporarySibling(target);

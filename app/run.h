@@ -3,6 +3,7 @@
 /// @file
 /// Running a scenario into a run directory, and the golden-file workflow built on it.
 
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -18,12 +19,15 @@ struct RunOutcome {
   std::string run_dir;  ///< Where the outputs were written.
   world::SimulationResult result;
   nlohmann::json summary;  ///< As written to summary.json.
+  /// For a robot action: how its execution ended, and why if it did not succeed.
+  std::optional<robot::ExecutionResult::Status> action_status;
+  std::string action_message;
 };
 
 /// The contents of summary.json: the scenario name, status, and per movable joint the final
 /// configuration and velocity, range, maximum speed, breakaway time and switch counts, plus the
 /// integrator's step, realization and event counts. Everything in it is deterministic.
-nlohmann::json MakeSummary(const Scenario& scenario, const world::SimulationResult& result);
+nlohmann::json MakeSummary(const Scenario& scenario, const RunOutcome& outcome);
 
 /// Simulates `scenario` and writes `out_dir`: scenario.resolved.yaml, summary.json, and as the
 /// scenario's outputs ask timeseries.csv and report.html. `progress`, if set, is called about once

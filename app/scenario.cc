@@ -181,8 +181,8 @@ class ScenarioReader {
   Scenario Read(const YAML::Node& root_node) {
     const Cursor root(root_node, "", &file_);
     if (!root_node.IsMap()) root.Fail("a scenario must be a mapping");
-    root.ExpectMap(
-        {"name", "description", "seed", "world", "interaction", "simulation", "outputs", "golden"});
+    root.ExpectMap({"name", "description", "seed", "world", "interaction", "action", "simulation",
+                    "outputs", "golden"});
     Scenario scenario;
     scenario.name = root.Child("name").String();
     if (scenario.name.empty() || scenario.name.find_first_of("/\\ \t") != std::string::npos)
@@ -194,13 +194,30 @@ class ScenarioReader {
       scenario.seed = static_cast<std::uint64_t>(seed);
     }
     const Cursor world_cursor = root.Child("world");
-    world_cursor.ExpectMap({"gravity", "object"});
+    world_cursor.ExpectMap({"gravity", "object", "robot"});
     if (world_cursor.Has("gravity"))
       scenario.simulation.gravity_W = world_cursor.Child("gravity").Vec3();
     scenario.object = ReadObject(world_cursor.Child("object"));
     if (root.Has("interaction"))
       for (const Cursor& item : root.Child("interaction").Items())
         scenario.interactions.push_back(ReadInteraction(item, scenario.object));
+    if (world_cursor.Has("robot") != root.Has("action"))
+      (root.Has("action") ? root.Child("action") : world_cursor.Child("robot"))
+          .Fail("a robot action needs both world.robot and action");
+    if (root.Has("action")) {
+      if (!scenario.interactions.empty())
+        root.Child("interaction").Fail("give either scripted interactions or a robot action");
+      RobotAction robot_action;
+      robot_action.robot = ReadRobot(world_cursor.Child("robot"));
+      ReadAction(root.Child("action"), scenario.object, &robot_action);
+      scenario.robot_action = robot_action;
+      // The whole robot restarts the integrator at every 2 ms control tick (the held torques
+      // jump): an explicit method restarts for free, while CPodes ramps its order and step up
+      // again every time (measured on the door: 8 s against 2 min).
+      scenario.simulation.integrator.type = world::IntegratorType::kRungeKuttaMerson;
+      scenario.simulation.integrator.accuracy = 1e-3;
+      scenario.simulation.integrator.max_step = 0.002;
+    }
     if (root.Has("simulation")) ReadSimulation(root.Child("simulation"), &scenario.simulation);
     if (root.Has("outputs")) ReadOutputs(root.Child("outputs"), &scenario);
     scenario.golden.dir = (base_dir_ / ".." / "golden" / scenario.name).lexically_normal();
@@ -470,6 +487,103 @@ class ScenarioReader {
     }
   }
 
+  robot::SimRobotDescription ReadRobot(const Cursor& cursor) const {
+    cursor.ExpectMap({"arm_urdf", "flange_link", "base_pose", "q0", "hand_mount", "hand",
+                      "pressure_time_constant"});
+    robot::SimRobotDescription robot;
+    robot.arm_urdf = ExistingFile(cursor.Child("arm_urdf"));
+    if (cursor.Has("flange_link")) robot.flange_link = cursor.Child("flange_link").String();
+    if (cursor.Has("base_pose")) robot.X_WA = ReadPose(cursor.Child("base_pose"));
+    const std::vector<double> q0 = cursor.Child("q0").Doubles();
+    robot.q0 = Eigen::Map<const Eigen::VectorXd>(q0.data(), static_cast<Eigen::Index>(q0.size()));
+    try {
+      const world::ArticulatedObject arm = world::ReadUrdf(robot.arm_urdf);
+      if (arm.FindLink(robot.flange_link) < 0)
+        cursor.Child("flange_link").Fail("no link '" + robot.flange_link + "' in the arm");
+      if (arm.MovableJoints().size() != q0.size())
+        cursor.Child("q0").Fail("needs " + std::to_string(arm.MovableJoints().size()) +
+                                " joint angles");
+    } catch (const ScenarioError&) {
+      throw;
+    } catch (const std::exception& e) {
+      cursor.Child("arm_urdf").Fail(e.what());
+    }
+    if (cursor.Has("hand_mount")) robot.X_FH = ReadPose(cursor.Child("hand_mount"));
+    if (cursor.Has("hand")) {
+      const Cursor hand = cursor.Child("hand");
+      hand.ExpectMap({"fingers", "segments", "segment_length", "full_pressure_torque",
+                      "joint_stiffness", "contact_friction"});
+      world::SoftHandDescription& out = robot.hand;
+      if (hand.Has("fingers")) out.fingers = static_cast<int>(hand.Child("fingers").Integer());
+      if (hand.Has("segments")) out.segments = static_cast<int>(hand.Child("segments").Integer());
+      if (hand.Has("segment_length")) out.segment_length = hand.Child("segment_length").Positive();
+      if (hand.Has("full_pressure_torque"))
+        out.full_pressure_torque = hand.Child("full_pressure_torque").NonNegative();
+      if (hand.Has("joint_stiffness"))
+        out.joint_stiffness = hand.Child("joint_stiffness").Positive();
+      if (hand.Has("contact_friction"))
+        out.contact_friction = hand.Child("contact_friction").NonNegative();
+      if (std::string error = world::Validate(out); !error.empty()) hand.Fail(error);
+    }
+    if (cursor.Has("pressure_time_constant"))
+      robot.pressure_time_constant = cursor.Child("pressure_time_constant").NonNegative();
+    return robot;
+  }
+
+  static void ReadAction(const Cursor& cursor, const world::ArticulatedObject& object,
+                         RobotAction* out) {
+    cursor.ExpectMap(
+        {"joint", "observed_range", "grasp", "timing", "transfer_time", "command_period"});
+    const Cursor joint = cursor.Child("joint");
+    out->joint_index = object.FindJoint(joint.String());
+    if (out->joint_index < 0 || object.joints[out->joint_index].type == world::JointType::kRigid)
+      joint.Fail("no movable joint '" + joint.String() + "' in the object");
+    if (cursor.Has("observed_range")) {
+      const Cursor range = cursor.Child("observed_range");
+      const std::vector<double> values = range.Doubles();
+      if (values.size() != 2 || values[0] > values[1])
+        range.Fail("expected [lower, upper] with lower <= upper");
+      out->observed_range = std::make_pair(values[0], values[1]);
+    }
+    const Cursor grasp = cursor.Child("grasp");
+    const std::string type = grasp.Child("type").String();
+    if (type == "hook") {
+      grasp.ExpectMap({"type", "bar_center", "bar_axis", "approach", "bar_radius", "height_in_hand",
+                       "clearance"});
+      out->action = robot::HookGrasp(
+          grasp.Child("bar_center").Vec3(), ReadUnitVector(grasp.Child("bar_axis")),
+          ReadUnitVector(grasp.Child("approach")), grasp.Child("bar_radius").Positive(),
+          grasp.Has("height_in_hand") ? grasp.Child("height_in_hand").Double() : 0.065,
+          grasp.Has("clearance") ? grasp.Child("clearance").Double() : 0.013);
+    } else if (type == "frame") {
+      grasp.ExpectMap({"type", "pose", "approach"});
+      out->action.X_WG = ReadPose(grasp.Child("pose"));
+      out->action.approach_W = grasp.Has("approach") ? ReadUnitVector(grasp.Child("approach"))
+                                                     : Eigen::Vector3d(out->action.X_WG.R.col(2));
+    } else {
+      grasp.Child("type").Fail("unknown grasp type '" + type + "' (hook, frame)");
+    }
+    if (cursor.Has("timing")) {
+      const Cursor timing = cursor.Child("timing");
+      timing.ExpectMap({"pre_grasp_distance", "reach", "close", "move", "hold", "pressure"});
+      robot::ActionTiming& t = out->timing;
+      if (timing.Has("pre_grasp_distance"))
+        t.pre_grasp_distance = timing.Child("pre_grasp_distance").NonNegative();
+      if (timing.Has("reach")) t.reach = timing.Child("reach").NonNegative();
+      if (timing.Has("close")) t.close = timing.Child("close").Positive();
+      if (timing.Has("move")) t.move = timing.Child("move").Positive();
+      if (timing.Has("hold")) t.hold = timing.Child("hold").NonNegative();
+      if (timing.Has("pressure")) {
+        t.pressure = timing.Child("pressure").NonNegative();
+        if (t.pressure > 1.0) timing.Child("pressure").Fail("must lie in [0, 1]");
+      }
+    }
+    if (cursor.Has("transfer_time"))
+      out->execution.transfer_time = cursor.Child("transfer_time").Positive();
+    if (cursor.Has("command_period"))
+      out->execution.command_period = cursor.Child("command_period").Positive();
+  }
+
   static void ReadOutputs(const Cursor& cursor, Scenario* scenario) {
     cursor.ExpectMap({"interval", "timeseries", "report"});
     if (cursor.Has("interval"))
@@ -614,6 +728,58 @@ void EmitInteraction(YAML::Emitter& out, const world::Interaction& interaction) 
   out << YAML::EndMap;
 }
 
+void EmitRobot(YAML::Emitter& out, const robot::SimRobotDescription& robot) {
+  out << YAML::Key << "robot" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "arm_urdf" << YAML::Value << robot.arm_urdf;
+  out << YAML::Key << "flange_link" << YAML::Value << robot.flange_link;
+  out << YAML::Key << "base_pose" << YAML::Value;
+  EmitPose(out, robot.X_WA);
+  out << YAML::Key << "q0" << YAML::Value;
+  EmitDoubles(out, std::vector<double>(robot.q0.data(), robot.q0.data() + robot.q0.size()));
+  out << YAML::Key << "hand_mount" << YAML::Value;
+  EmitPose(out, robot.X_FH);
+  const world::SoftHandDescription& hand = robot.hand;
+  out << YAML::Key << "hand" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "fingers" << YAML::Value << hand.fingers;
+  out << YAML::Key << "segments" << YAML::Value << hand.segments;
+  out << YAML::Key << "segment_length" << YAML::Value << hand.segment_length;
+  out << YAML::Key << "full_pressure_torque" << YAML::Value << hand.full_pressure_torque;
+  out << YAML::Key << "joint_stiffness" << YAML::Value << hand.joint_stiffness;
+  out << YAML::Key << "contact_friction" << YAML::Value << hand.contact_friction;
+  out << YAML::EndMap;
+  out << YAML::Key << "pressure_time_constant" << YAML::Value << robot.pressure_time_constant;
+  out << YAML::EndMap;
+}
+
+void EmitAction(YAML::Emitter& out, const RobotAction& action,
+                const world::ArticulatedObject& object) {
+  out << YAML::Key << "action" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "joint" << YAML::Value << object.joints.at(action.joint_index).name;
+  if (action.observed_range) {
+    out << YAML::Key << "observed_range" << YAML::Value;
+    EmitDoubles(out, {action.observed_range->first, action.observed_range->second});
+  }
+  out << YAML::Key << "grasp" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "type" << YAML::Value << "frame";
+  out << YAML::Key << "pose" << YAML::Value;
+  EmitPose(out, action.action.X_WG);
+  out << YAML::Key << "approach" << YAML::Value;
+  EmitVec3(out, action.action.approach_W);
+  out << YAML::EndMap;
+  const robot::ActionTiming& t = action.timing;
+  out << YAML::Key << "timing" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "pre_grasp_distance" << YAML::Value << t.pre_grasp_distance;
+  out << YAML::Key << "reach" << YAML::Value << t.reach;
+  out << YAML::Key << "close" << YAML::Value << t.close;
+  out << YAML::Key << "move" << YAML::Value << t.move;
+  out << YAML::Key << "hold" << YAML::Value << t.hold;
+  out << YAML::Key << "pressure" << YAML::Value << t.pressure;
+  out << YAML::EndMap;
+  out << YAML::Key << "transfer_time" << YAML::Value << action.execution.transfer_time;
+  out << YAML::Key << "command_period" << YAML::Value << action.execution.command_period;
+  out << YAML::EndMap;
+}
+
 }  // namespace
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& file_name) {
@@ -659,7 +825,9 @@ std::string ToResolvedYaml(const Scenario& scenario) {
   EmitVec3(out, scenario.simulation.gravity_W);
   out << YAML::Key << "object" << YAML::Value;
   EmitObject(out, scenario.object);
+  if (scenario.robot_action) EmitRobot(out, scenario.robot_action->robot);
   out << YAML::EndMap;
+  if (scenario.robot_action) EmitAction(out, *scenario.robot_action, scenario.object);
   out << YAML::Key << "interaction" << YAML::Value << YAML::BeginSeq;
   for (const world::Interaction& interaction : scenario.interactions)
     EmitInteraction(out, interaction);

@@ -5,11 +5,15 @@
 /// simulation settings, golden folder). See docs/scenario-format.md for every key.
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "app/golden.h"
+#include "robot/action.h"
+#include "robot/action_executor.h"
+#include "robot/sim_backend.h"
 #include "world/articulated_object.h"
 #include "world/scripted_interaction.h"
 #include "world/simulation.h"
@@ -28,6 +32,19 @@ struct OutputSettings {
   bool report = true;      ///< report.html.
 };
 
+/// A scripted robot action: the simulated robot executes it on the object (instead of scripted
+/// interactions), with the believed joint taken from the object's ground truth.
+struct RobotAction {
+  robot::SimRobotDescription robot;
+  int joint_index = -1;  ///< The object's joint the action actuates.
+  /// The range of the joint observed so far, which the move phase drives to the far border of
+  /// (paper, III-B); the joint's limits when not given.
+  std::optional<std::pair<double, double>> observed_range;
+  robot::Action action;
+  robot::ActionTiming timing;
+  robot::ExecutionOptions execution;
+};
+
 /// A fully resolved scenario: every default filled in, every file read.
 struct Scenario {
   std::string name;
@@ -36,6 +53,7 @@ struct Scenario {
   std::string source_file;  ///< Absolute path of the file it was loaded from.
   world::ArticulatedObject object;
   std::vector<world::Interaction> interactions;
+  std::optional<RobotAction> robot_action;  ///< world.robot and action, when given.
   world::SimulationSettings simulation;
   OutputSettings outputs;
   GoldenSettings golden;

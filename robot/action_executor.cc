@@ -34,7 +34,7 @@ ExecutionResult ExecuteAction(Backend& backend, const ArmKinematics& arm, const 
   ExecutionResult result;
   const int n = arm.num_joints();
   result.series.columns.push_back("t");
-  for (const char* prefix : {"q_", "qd_"})
+  for (const char* prefix : {"arm_q_", "armset_q_"})
     for (const std::string& name : arm.joint_names())
       result.series.columns.push_back(prefix + name);
   for (const char* column :

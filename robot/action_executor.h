@@ -33,7 +33,8 @@ struct ExecutionResult {
   };
   Status status = Status::kOk;
   std::string message;
-  /// Columns: t; q_j1..q_jn (measured); qd_j1..qd_jn (set point); ee_x, ee_y, ee_z (hand origin
+  /// Columns: t; arm_q_<joint> (measured) and armset_q_<joint> (set point) per arm joint; ee_x,
+  /// ee_y, ee_z (hand origin
   /// by forward kinematics of the measured q, world frame); ft_fx, ft_fy, ft_fz, ft_tx, ft_ty,
   /// ft_tz (wrist sensor, sensor frame); pressure (commanded).
   world::TimeSeries series;

@@ -89,6 +89,7 @@ struct SimBackend::Impl {
   SimTK::GeneralForceSubsystem forces{system};
   std::vector<world::FrictionTransition> transitions;
   std::unique_ptr<world::SimbodyObject> object;
+  std::unique_ptr<world::JointRecorder> object_recorder;
   std::unique_ptr<world::SimbodyObject> arm;
   std::unique_ptr<world::SimbodyHand> hand;
   std::unique_ptr<JointImpedanceController> controller;
@@ -124,6 +125,7 @@ SimBackend::SimBackend(const world::ArticulatedObject& object, const SimRobotDes
 
   s.object =
       std::make_unique<world::SimbodyObject>(s.system, s.matter, s.forces, object, &s.transitions);
+  s.object_recorder = std::make_unique<world::JointRecorder>(*s.object);
   s.arm = std::make_unique<world::SimbodyObject>(s.system, s.matter, s.forces, s.arm_description,
                                                  nullptr);
   SimTK::MobilizedBody flange = s.arm->LinkBody(s.arm_description.FindLink(robot.flange_link));
@@ -154,6 +156,11 @@ double SimBackend::Now() const { return impl_->Now().getTime(); }
 
 void SimBackend::AdvanceTo(double time) {
   Impl& s = *impl_;
+  // A time a rounding error away from a control tick is that tick: CPodes cannot step to a time
+  // within its round-off of the tick it just stopped at (it prints "tout too close to t0").
+  const double period = s.controller->gains().period;
+  const double tick = std::round(time / period) * period;
+  if (std::abs(time - tick) < 1e-9) time = tick;
   if (time < Now()) throw std::invalid_argument("AdvanceTo: time runs forwards only");
   if (time == Now()) return;
   try {
@@ -219,6 +226,26 @@ Wrench SimBackend::GetWristWrench() const {
 
 double SimBackend::ObjectJointQ(int joint_index) const {
   return impl_->object->JointQ(impl_->Now(), joint_index);
+}
+
+double SimBackend::ObjectJointQdot(int joint_index) const {
+  return impl_->object->JointU(impl_->Now(), joint_index);
+}
+
+std::vector<std::string> SimBackend::ObjectColumns() const {
+  std::vector<std::string> columns;
+  impl_->object_recorder->AppendColumns(&columns);
+  return columns;
+}
+
+void SimBackend::SampleObject(std::vector<double>* row) {
+  const SimTK::State& state = impl_->Now();
+  impl_->system.realize(state, SimTK::Stage::Acceleration);
+  impl_->object_recorder->Sample(state, row);
+}
+
+std::vector<world::JointOutcome> SimBackend::ObjectOutcomes() const {
+  return impl_->object_recorder->Finish(impl_->transitions);
 }
 
 world::Pose SimBackend::HandPose() const {

@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "robot/backend.h"
 #include "robot/joint_impedance_controller.h"
@@ -54,6 +55,14 @@ class SimBackend : public Backend {
 
   /// Ground truth: the object's joint `joint_index` configuration now.
   double ObjectJointQ(int joint_index) const;
+  /// Ground truth: the object's joint `joint_index` speed now.
+  double ObjectJointQdot(int joint_index) const;
+  /// Ground truth for outputs: the columns q_, qdot_, friction_, mode_ of every movable object
+  /// joint (as world::Simulate writes them), their values now, and the joints' outcomes over the
+  /// samples taken so far (breakaway times and counts included).
+  std::vector<std::string> ObjectColumns() const;
+  void SampleObject(std::vector<double>* row);
+  std::vector<world::JointOutcome> ObjectOutcomes() const;
   /// Ground truth: the hand frame in the world now.
   world::Pose HandPose() const;
   /// Ground truth: the hand's mass (palm and fingers), kg.

@@ -174,6 +174,62 @@ TEST(DivergingSimulation, IsRecordedWithItsOutputs) {
             3);
 }
 
+/// The shipped robot scenario with `from` replaced by `to`, written next to the shipped scenarios'
+/// robots/ folder so that its relative paths resolve.
+fs::path RobotScenarioWith(const std::string& name, const std::string& from,
+                           const std::string& to) {
+  const fs::path dir = ScratchDir(name);
+  std::string text = ReadFile(fs::path(ScenarioDir()) / "drawer_grasp.yaml");
+  text = Replace(text, "arm_urdf: robots/wam7.urdf",
+                 "arm_urdf: " + ScenarioDir() + "/robots/wam7.urdf");
+  WriteFile(dir / "robot.yaml", Replace(text, from, to));
+  return dir / "robot.yaml";
+}
+
+TEST(RobotAction, UnreachableActionIsRecordedAsInfeasible) {
+  const fs::path file = RobotScenarioWith("robot_unreachable", "bar_center: [0.94, 0.0, 0.675]",
+                                          "bar_center: [2.94, 0.0, 0.675]");
+  const fs::path out = file.parent_path() / "run";
+  EXPECT_EQ(RunCommand(IpsimBinary() + " run " + file.string() + " --out " + out.string() +
+                       " > /dev/null 2>&1"),
+            4);
+  const nlohmann::json summary = nlohmann::json::parse(ReadFile(out / "summary.json"));
+  EXPECT_EQ(summary["status"], "infeasible");
+  EXPECT_EQ(summary["action"]["status"], "infeasible");
+  EXPECT_NE(summary["action"]["message"].get<std::string>().find("unreachable"), std::string::npos);
+  EXPECT_EQ(summary["joints"]["drawer_slide"]["final_q"], 0.0);
+}
+
+TEST(RobotAction, BadRobotInputNamesTheKey) {
+  const struct {
+    const char* from;
+    const char* to;
+    const char* key;
+  } cases[] = {
+      {"joint: drawer_slide", "joint: lid_hinge", "action.joint"},
+      {"q0: [0.0, 0.6, 0.0, 1.6, 0.0, -0.6, 0.0]", "q0: [0.0, 0.6]", "world.robot.q0"},
+      {"type: hook", "type: pinch", "action.grasp.type"},
+  };
+  for (const auto& bad : cases) {
+    const fs::path file = RobotScenarioWith("robot_bad", bad.from, bad.to);
+    try {
+      LoadScenario(file.string());
+      ADD_FAILURE() << "no error for " << bad.to;
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(e.key_path(), bad.key) << e.what();
+    }
+  }
+  const fs::path missing_arm =
+      RobotScenarioWith("robot_no_arm", "robots/wam7.urdf", "robots/absent.urdf");
+  try {
+    LoadScenario(missing_arm.string());
+    ADD_FAILURE() << "no error for a missing arm URDF";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.key_path(), "world.robot.arm_urdf") << e.what();
+    EXPECT_NE(e.message().find("does not exist"), std::string::npos) << e.what();
+  }
+}
+
 TEST(DivergingSimulation, StepBudgetStopsARunThatWouldNotFinish) {
   const fs::path dir = ScratchDir("step_budget");
   WriteFile(dir / "budget.yaml",

@@ -24,7 +24,7 @@ SimRobotDescription Wam() {
 
 world::SimulationSettings RobotSettings() {
   world::SimulationSettings settings;
-  settings.integrator.type = world::IntegratorType::kCpodes;
+  settings.integrator.type = world::IntegratorType::kRungeKuttaMerson;
   settings.integrator.accuracy = 1e-3;
   settings.integrator.max_step = 0.002;
   return settings;
