@@ -185,6 +185,12 @@ std::string GroupTitle(const std::string& prefix) {
   if (prefix == "f") return "Applied force (f_*)";
   if (prefix == "mode") return "Stick (0) or slide direction (+1/-1) (mode_*)";
   if (prefix == "friction") return "Joint friction force (friction_*)";
+  if (prefix == "arm") return "Arm joint angles, measured (arm_q_*)";
+  if (prefix == "armset") return "Arm joint set points (armset_q_*)";
+  if (prefix == "ee") return "End effector (hand frame) position by forward kinematics (ee_*)";
+  if (prefix == "ft") return "Wrist force-torque sensor, sensor frame (ft_*)";
+  if (prefix == "hand") return "Hand frame position, ground truth (hand_*)";
+  if (prefix == "pressure") return "Hand actuation pressure (pressure)";
   return prefix + "_*";
 }
 
@@ -193,6 +199,10 @@ std::string GroupAxisLabel(const std::string& prefix) {
   if (prefix == "qdot") return "qdot [m/s or rad/s]";
   if (prefix == "f") return "f [N]";
   if (prefix == "friction") return "friction [N or N m]";
+  if (prefix == "arm" || prefix == "armset") return "q [rad]";
+  if (prefix == "ee" || prefix == "hand") return "position [m]";
+  if (prefix == "ft") return "force [N], torque [N m]";
+  if (prefix == "pressure") return "pressure [0..1]";
   return prefix;
 }
 

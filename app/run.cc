@@ -224,6 +224,6 @@ void UpdateGolden(const Scenario& scenario) {
 
 std::string ShippedScenarioDir() { return std::string(IPSIM_SOURCE_ROOT) + "/scenarios"; }
 
-std::string DefaultScenarioPath() { return ShippedScenarioDir() + "/cabinet.yaml"; }
+std::string DefaultScenarioPath() { return ShippedScenarioDir() + "/drawer_grasp.yaml"; }
 
 }  // namespace ipsim::app

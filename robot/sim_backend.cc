@@ -173,6 +173,11 @@ void SimBackend::AdvanceTo(double time) {
     if (!std::isfinite(y[i]))
       throw BackendError("simulation diverged: non-finite state at t = " +
                          std::to_string(s.Now().getTime()) + " s");
+  // Nothing in a robot's workspace moves with more than a kilojoule: the control loop or the
+  // contact has gone unstable.
+  if (s.system.calcKineticEnergy(s.Now()) > 1e3)
+    throw BackendError("simulation diverged: kinetic energy blew up at t = " +
+                       std::to_string(s.Now().getTime()) + " s");
   if (s.integrator->getNumStepsTaken() > s.settings.integrator.max_steps)
     throw BackendError("simulation diverged: step budget spent at t = " +
                        std::to_string(s.Now().getTime()) + " s");

@@ -12,7 +12,7 @@ namespace {
 using ipsim::testing::ReadFile;
 
 TEST(Determinism, TwoRunsGiveByteIdenticalOutputs) {
-  for (const char* name : {"drawer", "cabinet"}) {
+  for (const char* name : {"drawer", "cabinet", "drawer_grasp"}) {
     SCOPED_TRACE(name);
     const auto dir = ipsim::testing::ScratchDir(std::string("determinism_") + name);
     const Scenario scenario = LoadScenario(ipsim::testing::ScenarioDir() + "/" + name + ".yaml");

@@ -92,6 +92,24 @@ TEST(ExecuteAction, HandleGraspOpensTheDrawerWithTheWholeRobot) {
   EXPECT_GT(largest_pull, 0.5);
 }
 
+TEST(ExecuteAction, UnstableControlIsRecordedAsFailedNotACrash) {
+  // Gains far beyond what a 500 Hz zero-order hold can stabilize on the wrist's small inertia.
+  SimRobotDescription robot = Wam();
+  robot.gains.stiffness = Eigen::VectorXd::Constant(7, 5e4);
+  robot.gains.damping = Eigen::VectorXd::Constant(7, 500.0);
+  robot.gains.torque_limit = Eigen::VectorXd::Constant(7, 1e6);
+  const world::ArticulatedObject drawer = Drawer();
+  SimBackend backend(drawer, robot, RobotSettings());
+  const Action action = HookGrasp(Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY(),
+                                  Eigen::Vector3d::UnitX(), 0.01);
+  const world::HandCommand plan = PlanAction(action, GroundTruthBelief(drawer, 0), ActionTiming{});
+  const ExecutionResult result =
+      ExecuteAction(backend, WamKinematics(), robot.X_WA, robot.X_FH, plan, ExecutionOptions{});
+  EXPECT_EQ(result.status, ExecutionResult::Status::kFailed);
+  EXPECT_NE(result.message.find("diverged"), std::string::npos) << result.message;
+  EXPECT_FALSE(result.series.rows.empty());  // What happened before is kept.
+}
+
 TEST(ExecuteAction, UnreachableActionIsInfeasibleAndDoesNotMove) {
   const world::ArticulatedObject drawer = Drawer();
   SimBackend backend(drawer, Wam(), RobotSettings());
