@@ -14,6 +14,7 @@
 
 #include "world/simbody_object.h"
 #include "world/simulation.h"
+#include "world/stepping.h"
 
 namespace ipsim::robot {
 namespace {
@@ -96,31 +97,11 @@ world::ArticulatedObject SevenJointArm() {
 
 std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& system,
                                                   IntegratorType type, double accuracy) {
-  std::unique_ptr<SimTK::Integrator> integrator;
-  switch (type) {
-    case IntegratorType::kCpodes:
-      integrator = std::make_unique<SimTK::CPodesIntegrator>(system, SimTK::CPodes::BDF,
-                                                             SimTK::CPodes::Newton);
-      break;
-    case IntegratorType::kRungeKuttaMerson:
-      integrator = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
-      break;
-    case IntegratorType::kRungeKutta3:
-      integrator = std::make_unique<SimTK::RungeKutta3Integrator>(system);
-      break;
-    case IntegratorType::kRungeKuttaFeldberg:
-      integrator = std::make_unique<SimTK::RungeKuttaFeldbergIntegrator>(system);
-      break;
-    case IntegratorType::kSemiExplicitEuler2:
-      integrator = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
-      break;
-    case IntegratorType::kVerlet:
-      integrator = std::make_unique<SimTK::VerletIntegrator>(system);
-      break;
-  }
-  integrator->setAccuracy(accuracy);
-  integrator->setMaximumStepSize(0.01);
-  return integrator;
+  world::IntegratorSettings settings;
+  settings.type = type;
+  settings.accuracy = accuracy;
+  settings.max_step = 0.01;
+  return world::MakeIntegrator(system, settings);
 }
 
 /// A realistic control bandwidth for the WAM's shoulder, rad/s.
