@@ -156,11 +156,27 @@ double DoubleOr(const Cursor& map, const std::string& key, double fallback) {
 }
 
 /// `{xyz: [m], rpy: [rad]}` or `{xyz, rpy_deg: [deg]}`.
+/// `{xyz: [m], rpy: [rad]}`, `{xyz, rpy_deg: [deg]}` or `{xyz, rotation: [[3], [3], [3]]}` (a
+/// rotation matrix, rows; resolved scenarios use it where roll-pitch-yaw would not give back the
+/// same bits).
 Pose ReadPose(const Cursor& cursor) {
-  cursor.ExpectMap({"xyz", "rpy", "rpy_deg"});
-  if (cursor.Has("rpy") && cursor.Has("rpy_deg")) cursor.Fail("give rpy or rpy_deg, not both");
+  cursor.ExpectMap({"xyz", "rpy", "rpy_deg", "rotation"});
+  if (cursor.Has("rpy") + cursor.Has("rpy_deg") + cursor.Has("rotation") > 1)
+    cursor.Fail("give one of rpy, rpy_deg or rotation");
   const Eigen::Vector3d xyz =
       cursor.Has("xyz") ? cursor.Child("xyz").Vec3() : Eigen::Vector3d::Zero();
+  if (cursor.Has("rotation")) {
+    const Cursor rotation = cursor.Child("rotation");
+    const std::vector<Cursor> rows = rotation.Items();
+    if (rows.size() != 3) rotation.Fail("expected 3 rows of 3 numbers");
+    Pose X;
+    X.p = xyz;
+    for (int r = 0; r < 3; ++r) X.R.row(r) = rows[r].Vec3().transpose();
+    if ((X.R.transpose() * X.R - Eigen::Matrix3d::Identity()).norm() > 1e-9 ||
+        X.R.determinant() < 0.0)
+      rotation.Fail("not a rotation matrix (orthonormal, determinant +1)");
+    return X;
+  }
   Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
   if (cursor.Has("rpy")) rpy = cursor.Child("rpy").Vec3();
   if (cursor.Has("rpy_deg")) rpy = cursor.Child("rpy_deg").Vec3() * (M_PI / 180.0);
@@ -612,8 +628,16 @@ void EmitVec3(YAML::Emitter& out, const Eigen::Vector3d& v) {
 void EmitPose(YAML::Emitter& out, const Pose& X) {
   out << YAML::Flow << YAML::BeginMap << YAML::Key << "xyz" << YAML::Value;
   EmitVec3(out, X.p);
-  out << YAML::Key << "rpy" << YAML::Value;
-  EmitVec3(out, X.rpy());
+  const Eigen::Vector3d rpy = X.rpy();
+  if (Pose::FromXyzRpy(X.p, rpy).R == X.R) {
+    out << YAML::Key << "rpy" << YAML::Value;
+    EmitVec3(out, rpy);
+  } else {
+    // Roll-pitch-yaw would not give back the same bits: loading must repeat the run exactly.
+    out << YAML::Key << "rotation" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int r = 0; r < 3; ++r) EmitVec3(out, X.R.row(r).transpose());
+    out << YAML::EndSeq;
+  }
   out << YAML::EndMap;
 }
 

@@ -58,7 +58,7 @@ TEST(Scenario, DegreesAreConvertedToRadians) {
 }
 
 TEST(Scenario, ResolvedScenarioReloadsToTheSameRun) {
-  for (const char* name : {"drawer", "door", "cabinet"}) {
+  for (const char* name : {"drawer", "door", "cabinet", "drawer_grasp"}) {
     SCOPED_TRACE(name);
     const auto dir = ScratchDir(std::string("resolved_") + name);
     const Scenario original = LoadScenario(ScenarioDir() + "/" + name + ".yaml");
