@@ -108,12 +108,7 @@ HandSimulationResult SimulateHandOnObject(const ArticulatedObject& object,
     for (double angle : simbody_hand.FingerAngles(s)) row.push_back(angle);
     result.series.rows.push_back(std::move(row));
   };
-  const SteppingOutcome outcome = StepAndRecord(system, state, settings, record, nullptr);
-  result.status = outcome.status;
-  result.message = outcome.message;
-  result.end_time = outcome.end_time;
-  result.steps = outcome.steps;
-  result.realizations = outcome.realizations;
+  CopyOutcome(StepAndRecord(system, state, settings, record, nullptr), &result);
   result.events = static_cast<long>(transitions.size());
   result.joints = joints.Finish(transitions);
   return result;

@@ -123,12 +123,7 @@ SimulationResult Simulate(const ArticulatedObject& object,
     result.series.rows.push_back(std::move(row));
   };
 
-  const SteppingOutcome outcome = StepAndRecord(system, state, settings, record, progress);
-  result.status = outcome.status;
-  result.message = outcome.message;
-  result.end_time = outcome.end_time;
-  result.steps = outcome.steps;
-  result.realizations = outcome.realizations;
+  CopyOutcome(StepAndRecord(system, state, settings, record, progress), &result);
   result.events = static_cast<long>(transitions.size());
   result.joints = joints.Finish(transitions);
   return result;

@@ -41,6 +41,16 @@ SteppingOutcome StepAndRecord(const SimTK::MultibodySystem& system, const SimTK:
                               const std::function<void(const SimTK::State&)>& record,
                               const ProgressCallback& progress);
 
+/// Copies how stepping ended into a simulation result (SimulationResult, HandSimulationResult).
+template <typename Result>
+void CopyOutcome(const SteppingOutcome& outcome, Result* result) {
+  result->status = outcome.status;
+  result->message = outcome.message;
+  result->end_time = outcome.end_time;
+  result->steps = outcome.steps;
+  result->realizations = outcome.realizations;
+}
+
 /// Records the object's movable joints: the columns q_, qdot_, friction_ and mode_ per joint, and
 /// their JointOutcome.
 class JointRecorder {
