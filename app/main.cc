@@ -13,6 +13,7 @@
 #include "app/bench.h"
 #include "app/run.h"
 #include "app/scenario.h"
+#include "sensors/render_benchmark.h"
 
 namespace {
 
@@ -108,6 +109,23 @@ int BenchSimulateCommand(bool json, int actions) {
   return kExitOk;
 }
 
+int BenchRenderCommand(bool json, int frames) {
+  const double fps = ipsim::sensors::BenchmarkRenderFps(frames);
+  if (json) {
+    std::cout << nlohmann::json{{"benchmark", "render"},
+                                {"fps", fps},
+                                {"frames", frames},
+                                {"width", 640},
+                                {"height", 480}}
+                     .dump()
+              << "\n";
+    return kExitOk;
+  }
+  std::cout << "colour + depth at 640x480 of the cabinet: " << fps << " frames per second ("
+            << frames << " frames)\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -148,6 +166,12 @@ int main(int argc, char** argv) {
   bench_simulate->add_option("--actions", actions, "Actions per object (median reported)")
       ->check(CLI::PositiveNumber);
 
+  int frames = 200;
+  CLI::App* bench_render =
+      bench->add_subcommand("render", "Offscreen RGB-D frames per second (OSMesa, one core)");
+  bench_render->add_flag("--json", json, "Print one JSON object");
+  bench_render->add_option("--frames", frames, "Frames to render")->check(CLI::PositiveNumber);
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run)
@@ -156,6 +180,7 @@ int main(int argc, char** argv) {
     if (*check) return Golden(false, golden_files);
     if (*bench_world) return BenchWorldCommand(json, repetitions);
     if (*bench_simulate) return BenchSimulateCommand(json, actions);
+    if (*bench_render) return BenchRenderCommand(json, frames);
   } catch (const ScenarioError& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;

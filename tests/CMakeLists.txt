@@ -36,3 +36,6 @@ ipsim_add_test_executable(robot_tests
 ipsim_add_test_executable(robot_simbody_tests SIMBODY
   SOURCES joint_impedance_controller_test.cc
   LIBS ipsim_robot_sim)
+ipsim_add_test_executable(sensors_tests
+  SOURCES rgbd_renderer_test.cc
+  LIBS ipsim_sensors)

@@ -1,0 +1,17 @@
+find_package(PkgConfig REQUIRED)
+# libOSMesa (Debian: libosmesa6-dev) exports the OpenGL entry points itself; linking libGL as well
+# would let glvnd's libGL take the gl* symbols and dispatch them to no context.
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+
+# Offscreen RGB-D rendering with OSMesa, the camera types and the conversion of link geometry to
+# render meshes.
+add_library(ipsim_sensors
+  procedural_texture.cc
+  rgbd_renderer.cc
+  scene_meshes.cc
+  render_benchmark.cc
+)
+target_include_directories(ipsim_sensors PUBLIC ${IPSIM_SOURCE_ROOT})
+target_link_libraries(ipsim_sensors PUBLIC ipsim_world ipsim_flags PRIVATE PkgConfig::OSMESA)
+# The benchmark renders the shipped cabinet of the source tree.
+target_compile_definitions(ipsim_sensors PRIVATE IPSIM_SOURCE_ROOT="${IPSIM_SOURCE_ROOT}")

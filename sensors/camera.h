@@ -1,0 +1,52 @@
+#pragma once
+
+/// @file
+/// Value types of a pinhole RGB-D camera: its intrinsics and one rendered (or captured) image.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace ipsim::sensors {
+
+/// Pinhole intrinsics of a camera in the computer-vision camera frame C (x right, y down, z
+/// forward, origin at the optical centre). Pixel (u, v) is column u, row v counted from the top
+/// left; pixel centres sit at integer coordinates, so pixel (u, v) covers [u-0.5, u+0.5] x
+/// [v-0.5, v+0.5]. The defaults are the usual Kinect-like VGA camera.
+struct CameraIntrinsics {
+  int width = 640;    ///< Pixels.
+  int height = 480;   ///< Pixels.
+  double fx = 525.0;  ///< Focal length along x, pixels.
+  double fy = 525.0;  ///< Focal length along y, pixels.
+  double cx = 319.5;  ///< Principal point column, pixels.
+  double cy = 239.5;  ///< Principal point row, pixels.
+  double near = 0.1;  ///< Closest depth that returns, metres.
+  double far = 10.0;  ///< Farthest depth that returns, metres.
+
+  /// The pixel coordinates (u, v) of the point p_C (in C, metres) = (fx x/z + cx, fy y/z + cy).
+  /// Requires p_C.z() > 0.
+  Eigen::Vector2d Project(const Eigen::Vector3d& p_C) const {
+    return {fx * p_C.x() / p_C.z() + cx, fy * p_C.y() / p_C.z() + cy};
+  }
+};
+
+/// A registered colour and depth image: depth_m[i] belongs to the same pixel as rgb[3i..3i+2].
+struct RgbdImage {
+  int width = 0;
+  int height = 0;
+  /// 8-bit RGB triples, row-major with the top row first: pixel (u, v) at 3 (v width + u).
+  std::vector<uint8_t> rgb;
+  /// Depth along the camera's z axis (not along the ray), metres, row-major with the top row
+  /// first; NaN where nothing returned.
+  std::vector<float> depth_m;
+
+  /// The depth of pixel (u, v), metres (NaN: no return).
+  float depth(int u, int v) const { return depth_m[static_cast<size_t>(v) * width + u]; }
+  /// Channel c (0 red, 1 green, 2 blue) of pixel (u, v).
+  uint8_t color(int u, int v, int c) const {
+    return rgb[3 * (static_cast<size_t>(v) * width + u) + c];
+  }
+};
+
+}  // namespace ipsim::sensors
