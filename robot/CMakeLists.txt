@@ -3,9 +3,10 @@ add_library(ipsim_robot
   action.cc
   action_executor.cc
   wam_kinematics.cc
+  replay_backend.cc
 )
 target_include_directories(ipsim_robot PUBLIC ${IPSIM_SOURCE_ROOT})
-target_link_libraries(ipsim_robot PUBLIC ipsim_world ipsim_flags)
+target_link_libraries(ipsim_robot PUBLIC ipsim_world ipsim_sensors ipsim_flags)
 
 # The simulated robot's control in Simbody. As in world/: Simbody 3.7 needs C++17 and must see
 # Debian's build without NDEBUG; the public headers do not include Simbody.

@@ -10,6 +10,10 @@ add_library(ipsim_sensors
   rgbd_renderer.cc
   scene_meshes.cc
   render_benchmark.cc
+  depth_noise.cc
+  force_torque_sensor.cc
+  joint_encoders.cc
+  interaction_log.cc
 )
 target_include_directories(ipsim_sensors PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_sensors PUBLIC ipsim_world ipsim_flags PRIVATE PkgConfig::OSMESA)

@@ -39,3 +39,5 @@ ipsim_add_test_executable(robot_simbody_tests SIMBODY
 ipsim_add_test_executable(sensors_tests
   SOURCES rgbd_renderer_test.cc
   LIBS ipsim_sensors)
+ipsim_add_test_executable(interaction_log_tests SOURCES interaction_log_test.cc LIBS ipsim_robot ipsim_sensors)
+ipsim_add_test_executable(sensor_models_tests SOURCES sensor_models_test.cc random_test.cc LIBS ipsim_sensors)

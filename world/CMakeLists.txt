@@ -16,6 +16,7 @@ add_library(ipsim_world
   soft_hand.cc
   hand_object_simulation.cc
   simbody_hand.cc
+  random.cc
 )
 target_include_directories(ipsim_world PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_world

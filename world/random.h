@@ -1,0 +1,50 @@
+#pragma once
+
+/// @file
+/// The project's one family of random streams (DESIGN.md, determinism rules): a SplitMix64
+/// generator, a standard normal draw written here rather than taken from the standard library
+/// (whose distributions differ between implementations), and the derivation of independent
+/// stream seeds from a scenario seed and a stable stream id.
+
+#include <cstdint>
+
+namespace ipsim::world {
+
+/// The SplitMix64 generator (Steele, Lea, Flood, "Fast splittable pseudorandom number
+/// generators", OOPSLA 2014): a 64-bit state advanced by a Weyl sequence and passed through a
+/// bijective mixing function. Small, fast and fully determined by its seed; every random stream
+/// of the project is one of these.
+class SplitMix64 {
+ public:
+  /// A stream fully determined by `seed` (any value, zero included).
+  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
+
+  /// The next 64 random bits.
+  std::uint64_t Next();
+
+  /// A uniform draw from [0, 1): the top 53 bits of Next() times 2^-53, so every value is exactly
+  /// representable and 1 is never returned.
+  double Uniform01();
+
+ private:
+  std::uint64_t state_;
+};
+
+/// The SplitMix64 output function (a bijection of the 64-bit integers with good avalanche): the
+/// building block of DeriveSeed, exposed for callers that hash their own stream ids.
+std::uint64_t MixBits(std::uint64_t x);
+
+/// A standard normal draw (mean 0, variance 1) by Marsaglia's polar method, consuming pairs of
+/// uniforms from `rng` until one falls inside the unit disc. The second normal of the pair is
+/// discarded so that the draw has no hidden state besides `rng` itself. Uses only +, *, sqrt
+/// (exact in IEEE 754) and log.
+double StandardNormal(SplitMix64& rng);
+
+/// The seed of the stream `stream_id` of the scenario seed `seed` (a frame index, a sensor id, a
+/// pixel index...). For a fixed `seed`, distinct ids give distinct seeds (the map is a
+/// composition of bijections), and the outputs of related ids (k, k+1) are decorrelated by the
+/// mixing, so streams derived this way are independent for practical purposes. Nesting
+/// (DeriveSeed(DeriveSeed(seed, sensor), frame)) gives hierarchical streams.
+std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream_id);
+
+}  // namespace ipsim::world
