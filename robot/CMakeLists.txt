@@ -15,7 +15,7 @@ add_library(ipsim_robot_sim
   sim_backend.cc
 )
 target_include_directories(ipsim_robot_sim PUBLIC ${IPSIM_SOURCE_ROOT})
-target_link_libraries(ipsim_robot_sim PUBLIC ipsim_robot ipsim_world ipsim_flags
+target_link_libraries(ipsim_robot_sim PUBLIC ipsim_robot ipsim_world ipsim_sensors ipsim_flags
                                       PRIVATE ${Simbody_LIBRARIES})
 target_include_directories(ipsim_robot_sim SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 set_target_properties(ipsim_robot_sim PROPERTIES CXX_STANDARD 17)

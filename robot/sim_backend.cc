@@ -5,6 +5,8 @@
 
 #include <Simbody.h>
 
+#include "sensors/rgbd_renderer.h"
+#include "sensors/scene_meshes.h"
 #include "world/simbody_conversions.h"
 #include "world/simbody_hand.h"
 #include "world/simbody_object.h"
@@ -109,6 +111,56 @@ struct SimBackend::Impl {
   }
 
   const SimTK::State& Now() const { return integrator->getState(); }
+
+  // The camera: a renderer over the object's, the arm's and the hand's meshes.
+  std::unique_ptr<sensors::RgbdRenderer> renderer;
+  std::unique_ptr<sensors::StructuredLightDepthNoise> depth_noise;
+  sensors::ObjectRenderScene object_scene;
+  sensors::ObjectRenderScene arm_scene;
+  std::vector<world::Pose> X_BM_hand;             // Hand meshes in their bodies.
+  std::vector<SimTK::MobilizedBody> hand_bodies;  // The body of each hand mesh.
+  mutable std::uint64_t frames_rendered = 0;
+
+  void SetUpCamera(const world::ArticulatedObject& scene_object) {
+    const SimCamera& camera = *robot.camera;
+    renderer = std::make_unique<sensors::RgbdRenderer>(camera.intrinsics);
+    depth_noise = std::make_unique<sensors::StructuredLightDepthNoise>(camera.noise);
+    object_scene = sensors::MakeObjectRenderScene(scene_object);
+    sensors::Appearance metal;
+    metal.texture = sensors::RenderMesh::kNone;
+    metal.color = Eigen::Vector3f(0.75f, 0.75f, 0.78f);
+    arm_scene = sensors::MakeObjectRenderScene(
+        arm_description, std::vector<sensors::Appearance>(arm_description.links.size(), metal));
+    std::vector<sensors::RenderMesh> meshes = object_scene.meshes;
+    meshes.insert(meshes.end(), arm_scene.meshes.begin(), arm_scene.meshes.end());
+    // The hand: a white silicone palm and fingers (the RBO Hand 2's colour).
+    sensors::Appearance silicone;
+    silicone.texture = sensors::RenderMesh::kNone;
+    silicone.color = Eigen::Vector3f(0.92f, 0.92f, 0.88f);
+    const world::SoftHandDescription& h = robot.hand;
+    meshes.push_back(sensors::BoxMesh(h.palm_size, silicone));
+    X_BM_hand.push_back(world::Pose{Eigen::Matrix3d::Identity(),
+                                    Eigen::Vector3d(0.0, 0.0, -h.palm_size.z() / 2.0)});
+    hand_bodies.push_back(hand->palm());
+    const Eigen::Matrix3d R_BS =
+        Eigen::AngleAxisd(-M_PI / 2.0, Eigen::Vector3d::UnitX()).toRotationMatrix();  // z -> y
+    for (size_t i = 0; i < hand->segments().size(); ++i) {
+      const bool thumb = static_cast<int>(i) >= h.fingers * h.segments;
+      meshes.push_back(sensors::CylinderMesh(h.segment_radius, h.segment_length, 12, silicone));
+      X_BM_hand.push_back(world::Pose{
+          R_BS, Eigen::Vector3d(0.0, (thumb ? -1.0 : 1.0) * h.segment_length / 2.0, 0.0)});
+      hand_bodies.push_back(hand->segments()[i]);
+    }
+    renderer->SetScene(meshes);
+  }
+
+  std::vector<world::Pose> LinkPoses(const world::SimbodyObject& body,
+                                     const world::ArticulatedObject& description) const {
+    std::vector<world::Pose> X_WL;
+    for (size_t l = 0; l < description.links.size(); ++l)
+      X_WL.push_back(world::ToPose(body.LinkBody(static_cast<int>(l)).getBodyTransform(Now())));
+    return X_WL;
+  }
 };
 
 SimBackend::SimBackend(const world::ArticulatedObject& object, const SimRobotDescription& robot,
@@ -143,6 +195,7 @@ SimBackend::SimBackend(const world::ArticulatedObject& object, const SimRobotDes
   SimTK::State state = s.system.realizeTopology();
   s.object->SetInitialState(state);
   s.arm->SetInitialState(state);
+  if (s.robot.camera) s.SetUpCamera(object);
   s.integrator = world::MakeIntegrator(s.system, settings.integrator);
   s.stepper = std::make_unique<SimTK::TimeStepper>(s.system, *s.integrator);
   s.stepper->initialize(state);
@@ -227,6 +280,28 @@ Wrench SimBackend::GetWristWrench() const {
   wrench.torque_S = -(X_WH.R.transpose() * world::ToEigen(reaction[0]));
   wrench.force_S = -(X_WH.R.transpose() * world::ToEigen(reaction[1]));
   return wrench;
+}
+
+std::optional<RgbdFrame> SimBackend::GetRgbdFrame() const {
+  const Impl& s = *impl_;
+  if (!s.renderer) return std::nullopt;
+  std::vector<world::Pose> X_WM =
+      s.object_scene.MeshPoses(s.LinkPoses(*s.object, s.object->object()));
+  const std::vector<world::Pose> arm_poses =
+      s.arm_scene.MeshPoses(s.LinkPoses(*s.arm, s.arm_description));
+  X_WM.insert(X_WM.end(), arm_poses.begin(), arm_poses.end());
+  for (size_t i = 0; i < s.hand_bodies.size(); ++i)
+    X_WM.push_back(world::ToPose(s.hand_bodies[i].getBodyTransform(s.Now())) * s.X_BM_hand[i]);
+  sensors::RgbdImage image = s.renderer->Render(s.robot.camera->X_WC, X_WM);
+  image.depth_m =
+      s.depth_noise->Apply(image.depth_m, s.robot.camera->intrinsics, s.frames_rendered++);
+  RgbdFrame frame;
+  frame.time = Now();
+  frame.width = image.width;
+  frame.height = image.height;
+  frame.rgb = std::move(image.rgb);
+  frame.depth_m = std::move(image.depth_m);
+  return frame;
 }
 
 double SimBackend::ObjectJointQ(int joint_index) const {

@@ -5,16 +5,26 @@
 /// the F/T sensor, and the articulated object, in one Simbody system.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "robot/backend.h"
 #include "robot/joint_impedance_controller.h"
+#include "sensors/camera.h"
+#include "sensors/depth_noise.h"
 #include "world/articulated_object.h"
 #include "world/simulation.h"
 #include "world/soft_hand.h"
 
 namespace ipsim::robot {
+
+/// A static RGB-D camera in the simulated world.
+struct SimCamera {
+  world::Pose X_WC;  ///< Camera frame C (x right, y down, z forward) in the world.
+  sensors::CameraIntrinsics intrinsics;
+  sensors::DepthNoiseOptions noise;  ///< Structured-light depth noise; `enabled = false` for none.
+};
 
 /// What the simulated robot is made of.
 struct SimRobotDescription {
@@ -32,6 +42,8 @@ struct SimRobotDescription {
   /// the commanded one exponentially (the RBO Hand 2's valves and tubing take a few tenths of a
   /// second to inflate it).
   double pressure_time_constant = 0.1;
+  /// A camera that sees the object, the arm and the hand; none if absent.
+  std::optional<SimCamera> camera;
 };
 
 /// A Backend simulated in Simbody. The estimator and selector see only the Backend interface;
@@ -51,7 +63,9 @@ class SimBackend : public Backend {
   void CommandArm(const ArmCommand& command) override;
   void CommandHand(double pressure) override;
   Wrench GetWristWrench() const override;
-  std::optional<RgbdFrame> GetRgbdFrame() const override { return std::nullopt; }
+  /// Renders the scene now (object, arm and hand) if the robot has a camera; the depth noise of
+  /// frame k is drawn from its own stream, so frames are reproducible.
+  std::optional<RgbdFrame> GetRgbdFrame() const override;
 
   /// Ground truth: the object's joint `joint_index` configuration now.
   double ObjectJointQ(int joint_index) const;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "app/scenario.h"
 #include "robot/action.h"
 #include "robot/action_executor.h"
@@ -59,6 +61,34 @@ TEST(SimBackend, ArmFollowsACommand) {
   backend.CommandArm(command);
   backend.AdvanceTo(2.0);
   EXPECT_NEAR(backend.GetArmState().q[0], Wam().q0[0] + 0.2, 5e-3);
+}
+
+TEST(SimBackend, CameraSeesTheCabinetAndTheHand) {
+  SimRobotDescription robot = Wam();
+  SimCamera camera;
+  // 1.6 m in front of the cabinet's face (x = 1.0), looking along +x, at the drawer's height.
+  camera.X_WC.R.col(0) = -Eigen::Vector3d::UnitY();
+  camera.X_WC.R.col(1) = -Eigen::Vector3d::UnitZ();
+  camera.X_WC.R.col(2) = Eigen::Vector3d::UnitX();
+  camera.X_WC.p = Eigen::Vector3d(-0.6, 0.0, 0.675);
+  camera.noise.enabled = false;
+  robot.camera = camera;
+  SimBackend backend(Drawer(), robot, RobotSettings());
+  const std::optional<RgbdFrame> frame = backend.GetRgbdFrame();
+  ASSERT_TRUE(frame.has_value());
+  ASSERT_EQ(frame->width, 640);
+  ASSERT_EQ(frame->depth_m.size(), 640u * 480u);
+  // The image centre sees the bar handle's front (x = 0.93); 20 rows lower (6.6 cm below the
+  // bar) the drawer's front (x = 0.98).
+  EXPECT_NEAR(frame->depth_m[240 * 640 + 320], 0.93 + 0.6, 1e-3);
+  EXPECT_NEAR(frame->depth_m[260 * 640 + 320], 0.98 + 0.6, 1e-3);
+  // Something nearer than the cabinet is in view too: the arm or the hand.
+  int nearer = 0;
+  for (float d : frame->depth_m) nearer += std::isfinite(d) && d < 1.4f;
+  EXPECT_GT(nearer, 100);
+  // Without a camera there are no frames.
+  SimBackend blind(Drawer(), Wam(), RobotSettings());
+  EXPECT_FALSE(blind.GetRgbdFrame().has_value());
 }
 
 TEST(SimBackend, TimeOnlyRunsForwards) {
