@@ -1,15 +1,17 @@
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(PNG REQUIRED)
 
 # Output formats of a run directory: CSV, the HTML report and the golden comparison.
 add_library(ipsim_outputs
   csv.cc
   report.cc
   golden.cc
+  png_io.cc
 )
 target_include_directories(ipsim_outputs PUBLIC ${IPSIM_SOURCE_ROOT})
-target_link_libraries(ipsim_outputs PUBLIC nlohmann_json::nlohmann_json ipsim_flags)
+target_link_libraries(ipsim_outputs PUBLIC nlohmann_json::nlohmann_json ipsim_flags PRIVATE PNG::PNG)
 
 # Scenario files, runs, golden updates and benchmarks: everything the command line does.
 add_library(ipsim_app

@@ -130,4 +130,19 @@ nlohmann::json ToJson(const std::vector<ActionBenchmark>& results) {
           {"objects", objects}};
 }
 
+RobotSceneRenderBenchmark BenchRenderRobotScene(int frames) {
+  const Scenario scenario = LoadScenario(ShippedScenarioDir() + "/drawer_grasp.yaml");
+  const auto fps = [&](bool noise) {
+    robot::SimRobotDescription robot = scenario.robot_action->robot;
+    robot.camera->noise.enabled = noise;
+    const robot::SimBackend backend(scenario.object, robot, scenario.simulation);
+    backend.GetRgbdFrame();  // llvmpipe compiles its shaders on the first draw.
+    const auto start = std::chrono::steady_clock::now();
+    for (int k = 0; k < frames; ++k) backend.GetRgbdFrame();
+    const auto stop = std::chrono::steady_clock::now();
+    return frames / std::chrono::duration<double>(stop - start).count();
+  };
+  return {fps(true), fps(false)};
+}
+
 }  // namespace ipsim::app

@@ -46,4 +46,13 @@ std::vector<ActionBenchmark> BenchSimulate(int actions_per_object);
 /// {"benchmark": "simulate", "median_ms_per_action": ..., "actions": ..., "objects": {...}}.
 nlohmann::json ToJson(const std::vector<ActionBenchmark>& results);
 
+/// Frame rate of the simulated robot's camera (colour + depth, 640 x 480, one thread).
+struct RobotSceneRenderBenchmark {
+  double fps = 0.0;                ///< With the structured-light depth noise.
+  double fps_without_noise = 0.0;  ///< Rendering and read-back only.
+};
+
+/// Renders drawer_grasp's camera view (the drawer, the WAM and the hand) `frames` times.
+RobotSceneRenderBenchmark BenchRenderRobotScene(int frames);
+
 }  // namespace ipsim::app

@@ -110,10 +110,13 @@ int BenchSimulateCommand(bool json, int actions) {
 }
 
 int BenchRenderCommand(bool json, int frames) {
-  const double fps = ipsim::sensors::BenchmarkRenderFps(frames);
+  const double cabinet_fps = ipsim::sensors::BenchmarkRenderFps(frames);
+  const RobotSceneRenderBenchmark robot = BenchRenderRobotScene(frames);
   if (json) {
     std::cout << nlohmann::json{{"benchmark", "render"},
-                                {"fps", fps},
+                                {"fps", robot.fps},
+                                {"fps_without_noise", robot.fps_without_noise},
+                                {"cabinet_fps", cabinet_fps},
                                 {"frames", frames},
                                 {"width", 640},
                                 {"height", 480}}
@@ -121,8 +124,12 @@ int BenchRenderCommand(bool json, int frames) {
               << "\n";
     return kExitOk;
   }
-  std::cout << "colour + depth at 640x480 of the cabinet: " << fps << " frames per second ("
-            << frames << " frames)\n";
+  std::cout << "colour + depth at 640x480, " << frames << " frames each:\n"
+            << "  drawer, arm and hand (drawer_grasp's camera), depth noise on: " << robot.fps
+            << " frames per second\n"
+            << "  the same without depth noise: " << robot.fps_without_noise
+            << " frames per second\n"
+            << "  the cabinet alone: " << cabinet_fps << " frames per second\n";
   return kExitOk;
 }
 

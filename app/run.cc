@@ -1,12 +1,14 @@
 #include "app/run.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <stdexcept>
 
 #include "app/csv.h"
+#include "app/png_io.h"
 #include "app/report.h"
 #include "world/urdf_import.h"
 
@@ -97,7 +99,8 @@ namespace {
 /// Executes the scenario's robot action on the simulated robot; the series joins what the robot
 /// measured (arm, end effector, wrist sensor) with the object's ground truth.
 void RunRobotAction(const Scenario& scenario, RunOutcome* outcome,
-                    const world::ProgressCallback& progress) {
+                    const world::ProgressCallback& progress,
+                    std::vector<robot::RgbdFrame>* frames) {
   const RobotAction& task = *scenario.robot_action;
   world::SimulationResult& result = outcome->result;
   robot::SimBackend backend(scenario.object, task.robot, scenario.simulation);
@@ -112,6 +115,9 @@ void RunRobotAction(const Scenario& scenario, RunOutcome* outcome,
   const world::HandCommand plan = robot::PlanAction(task.action, belief, task.timing);
   std::vector<std::vector<double>> object_rows;
   double next_progress = 1.0;
+  const double frame_period =
+      scenario.outputs.frame_rate > 0.0 ? 1.0 / scenario.outputs.frame_rate : 0.0;
+  double next_frame = 0.0;
   const robot::ExecutionResult execution = robot::ExecuteAction(
       backend, kinematics, task.robot.X_WA, task.robot.X_FH, plan, task.execution, [&](double t) {
         std::vector<double> row;
@@ -119,6 +125,11 @@ void RunRobotAction(const Scenario& scenario, RunOutcome* outcome,
         const world::Pose X_WH = backend.HandPose();
         row.insert(row.end(), {X_WH.p.x(), X_WH.p.y(), X_WH.p.z()});
         object_rows.push_back(std::move(row));
+        if (frame_period > 0.0 && t >= next_frame - 1e-9) {
+          if (std::optional<robot::RgbdFrame> frame = backend.GetRgbdFrame())
+            frames->push_back(std::move(*frame));
+          next_frame += frame_period;
+        }
         if (progress && t >= next_progress) {
           progress(t);
           next_progress = std::floor(t) + 1.0;
@@ -150,12 +161,14 @@ void RunRobotAction(const Scenario& scenario, RunOutcome* outcome,
 RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
                        const world::ProgressCallback& progress) {
   RunOutcome outcome;
+  std::vector<robot::RgbdFrame> frames;
   if (scenario.robot_action)
-    RunRobotAction(scenario, &outcome, progress);
+    RunRobotAction(scenario, &outcome, progress, &frames);
   else
     outcome.result =
         world::Simulate(scenario.object, scenario.interactions, scenario.simulation, progress);
   outcome.summary = MakeSummary(scenario, outcome);
+  if (!frames.empty()) outcome.summary["frames"] = frames.size();
 
   const fs::path target = fs::absolute(fs::path(out_dir)).lexically_normal();
   const fs::path staging = TemporarySibling(target);
@@ -163,6 +176,18 @@ RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
     const std::string resolved = ToResolvedYaml(scenario);
     WriteText(staging / "scenario.resolved.yaml", resolved);
     WriteText(staging / "summary.json", outcome.summary.dump(2) + "\n");
+    if (!frames.empty()) {
+      fs::create_directories(staging / "frames");
+      for (size_t k = 0; k < frames.size(); ++k) {
+        char index[32];
+        std::snprintf(index, sizeof(index), "%04zu", k);
+        const robot::RgbdFrame& frame = frames[k];
+        WriteRgbPng((staging / "frames" / ("rgb_" + std::string(index) + ".png")).string(),
+                    frame.width, frame.height, frame.rgb);
+        WriteDepthPng((staging / "frames" / ("depth_" + std::string(index) + ".png")).string(),
+                      frame.width, frame.height, frame.depth_m);
+      }
+    }
     if (scenario.outputs.timeseries)
       WriteCsv((staging / "timeseries.csv").string(), outcome.result.series);
     if (scenario.outputs.report) {

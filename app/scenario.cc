@@ -210,7 +210,7 @@ class ScenarioReader {
       scenario.seed = static_cast<std::uint64_t>(seed);
     }
     const Cursor world_cursor = root.Child("world");
-    world_cursor.ExpectMap({"gravity", "object", "robot"});
+    world_cursor.ExpectMap({"gravity", "object", "robot", "camera"});
     if (world_cursor.Has("gravity"))
       scenario.simulation.gravity_W = world_cursor.Child("gravity").Vec3();
     scenario.object = ReadObject(world_cursor.Child("object"));
@@ -225,6 +225,8 @@ class ScenarioReader {
         root.Child("interaction").Fail("give either scripted interactions or a robot action");
       RobotAction robot_action;
       robot_action.robot = ReadRobot(world_cursor.Child("robot"));
+      if (world_cursor.Has("camera"))
+        robot_action.robot.camera = ReadCamera(world_cursor.Child("camera"), scenario.seed);
       ReadAction(root.Child("action"), scenario.object, &robot_action);
       scenario.robot_action = robot_action;
       // The whole robot restarts the integrator at every 2 ms control tick (the held torques
@@ -234,8 +236,13 @@ class ScenarioReader {
       scenario.simulation.integrator.accuracy = 1e-3;
       scenario.simulation.integrator.max_step = 0.002;
     }
+    if (world_cursor.Has("camera") && !root.Has("action"))
+      world_cursor.Child("camera").Fail("a camera is simulated only with a robot action for now");
     if (root.Has("simulation")) ReadSimulation(root.Child("simulation"), &scenario.simulation);
     if (root.Has("outputs")) ReadOutputs(root.Child("outputs"), &scenario);
+    if (scenario.outputs.frame_rate > 0.0 &&
+        !(scenario.robot_action && scenario.robot_action->robot.camera))
+      root.Child("outputs").Child("frame_rate").Fail("needs world.camera");
     scenario.golden.dir = (base_dir_ / ".." / "golden" / scenario.name).lexically_normal();
     if (root.Has("golden")) ReadGolden(root.Child("golden"), &scenario.golden);
     return scenario;
@@ -600,8 +607,33 @@ class ScenarioReader {
       out->execution.command_period = cursor.Child("command_period").Positive();
   }
 
+  static robot::SimCamera ReadCamera(const Cursor& cursor, std::uint64_t seed) {
+    cursor.ExpectMap({"pose", "intrinsics", "noise"});
+    robot::SimCamera camera;
+    camera.X_WC = ReadPose(cursor.Child("pose"));
+    if (cursor.Has("intrinsics")) {
+      const Cursor intrinsics = cursor.Child("intrinsics");
+      intrinsics.ExpectMap({"width", "height", "fx", "fy", "cx", "cy"});
+      sensors::CameraIntrinsics& k = camera.intrinsics;
+      if (intrinsics.Has("width")) k.width = static_cast<int>(intrinsics.Child("width").Integer());
+      if (intrinsics.Has("height"))
+        k.height = static_cast<int>(intrinsics.Child("height").Integer());
+      if (k.width <= 0 || k.height <= 0 || k.width > 8192 || k.height > 8192)
+        intrinsics.Fail("width and height must lie in [1, 8192]");
+      if (intrinsics.Has("fx")) k.fx = intrinsics.Child("fx").Positive();
+      if (intrinsics.Has("fy")) k.fy = intrinsics.Child("fy").Positive();
+      if (intrinsics.Has("cx")) k.cx = intrinsics.Child("cx").Double();
+      if (intrinsics.Has("cy")) k.cy = intrinsics.Child("cy").Double();
+    }
+    camera.noise.enabled = cursor.Has("noise") ? cursor.Child("noise").Bool() : true;
+    camera.noise.seed = seed;
+    return camera;
+  }
+
   static void ReadOutputs(const Cursor& cursor, Scenario* scenario) {
-    cursor.ExpectMap({"interval", "timeseries", "report"});
+    cursor.ExpectMap({"interval", "timeseries", "report", "frame_rate"});
+    if (cursor.Has("frame_rate"))
+      scenario->outputs.frame_rate = cursor.Child("frame_rate").NonNegative();
     if (cursor.Has("interval"))
       scenario->simulation.report_interval = cursor.Child("interval").Positive();
     if (cursor.Has("timeseries")) scenario->outputs.timeseries = cursor.Child("timeseries").Bool();
@@ -850,6 +882,20 @@ std::string ToResolvedYaml(const Scenario& scenario) {
   out << YAML::Key << "object" << YAML::Value;
   EmitObject(out, scenario.object);
   if (scenario.robot_action) EmitRobot(out, scenario.robot_action->robot);
+  if (scenario.robot_action && scenario.robot_action->robot.camera) {
+    const robot::SimCamera& camera = *scenario.robot_action->robot.camera;
+    out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "pose" << YAML::Value;
+    EmitPose(out, camera.X_WC);
+    const sensors::CameraIntrinsics& k = camera.intrinsics;
+    out << YAML::Key << "intrinsics" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "width" << YAML::Value << k.width << YAML::Key << "height" << YAML::Value
+        << k.height << YAML::Key << "fx" << YAML::Value << k.fx << YAML::Key << "fy" << YAML::Value
+        << k.fy << YAML::Key << "cx" << YAML::Value << k.cx << YAML::Key << "cy" << YAML::Value
+        << k.cy << YAML::EndMap;
+    out << YAML::Key << "noise" << YAML::Value << camera.noise.enabled;
+    out << YAML::EndMap;
+  }
   out << YAML::EndMap;
   if (scenario.robot_action) EmitAction(out, *scenario.robot_action, scenario.object);
   out << YAML::Key << "interaction" << YAML::Value << YAML::BeginSeq;
@@ -869,6 +915,7 @@ std::string ToResolvedYaml(const Scenario& scenario) {
   out << YAML::Key << "interval" << YAML::Value << simulation.report_interval;
   out << YAML::Key << "timeseries" << YAML::Value << scenario.outputs.timeseries;
   out << YAML::Key << "report" << YAML::Value << scenario.outputs.report;
+  out << YAML::Key << "frame_rate" << YAML::Value << scenario.outputs.frame_rate;
   out << YAML::EndMap;
   out << YAML::Key << "golden" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "dir" << YAML::Value << scenario.golden.dir;

@@ -30,6 +30,9 @@ struct GoldenSettings {
 struct OutputSettings {
   bool timeseries = true;  ///< timeseries.csv, sampled every simulation.report_interval.
   bool report = true;      ///< report.html.
+  /// RGB-D frames per second written to frames/ (colour and 16-bit depth PNGs) when the world
+  /// has a camera; 0 writes none.
+  double frame_rate = 0.0;
 };
 
 /// A scripted robot action: the simulated robot executes it on the object (instead of scripted

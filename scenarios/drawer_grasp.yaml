@@ -43,6 +43,10 @@ world:
     base_pose: {xyz: [0.1, -0.2, 0.4]} # beside the cabinet's axis, below the handle
     q0: [0.0, 0.6, 0.0, 1.6, 0.0, -0.6, 0.0]   # rad
     hand_mount: {xyz: [0.0, 0.0, 0.063]}       # F/T sensor (33 mm) + palm (30 mm) on the flange
+  camera:                              # an Asus-Xtion-like RGB-D camera behind the robot
+    pose: {xyz: [-0.6, 0.0, 0.9], rotation: [[0, -0.17364817766693033, 0.98480775301220802], [-1, 0, 0], [0, -0.98480775301220802, -0.17364817766693033]]}   # 10 deg down
+    intrinsics: {width: 640, height: 480, fx: 525, fy: 525, cx: 319.5, cy: 239.5}
+    noise: true
 action:
   joint: drawer_slide
   grasp:
@@ -55,3 +59,4 @@ action:
   transfer_time: 1.0                   # s from the arm's start pose to the pre-grasp pose
 outputs:
   interval: 0.02
+  frame_rate: 2                        # RGB-D frames per second written to frames/
