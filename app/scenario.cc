@@ -225,6 +225,7 @@ class ScenarioReader {
         root.Child("interaction").Fail("give either scripted interactions or a robot action");
       RobotAction robot_action;
       robot_action.robot = ReadRobot(world_cursor.Child("robot"));
+      if (robot_action.robot.ft_sensor) robot_action.robot.ft_sensor->seed = scenario.seed;
       if (world_cursor.Has("camera"))
         robot_action.robot.camera = ReadCamera(world_cursor.Child("camera"), scenario.seed);
       ReadAction(root.Child("action"), scenario.object, &robot_action);
@@ -512,7 +513,7 @@ class ScenarioReader {
 
   robot::SimRobotDescription ReadRobot(const Cursor& cursor) const {
     cursor.ExpectMap({"arm_urdf", "flange_link", "base_pose", "q0", "hand_mount", "hand",
-                      "pressure_time_constant"});
+                      "pressure_time_constant", "ft_sensor_model"});
     robot::SimRobotDescription robot;
     robot.arm_urdf = ExistingFile(cursor.Child("arm_urdf"));
     if (cursor.Has("flange_link")) robot.flange_link = cursor.Child("flange_link").String();
@@ -550,6 +551,8 @@ class ScenarioReader {
     }
     if (cursor.Has("pressure_time_constant"))
       robot.pressure_time_constant = cursor.Child("pressure_time_constant").NonNegative();
+    if (cursor.Has("ft_sensor_model") && cursor.Child("ft_sensor_model").Bool())
+      robot.ft_sensor = sensors::ForceTorqueSensorOptions{};
     return robot;
   }
 
@@ -804,6 +807,7 @@ void EmitRobot(YAML::Emitter& out, const robot::SimRobotDescription& robot) {
   out << YAML::Key << "contact_friction" << YAML::Value << hand.contact_friction;
   out << YAML::EndMap;
   out << YAML::Key << "pressure_time_constant" << YAML::Value << robot.pressure_time_constant;
+  out << YAML::Key << "ft_sensor_model" << YAML::Value << robot.ft_sensor.has_value();
   out << YAML::EndMap;
 }
 

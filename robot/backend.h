@@ -76,11 +76,15 @@ class Backend {
   /// Sets the hand's actuation pressure, in [0, 1] of its working pressure.
   virtual void CommandHand(double pressure) = 0;
 
-  /// The wrist sensor's wrench now (without bias or noise in simulation until the sensor models
-  /// arrive).
+  /// The wrist sensor's wrench now (in simulation: ideal, or through the sensor model when the
+  /// robot description asks for it).
   virtual Wrench GetWristWrench() const = 0;
 
-  /// The latest RGB-D frame, if the backend has a camera (none yet in simulation).
+  /// Tares the wrist sensor as its bias command does: readings from now on are relative to the
+  /// current load (take it with the hand at rest and free).
+  virtual void TareWristSensor() = 0;
+
+  /// The latest RGB-D frame, if the backend has a camera.
   virtual std::optional<RgbdFrame> GetRgbdFrame() const = 0;
 };
 

@@ -80,6 +80,9 @@ class ReplayBackend : public Backend {
   /// The latest recorded RGB-D frame at or before Now(); none before the log's first frame.
   std::optional<RgbdFrame> GetRgbdFrame() const override;
 
+  /// Does nothing: a recording holds the readings as they were taken (tared or not).
+  void TareWristSensor() override {}
+
   /// The latest hand pressure that the log recorded as commanded at or before Now(), if any.
   std::optional<double> recorded_hand_pressure() const;
 

@@ -121,6 +121,22 @@ struct SimBackend::Impl {
   std::vector<SimTK::MobilizedBody> hand_bodies;  // The body of each hand mesh.
   mutable std::uint64_t frames_rendered = 0;
 
+  // The wrist sensor's model, if any, and the readings since its last tare (for taring).
+  mutable std::unique_ptr<sensors::ForceTorqueSensor> ft_sensor;
+  mutable std::vector<sensors::ForceTorqueReading> ft_since_tare;
+
+  /// The wrench the hand exerts on the sensor, in the sensor frame, now.
+  void TrueWrench(Eigen::Vector3d* force_S, Eigen::Vector3d* torque_S) const {
+    const SimTK::State& state = Now();
+    system.realize(state, SimTK::Stage::Acceleration);
+    // The flange's reaction on the palm, at the palm's origin, in the world; the sensor reads
+    // what the hand exerts on it, the opposite.
+    const SimTK::SpatialVec reaction = hand->palm().findMobilizerReactionOnBodyAtMInGround(state);
+    const world::Pose X_WH = world::ToPose(hand->palm().getBodyTransform(state));
+    *torque_S = -(X_WH.R.transpose() * world::ToEigen(reaction[0]));
+    *force_S = -(X_WH.R.transpose() * world::ToEigen(reaction[1]));
+  }
+
   void SetUpCamera(const world::ArticulatedObject& scene_object) {
     const SimCamera& camera = *robot.camera;
     renderer = std::make_unique<sensors::RgbdRenderer>(camera.intrinsics);
@@ -196,6 +212,8 @@ SimBackend::SimBackend(const world::ArticulatedObject& object, const SimRobotDes
   s.object->SetInitialState(state);
   s.arm->SetInitialState(state);
   if (s.robot.camera) s.SetUpCamera(object);
+  if (s.robot.ft_sensor)
+    s.ft_sensor = std::make_unique<sensors::ForceTorqueSensor>(*s.robot.ft_sensor);
   s.integrator = world::MakeIntegrator(s.system, settings.integrator);
   s.stepper = std::make_unique<SimTK::TimeStepper>(s.system, *s.integrator);
   s.stepper->initialize(state);
@@ -269,17 +287,25 @@ void SimBackend::CommandHand(double pressure) {
 
 Wrench SimBackend::GetWristWrench() const {
   const Impl& s = *impl_;
-  const SimTK::State& state = s.Now();
-  s.system.realize(state, SimTK::Stage::Acceleration);
-  // The flange's reaction on the palm, at the palm's origin, in the world; the sensor reads what
-  // the hand exerts on it, the opposite.
-  const SimTK::SpatialVec reaction = s.hand->palm().findMobilizerReactionOnBodyAtMInGround(state);
-  const world::Pose X_WH = world::ToPose(s.hand->palm().getBodyTransform(state));
   Wrench wrench;
-  wrench.time = state.getTime();
-  wrench.torque_S = -(X_WH.R.transpose() * world::ToEigen(reaction[0]));
-  wrench.force_S = -(X_WH.R.transpose() * world::ToEigen(reaction[1]));
+  wrench.time = Now();
+  s.TrueWrench(&wrench.force_S, &wrench.torque_S);
+  if (!s.ft_sensor) return wrench;
+  const sensors::ForceTorqueReading reading =
+      s.ft_sensor->Read(wrench.force_S, wrench.torque_S, wrench.time);
+  s.ft_since_tare.push_back(reading);
+  if (!reading.valid) throw BackendError("wrist sensor: invalid reading (non-finite wrench)");
+  wrench.force_S = reading.force_N;
+  wrench.torque_S = reading.torque_Nm;
   return wrench;
+}
+
+void SimBackend::TareWristSensor() {
+  Impl& s = *impl_;
+  if (!s.ft_sensor) return;  // The ideal sensor has no offset.
+  if (s.ft_since_tare.empty()) GetWristWrench();
+  s.ft_sensor->Tare(s.ft_since_tare);
+  s.ft_since_tare.clear();
 }
 
 std::optional<RgbdFrame> SimBackend::GetRgbdFrame() const {

@@ -13,6 +13,7 @@
 #include "robot/joint_impedance_controller.h"
 #include "sensors/camera.h"
 #include "sensors/depth_noise.h"
+#include "sensors/force_torque_sensor.h"
 #include "world/articulated_object.h"
 #include "world/simulation.h"
 #include "world/soft_hand.h"
@@ -42,6 +43,9 @@ struct SimRobotDescription {
   /// the commanded one exponentially (the RBO Hand 2's valves and tubing take a few tenths of a
   /// second to inflate it).
   double pressure_time_constant = 0.1;
+  /// The wrist sensor's model (ATI Gamma: bias, noise, quantization, saturation, sample rate);
+  /// absent, GetWristWrench() returns the ideal wrench.
+  std::optional<sensors::ForceTorqueSensorOptions> ft_sensor;
   /// A camera that sees the object, the arm and the hand; none if absent.
   std::optional<SimCamera> camera;
 };
@@ -63,6 +67,7 @@ class SimBackend : public Backend {
   void CommandArm(const ArmCommand& command) override;
   void CommandHand(double pressure) override;
   Wrench GetWristWrench() const override;
+  void TareWristSensor() override;
   /// Renders the scene now (object, arm and hand) if the robot has a camera; the depth noise of
   /// frame k is drawn from its own stream, so frames are reproducible.
   std::optional<RgbdFrame> GetRgbdFrame() const override;

@@ -8,6 +8,7 @@
 #include "robot/action.h"
 #include "robot/action_executor.h"
 #include "robot/sim_backend.h"
+#include "sensors/force_torque_sensor.h"
 #include "test_support.h"
 #include "world/urdf_import.h"
 
@@ -50,6 +51,31 @@ TEST(SimBackend, StaticHandReadsItsOwnWeight) {
   const ArmState arm = backend.GetArmState();
   EXPECT_LT((arm.q - Wam().q0).cwiseAbs().maxCoeff(), 1e-3);
   EXPECT_NEAR(arm.time, 1.5, 1e-12);
+}
+
+TEST(SimBackend, ModelledWristSensorHasABiasThatTaringRemoves) {
+  SimRobotDescription robot = Wam();
+  robot.ft_sensor = sensors::ForceTorqueSensorOptions{};
+  robot.ft_sensor->seed = 7;
+  SimBackend backend(Drawer(), robot, RobotSettings());
+  backend.AdvanceTo(1.5);
+  const world::Pose X_WH = backend.HandPose();
+  const Eigen::Vector3d weight_S =
+      X_WH.R.transpose() * (backend.HandMass() * Eigen::Vector3d(0, 0, -9.81));
+  // Before taring, the reading is off by the gauges' bias (about 1 N per axis).
+  const Wrench raw = backend.GetWristWrench();
+  EXPECT_GT((raw.force_S - weight_S).norm(), 0.2);
+  // On the count grid: force in 1/40 N.
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(raw.force_S[i] * 40.0, std::round(raw.force_S[i] * 40.0), 1e-9);
+  // Tared at rest, later readings are near zero: the weight went into the tare too.
+  for (int k = 1; k <= 20; ++k) {
+    backend.AdvanceTo(1.5 + 0.002 * k);
+    backend.GetWristWrench();
+  }
+  backend.TareWristSensor();
+  backend.AdvanceTo(1.6);
+  EXPECT_LT(backend.GetWristWrench().force_S.norm(), 0.3);
 }
 
 TEST(SimBackend, ArmFollowsACommand) {
