@@ -81,7 +81,7 @@ class Backend {
   virtual Wrench GetWristWrench() const = 0;
 
   /// Tares the wrist sensor as its bias command does: readings from now on are relative to the
-  /// current load (take it with the hand at rest and free).
+  /// load of the latest readings (take them with the hand at rest and free).
   virtual void TareWristSensor() = 0;
 
   /// The latest RGB-D frame, if the backend has a camera.

@@ -1,6 +1,7 @@
 #include "robot/sim_backend.h"
 
 #include <cmath>
+#include <deque>
 #include <stdexcept>
 
 #include <Simbody.h>
@@ -121,9 +122,12 @@ struct SimBackend::Impl {
   std::vector<SimTK::MobilizedBody> hand_bodies;  // The body of each hand mesh.
   mutable std::uint64_t frames_rendered = 0;
 
-  // The wrist sensor's model, if any, and the readings since its last tare (for taring).
+  // The wrist sensor's model, if any, and its latest readings: a tare averages the last
+  // kTareReadings, taken at rest, not everything since the previous tare (which would include
+  // the loads of a whole interaction).
+  static constexpr size_t kTareReadings = 20;
   mutable std::unique_ptr<sensors::ForceTorqueSensor> ft_sensor;
-  mutable std::vector<sensors::ForceTorqueReading> ft_since_tare;
+  mutable std::deque<sensors::ForceTorqueReading> ft_recent;
 
   /// The wrench the hand exerts on the sensor, in the sensor frame, now.
   void TrueWrench(Eigen::Vector3d* force_S, Eigen::Vector3d* torque_S) const {
@@ -293,7 +297,8 @@ Wrench SimBackend::GetWristWrench() const {
   if (!s.ft_sensor) return wrench;
   const sensors::ForceTorqueReading reading =
       s.ft_sensor->Read(wrench.force_S, wrench.torque_S, wrench.time);
-  s.ft_since_tare.push_back(reading);
+  s.ft_recent.push_back(reading);
+  if (s.ft_recent.size() > Impl::kTareReadings) s.ft_recent.pop_front();
   if (!reading.valid) throw BackendError("wrist sensor: invalid reading (non-finite wrench)");
   wrench.force_S = reading.force_N;
   wrench.torque_S = reading.torque_Nm;
@@ -303,9 +308,9 @@ Wrench SimBackend::GetWristWrench() const {
 void SimBackend::TareWristSensor() {
   Impl& s = *impl_;
   if (!s.ft_sensor) return;  // The ideal sensor has no offset.
-  if (s.ft_since_tare.empty()) GetWristWrench();
-  s.ft_sensor->Tare(s.ft_since_tare);
-  s.ft_since_tare.clear();
+  if (s.ft_recent.empty()) GetWristWrench();
+  s.ft_sensor->Tare({s.ft_recent.begin(), s.ft_recent.end()});
+  s.ft_recent.clear();
 }
 
 std::optional<RgbdFrame> SimBackend::GetRgbdFrame() const {

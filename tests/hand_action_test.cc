@@ -26,29 +26,29 @@ world::SimulationSettings HandSettings(double duration) {
   return settings;
 }
 
+/// A hook grasp of the bar handle at p_W_bar (axis along `bar_axis_W`, approached along +x) on
+/// `object`'s joint 0, executed in the hand-object world with the default timing.
+world::HandSimulationResult SimulateHandleGrasp(const world::ArticulatedObject& object,
+                                                const Eigen::Vector3d& p_W_bar,
+                                                const Eigen::Vector3d& bar_axis_W) {
+  const Action action = HookGrasp(p_W_bar, bar_axis_W, Eigen::Vector3d::UnitX(), 0.01);
+  const ActionTiming timing;
+  return world::SimulateHandOnObject(object, world::SoftHandDescription{},
+                                     PlanAction(action, GroundTruthBelief(object, 0), timing),
+                                     HandSettings(timing.Duration()));
+}
+
 TEST(HandAction, HandleGraspOpensTheDrawer) {
-  const world::ArticulatedObject drawer = ShippedObject("drawer");
-  const JointBelief belief = GroundTruthBelief(drawer, 0);
-  const Action action = HookGrasp(Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY(),
-                                  Eigen::Vector3d::UnitX(), 0.01);
-  ActionTiming timing;
-  const world::HandCommand command = PlanAction(action, belief, timing);
-  const auto result = world::SimulateHandOnObject(drawer, world::SoftHandDescription{}, command,
-                                                  HandSettings(timing.Duration()));
+  const auto result = SimulateHandleGrasp(
+      ShippedObject("drawer"), Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY());
   ASSERT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
   EXPECT_GE(result.joints[0].final_q, 0.2);
 }
 
 TEST(HandAction, HandleGraspOpensTheDoor) {
-  const world::ArticulatedObject door = ShippedObject("door");
-  const JointBelief belief = GroundTruthBelief(door, 0);
-  // The vertical bar handle: hand x along world z, approach +x, fingers towards -y.
-  const Action action = HookGrasp(Eigen::Vector3d(0.95, -0.17, 0.4), Eigen::Vector3d::UnitZ(),
-                                  Eigen::Vector3d::UnitX(), 0.01);
-  ActionTiming timing;
-  const world::HandCommand command = PlanAction(action, belief, timing);
-  const auto result = world::SimulateHandOnObject(door, world::SoftHandDescription{}, command,
-                                                  HandSettings(timing.Duration()));
+  // The vertical bar handle: hand x along world z, fingers towards -y.
+  const auto result = SimulateHandleGrasp(ShippedObject("door"), Eigen::Vector3d(0.95, -0.17, 0.4),
+                                          Eigen::Vector3d::UnitZ());
   ASSERT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
   EXPECT_GE(result.joints[0].final_q, 0.5);
 }
