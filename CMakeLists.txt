@@ -28,6 +28,7 @@ option(IPSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 add_subdirectory(world)
 add_subdirectory(robot)
 add_subdirectory(sensors)
+add_subdirectory(estimator)
 add_subdirectory(app)
 
 if(IPSIM_BUILD_TESTS)
