@@ -157,6 +157,10 @@ Axis MakeAxis(double data_lo, double data_hi, int target_ticks) {
 struct ChannelGroup {
   std::string prefix;
   std::vector<int> columns;
+  // Set for figures against another abscissa than time (XyFigure); empty: from the prefix.
+  std::string title;
+  std::string x_label;
+  std::string y_label;
 };
 
 std::string GroupPrefix(const std::string& column) { return column.substr(0, column.find('_')); }
@@ -171,7 +175,7 @@ std::vector<ChannelGroup> GroupChannels(const world::TimeSeries& series, int tim
     auto it = std::find_if(groups.begin(), groups.end(),
                            [&](const ChannelGroup& g) { return g.prefix == prefix; });
     if (it == groups.end()) {
-      groups.push_back({prefix, {}});
+      groups.push_back({prefix, {}, {}, {}, {}});
       it = groups.end() - 1;
     }
     it->columns.push_back(static_cast<int>(c));
@@ -326,11 +330,12 @@ void AppendFigure(const world::TimeSeries& series, int time_column, const Channe
   };
 
   std::string& out = *html;
-  const std::string title = GroupTitle(group.prefix);
+  const std::string title = group.title.empty() ? GroupTitle(group.prefix) : group.title;
   out += "<figure class=\"plot\">\n<figcaption>" + HtmlEscape(title) + "</figcaption>\n";
   out += "<svg viewBox=\"0 0 " + Coord(width) + " " + Coord(height) + "\" width=\"" + Coord(width) +
          "\" height=\"" + Coord(height) + "\" role=\"img\" aria-label=\"" + HtmlEscape(title) +
-         " against time\">\n";
+         " against " + HtmlEscape(group.x_label.empty() ? std::string("time") : group.x_label) +
+         "\">\n";
   out += "<rect class=\"frame\" x=\"" + Coord(left) + "\" y=\"" + Coord(top) + "\" width=\"" +
          Coord(kPlotWidth) + "\" height=\"" + Coord(plot_height) + "\"/>\n";
 
@@ -364,14 +369,17 @@ void AppendFigure(const world::TimeSeries& series, int time_column, const Channe
   out += "</g>\n";
 
   // Axis labels with units.
-  const std::string x_label = time_column >= 0 ? "time t [s]" : "sample";
+  const std::string x_label = !group.x_label.empty() ? group.x_label
+                              : time_column >= 0     ? "time t [s]"
+                                                     : "sample";
   out += "<text class=\"axis-label\" x=\"" + Coord(left + kPlotWidth / 2) + "\" y=\"" +
          Coord(bottom + 42) + "\" text-anchor=\"middle\">" + HtmlEscape(x_label) + "</text>\n";
   const std::string label_x = Coord(18);
   const std::string label_y = Coord(top + plot_height / 2);
   out += "<text class=\"axis-label\" x=\"" + label_x + "\" y=\"" + label_y +
          "\" text-anchor=\"middle\" transform=\"rotate(-90 " + label_x + " " + label_y + ")\">" +
-         HtmlEscape(GroupAxisLabel(group.prefix)) + "</text>\n";
+         HtmlEscape(group.y_label.empty() ? GroupAxisLabel(group.prefix) : group.y_label) +
+         "</text>\n";
 
   if (!has_data) {
     out += "<text class=\"no-data\" x=\"" + Coord(left + kPlotWidth / 2) + "\" y=\"" +
@@ -551,6 +559,12 @@ std::string BuildReport(const ReportInput& input) {
       series != nullptr ? GroupChannels(*series, time_column) : std::vector<ChannelGroup>{};
   if (groups.empty()) html += "<p class=\"note\">No time series recorded.</p>\n";
   for (const ChannelGroup& group : groups) AppendFigure(*series, time_column, group, &html);
+  for (const XyFigure& figure : input.xy_figures) {
+    ChannelGroup group{"xy", {}, figure.title, figure.x_label, figure.y_label};
+    for (size_t c = 1; c < figure.series.columns.size(); ++c)
+      group.columns.push_back(static_cast<int>(c));
+    AppendFigure(figure.series, 0, group, &html);
+  }
   html += "</section>\n";
 
   html += "<section id=\"scenario\">\n<h2>Scenario</h2>\n";

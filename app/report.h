@@ -4,6 +4,7 @@
 /// The run report: one self-contained HTML page a person opens in a browser.
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -11,12 +12,22 @@
 
 namespace ipsim::app {
 
+/// A figure of channels against an abscissa other than time (e.g. entropy against motion):
+/// column 0 of `series` is the abscissa, every other column one curve.
+struct XyFigure {
+  std::string title;    ///< Caption.
+  std::string x_label;  ///< Abscissa label with its unit, e.g. "motion [m]".
+  std::string y_label;  ///< Ordinate label with its unit.
+  world::TimeSeries series;
+};
+
 /// What a report shows.
 struct ReportInput {
   std::string title;          ///< E.g. the scenario name.
   std::string scenario_yaml;  ///< The resolved scenario, shown verbatim (HTML-escaped).
   const nlohmann::json* summary = nullptr;    ///< summary.json, shown as a table.
   const world::TimeSeries* series = nullptr;  ///< Plotted as inline SVG figures.
+  std::vector<XyFigure> xy_figures;           ///< Plotted after the time series.
 };
 
 /// Writes `report.html` to `path`: the title, the summary as a table, one inline-SVG figure per
