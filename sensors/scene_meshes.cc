@@ -128,7 +128,12 @@ std::vector<LinkRenderMesh> MeshesOfLink(const world::Link& link, const Appearan
   return meshes;
 }
 
-std::vector<world::Pose> LinkPosesAtZero(const world::ArticulatedObject& object) {
+std::vector<world::Pose> LinkPosesAt(const world::ArticulatedObject& object,
+                                     const std::vector<double>& q) {
+  if (q.size() != object.joints.size())
+    throw std::invalid_argument("object '" + object.name + "' has " +
+                                std::to_string(object.joints.size()) + " joints, got " +
+                                std::to_string(q.size()) + " configurations");
   const size_t n = object.links.size();
   std::vector<world::Pose> X_WL(n);
   std::vector<bool> placed(n, false);
@@ -140,12 +145,17 @@ std::vector<world::Pose> LinkPosesAtZero(const world::ArticulatedObject& object)
   // links needs at most n - 1 sweeps).
   for (bool progress = true; progress;) {
     progress = false;
-    for (const world::Joint& joint : object.joints) {
+    for (size_t j = 0; j < object.joints.size(); ++j) {
+      const world::Joint& joint = object.joints[j];
       const int parent = object.FindLink(joint.parent), child = object.FindLink(joint.child);
       if (parent < 0 || child < 0)
         throw std::invalid_argument("joint '" + joint.name + "' names a missing link");
       if (placed[parent] && !placed[child]) {
-        X_WL[child] = X_WL[parent] * joint.X_PJ;
+        world::Pose X_JL;  // The joint's motion: the child frame in the joint frame.
+        if (joint.type == world::JointType::kPrismatic) X_JL.p = q[j] * joint.axis_J;
+        if (joint.type == world::JointType::kRevolute)
+          X_JL.R = Eigen::AngleAxisd(q[j], joint.axis_J.normalized()).toRotationMatrix();
+        X_WL[child] = X_WL[parent] * joint.X_PJ * X_JL;
         placed[child] = true;
         progress = true;
       }
@@ -156,6 +166,10 @@ std::vector<world::Pose> LinkPosesAtZero(const world::ArticulatedObject& object)
       throw std::invalid_argument("link '" + object.links[i].name +
                                   "' is not connected to the root");
   return X_WL;
+}
+
+std::vector<world::Pose> LinkPosesAtZero(const world::ArticulatedObject& object) {
+  return LinkPosesAt(object, std::vector<double>(object.joints.size(), 0.0));
 }
 
 std::vector<world::Pose> ObjectRenderScene::MeshPoses(const std::vector<world::Pose>& X_WL) const {
