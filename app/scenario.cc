@@ -513,7 +513,7 @@ class ScenarioReader {
 
   robot::SimRobotDescription ReadRobot(const Cursor& cursor) const {
     cursor.ExpectMap({"arm_urdf", "flange_link", "base_pose", "q0", "hand_mount", "hand",
-                      "pressure_time_constant", "ft_sensor_model"});
+                      "pressure_time_constant", "ft_sensor_model", "encoder_model"});
     robot::SimRobotDescription robot;
     robot.arm_urdf = ExistingFile(cursor.Child("arm_urdf"));
     if (cursor.Has("flange_link")) robot.flange_link = cursor.Child("flange_link").String();
@@ -553,6 +553,14 @@ class ScenarioReader {
       robot.pressure_time_constant = cursor.Child("pressure_time_constant").NonNegative();
     if (cursor.Has("ft_sensor_model") && cursor.Child("ft_sensor_model").Bool())
       robot.ft_sensor = sensors::ForceTorqueSensorOptions{};
+    if (cursor.Has("encoder_model") && cursor.Child("encoder_model").Bool()) {
+      // The WAM's resolutions are per joint: another arm needs its own, which the scenario
+      // format does not take yet.
+      if (robot.q0.size() !=
+          static_cast<Eigen::Index>(sensors::WamJointCountsPerRevolution().size()))
+        cursor.Child("encoder_model").Fail("the encoder model knows the 7-joint WAM only");
+      robot.encoders = sensors::JointEncoderOptions{};
+    }
     return robot;
   }
 
@@ -808,6 +816,7 @@ void EmitRobot(YAML::Emitter& out, const robot::SimRobotDescription& robot) {
   out << YAML::EndMap;
   out << YAML::Key << "pressure_time_constant" << YAML::Value << robot.pressure_time_constant;
   out << YAML::Key << "ft_sensor_model" << YAML::Value << robot.ft_sensor.has_value();
+  out << YAML::Key << "encoder_model" << YAML::Value << robot.encoders.has_value();
   out << YAML::EndMap;
 }
 

@@ -129,6 +129,10 @@ struct SimBackend::Impl {
   mutable std::unique_ptr<sensors::ForceTorqueSensor> ft_sensor;
   mutable std::deque<sensors::ForceTorqueReading> ft_recent;
 
+  // The encoders, if modelled: mutable because a reading samples and holds, as the sensor does,
+  // while asking for the arm state changes nothing in the simulated world.
+  mutable std::unique_ptr<sensors::JointEncoders> encoders;
+
   /// The wrench the hand exerts on the sensor, in the sensor frame, now.
   void TrueWrench(Eigen::Vector3d* force_S, Eigen::Vector3d* torque_S) const {
     const SimTK::State& state = Now();
@@ -218,6 +222,13 @@ SimBackend::SimBackend(const world::ArticulatedObject& object, const SimRobotDes
   if (s.robot.camera) s.SetUpCamera(object);
   if (s.robot.ft_sensor)
     s.ft_sensor = std::make_unique<sensors::ForceTorqueSensor>(*s.robot.ft_sensor);
+  if (s.robot.encoders) {
+    if (s.robot.encoders->counts_per_revolution.size() != static_cast<size_t>(s.robot.q0.size()))
+      throw std::invalid_argument(
+          "robot.encoders: " + std::to_string(s.robot.encoders->counts_per_revolution.size()) +
+          " resolutions for " + std::to_string(s.robot.q0.size()) + " arm joints");
+    s.encoders = std::make_unique<sensors::JointEncoders>(*s.robot.encoders);
+  }
   s.integrator = world::MakeIntegrator(s.system, settings.integrator);
   s.stepper = std::make_unique<SimTK::TimeStepper>(s.system, *s.integrator);
   s.stepper->initialize(state);
@@ -265,6 +276,11 @@ ArmState SimBackend::GetArmState() const {
   arm.q = impl_->controller->JointPositions(state);
   arm.qdot = impl_->controller->JointVelocities(state);
   arm.torque = impl_->controller->CommandedTorque(state);
+  if (impl_->encoders) {
+    const sensors::JointEncoderReading reading = impl_->encoders->Read(arm.q, arm.time);
+    arm.q = reading.position;
+    arm.qdot = reading.velocity;
+  }
   return arm;
 }
 
@@ -324,8 +340,8 @@ std::optional<RgbdFrame> SimBackend::GetRgbdFrame() const {
   for (size_t i = 0; i < s.hand_bodies.size(); ++i)
     X_WM.push_back(world::ToPose(s.hand_bodies[i].getBodyTransform(s.Now())) * s.X_BM_hand[i]);
   sensors::RgbdImage image = s.renderer->Render(s.robot.camera->X_WC, X_WM);
-  image.depth_m =
-      s.depth_noise->Apply(image.depth_m, s.robot.camera->intrinsics, s.frames_rendered++);
+  image.depth_m = s.depth_noise->Apply(std::move(image.depth_m), s.robot.camera->intrinsics,
+                                       s.frames_rendered++);
   RgbdFrame frame;
   frame.time = Now();
   frame.width = image.width;

@@ -14,6 +14,7 @@
 #include "sensors/camera.h"
 #include "sensors/depth_noise.h"
 #include "sensors/force_torque_sensor.h"
+#include "sensors/joint_encoders.h"
 #include "world/articulated_object.h"
 #include "world/simulation.h"
 #include "world/soft_hand.h"
@@ -46,6 +47,12 @@ struct SimRobotDescription {
   /// The wrist sensor's model (ATI Gamma: bias, noise, quantization, saturation, sample rate);
   /// absent, GetWristWrench() returns the ideal wrench.
   std::optional<sensors::ForceTorqueSensorOptions> ft_sensor;
+  /// The arm's joint encoders (the WAM's counts per revolution, sampled at 500 Hz); absent,
+  /// GetArmState() returns the exact joint angles and speeds. Present, it returns the encoder
+  /// reading: angles on the count grid and speeds as finite differences of consecutive samples
+  /// (zero on the first sample), as the WAM's own controller sees them. Control itself stays on
+  /// the exact state, since the simulated impedance loop stands for the robot's own 500 Hz loop.
+  std::optional<sensors::JointEncoderOptions> encoders;
   /// A camera that sees the object, the arm and the hand; none if absent.
   std::optional<SimCamera> camera;
 };

@@ -89,6 +89,87 @@ TEST(SimBackend, ArmFollowsACommand) {
   EXPECT_NEAR(backend.GetArmState().q[0], Wam().q0[0] + 0.2, 5e-3);
 }
 
+// The arm moving under a command, read every `period` from 0.1 s to 0.3 s by `backend`.
+std::vector<ArmState> MovingArmStates(SimBackend& backend, double period) {
+  ArmCommand command;
+  command.q_desired = Wam().q0;
+  command.q_desired[0] += 0.2;
+  command.q_desired[3] -= 0.1;
+  command.qdot_desired = Eigen::VectorXd::Zero(7);
+  backend.CommandArm(command);
+  std::vector<ArmState> states;
+  for (int k = 0; k <= static_cast<int>(std::round(0.2 / period)); ++k) {
+    backend.AdvanceTo(0.1 + period * k);
+    states.push_back(backend.GetArmState());
+  }
+  return states;
+}
+
+TEST(SimBackend, EncodersPutTheArmStateOnTheCountGrid) {
+  SimRobotDescription robot = Wam();
+  robot.encoders = sensors::JointEncoderOptions{};
+  const std::vector<double> cpr = robot.encoders->counts_per_revolution;
+  SimBackend exact_backend(Drawer(), Wam(), RobotSettings());
+  SimBackend encoded_backend(Drawer(), robot, RobotSettings());
+  const double period = 0.02;  // Ten encoder samples.
+  const std::vector<ArmState> exact = MovingArmStates(exact_backend, period);
+  const std::vector<ArmState> encoded = MovingArmStates(encoded_backend, period);
+  ASSERT_EQ(exact.size(), encoded.size());
+  double largest_off_grid = 0.0;
+  for (size_t k = 0; k < exact.size(); ++k) {
+    SCOPED_TRACE("sample " + std::to_string(k));
+    EXPECT_EQ(encoded[k].time, exact[k].time);
+    for (int i = 0; i < 7; ++i) {
+      const double step = 2.0 * M_PI / cpr[i];
+      // The encoders change what the arm reports, not what it does: the same motion.
+      const double counts = encoded[k].q[i] / step;
+      EXPECT_NEAR(counts, std::round(counts), 1e-6) << "joint " << i;
+      EXPECT_LE(std::abs(encoded[k].q[i] - exact[k].q[i]), 0.5 * step + 1e-12) << "joint " << i;
+      const double exact_counts = exact[k].q[i] / step;
+      largest_off_grid =
+          std::max(largest_off_grid, std::abs(exact_counts - std::round(exact_counts)));
+      // Speeds are differences of counts over the 0.02 s between readings, not the exact speed.
+      if (k > 0) {
+        EXPECT_NEAR(encoded[k].qdot[i], (encoded[k].q[i] - encoded[k - 1].q[i]) / period, 1e-9)
+            << "joint " << i;
+      }
+    }
+    EXPECT_EQ(encoded[k].torque, exact[k].torque);
+  }
+  // Without the model the angles are the exact ones, off the grid by up to half a count.
+  EXPECT_GT(largest_off_grid, 0.1);
+  // A speed is the mean speed over the period, off by at most one count per period (half a count
+  // at each end).
+  for (size_t k = 1; k < exact.size(); ++k) {
+    for (int i = 0; i < 7; ++i) {
+      const double mean_speed = (exact[k].q[i] - exact[k - 1].q[i]) / period;
+      EXPECT_LE(std::abs(encoded[k].qdot[i] - mean_speed), 2.0 * M_PI / cpr[i] / period + 1e-9);
+    }
+  }
+  EXPECT_EQ(encoded.front().qdot, Eigen::VectorXd::Zero(7));  // No previous sample yet.
+}
+
+TEST(SimBackend, EncodedArmStateIsDeterministic) {
+  SimRobotDescription robot = Wam();
+  robot.encoders = sensors::JointEncoderOptions{};
+  SimBackend a(Drawer(), robot, RobotSettings());
+  SimBackend b(Drawer(), robot, RobotSettings());
+  const std::vector<ArmState> first = MovingArmStates(a, 0.01);
+  const std::vector<ArmState> second = MovingArmStates(b, 0.01);
+  ASSERT_EQ(first.size(), second.size());
+  for (size_t k = 0; k < first.size(); ++k) {
+    EXPECT_EQ(first[k].q, second[k].q);
+    EXPECT_EQ(first[k].qdot, second[k].qdot);
+  }
+}
+
+TEST(SimBackend, EncodersNeedOneResolutionPerJoint) {
+  SimRobotDescription robot = Wam();
+  robot.encoders = sensors::JointEncoderOptions{};
+  robot.encoders->counts_per_revolution.pop_back();
+  EXPECT_THROW(SimBackend(Drawer(), robot, RobotSettings()), std::invalid_argument);
+}
+
 TEST(SimBackend, CameraSeesTheCabinetAndTheHand) {
   SimRobotDescription robot = Wam();
   SimCamera camera;
