@@ -10,6 +10,9 @@ endforeach()
 # inside the .cc files of the feature tracker so that users of the estimator only pay for Eigen.
 add_library(ipsim_estimator
   lie.cc
+  feature_tracker.cc
+  rigid_alignment.cc
+  rigid_body_tracker.cc
 )
 target_include_directories(ipsim_estimator PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_estimator PUBLIC ipsim_world ipsim_flags PRIVATE ${IPSIM_OPENCV_LIBRARIES})

@@ -41,3 +41,7 @@ ipsim_add_test_executable(sensors_tests
   LIBS ipsim_sensors)
 ipsim_add_test_executable(interaction_log_tests SOURCES interaction_log_test.cc LIBS ipsim_robot ipsim_sensors)
 ipsim_add_test_executable(sensor_models_tests SOURCES sensor_models_test.cc random_test.cc LIBS ipsim_sensors)
+# Levels 1 and 2 of the estimator (features, rigid bodies) on frames rendered by sensors/.
+ipsim_add_test_executable(estimator_tracking_tests
+  SOURCES estimator_tracking_test.cc
+  LIBS ipsim_estimator ipsim_sensors)

@@ -1,0 +1,258 @@
+#include "estimator/feature_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+namespace ipsim::estimator {
+
+namespace {
+
+void Require(bool condition, const std::string& what) {
+  if (!condition) throw std::invalid_argument("FeatureTracker: " + what);
+}
+
+/// Occupancy of the image by features on a grid of cells of the minimum feature distance, so
+/// that "is there a feature within d" looks at 9 cells instead of every feature.
+class FeatureGrid {
+ public:
+  FeatureGrid(int width, int height, double cell_px)
+      : cell_(std::max(1.0, cell_px)),
+        cols_(static_cast<int>(std::ceil(width / cell_)) + 1),
+        rows_(static_cast<int>(std::ceil(height / cell_)) + 1),
+        cells_(static_cast<size_t>(cols_) * rows_) {}
+
+  bool HasNeighbourWithin(const Eigen::Vector2f& p, double distance) const {
+    const int cx = CellX(p), cy = CellY(p);
+    const int reach = static_cast<int>(std::ceil(distance / cell_));
+    const double d2 = distance * distance;
+    for (int y = std::max(0, cy - reach); y <= std::min(rows_ - 1, cy + reach); ++y)
+      for (int x = std::max(0, cx - reach); x <= std::min(cols_ - 1, cx + reach); ++x)
+        for (const Eigen::Vector2f& q : cells_[static_cast<size_t>(y) * cols_ + x])
+          if ((q - p).cast<double>().squaredNorm() < d2) return true;
+    return false;
+  }
+
+  void Add(const Eigen::Vector2f& p) {
+    cells_[static_cast<size_t>(CellY(p)) * cols_ + CellX(p)].push_back(p);
+  }
+
+ private:
+  int CellX(const Eigen::Vector2f& p) const {
+    return std::clamp(static_cast<int>(p.x() / cell_), 0, cols_ - 1);
+  }
+  int CellY(const Eigen::Vector2f& p) const {
+    return std::clamp(static_cast<int>(p.y() / cell_), 0, rows_ - 1);
+  }
+
+  double cell_;
+  int cols_, rows_;
+  std::vector<std::vector<Eigen::Vector2f>> cells_;
+};
+
+}  // namespace
+
+class FeatureTracker::Impl {
+ public:
+  Impl(PinholeCamera camera, FeatureTrackerOptions options) : camera_(camera), options_(options) {
+    Require(camera.width > 0 && camera.height > 0, "camera size must be positive");
+    Require(camera.fx > 0 && camera.fy > 0, "focal lengths must be positive");
+    Require(options.max_features >= 1, "max_features must be at least 1");
+    Require(options.lk_window_px >= 3 && options.lk_window_px % 2 == 1,
+            "lk_window_px must be odd and at least 3");
+    Require(options.block_size >= 3 && options.block_size % 2 == 1,
+            "block_size must be odd and at least 3");
+    Require(options.pyramid_levels >= 0, "pyramid_levels must not be negative");
+    Require(options.lk_max_iterations >= 1, "lk_max_iterations must be at least 1");
+    Require(options.depth_window_radius_px >= 0 && options.depth_window_radius_px <= 7,
+            "depth_window_radius_px must be in [0, 7]");
+    Require(options.quality_level > 0 && options.quality_level < 1,
+            "quality_level must be in (0, 1)");
+    Require(options.min_distance_px >= 0 && options.forward_backward_threshold_px > 0 &&
+                options.min_corner_eigenvalue >= 0 && options.lk_min_eigenvalue >= 0 &&
+                options.border_px >= 0 && options.depth_consistency_m > 0 &&
+                options.lk_epsilon_px > 0,
+            "thresholds must be positive");
+    // See the class comment: one OpenCV thread keeps the results bit-identical between runs.
+    cv::setNumThreads(1);
+  }
+
+  const std::vector<TrackedFeature>& Track(const RgbdView& frame) {
+    Require(frame.width == camera_.width && frame.height == camera_.height,
+            "frame size differs from the camera's");
+    Require(frame.rgb != nullptr && frame.depth_m != nullptr, "frame without pixels");
+    const cv::Mat rgb(frame.height, frame.width, CV_8UC3, const_cast<std::uint8_t*>(frame.rgb));
+    cv::cvtColor(rgb, grey_, cv::COLOR_RGB2GRAY);
+    const cv::Size window(options_.lk_window_px, options_.lk_window_px);
+    std::vector<cv::Mat> pyramid;
+    cv::buildOpticalFlowPyramid(grey_, pyramid, window, options_.pyramid_levels, true);
+
+    if (!features_.empty() && !previous_pyramid_.empty()) TrackInto(pyramid);
+    previous_pyramid_ = std::move(pyramid);
+
+    if (features_.empty() ||
+        static_cast<double>(features_.size()) < options_.redetect_fraction * options_.max_features)
+      Detect();
+
+    for (TrackedFeature& f : features_) Lift(frame, f);
+    return features_;
+  }
+
+  const std::vector<TrackedFeature>& features() const { return features_; }
+  const PinholeCamera& camera() const { return camera_; }
+
+ private:
+  void TrackInto(const std::vector<cv::Mat>& pyramid) {
+    std::vector<cv::Point2f> previous, forward, backward;
+    previous.reserve(features_.size());
+    for (const TrackedFeature& f : features_) previous.emplace_back(f.pixel.x(), f.pixel.y());
+    std::vector<uchar> status_forward, status_backward;
+    std::vector<float> error;
+    const cv::Size window(options_.lk_window_px, options_.lk_window_px);
+    const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                    options_.lk_max_iterations, options_.lk_epsilon_px);
+    cv::calcOpticalFlowPyrLK(previous_pyramid_, pyramid, previous, forward, status_forward, error,
+                             window, options_.pyramid_levels, criteria, 0,
+                             options_.lk_min_eigenvalue);
+    // The backward pass starts from zero flow at the forward result, not at the original point:
+    // seeded with the answer it would return to it whether or not the forward track was right.
+    cv::calcOpticalFlowPyrLK(pyramid, previous_pyramid_, forward, backward, status_backward, error,
+                             window, options_.pyramid_levels, criteria, 0,
+                             options_.lk_min_eigenvalue);
+
+    const double fb2 =
+        options_.forward_backward_threshold_px * options_.forward_backward_threshold_px;
+    const double b = options_.border_px;
+    // Features that converged onto the same spot are duplicates: keep the older (earlier) one.
+    FeatureGrid grid(camera_.width, camera_.height, options_.min_distance_px);
+    const double duplicate_px = 0.5 * options_.min_distance_px;
+    std::vector<TrackedFeature> kept;
+    kept.reserve(features_.size());
+    for (size_t i = 0; i < features_.size(); ++i) {
+      if (!status_forward[i] || !status_backward[i]) continue;
+      const cv::Point2f d = backward[i] - previous[i];
+      if (static_cast<double>(d.x) * d.x + static_cast<double>(d.y) * d.y > fb2) continue;
+      const cv::Point2f& p = forward[i];
+      if (!(p.x >= b && p.y >= b && p.x <= camera_.width - 1 - b && p.y <= camera_.height - 1 - b))
+        continue;
+      const Eigen::Vector2f pixel(p.x, p.y);
+      if (duplicate_px > 0 && grid.HasNeighbourWithin(pixel, duplicate_px)) continue;
+      grid.Add(pixel);
+      TrackedFeature f = features_[i];
+      f.pixel = pixel;
+      ++f.age;
+      kept.push_back(f);
+    }
+    features_ = std::move(kept);
+  }
+
+  void Detect() {
+    const int wanted = options_.max_features - static_cast<int>(features_.size());
+    if (wanted <= 0) return;
+    cv::cornerMinEigenVal(grey_, eigen_, options_.block_size, 3);
+    double max_eigen = 0.0;
+    cv::minMaxLoc(eigen_, nullptr, &max_eigen);
+    const double threshold =
+        std::max(options_.quality_level * max_eigen, options_.min_corner_eigenvalue);
+    if (!(max_eigen >= threshold) || max_eigen <= 0.0) return;
+    // Local maxima of the response in 3x3 neighbourhoods (non-maximum suppression).
+    cv::dilate(eigen_, dilated_, cv::Mat());
+
+    struct Candidate {
+      float response;
+      int index;  // v * width + u: ties broken by position, so the order is total.
+    };
+    std::vector<Candidate> candidates;
+    const int margin = static_cast<int>(std::ceil(options_.border_px)) + 1;
+    for (int v = margin; v < grey_.rows - margin; ++v) {
+      const float* e = eigen_.ptr<float>(v);
+      const float* m = dilated_.ptr<float>(v);
+      for (int u = margin; u < grey_.cols - margin; ++u)
+        if (e[u] >= threshold && e[u] == m[u]) candidates.push_back({e[u], v * grey_.cols + u});
+    }
+    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+      return a.response != b.response ? a.response > b.response : a.index < b.index;
+    });
+
+    FeatureGrid grid(camera_.width, camera_.height, options_.min_distance_px);
+    for (const TrackedFeature& f : features_) grid.Add(f.pixel);
+    std::vector<cv::Point2f> corners;
+    for (const Candidate& c : candidates) {
+      if (static_cast<int>(corners.size()) >= wanted) break;
+      const Eigen::Vector2f p(static_cast<float>(c.index % grey_.cols),
+                              static_cast<float>(c.index / grey_.cols));
+      if (grid.HasNeighbourWithin(p, options_.min_distance_px)) continue;
+      grid.Add(p);
+      corners.emplace_back(p.x(), p.y());
+    }
+    if (corners.empty()) return;
+    // Sub-pixel corner positions: integer detections would cost up to half a pixel of
+    // reprojection error from the first frame on.
+    cv::cornerSubPix(grey_, corners, cv::Size(2, 2), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01));
+    const double b = options_.border_px;
+    for (const cv::Point2f& p : corners) {
+      if (!(p.x >= b && p.y >= b && p.x <= camera_.width - 1 - b && p.y <= camera_.height - 1 - b))
+        continue;
+      TrackedFeature f;
+      f.id = next_id_++;
+      f.pixel = Eigen::Vector2f(p.x, p.y);
+      f.age = 0;
+      features_.push_back(f);
+    }
+  }
+
+  void Lift(const RgbdView& frame, TrackedFeature& f) const {
+    f.has_depth = false;
+    f.p_CF.setZero();
+    const int r = options_.depth_window_radius_px;
+    const int u0 = static_cast<int>(std::lround(f.pixel.x()));
+    const int v0 = static_cast<int>(std::lround(f.pixel.y()));
+    float samples[256];
+    int count = 0, total = 0;
+    const int max_samples = static_cast<int>(sizeof(samples) / sizeof(samples[0]));
+    for (int v = std::max(0, v0 - r); v <= std::min(frame.height - 1, v0 + r); ++v)
+      for (int u = std::max(0, u0 - r); u <= std::min(frame.width - 1, u0 + r); ++u) {
+        ++total;
+        const float z = frame.depth_m[static_cast<size_t>(v) * frame.width + u];
+        if (std::isfinite(z) && z > 0.0f && count < max_samples) samples[count++] = z;
+      }
+    if (count == 0 || count < options_.depth_min_valid_fraction * total) return;
+    std::nth_element(samples, samples + count / 2, samples + count);
+    const double z = samples[count / 2];
+    int consistent = 0;
+    for (int i = 0; i < count; ++i)
+      consistent += std::abs(samples[i] - z) <= options_.depth_consistency_m ? 1 : 0;
+    if (consistent < options_.depth_min_consistent_fraction * count) return;
+    f.p_CF = Eigen::Vector3d((f.pixel.x() - camera_.cx) / camera_.fx * z,
+                             (f.pixel.y() - camera_.cy) / camera_.fy * z, z);
+    f.has_depth = true;
+  }
+
+  PinholeCamera camera_;
+  FeatureTrackerOptions options_;
+  std::vector<TrackedFeature> features_;
+  std::vector<cv::Mat> previous_pyramid_;
+  cv::Mat grey_, eigen_, dilated_;
+  int next_id_ = 0;
+};
+
+FeatureTracker::FeatureTracker(PinholeCamera camera, FeatureTrackerOptions options)
+    : impl_(std::make_unique<Impl>(camera, options)) {}
+FeatureTracker::~FeatureTracker() = default;
+FeatureTracker::FeatureTracker(FeatureTracker&&) noexcept = default;
+FeatureTracker& FeatureTracker::operator=(FeatureTracker&&) noexcept = default;
+
+const std::vector<TrackedFeature>& FeatureTracker::Track(const RgbdView& frame) {
+  return impl_->Track(frame);
+}
+const std::vector<TrackedFeature>& FeatureTracker::features() const { return impl_->features(); }
+const PinholeCamera& FeatureTracker::camera() const { return impl_->camera(); }
+
+}  // namespace ipsim::estimator

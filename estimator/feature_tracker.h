@@ -1,0 +1,109 @@
+#pragma once
+
+/// @file
+/// Level 1 of the estimator: point features tracked over the colour stream and lifted to 3-D
+/// with the registered depth.
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "estimator/rgbd_view.h"
+
+namespace ipsim::estimator {
+
+/// One tracked point feature in the current frame.
+struct TrackedFeature {
+  int id = -1;                    ///< Unique over the tracker's life; never reused.
+  Eigen::Vector2f pixel{0, 0};    ///< (u, v), sub-pixel, pixel centres at integers.
+  Eigen::Vector3d p_CF{0, 0, 0};  ///< Position in the camera frame C, metres; zeros without depth.
+  bool has_depth = false;         ///< Whether p_CF is a measurement (valid, consistent depth).
+  int age = 0;                    ///< Frames tracked since detection (0 in the detection frame).
+};
+
+/// Parameters of FeatureTracker. The defaults suit 640x480 frames of a Kinect-like camera.
+struct FeatureTrackerOptions {
+  /// Most features tracked at once; new ones are detected up to this number.
+  int max_features = 300;
+  /// Re-detection runs when fewer than this fraction of max_features survive tracking (or when
+  /// there are none): detection is the expensive step, so it is not repeated every frame.
+  double redetect_fraction = 0.9;
+  /// Shi–Tomasi: a corner's smaller structure-tensor eigenvalue must be at least this fraction
+  /// of the frame's largest one.
+  double quality_level = 0.01;
+  /// Shi–Tomasi: smallest absolute eigenvalue (of the mean structure tensor of grey levels in
+  /// [0, 1]) a corner needs, so that a frame without texture yields no features at all instead of
+  /// the best of its noise.
+  double min_corner_eigenvalue = 1e-4;
+  /// Smallest distance between two features, pixels; also how far from existing features new
+  /// ones are detected.
+  double min_distance_px = 8.0;
+  /// Shi–Tomasi averaging block, pixels (odd).
+  int block_size = 5;
+  /// Lucas–Kanade window edge, pixels (odd).
+  int lk_window_px = 21;
+  /// Pyramid levels above the full-resolution image (0: none).
+  int pyramid_levels = 3;
+  /// Lucas–Kanade iterations per level and the step (pixels) below which it stops.
+  int lk_max_iterations = 30;
+  double lk_epsilon_px = 0.01;
+  /// Lucas–Kanade gives up on a point whose window has less texture than this (OpenCV's
+  /// minEigThreshold, the smaller eigenvalue of the spatial gradient matrix over window area).
+  double lk_min_eigenvalue = 1e-4;
+  /// A feature tracked forward and back must land within this distance of where it started,
+  /// pixels, or it is dropped (Kalal, Mikolajczyk, Matas, "Forward-backward error", ICPR 2010).
+  double forward_backward_threshold_px = 1.0;
+  /// Features closer than this to the image border are dropped, pixels.
+  double border_px = 3.0;
+  /// Depth is the median of the valid depths within this radius of the pixel (a square window),
+  /// at most 7.
+  int depth_window_radius_px = 2;
+  /// The depth counts only if at least this fraction of the window is valid...
+  double depth_min_valid_fraction = 0.4;
+  /// ...and if at least depth_min_consistent_fraction of the valid depths lie within this of the
+  /// median, metres: a window straddling a depth discontinuity has no single depth.
+  double depth_consistency_m = 0.03;
+  double depth_min_consistent_fraction = 0.8;
+};
+
+/// Tracks Shi–Tomasi corners over the colour frames with pyramidal Lucas–Kanade and a
+/// forward-backward check, and lifts each to 3-D with the registered depth.
+///
+/// Deterministic: the same frames give the same features, bit for bit. OpenCV's parallel
+/// back-end would split corner detection and optical flow across threads whose reductions (the
+/// maximum eigenvalue, the order of found corners) then depend on scheduling, and it would compete
+/// with the testbed's own worker threads; the constructor therefore sets OpenCV's thread count to
+/// one (process-wide OpenCV state, which is why it is done where the tracker is made).
+class FeatureTracker {
+ public:
+  /// A tracker for frames of `camera`. Throws std::invalid_argument for impossible options
+  /// (max_features < 1, even or tiny windows, negative thresholds) or a camera without pixels.
+  explicit FeatureTracker(PinholeCamera camera, FeatureTrackerOptions options = {});
+  ~FeatureTracker();
+  /// Moves the tracker; a moved-from tracker may only be destroyed or assigned to.
+  FeatureTracker(FeatureTracker&&) noexcept;
+  /// Moves the tracker; a moved-from tracker may only be destroyed or assigned to.
+  FeatureTracker& operator=(FeatureTracker&&) noexcept;
+  FeatureTracker(const FeatureTracker&) = delete;
+  FeatureTracker& operator=(const FeatureTracker&) = delete;
+
+  /// Tracks into `frame` (converted to grey internally), lifts every feature to 3-D with the
+  /// registered depth (median of valid depth in a small window; has_depth = false and p_CF zeros
+  /// when there is no valid, consistent depth), drops lost features, and re-detects new ones in
+  /// empty regions. Features keep their order of detection (ascending id). Throws
+  /// std::invalid_argument if the frame's size differs from the camera's or a pointer is null.
+  const std::vector<TrackedFeature>& Track(const RgbdView& frame);
+
+  /// The features of the last tracked frame.
+  const std::vector<TrackedFeature>& features() const;
+
+  /// The camera the tracker was made for.
+  const PinholeCamera& camera() const;
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ipsim::estimator

@@ -1,0 +1,526 @@
+#include "estimator/rigid_body_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Cholesky>
+
+#include "estimator/rigid_alignment.h"
+#include "world/random.h"
+
+namespace ipsim::estimator {
+
+namespace {
+
+void Require(bool condition, const std::string& what) {
+  if (!condition) throw std::invalid_argument("RigidBodyTracker: " + what);
+}
+
+/// The adjoint of X = (R, p) on [ω; v] twists: Ad_X V is the twist V of frame B seen in A.
+Matrix6d Adjoint(const Eigen::Isometry3d& X) {
+  Matrix6d A = Matrix6d::Zero();
+  const Eigen::Matrix3d R = X.linear();
+  A.topLeftCorner<3, 3>() = R;
+  A.bottomRightCorner<3, 3>() = R;
+  A.bottomLeftCorner<3, 3>() = Skew(X.translation()) * R;
+  return A;
+}
+
+/// d(X Exp(ε) p_B)/dε at ε = 0 for X = (R, p): R [-[p_B]x, I].
+Eigen::Matrix<double, 3, 6> PointJacobian(const Eigen::Isometry3d& X, const Eigen::Vector3d& p_B) {
+  Eigen::Matrix<double, 3, 6> J;
+  J.leftCols<3>() = -X.linear() * Skew(p_B);
+  J.rightCols<3>() = X.linear();
+  return J;
+}
+
+Matrix6d Symmetrized(const Matrix6d& P) { return 0.5 * (P + P.transpose()); }
+
+bool IsFinite(const Eigen::Isometry3d& X) { return X.matrix().allFinite(); }
+
+}  // namespace
+
+RigidBodyTracker::RigidBodyTracker(RigidBodyTrackerOptions options) : options_(options) {
+  const RigidBodyTrackerOptions& o = options_;
+  Require(o.ransac_iterations >= 1, "ransac_iterations must be at least 1");
+  Require(o.ransac_inlier_threshold_m > 0 && o.inlier_threshold_m > 0,
+          "inlier thresholds must be positive");
+  Require(o.ransac_min_spread_m2 >= 0, "ransac_min_spread_m2 must not be negative");
+  Require(o.outlier_frames_to_leave >= 1, "outlier_frames_to_leave must be at least 1");
+  Require(o.min_features_new_body >= 3, "min_features_new_body must be at least 3");
+  Require(o.min_motion_to_segment_m >= 0, "min_motion_to_segment_m must not be negative");
+  Require(o.history_frames >= 2, "history_frames must be at least 2");
+  Require(o.frames_to_assign >= 1 && o.frames_to_assign < o.history_frames,
+          "frames_to_assign must be in [1, history_frames)");
+  Require(o.min_features_update >= 3, "min_features_update must be at least 3");
+  Require(o.update_iterations >= 1, "update_iterations must be at least 1");
+  Require(o.process_sigma_rotation >= 0 && o.process_sigma_translation >= 0,
+          "process noise must not be negative");
+  Require(o.measurement_sigma_px >= 0 && o.measurement_sigma_depth_m >= 0 &&
+              o.measurement_sigma_depth_per_m2 >= 0 && o.measurement_sigma_floor_m > 0,
+          "measurement noise must not be negative (and the floor positive)");
+  Require(o.focal_length_px > 0, "focal_length_px must be positive");
+  Require(o.velocity_smoothing > 0 && o.velocity_smoothing <= 1,
+          "velocity_smoothing must be in (0, 1]");
+  Require(o.feature_refinement_frames >= 1, "feature_refinement_frames must be at least 1");
+  Require(o.initial_sigma_rotation > 0 && o.initial_sigma_translation > 0,
+          "initial sigmas must be positive");
+}
+
+const std::vector<RigidBodyEstimate>& RigidBodyTracker::bodies() const { return bodies_; }
+
+int RigidBodyTracker::BodyOfFeature(int feature_id) const {
+  const auto it = feature_states_.find(feature_id);
+  return it == feature_states_.end() ? -1 : it->second.body;
+}
+
+void RigidBodyTracker::SetMotionPrediction(int body_id, const Eigen::Isometry3d& X_CB_predicted,
+                                           const Matrix6d& covariance) {
+  Require(body_id >= 0 && body_id < static_cast<int>(bodies_.size()),
+          "SetMotionPrediction for unknown body " + std::to_string(body_id));
+  Require(IsFinite(X_CB_predicted) && covariance.allFinite(), "prediction is not finite");
+  Require((covariance - covariance.transpose()).cwiseAbs().maxCoeff() <=
+              1e-9 * std::max(1.0, covariance.cwiseAbs().maxCoeff()),
+          "prediction covariance is not symmetric");
+  Require(covariance.llt().info() == Eigen::Success,
+          "prediction covariance is not positive definite");
+  Eigen::Isometry3d X = X_CB_predicted;
+  // Re-orthonormalize: a pose composed through many products may have drifted off SO(3).
+  X.linear() = Eigen::Quaterniond(X.linear()).normalized().toRotationMatrix();
+  body_states_[body_id].prediction = Prediction{X, covariance};
+}
+
+Matrix6d RigidBodyTracker::MeasurementFreeCovariance() const {
+  Vector6d d;
+  const double r2 = options_.initial_sigma_rotation * options_.initial_sigma_rotation;
+  const double t2 = options_.initial_sigma_translation * options_.initial_sigma_translation;
+  d << r2, r2, r2, t2, t2, t2;
+  return d.asDiagonal();
+}
+
+Eigen::Matrix3d RigidBodyTracker::MeasurementCovariance(const Eigen::Vector3d& p_CF) const {
+  const RigidBodyTrackerOptions& o = options_;
+  const double z = std::max(p_CF.z(), 0.05);
+  const double lateral =
+      o.measurement_sigma_px * z / o.focal_length_px + o.measurement_sigma_floor_m;
+  const double axial = o.measurement_sigma_depth_m + o.measurement_sigma_depth_per_m2 * z * z +
+                       o.measurement_sigma_floor_m;
+  return Eigen::Vector3d(lateral * lateral, lateral * lateral, axial * axial).asDiagonal();
+}
+
+void RigidBodyTracker::Predict(int body, double dt) {
+  RigidBodyEstimate& b = bodies_[body];
+  BodyState& s = body_states_[body];
+  if (dt > 0) {
+    const Eigen::Isometry3d step = ExpSE3(b.velocity * dt);
+    const Matrix6d F = Adjoint(step.inverse());
+    Vector6d q;
+    const double r2 = options_.process_sigma_rotation * options_.process_sigma_rotation;
+    const double t2 = options_.process_sigma_translation * options_.process_sigma_translation;
+    q << r2, r2, r2, t2, t2, t2;
+    b.X_CB = b.X_CB * step;
+    b.covariance = Symmetrized(F * b.covariance * F.transpose() + Matrix6d(q.asDiagonal()) * dt);
+  }
+  if (s.prediction) {
+    // Product of the two Gaussians in the tangent space at the constant-velocity prediction; the
+    // joint prediction's covariance lives at its own mean, which differs from this tangent space
+    // by Ad(Exp(δ)) ≈ I for the small δ between the two predictions.
+    const Vector6d delta = LogSE3(b.X_CB.inverse() * s.prediction->X_CB);
+    const Matrix6d information_cv = b.covariance.inverse();
+    const Matrix6d information_joint = s.prediction->covariance.inverse();
+    const Matrix6d P = Symmetrized((information_cv + information_joint).inverse());
+    const Vector6d fused = P * (information_joint * delta);
+    if (P.allFinite() && fused.allFinite()) {
+      b.X_CB = b.X_CB * ExpSE3(fused);
+      b.covariance = P;
+    }
+    s.prediction.reset();
+  }
+}
+
+void RigidBodyTracker::Correct(int body, const std::vector<TrackedFeature>& features, double dt,
+                               const Eigen::Isometry3d& X_CB_before) {
+  RigidBodyEstimate& b = bodies_[body];
+  struct Measurement {
+    Eigen::Vector3d p_BF, p_CF;
+    Eigen::Matrix3d information;
+  };
+  std::vector<Measurement> measurements;
+  for (const TrackedFeature& f : features) {
+    if (!f.has_depth) continue;
+    const FeatureState& s = feature_states_.at(f.id);
+    if (s.body != body) continue;
+    // The feature's place in B was measured too: its noise adds to the current measurement's,
+    // shrinking with the number of observations averaged into it.
+    const Eigen::Matrix3d R = MeasurementCovariance(f.p_CF) * (1.0 + 1.0 / s.refinements);
+    measurements.push_back({s.p_BF, f.p_CF, R.inverse()});
+  }
+  if (static_cast<int>(measurements.size()) < options_.min_features_update) return;
+
+  const Eigen::Isometry3d X_pred = b.X_CB;
+  const Matrix6d prior_information = b.covariance.inverse();
+  Eigen::Isometry3d X = X_pred;
+  Matrix6d A;
+  const double c2 = options_.inlier_threshold_m * options_.inlier_threshold_m;
+  const double gate2 = options_.measurement_gate_sigma * options_.measurement_gate_sigma;
+  std::vector<double> weights(measurements.size(), 1.0);
+  // Gauss–Newton on the MAP cost |Log(X_pred⁻¹ X)|²_P⁻¹ + Σ w |p_CF - X p_BF|²_R⁻¹ with X =
+  // X_i Exp(ε). First iteratively reweighted with Cauchy weights w = 1 / (1 + r²/c²), which
+  // tolerate a poor prediction (a part that starts moving) while the features that left the body
+  // fade out; then with the measurements within the Mahalanobis gate of that fit at full weight,
+  // so that features drifting away slowly do not drag the body along.
+  // One stage of Gauss–Newton from X; false if it failed numerically.
+  const auto solve = [&](bool gated) {
+    for (int iteration = 0; iteration < options_.update_iterations; ++iteration) {
+      A = prior_information;
+      Vector6d g = -prior_information * LogSE3(X_pred.inverse() * X);
+      for (size_t i = 0; i < measurements.size(); ++i) {
+        const Measurement& m = measurements[i];
+        const Eigen::Vector3d r = m.p_CF - X * m.p_BF;
+        const double w = gated ? weights[i] : 1.0 / (1.0 + r.squaredNorm() / c2);
+        if (w == 0.0) continue;
+        const Eigen::Matrix<double, 3, 6> J = PointJacobian(X, m.p_BF);
+        const Eigen::Matrix<double, 6, 3> JtW = J.transpose() * (w * m.information);
+        A.noalias() += JtW * J;
+        g.noalias() += JtW * r;
+      }
+      const Vector6d epsilon = A.ldlt().solve(g);
+      if (!epsilon.allFinite()) return false;
+      X = X * ExpSE3(epsilon);
+      if (epsilon.squaredNorm() < 1e-16) break;
+    }
+    return true;
+  };
+  if (!solve(false)) return;
+  int inliers = 0;
+  for (size_t i = 0; i < measurements.size(); ++i) {
+    const Eigen::Vector3d r = measurements[i].p_CF - X * measurements[i].p_BF;
+    weights[i] = r.dot(measurements[i].information * r) < gate2 ? 1.0 : 0.0;
+    inliers += weights[i] > 0 ? 1 : 0;
+  }
+  // Too few within the gate: the Cauchy fit stands.
+  if (inliers >= options_.min_features_update && !solve(true)) return;
+  const Matrix6d P = Symmetrized(A.inverse());
+  if (!IsFinite(X) || !P.allFinite()) return;
+  b.X_CB = X;
+  b.covariance = P;
+  if (dt > 0) {
+    const Vector6d measured = LogSE3(X_CB_before.inverse() * X) / dt;
+    b.velocity =
+        (1.0 - options_.velocity_smoothing) * b.velocity + options_.velocity_smoothing * measured;
+  }
+}
+
+std::optional<double> RigidBodyTracker::HistoryResidual(const FeatureState& f, int body) const {
+  const int H = options_.history_frames;
+  const auto slot = [H](std::int64_t frame) { return static_cast<size_t>(frame % H); };
+  const std::optional<Eigen::Vector3d>& p_now = f.history[slot(frame_)];
+  const std::optional<Eigen::Isometry3d>& X_now = body_states_[body].history[slot(frame_)];
+  if (!p_now || !X_now) return std::nullopt;
+  // The oldest frame in the window where both are known: the longest baseline discriminates
+  // best between bodies that move slowly relative to each other.
+  for (int lag = H - 1; lag >= 1; --lag) {
+    if (frame_ - lag < 0) continue;
+    const std::optional<Eigen::Vector3d>& p_then = f.history[slot(frame_ - lag)];
+    const std::optional<Eigen::Isometry3d>& X_then = body_states_[body].history[slot(frame_ - lag)];
+    if (!p_then || !X_then) continue;
+    return (*X_now * (X_then->inverse() * *p_then) - *p_now).norm();
+  }
+  return std::nullopt;
+}
+
+void RigidBodyTracker::Join(FeatureState& f, int body, const Eigen::Vector3d& p_CF) {
+  f.body = body;
+  f.p_BF = bodies_[body].X_CB.inverse() * p_CF;
+  f.refinements = 1;
+  f.outlier_frames = 0;
+}
+
+void RigidBodyTracker::AssignAndReassign(const std::vector<TrackedFeature>& features) {
+  const int n_bodies = static_cast<int>(bodies_.size());
+  const double threshold = options_.inlier_threshold_m;
+
+  // Classify every assigned feature against its body's corrected pose first, so that the
+  // nearest-neighbour choice below sees this frame's supporting features.
+  for (const TrackedFeature& f : features) {
+    if (!f.has_depth) continue;
+    FeatureState& s = feature_states_.at(f.id);
+    if (s.body < 0) continue;
+    const Eigen::Isometry3d& X_CB = bodies_[s.body].X_CB;
+    const double residual = (X_CB * s.p_BF - f.p_CF).norm();
+    if (residual < threshold) {
+      s.outlier_frames = 0;
+      // Only close fits refine the feature's place: one that is leaving the body would carry
+      // the body's frame with it.
+      if (s.refinements < options_.feature_refinement_frames &&
+          residual < options_.refinement_threshold_m) {
+        ++s.refinements;
+        s.p_BF += (X_CB.inverse() * f.p_CF - s.p_BF) / s.refinements;
+      }
+    } else {
+      ++s.outlier_frames;
+    }
+  }
+
+  const auto nearest_body = [&](const Eigen::Vector3d& p_CF, const std::vector<int>& among) {
+    int best = among.front();
+    double best_d2 = std::numeric_limits<double>::infinity();
+    for (const TrackedFeature& g : features) {
+      if (!g.has_depth) continue;
+      const FeatureState& t = feature_states_.at(g.id);
+      if (t.body < 0 || t.outlier_frames != 0) continue;
+      if (std::find(among.begin(), among.end(), t.body) == among.end()) continue;
+      const double d2 = (g.p_CF - p_CF).squaredNorm();
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = t.body;
+      }
+    }
+    return best;
+  };
+
+  for (const TrackedFeature& f : features) {
+    if (!f.has_depth) continue;
+    FeatureState& s = feature_states_.at(f.id);
+    if (s.body >= 0 && s.outlier_frames < options_.outlier_frames_to_leave) continue;
+    if (s.body < 0 && n_bodies > 1 && s.depth_frames < options_.frames_to_assign) continue;
+
+    std::vector<double> residual(n_bodies, std::numeric_limits<double>::infinity());
+    std::vector<int> fits;
+    int best = -1;
+    for (int c = 0; c < n_bodies; ++c) {
+      const std::optional<double> e = HistoryResidual(s, c);
+      if (!e) continue;
+      residual[c] = *e;
+      if (*e < threshold) fits.push_back(c);
+      if (best < 0 || *e < residual[best]) best = c;
+    }
+
+    if (s.body < 0) {
+      // A new feature: the body its recent motion follows; several when they have not moved
+      // apart lately, then the one of its nearest supporting neighbour.
+      std::vector<int> all(n_bodies);
+      for (int c = 0; c < n_bodies; ++c) all[c] = c;
+      int body;
+      if (fits.size() == 1) {
+        body = fits.front();
+      } else if (fits.size() > 1) {
+        body = nearest_body(f.p_CF, fits);
+      } else if (best >= 0) {
+        body = best;
+      } else {
+        body = nearest_body(f.p_CF, all);
+      }
+      Join(s, body, f.p_CF);
+      continue;
+    }
+    // A feature that left its body's fit: moves to another body that explains its recent motion
+    // where its own does not. Otherwise it stays (down-weighted in the update) and may found a
+    // new body in Segment().
+    if (residual[s.body] < threshold) continue;
+    int target = -1;
+    for (int c : fits)
+      if (c != s.body && (target < 0 || residual[c] < residual[target])) target = c;
+    if (target >= 0) Join(s, target, f.p_CF);
+  }
+}
+
+void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, double time,
+                               double dt) {
+  const RigidBodyTrackerOptions& o = options_;
+  const int H = o.history_frames;
+  const auto slot = [H](std::int64_t frame) { return static_cast<size_t>(frame % H); };
+  const int n_parents = static_cast<int>(bodies_.size());
+  for (int parent = 0; parent < n_parents; ++parent) {
+    // Candidates: features of `parent` that left its fit and moved far from where it holds them.
+    const Eigen::Isometry3d X_BC = bodies_[parent].X_CB.inverse();
+    std::vector<const TrackedFeature*> candidates;
+    std::vector<Eigen::Vector3d> p_anchor, p_now;  // Both in the parent's frame.
+    for (const TrackedFeature& f : features) {
+      if (!f.has_depth) continue;
+      const FeatureState& s = feature_states_.at(f.id);
+      if (s.body != parent || s.outlier_frames < o.outlier_frames_to_leave) continue;
+      const Eigen::Vector3d q = X_BC * f.p_CF;
+      if ((q - s.p_BF).norm() < o.min_motion_to_segment_m) continue;
+      candidates.push_back(&f);
+      p_anchor.push_back(s.p_BF);
+      p_now.push_back(q);
+    }
+    world::SplitMix64 rng(
+        world::DeriveSeed(world::DeriveSeed(o.seed, static_cast<std::uint64_t>(frame_)),
+                          static_cast<std::uint64_t>(parent)));
+    std::vector<bool> taken(candidates.size(), false);
+    while (true) {
+      std::vector<int> open;
+      for (size_t i = 0; i < candidates.size(); ++i)
+        if (!taken[i]) open.push_back(static_cast<int>(i));
+      const int n = static_cast<int>(open.size());
+      if (n < o.min_features_new_body) break;
+
+      const auto inliers_of = [&](const Eigen::Isometry3d& T) {
+        std::vector<int> inliers;
+        for (int i : open)
+          if ((T * p_anchor[i] - p_now[i]).norm() < o.ransac_inlier_threshold_m)
+            inliers.push_back(i);
+        return inliers;
+      };
+      std::vector<int> best;
+      for (int iteration = 0; iteration < o.ransac_iterations; ++iteration) {
+        const int a = open[rng.Next() % n], b = open[rng.Next() % n], c = open[rng.Next() % n];
+        if (a == b || b == c || a == c) continue;
+        const std::optional<Eigen::Isometry3d> T =
+            AlignPoints({p_now[a], p_now[b], p_now[c]}, {p_anchor[a], p_anchor[b], p_anchor[c]},
+                        o.ransac_min_spread_m2);
+        if (!T) continue;
+        std::vector<int> inliers = inliers_of(*T);
+        if (inliers.size() > best.size()) best = std::move(inliers);
+      }
+      if (static_cast<int>(best.size()) < o.min_features_new_body) break;
+      // Refit on all inliers and take the inliers of the refit.
+      std::vector<Eigen::Vector3d> from, to;
+      for (int i : best) {
+        from.push_back(p_anchor[i]);
+        to.push_back(p_now[i]);
+      }
+      const std::optional<Eigen::Isometry3d> T = AlignPoints(to, from);
+      if (T) {
+        std::vector<int> refit = inliers_of(*T);
+        if (static_cast<int>(refit.size()) >= o.min_features_new_body) best = std::move(refit);
+      }
+      for (int i : best) taken[i] = true;
+
+      // A group that an existing body explains after all (its motion in the history window was
+      // too small to tell before) joins that body instead of duplicating it.
+      int existing = -1;
+      for (int c = 0; c < static_cast<int>(bodies_.size()) && existing < 0; ++c) {
+        if (c == parent) continue;
+        int explained = 0;
+        for (int i : best) {
+          const std::optional<double> e = HistoryResidual(feature_states_.at(candidates[i]->id), c);
+          explained += e && *e < o.inlier_threshold_m ? 1 : 0;
+        }
+        if (2 * explained > static_cast<int>(best.size())) existing = c;
+      }
+      if (existing >= 0) {
+        for (int i : best)
+          Join(feature_states_.at(candidates[i]->id), existing, candidates[i]->p_CF);
+        continue;
+      }
+
+      // A new body: origin at its features' centroid, axes parallel to C's.
+      const int id = static_cast<int>(bodies_.size());
+      RigidBodyEstimate body;
+      body.id = id;
+      body.created_time = time;
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (int i : best) centroid += candidates[i]->p_CF;
+      centroid /= static_cast<double>(best.size());
+      body.X_CB = Eigen::Isometry3d::Identity();
+      body.X_CB.translation() = centroid;
+
+      // Its covariance: what its features say about the pose, plus a weak prior.
+      Matrix6d information = MeasurementFreeCovariance().inverse();
+      for (int i : best) {
+        const Eigen::Vector3d p_BF = candidates[i]->p_CF - centroid;
+        const Eigen::Matrix<double, 3, 6> J = PointJacobian(body.X_CB, p_BF);
+        information +=
+            J.transpose() * (2.0 * MeasurementCovariance(candidates[i]->p_CF)).inverse() * J;
+      }
+      body.covariance = Symmetrized(information.inverse());
+
+      // Its past poses, from where its features were in the history window (so that history
+      // tests can judge other features against it at once), and from the last step its velocity.
+      BodyState state;
+      state.history.assign(H, std::nullopt);
+      state.history[slot(frame_)] = body.X_CB;
+      for (int lag = 1; lag < H && frame_ - lag >= 0; ++lag) {
+        std::vector<Eigen::Vector3d> then, now;
+        for (int i : best) {
+          const std::optional<Eigen::Vector3d>& p =
+              feature_states_.at(candidates[i]->id).history[slot(frame_ - lag)];
+          if (!p) continue;
+          then.push_back(*p);
+          now.push_back(candidates[i]->p_CF);
+        }
+        if (static_cast<int>(then.size()) < o.min_features_update) continue;
+        const std::optional<Eigen::Isometry3d> S = AlignPoints(now, then);  // p_now = S p_then
+        if (!S) continue;
+        const Eigen::Isometry3d X_then = S->inverse() * body.X_CB;
+        state.history[slot(frame_ - lag)] = X_then;
+        if (lag == 1 && dt > 0) body.velocity = LogSE3(X_then.inverse() * body.X_CB) / dt;
+      }
+      bodies_.push_back(body);
+      body_states_.push_back(std::move(state));
+      for (int i : best) Join(feature_states_.at(candidates[i]->id), id, candidates[i]->p_CF);
+    }
+  }
+}
+
+void RigidBodyTracker::Update(double time, const std::vector<TrackedFeature>& features) {
+  Require(std::isfinite(time), "time is not finite");
+  Require(frame_ < 0 || time >= last_time_, "time went backwards");
+  {
+    std::vector<int> ids;
+    ids.reserve(features.size());
+    for (const TrackedFeature& f : features) ids.push_back(f.id);
+    std::sort(ids.begin(), ids.end());
+    Require(std::adjacent_find(ids.begin(), ids.end()) == ids.end(), "two features share an id");
+  }
+  const double dt = frame_ < 0 ? 0.0 : time - last_time_;
+  ++frame_;
+  last_time_ = time;
+  const int H = options_.history_frames;
+  const size_t slot = static_cast<size_t>(frame_ % H);
+
+  if (bodies_.empty()) {
+    RigidBodyEstimate environment;
+    environment.id = 0;
+    environment.created_time = time;
+    // Body 0 is identity by definition at the start; a small covariance keeps it invertible.
+    environment.covariance = Matrix6d::Identity() * 1e-12;
+    bodies_.push_back(environment);
+    BodyState state;
+    state.history.assign(H, std::nullopt);
+    body_states_.push_back(std::move(state));
+  }
+
+  for (auto& [id, s] : feature_states_) s.seen = false;
+  for (const TrackedFeature& f : features) {
+    FeatureState& s = feature_states_[f.id];
+    s.seen = true;
+    if (s.history.empty()) s.history.assign(H, std::nullopt);
+    // A depth that is not finite is treated as none, whatever has_depth says.
+    const bool depth = f.has_depth && f.p_CF.allFinite() && f.p_CF.z() > 0;
+    s.history[slot] = depth ? std::optional<Eigen::Vector3d>(f.p_CF) : std::nullopt;
+    if (depth) ++s.depth_frames;
+  }
+  std::erase_if(feature_states_, [](const auto& entry) { return !entry.second.seen; });
+  // The rest of the frame works on the features with a usable depth only (has_depth cleared on
+  // a private copy where the caller's p_CF is not finite).
+  std::vector<TrackedFeature> usable = features;
+  for (TrackedFeature& f : usable)
+    if (!(f.has_depth && f.p_CF.allFinite() && f.p_CF.z() > 0)) f.has_depth = false;
+
+  const int n_bodies = static_cast<int>(bodies_.size());
+  for (int b = 0; b < n_bodies; ++b) {
+    const Eigen::Isometry3d X_before = bodies_[b].X_CB;
+    Predict(b, dt);
+    Correct(b, usable, dt, X_before);
+    body_states_[b].history[slot] = bodies_[b].X_CB;
+  }
+  AssignAndReassign(usable);
+  Segment(usable, time, dt);
+
+  for (RigidBodyEstimate& b : bodies_) b.feature_ids.clear();
+  for (const TrackedFeature& f : usable) {
+    if (!f.has_depth) continue;
+    const FeatureState& s = feature_states_.at(f.id);
+    if (s.body >= 0 && s.outlier_frames == 0) bodies_[s.body].feature_ids.push_back(f.id);
+  }
+  for (RigidBodyEstimate& b : bodies_) std::sort(b.feature_ids.begin(), b.feature_ids.end());
+}
+
+}  // namespace ipsim::estimator

@@ -1,0 +1,174 @@
+#pragma once
+
+/// @file
+/// Level 2 of the estimator: rigid bodies tracked from the 3-D features of level 1, each by a
+/// recursive filter over its SE(3) pose, with the static environment as body 0 and new moving
+/// bodies segmented by RANSAC.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "estimator/feature_tracker.h"
+#include "estimator/lie.h"
+
+namespace ipsim::estimator {
+
+/// The estimate of one rigid body after the last Update.
+struct RigidBodyEstimate {
+  int id = 0;  ///< 0 = the static environment; moving bodies count up from 1 in order found.
+  /// Body B's pose in the camera frame C. B's origin is the centroid of its supporting features
+  /// when the body was created, with B's axes parallel to C's then; body 0 starts at identity.
+  Eigen::Isometry3d X_CB = Eigen::Isometry3d::Identity();
+  /// Covariance of the perturbation δ = [ω; v] in X_CB = X_CB_mean * Exp(δ): right-multiplied,
+  /// so expressed in B (rad², m²; ExpSE3 of lie.h).
+  Matrix6d covariance = Matrix6d::Identity();
+  /// The body twist V = [ω; v] (in B, rad/s and m/s) of the constant-velocity model:
+  /// X_CB(t + dt) = X_CB(t) Exp(V dt).
+  Vector6d velocity = Vector6d::Zero();
+  /// Ids of the features that support the body now (inliers of this frame), ascending.
+  std::vector<int> feature_ids;
+  double created_time = 0.0;  ///< Time of the Update that created the body, seconds.
+};
+
+/// Parameters of RigidBodyTracker. Distances in metres, angles in radians, times in seconds.
+struct RigidBodyTrackerOptions {
+  /// RANSAC for new bodies: hypotheses per search, and the distance within which a feature's
+  /// displacement agrees with a hypothesis.
+  int ransac_iterations = 200;
+  double ransac_inlier_threshold_m = 0.008;
+  /// The three points of a hypothesis must span at least this (the second singular value of
+  /// their cross-covariance, m²); thinner triangles leave a rotation unobservable.
+  double ransac_min_spread_m2 = 1e-4;
+  /// Seed of RANSAC; frame k samples from DeriveSeed(seed, k).
+  std::uint64_t seed = 0;
+  /// A feature supports its body while its measured position is within this of where the body
+  /// puts it.
+  double inlier_threshold_m = 0.01;
+  /// Frames in a row outside the inlier threshold before a feature leaves its body.
+  int outlier_frames_to_leave = 2;
+  /// Fewest features that move coherently for a new body.
+  int min_features_new_body = 10;
+  /// Features must have moved at least this far relative to their body (from where it held them
+  /// when they were assigned) before they can found a new body.
+  double min_motion_to_segment_m = 0.015;
+  /// Frames of feature positions and body poses kept to judge which body explains a feature's
+  /// recent motion (reassignment and the assignment of new features).
+  int history_frames = 20;
+  /// New features join a body after this many frames with depth (their motion tells which).
+  int frames_to_assign = 3;
+  /// A body is updated only with at least this many measurements; otherwise it only predicts.
+  int min_features_update = 3;
+  /// Gauss–Newton iterations of each of the two stages of the iterated EKF update (robust,
+  /// then gated).
+  int update_iterations = 4;
+  /// The gated stage of the update keeps measurements within this many standard deviations
+  /// (Mahalanobis distance under the measurement noise below).
+  double measurement_gate_sigma = 3.0;
+  /// Process noise of the constant-velocity model: standard deviations of the twist's random
+  /// change over one second (rad/√s, m/√s); the prediction covariance grows by diag(σ²) dt.
+  double process_sigma_rotation = 0.5;
+  double process_sigma_translation = 0.1;
+  /// Measurement noise of a feature position: lateral σ = measurement_sigma_px z / f and axial
+  /// σ = measurement_sigma_depth_m + measurement_sigma_depth_per_m2 z², plus
+  /// measurement_sigma_floor_m on every axis for the unmodelled (a corner's 3-D point is not
+  /// exactly the tracked pixel's).
+  double measurement_sigma_px = 0.5;
+  double measurement_sigma_depth_m = 0.0015;
+  double measurement_sigma_depth_per_m2 = 0.002;
+  double measurement_sigma_floor_m = 0.001;
+  /// Focal length used for the lateral measurement noise, pixels.
+  double focal_length_px = 525.0;
+  /// Weight of the newest finite-difference twist in the velocity estimate (exponential
+  /// smoothing), in (0, 1].
+  double velocity_smoothing = 0.5;
+  /// A feature's position in its body is the running mean of its first this-many inlier
+  /// observations, then fixed (so that it cannot drift with the body's estimate).
+  int feature_refinement_frames = 1;
+  /// Only observations within this of where the body puts the feature refine its place.
+  double refinement_threshold_m = 0.004;
+  /// Standard deviations of a new body's prior, added to what its features say (rad, m).
+  double initial_sigma_rotation = 0.05;
+  double initial_sigma_translation = 0.01;
+};
+
+/// Tracks rigid bodies from the 3-D point features of a FeatureTracker.
+///
+/// Each body has an iterated extended Kalman filter over its pose on SE(3) with a right
+/// (body-frame) perturbation. Prediction: constant body twist, or the joint level's prediction
+/// fused in (SetMotionPrediction). Update: its supporting features are point measurements
+/// p_CF = X_CB p_BF, where p_BF was fixed (refined over the first few frames) when the feature
+/// joined B; Cauchy weights on the residuals reject outliers. After the update, features that no
+/// longer fit their body move to the body that explains their recent motion; those that no body
+/// explains and that moved coherently by min_motion_to_segment_m relative to their body found a
+/// new body, found by RANSAC over 3-point Kabsch hypotheses. Features without depth never enter
+/// any estimate. Deterministic: the only randomness is RANSAC's SplitMix64 stream of the seed.
+class RigidBodyTracker {
+ public:
+  /// Throws std::invalid_argument for options outside their domain.
+  explicit RigidBodyTracker(RigidBodyTrackerOptions options = {});
+
+  /// One frame at `time` (seconds, non-decreasing): predicts every body, updates each with its
+  /// features, reassigns features and finds new moving bodies. Features absent from `features`
+  /// are forgotten. Throws std::invalid_argument if time decreases or two features share an id.
+  void Update(double time, const std::vector<TrackedFeature>& features);
+
+  /// The joint level's feedback: for the next Update only, body `body_id` is predicted by fusing
+  /// the constant-velocity prediction with X_CB_predicted of `covariance` (right perturbation in
+  /// B, as RigidBodyEstimate::covariance). Throws std::invalid_argument for an unknown body or a
+  /// covariance that is not symmetric positive definite.
+  void SetMotionPrediction(int body_id, const Eigen::Isometry3d& X_CB_predicted,
+                           const Matrix6d& covariance);
+
+  /// All bodies, index = id; body 0 exists from the first Update on.
+  const std::vector<RigidBodyEstimate>& bodies() const;
+
+  /// The body that feature `feature_id` belongs to, or -1 (unknown, not yet assigned, or left
+  /// its body and not yet placed).
+  int BodyOfFeature(int feature_id) const;
+
+ private:
+  struct FeatureState {
+    int body = -1;
+    Eigen::Vector3d p_BF = Eigen::Vector3d::Zero();  // In its body.
+    int refinements = 0;                             // Observations averaged into p_BF.
+    int outlier_frames = 0;  // Consecutive frames outside the inlier threshold.
+    int depth_frames = 0;    // Frames seen with depth.
+    bool seen = false;       // In the current frame (bookkeeping).
+    // Ring buffer over the frame counter: position in C, or nullopt without depth.
+    std::vector<std::optional<Eigen::Vector3d>> history;
+  };
+  struct Prediction {
+    Eigen::Isometry3d X_CB;
+    Matrix6d covariance;
+  };
+  struct BodyState {
+    // Ring buffer over the frame counter: pose in C, or nullopt before the body existed.
+    std::vector<std::optional<Eigen::Isometry3d>> history;
+    std::optional<Prediction> prediction;
+  };
+
+  Matrix6d MeasurementFreeCovariance() const;
+  Eigen::Matrix3d MeasurementCovariance(const Eigen::Vector3d& p_CF) const;
+  void Predict(int body, double dt);
+  void Correct(int body, const std::vector<TrackedFeature>& features, double dt,
+               const Eigen::Isometry3d& X_CB_before);
+  // Residual of a feature over the recent history if it belonged to `body`, with the lag used.
+  std::optional<double> HistoryResidual(const FeatureState& f, int body) const;
+  void AssignAndReassign(const std::vector<TrackedFeature>& features);
+  void Segment(const std::vector<TrackedFeature>& features, double time, double dt);
+  void Join(FeatureState& f, int body, const Eigen::Vector3d& p_CF);
+
+  RigidBodyTrackerOptions options_;
+  std::vector<RigidBodyEstimate> bodies_;
+  std::vector<BodyState> body_states_;
+  std::map<int, FeatureState> feature_states_;
+  std::int64_t frame_ = -1;
+  double last_time_ = 0.0;
+};
+
+}  // namespace ipsim::estimator

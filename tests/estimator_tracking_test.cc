@@ -1,0 +1,608 @@
+// Levels 1 and 2 of the estimator: features tracked over rendered RGB-D frames and lifted to 3-D,
+// rigid bodies segmented and tracked from them.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include "estimator/feature_tracker.h"
+#include "estimator/lie.h"
+#include "estimator/rgbd_view.h"
+#include "estimator/rigid_alignment.h"
+#include "estimator/rigid_body_tracker.h"
+#include "sensors/camera.h"
+#include "sensors/depth_noise.h"
+#include "sensors/rgbd_renderer.h"
+#include "sensors/scene_meshes.h"
+#include "world/random.h"
+
+namespace ipsim::estimator {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kFrameRate = 30.0;
+
+sensors::CameraIntrinsics Intrinsics(int width, int height) {
+  sensors::CameraIntrinsics k;
+  k.width = width;
+  k.height = height;
+  k.fx = k.fy = 525.0 * width / 640.0;
+  k.cx = (width - 1) / 2.0;
+  k.cy = (height - 1) / 2.0;
+  return k;
+}
+
+PinholeCamera Pinhole(const sensors::CameraIntrinsics& k) {
+  return {k.width, k.height, k.fx, k.fy, k.cx, k.cy};
+}
+
+world::Pose ToPose(const Eigen::Isometry3d& X) { return {X.linear(), X.translation()}; }
+
+/// A box in the scene and how it moves: its pose in the camera frame at frame k.
+struct SceneBox {
+  Eigen::Vector3d size;
+  sensors::Appearance appearance;
+  // Pose of the box at frame k (the camera frame is the world frame: X_WC = identity).
+  std::function<Eigen::Isometry3d(int)> X_CM;
+};
+
+/// Renders the boxes with the camera at the world origin (so world = camera frame C), with
+/// optional depth noise.
+class SyntheticScene {
+ public:
+  SyntheticScene(const sensors::CameraIntrinsics& k, std::vector<SceneBox> boxes, bool noise)
+      : intrinsics_(k), renderer_(k), boxes_(std::move(boxes)) {
+    std::vector<sensors::RenderMesh> meshes;
+    for (const SceneBox& b : boxes_) meshes.push_back(sensors::BoxMesh(b.size, b.appearance));
+    renderer_.SetScene(meshes);
+    if (noise) {
+      sensors::DepthNoiseOptions options;
+      options.seed = 7;
+      noise_.emplace(options);
+    }
+  }
+
+  const sensors::RgbdImage& Render(int k) {
+    std::vector<world::Pose> poses;
+    for (const SceneBox& b : boxes_) poses.push_back(ToPose(b.X_CM(k)));
+    image_ = renderer_.Render(world::Pose{}, poses);
+    if (noise_) image_.depth_m = noise_->Apply(image_.depth_m, intrinsics_, k);
+    return image_;
+  }
+
+  RgbdView View(int k) {
+    const sensors::RgbdImage& image = Render(k);
+    RgbdView view;
+    view.time = k / kFrameRate;
+    view.width = image.width;
+    view.height = image.height;
+    view.rgb = image.rgb.data();
+    view.depth_m = image.depth_m.data();
+    return view;
+  }
+
+  const SceneBox& box(int i) const { return boxes_[i]; }
+  const sensors::CameraIntrinsics& intrinsics() const { return intrinsics_; }
+
+ private:
+  sensors::CameraIntrinsics intrinsics_;
+  sensors::RgbdRenderer renderer_;
+  std::vector<SceneBox> boxes_;
+  std::optional<sensors::StructuredLightDepthNoise> noise_;
+  sensors::RgbdImage image_;
+};
+
+Eigen::Isometry3d Translated(const Eigen::Vector3d& p) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = p;
+  return X;
+}
+
+sensors::Appearance Look(sensors::RenderMesh::Texture texture, float tile_m,
+                         Eigen::Vector3f color = Eigen::Vector3f::Ones()) {
+  sensors::Appearance a;
+  a.texture = texture;
+  a.texture_tile_m = tile_m;
+  a.color = color;
+  return a;
+}
+
+SceneBox Background() {
+  return {
+      {1.8, 1.4, 0.02}, Look(sensors::RenderMesh::kWoodGrain, 0.3f, {0.9f, 0.8f, 0.7f}), [](int) {
+        return Translated({0.0, 0.0, 1.5});
+      }};
+}
+
+/// The drawer front: 20 cm along `direction` (mostly toward the camera) over `frames` frames,
+/// starting after `still_frames`.
+SceneBox DrawerFront(const Eigen::Vector3d& centre, const Eigen::Vector3d& direction,
+                     int still_frames = 3, int frames = 40) {
+  const Eigen::Vector3d d = direction.normalized();
+  return {{0.34, 0.22, 0.03}, Look(sensors::RenderMesh::kLabel, 0.2f), [=](int k) {
+            const double s = std::clamp(k - still_frames, 0, frames) / static_cast<double>(frames);
+            return Translated(centre + 0.2 * s * d);
+          }};
+}
+
+/// A door leaf hinged about a vertical axis (y of C) through its left edge, opening 30 degrees
+/// toward the camera over `frames` frames after `still_frames`.
+SceneBox Door(int still_frames = 3, int frames = 40) {
+  const Eigen::Vector3d size(0.36, 0.4, 0.025);
+  return {
+      size, Look(sensors::RenderMesh::kWoodGrain, 0.15f, {0.8f, 0.9f, 1.0f}), [=](int k) {
+        const double s = std::clamp(k - still_frames, 0, frames) / static_cast<double>(frames);
+        const Eigen::Vector3d hinge(-0.25, 0.0, 1.15);
+        Eigen::Isometry3d X_CH = Translated(hinge);
+        // Rotating about +y by a positive angle moves +x points toward -z (the camera).
+        X_CH.linear() =
+            Eigen::AngleAxisd(30.0 * kPi / 180.0 * s, Eigen::Vector3d::UnitY()).toRotationMatrix();
+        return X_CH * Translated({size.x() / 2, 0.0, 0.0});
+      }};
+}
+
+struct RunResult {
+  std::vector<std::vector<RigidBodyEstimate>> bodies;  // Per frame.
+  int min_features = std::numeric_limits<int>::max();
+  int min_features_with_depth = std::numeric_limits<int>::max();
+};
+
+/// Runs both levels over frames [0, frames) of the scene; `blank_depth(k)` replaces frame k's
+/// depth by NaN.
+RunResult RunBothLevels(
+    SyntheticScene& scene, int frames,
+    const std::function<bool(int)>& blank_depth = [](int) { return false; }) {
+  FeatureTracker tracker(Pinhole(scene.intrinsics()));
+  RigidBodyTrackerOptions options;
+  options.focal_length_px = scene.intrinsics().fx;
+  RigidBodyTracker bodies(options);
+  RunResult result;
+  std::vector<float> nan_depth;
+  for (int k = 0; k < frames; ++k) {
+    RgbdView view = scene.View(k);
+    if (blank_depth(k)) {
+      nan_depth.assign(static_cast<size_t>(view.width) * view.height,
+                       std::numeric_limits<float>::quiet_NaN());
+      view.depth_m = nan_depth.data();
+    }
+    const std::vector<TrackedFeature>& features = tracker.Track(view);
+    bodies.Update(view.time, features);
+    result.bodies.push_back(bodies.bodies());
+    result.min_features = std::min(result.min_features, static_cast<int>(features.size()));
+    if (!blank_depth(k)) {
+      const int with_depth = static_cast<int>(
+          std::count_if(features.begin(), features.end(), [](auto& f) { return f.has_depth; }));
+      result.min_features_with_depth = std::min(result.min_features_with_depth, with_depth);
+    }
+  }
+  return result;
+}
+
+/// The worst position error (at `point_C`, where the part is at the body's creation) and
+/// rotation error (degrees) of body `id`'s motion since its creation against the true motion of
+/// scene box `box`.
+struct MotionError {
+  double position_m = 0.0;
+  double rotation_deg = 0.0;
+  int frames_compared = 0;
+};
+
+MotionError CompareMotion(const RunResult& run, const SceneBox& box, int id) {
+  MotionError error;
+  int created = -1;
+  for (size_t k = 0; k < run.bodies.size(); ++k) {
+    if (static_cast<int>(run.bodies[k].size()) <= id) continue;
+    if (created < 0) created = static_cast<int>(k);
+    const Eigen::Isometry3d estimated =
+        run.bodies[k][id].X_CB * run.bodies[created][id].X_CB.inverse();
+    const Eigen::Isometry3d truth = box.X_CM(static_cast<int>(k)) * box.X_CM(created).inverse();
+    // Compare where the motions take the part's centre: a translation of the motion alone
+    // would weigh a rotation error by the distance from the camera's origin.
+    const Eigen::Vector3d centre = box.X_CM(created).translation();
+    error.position_m = std::max(error.position_m, (estimated * centre - truth * centre).norm());
+    error.rotation_deg =
+        std::max(error.rotation_deg,
+                 LogSO3(estimated.linear() * truth.linear().transpose()).norm() * 180.0 / kPi);
+    ++error.frames_compared;
+  }
+  return error;
+}
+
+bool AllFinite(const std::vector<RigidBodyEstimate>& bodies) {
+  for (const RigidBodyEstimate& b : bodies)
+    if (!b.X_CB.matrix().allFinite() || !b.covariance.allFinite() || !b.velocity.allFinite())
+      return false;
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Level 1: features.
+
+TEST(FeatureTrackerTest, TracksATexturedMovingPartWithSubpixelError) {
+  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  SyntheticScene scene(k, {Background(), DrawerFront({0.0, 0.0, 1.0}, {0.3, 0.1, -1.0}, 0, 30)},
+                       false);
+  FeatureTracker tracker(Pinhole(k));
+  // Where each feature was first seen with depth, on the drawer front's face (in the box frame),
+  // or on the static background; features near a silhouette follow no surface and are skipped.
+  struct Origin {
+    bool on_drawer;
+    Eigen::Vector3d p;  // p_MF on the drawer, p_CF on the background.
+  };
+  std::map<int, Origin> origins;
+  std::vector<double> errors;
+  int tracked_over_20 = 0;
+  for (int frame = 0; frame < 25; ++frame) {
+    const RgbdView view = scene.View(frame);
+    const std::vector<TrackedFeature>& features = tracker.Track(view);
+    const Eigen::Isometry3d X_CM = scene.box(1).X_CM(frame);
+    const Eigen::Vector3d half = scene.box(1).size / 2;
+    for (const TrackedFeature& f : features) {
+      if (f.age > 20) ++tracked_over_20;
+      auto it = origins.find(f.id);
+      if (it == origins.end()) {
+        if (!f.has_depth) continue;
+        const Eigen::Vector3d p_MF = X_CM.inverse() * f.p_CF;
+        const bool on_face = std::abs(p_MF.z() + half.z()) < 0.003 &&
+                             std::abs(p_MF.x()) < half.x() - 0.01 &&
+                             std::abs(p_MF.y()) < half.y() - 0.01;
+        // The background's face, away from where the drawer ever passes.
+        const bool on_background =
+            std::abs(f.p_CF.z() - 1.49) < 0.003 &&
+            (f.pixel.x() < 40 || f.pixel.x() > 280 || f.pixel.y() < 30 || f.pixel.y() > 210);
+        if (on_face) origins[f.id] = {true, p_MF};
+        if (on_background) origins[f.id] = {false, f.p_CF};
+        continue;
+      }
+      const Eigen::Vector3d p_C = it->second.on_drawer ? X_CM * it->second.p : it->second.p;
+      errors.push_back((k.Project(p_C) - f.pixel.cast<double>()).norm());
+    }
+  }
+  ASSERT_GT(errors.size(), 1000u);
+  EXPECT_GT(tracked_over_20, 100);
+  std::sort(errors.begin(), errors.end());
+  const double median = errors[errors.size() / 2];
+  const double p90 = errors[errors.size() * 9 / 10];
+  EXPECT_LT(median, 0.3);
+  EXPECT_LT(p90, 1.0);
+}
+
+TEST(FeatureTrackerTest, LiftsFeaturesWithTheRegisteredDepth) {
+  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  SyntheticScene scene(k, {Background()}, false);
+  FeatureTracker tracker(Pinhole(k));
+  const std::vector<TrackedFeature>& features = tracker.Track(scene.View(0));
+  ASSERT_GT(features.size(), 150u);
+  for (const TrackedFeature& f : features) {
+    ASSERT_TRUE(f.has_depth);
+    EXPECT_NEAR(f.p_CF.z(), 1.49, 1e-3);
+    // The 3-D point projects back onto the pixel it was lifted from.
+    EXPECT_LT((k.Project(f.p_CF) - f.pixel.cast<double>()).norm(), 1e-3);
+  }
+}
+
+TEST(FeatureTrackerTest, KeepsFeaturesWithoutDepthForTwoDimensionalTrackingOnly) {
+  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  SyntheticScene scene(k, {Background()}, false);
+  FeatureTracker tracker(Pinhole(k));
+  const sensors::RgbdImage& image = scene.Render(0);
+  // Left half of the depth image missing, the rest a valid return.
+  std::vector<float> depth = image.depth_m;
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width / 2; ++u)
+      depth[static_cast<size_t>(v) * k.width + u] = std::numeric_limits<float>::quiet_NaN();
+  RgbdView view{0.0, k.width, k.height, image.rgb.data(), depth.data()};
+  const std::vector<TrackedFeature> first = tracker.Track(view);
+  int without = 0, with = 0;
+  for (const TrackedFeature& f : first) {
+    ASSERT_TRUE(f.p_CF.allFinite());
+    if (f.pixel.x() < k.width / 2 - 3) {
+      EXPECT_FALSE(f.has_depth);
+      EXPECT_EQ(f.p_CF, Eigen::Vector3d::Zero());
+      ++without;
+    }
+    if (f.pixel.x() > k.width / 2 + 3) {
+      EXPECT_TRUE(f.has_depth);
+      ++with;
+    }
+  }
+  EXPECT_GT(without, 50);
+  EXPECT_GT(with, 50);
+  // All depth gone: the features are still tracked, none has depth, nothing is NaN.
+  std::vector<float> nan_depth(depth.size(), std::numeric_limits<float>::quiet_NaN());
+  view.time = 1 / kFrameRate;
+  view.depth_m = nan_depth.data();
+  const std::vector<TrackedFeature>& second = tracker.Track(view);
+  EXPECT_GE(second.size(), first.size() * 9 / 10);
+  for (const TrackedFeature& f : second) {
+    EXPECT_FALSE(f.has_depth);
+    EXPECT_TRUE(f.p_CF.allFinite());
+    EXPECT_EQ(f.age, 1);
+  }
+}
+
+TEST(FeatureTrackerTest, UniformFramesGiveNoFeatures) {
+  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  std::vector<std::uint8_t> rgb(3 * k.width * k.height, 140);
+  std::vector<float> depth(k.width * k.height, 1.2f);
+  FeatureTracker tracker(Pinhole(k));
+  RigidBodyTracker bodies;
+  for (int frame = 0; frame < 5; ++frame) {
+    const RgbdView view{frame / kFrameRate, k.width, k.height, rgb.data(), depth.data()};
+    EXPECT_TRUE(tracker.Track(view).empty());
+    bodies.Update(view.time, tracker.features());
+  }
+  ASSERT_EQ(bodies.bodies().size(), 1u);
+  EXPECT_TRUE(bodies.bodies()[0].X_CB.isApprox(Eigen::Isometry3d::Identity()));
+  EXPECT_TRUE(bodies.bodies()[0].feature_ids.empty());
+  EXPECT_TRUE(AllFinite(bodies.bodies()));
+}
+
+TEST(FeatureTrackerTest, IsDeterministic) {
+  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  std::vector<std::vector<TrackedFeature>> runs[2];
+  for (auto& run : runs) {
+    SyntheticScene scene(k, {Background(), Door(0, 10)}, true);
+    FeatureTracker tracker(Pinhole(k));
+    for (int frame = 0; frame < 8; ++frame) run.push_back(tracker.Track(scene.View(frame)));
+  }
+  ASSERT_EQ(runs[0].size(), runs[1].size());
+  for (size_t i = 0; i < runs[0].size(); ++i) {
+    ASSERT_EQ(runs[0][i].size(), runs[1][i].size());
+    for (size_t j = 0; j < runs[0][i].size(); ++j) {
+      EXPECT_EQ(runs[0][i][j].id, runs[1][i][j].id);
+      EXPECT_EQ(runs[0][i][j].pixel, runs[1][i][j].pixel);
+      EXPECT_EQ(runs[0][i][j].p_CF, runs[1][i][j].p_CF);
+    }
+  }
+}
+
+TEST(FeatureTrackerTest, RejectsFramesOfAnotherSize) {
+  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  std::vector<std::uint8_t> rgb(3 * 64 * 48, 0);
+  std::vector<float> depth(64 * 48, 1.0f);
+  FeatureTracker tracker(Pinhole(k));
+  EXPECT_THROW(tracker.Track({0.0, 64, 48, rgb.data(), depth.data()}), std::invalid_argument);
+  EXPECT_THROW(tracker.Track({0.0, 320, 240, nullptr, nullptr}), std::invalid_argument);
+  FeatureTrackerOptions bad;
+  bad.lk_window_px = 4;
+  EXPECT_THROW(FeatureTracker(Pinhole(k), bad), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Rigid alignment.
+
+TEST(AlignPointsTest, RecoversARigidTransformAndRefusesCollinearPoints) {
+  world::SplitMix64 rng(3);
+  std::vector<Eigen::Vector3d> p_B, p_A;
+  Eigen::Isometry3d X_AB = ExpSE3((Vector6d() << 0.3, -0.2, 0.5, 0.1, 0.4, -0.3).finished());
+  for (int i = 0; i < 12; ++i) {
+    p_B.emplace_back(rng.Uniform01() - 0.5, rng.Uniform01() - 0.5, rng.Uniform01() - 0.5);
+    p_A.push_back(X_AB * p_B.back());
+  }
+  const std::optional<Eigen::Isometry3d> fit = AlignPoints(p_A, p_B);
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_TRUE(fit->isApprox(X_AB, 1e-12));
+  const std::vector<Eigen::Vector3d> line = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+  EXPECT_FALSE(AlignPoints(line, line).has_value());
+  EXPECT_FALSE(AlignPoints(line, {{0, 0, 0}}).has_value());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Level 2: rigid bodies, first on exact synthetic features (no rendering), then on rendered
+// frames through level 1.
+
+/// Feature lists of point clouds: `static_points` fixed in C, and each moving cloud carried by
+/// its motion X(k) (applied to its points as given at frame 0).
+std::vector<TrackedFeature> Features(const std::vector<Eigen::Vector3d>& static_points,
+                                     const std::vector<std::vector<Eigen::Vector3d>>& moving,
+                                     const std::vector<Eigen::Isometry3d>& motion) {
+  std::vector<TrackedFeature> features;
+  int id = 0;
+  for (const Eigen::Vector3d& p : static_points) features.push_back({id++, {0, 0}, p, true, 0});
+  for (size_t m = 0; m < moving.size(); ++m)
+    for (const Eigen::Vector3d& p : moving[m])
+      features.push_back({id++, {0, 0}, motion[m] * p, true, 0});
+  return features;
+}
+
+std::vector<Eigen::Vector3d> Cloud(world::SplitMix64& rng, int n, const Eigen::Vector3d& centre,
+                                   const Eigen::Vector3d& extent) {
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < n; ++i)
+    points.push_back(centre + Eigen::Vector3d(rng.Uniform01() - 0.5, rng.Uniform01() - 0.5,
+                                              rng.Uniform01() - 0.5)
+                                  .cwiseProduct(extent));
+  return points;
+}
+
+TEST(RigidBodyTrackerTest, SegmentsAndTracksExactSyntheticMotion) {
+  world::SplitMix64 rng(11);
+  const std::vector<Eigen::Vector3d> background = Cloud(rng, 150, {0, 0, 1.5}, {1.5, 1.0, 0.05});
+  const std::vector<Eigen::Vector3d> part = Cloud(rng, 40, {0.1, 0.0, 1.0}, {0.3, 0.2, 0.05});
+  const Vector6d twist = (Vector6d() << 0.0, 0.3, 0.0, 0.02, 0.0, -0.15).finished();  // Per s.
+  RigidBodyTracker tracker;
+  const Eigen::Isometry3d X_CP0 = Translated({0.1, 0.0, 1.0});  // Where the part's motion acts.
+  const auto motion = [&](int k) {
+    return X_CP0 * ExpSE3(twist * std::max(0, k - 2) / kFrameRate) * X_CP0.inverse();
+  };
+  int created = -1;
+  Eigen::Isometry3d X_C1_created;
+  for (int k = 0; k < 40; ++k) {
+    tracker.Update(k / kFrameRate, Features(background, {part}, {motion(k)}));
+    if (created < 0 && tracker.bodies().size() > 1) {
+      created = k;
+      X_C1_created = tracker.bodies()[1].X_CB;
+    }
+  }
+  ASSERT_EQ(tracker.bodies().size(), 2u);
+  ASSERT_GE(created, 0);
+  const RigidBodyEstimate& environment = tracker.bodies()[0];
+  const RigidBodyEstimate& body = tracker.bodies()[1];
+  EXPECT_TRUE(environment.X_CB.isApprox(Eigen::Isometry3d::Identity(), 1e-6));
+  EXPECT_EQ(environment.feature_ids.size(), background.size());
+  EXPECT_EQ(body.feature_ids.size(), part.size());
+  EXPECT_EQ(body.id, 1);
+  EXPECT_NEAR(body.created_time, created / kFrameRate, 1e-12);
+  // The motion since creation is the part's true motion since then.
+  const Eigen::Isometry3d truth = motion(39) * motion(created).inverse();
+  // The body's convention: axes of C at creation.
+  EXPECT_TRUE(X_C1_created.linear().isIdentity());
+  const Eigen::Isometry3d estimated = body.X_CB * X_C1_created.inverse();
+  EXPECT_LT((estimated.translation() - truth.translation()).norm(), 1e-4);
+  EXPECT_LT(LogSO3(estimated.linear() * truth.linear().transpose()).norm(), 1e-4);
+  // The constant-velocity model has learnt the body twist of the part.
+  EXPECT_LT((body.velocity.head<3>() - twist.head<3>()).norm(), 0.02);
+  // Covariances are symmetric positive definite.
+  for (const RigidBodyEstimate& b : tracker.bodies()) {
+    EXPECT_TRUE(b.covariance.isApprox(b.covariance.transpose()));
+    EXPECT_EQ(b.covariance.llt().info(), Eigen::Success);
+  }
+}
+
+TEST(RigidBodyTrackerTest, MotionPredictionIsFusedWhenTheFeaturesAreGone) {
+  world::SplitMix64 rng(5);
+  const std::vector<Eigen::Vector3d> background = Cloud(rng, 80, {0, 0, 1.5}, {1.5, 1.0, 0.05});
+  const std::vector<Eigen::Vector3d> part = Cloud(rng, 30, {0.0, 0.0, 1.0}, {0.3, 0.2, 0.05});
+  RigidBodyTracker tracker;
+  const auto motion = [](int k) { return Translated({0.0, 0.0, -0.006 * std::max(0, k - 2)}); };
+  for (int k = 0; k < 15; ++k)
+    tracker.Update(k / kFrameRate, Features(background, {part}, {motion(k)}));
+  ASSERT_EQ(tracker.bodies().size(), 2u);
+  EXPECT_THROW(tracker.SetMotionPrediction(2, Eigen::Isometry3d::Identity(), Matrix6d::Identity()),
+               std::invalid_argument);
+  EXPECT_THROW(tracker.SetMotionPrediction(1, Eigen::Isometry3d::Identity(), -Matrix6d::Identity()),
+               std::invalid_argument);
+  // The part stops; without features the constant-velocity model would carry it on, but the
+  // joint level predicts it where it stopped, much more confidently.
+  const Eigen::Isometry3d X_stop = tracker.bodies()[1].X_CB;
+  tracker.SetMotionPrediction(1, X_stop, Matrix6d::Identity() * 1e-10);
+  tracker.Update(15 / kFrameRate, {});
+  EXPECT_LT((tracker.bodies()[1].X_CB.translation() - X_stop.translation()).norm(), 1e-4);
+  // Without the prediction the body would have kept moving at about 18 cm/s.
+  tracker.Update(16 / kFrameRate, {});
+  EXPECT_GT((tracker.bodies()[1].X_CB.translation() - X_stop.translation()).norm(), 0.003);
+  EXPECT_TRUE(AllFinite(tracker.bodies()));
+}
+
+TEST(RigidBodyTrackerTest, IgnoresNonFiniteAndMissingDepth) {
+  world::SplitMix64 rng(9);
+  const std::vector<Eigen::Vector3d> background = Cloud(rng, 60, {0, 0, 1.5}, {1.5, 1.0, 0.05});
+  RigidBodyTracker tracker;
+  for (int k = 0; k < 5; ++k) {
+    std::vector<TrackedFeature> features = Features(background, {}, {});
+    for (size_t i = 0; i < features.size(); i += 3) features[i].p_CF.z() = std::nan("");
+    for (size_t i = 1; i < features.size(); i += 3) features[i].has_depth = false;
+    tracker.Update(k / kFrameRate, features);
+  }
+  ASSERT_EQ(tracker.bodies().size(), 1u);
+  EXPECT_EQ(tracker.bodies()[0].feature_ids.size(), 20u);
+  EXPECT_TRUE(AllFinite(tracker.bodies()));
+  EXPECT_THROW(tracker.Update(0.0, {}), std::invalid_argument);  // Time went back.
+  std::vector<TrackedFeature> twins = Features(background, {}, {});
+  twins[1].id = twins[0].id;
+  EXPECT_THROW(tracker.Update(1.0, twins), std::invalid_argument);
+}
+
+TEST(RigidBodyTrackerTest, StaticSceneGivesOnlyTheEnvironment) {
+  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  SyntheticScene scene(k, {Background(), DrawerFront({0.0, 0.0, 1.0}, {0, 0, -1}, 1000)}, true);
+  const RunResult run = RunBothLevels(scene, 30);
+  EXPECT_GT(run.min_features_with_depth, 100);
+  ASSERT_EQ(run.bodies.back().size(), 1u);
+  const RigidBodyEstimate& environment = run.bodies.back()[0];
+  EXPECT_LT(environment.X_CB.translation().norm(), 0.002);
+  EXPECT_LT(LogSO3(environment.X_CB.linear()).norm(), 0.002);
+  EXPECT_GT(environment.feature_ids.size(), 100u);
+}
+
+void ExpectPartFound(const sensors::CameraIntrinsics& k, bool noise, const SceneBox& part,
+                     double position_tolerance_m, double rotation_tolerance_deg) {
+  SyntheticScene scene(k, {Background(), part}, noise);
+  const RunResult run = RunBothLevels(scene, 46);
+  for (const auto& frame : run.bodies) ASSERT_TRUE(AllFinite(frame));
+  ASSERT_EQ(run.bodies.back().size(), 2u);
+  const MotionError error = CompareMotion(run, scene.box(1), 1);
+  EXPECT_GT(error.frames_compared, 30);
+  EXPECT_LT(error.position_m, position_tolerance_m);
+  EXPECT_LT(error.rotation_deg, rotation_tolerance_deg);
+  EXPECT_GE(run.bodies.back()[1].feature_ids.size(), 10u);
+  // The environment stays where it was.
+  EXPECT_LT(run.bodies.back()[0].X_CB.translation().norm(), 0.003);
+  std::printf(
+      "noise %d: body 1 from frame %d, worst motion error %.2f mm, %.2f deg, %zu features\n", noise,
+      static_cast<int>(run.bodies.size()) - error.frames_compared, error.position_m * 1e3,
+      error.rotation_deg, run.bodies.back()[1].feature_ids.size());
+}
+
+TEST(RigidBodyTrackerTest, FindsAndTracksAPulledDrawer) {
+  ExpectPartFound(Intrinsics(320, 240), false, DrawerFront({0.05, 0.05, 1.0}, {0.2, 0.1, -1.0}),
+                  0.005, 1.0);
+}
+
+TEST(RigidBodyTrackerTest, FindsAndTracksAPulledDrawerWithDepthNoise) {
+  ExpectPartFound(Intrinsics(320, 240), true, DrawerFront({0.05, 0.05, 1.0}, {0.2, 0.1, -1.0}),
+                  0.01, 2.0);
+}
+
+// The door at full resolution: its leaf turns and foreshortens, and at 320 x 240 the features'
+// sub-pixel slide on it alone costs about a degree.
+TEST(RigidBodyTrackerTest, FindsAndTracksAnOpeningDoor) {
+  ExpectPartFound(Intrinsics(640, 480), false, Door(), 0.005, 1.0);
+}
+
+TEST(RigidBodyTrackerTest, FindsAndTracksAnOpeningDoorWithDepthNoise) {
+  ExpectPartFound(Intrinsics(640, 480), true, Door(), 0.01, 2.0);
+}
+
+TEST(RigidBodyTrackerTest, TwoIndependentlyMovingPartsGiveTwoBodies) {
+  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  SceneBox left = DrawerFront({-0.3, 0.0, 1.0}, {0.0, 0.0, -1.0}, 3, 40);
+  SceneBox right = DrawerFront({0.3, 0.05, 1.1}, {0.0, -0.5, -1.0}, 8, 30);
+  SyntheticScene scene(k, {Background(), left, right}, true);
+  const RunResult run = RunBothLevels(scene, 45);
+  ASSERT_EQ(run.bodies.back().size(), 3u);
+  // Each body follows one of the parts: match by where the body is now.
+  for (int id = 1; id <= 2; ++id) {
+    const Eigen::Vector3d p = run.bodies.back()[id].X_CB.translation();
+    const int box = (p - scene.box(1).X_CM(44).translation()).norm() <
+                            (p - scene.box(2).X_CM(44).translation()).norm()
+                        ? 1
+                        : 2;
+    const MotionError error = CompareMotion(run, scene.box(box), id);
+    EXPECT_LT(error.position_m, 0.01) << "body " << id;
+    EXPECT_LT(error.rotation_deg, 2.0) << "body " << id;
+  }
+}
+
+TEST(RigidBodyTrackerTest, AllNanDepthFramesKeepTheBodiesPredicting) {
+  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  SyntheticScene scene(k, {Background(), DrawerFront({0.05, 0.05, 1.0}, {0.2, 0.1, -1.0})}, false);
+  const RunResult run =
+      RunBothLevels(scene, 40, [](int frame) { return frame >= 20 && frame < 25; });
+  for (const auto& frame : run.bodies) ASSERT_TRUE(AllFinite(frame));
+  ASSERT_GE(run.bodies[19].size(), 2u);
+  // Without depth no feature supports any body, but the drawer keeps moving at its velocity.
+  for (int frame = 20; frame < 25; ++frame) {
+    EXPECT_TRUE(run.bodies[frame][1].feature_ids.empty());
+    EXPECT_GT(
+        (run.bodies[frame][1].X_CB.translation() - run.bodies[frame - 1][1].X_CB.translation())
+            .norm(),
+        0.002);
+  }
+  // With depth back, the same two bodies carry on.
+  EXPECT_EQ(run.bodies.back().size(), 2u);
+  EXPECT_GE(run.bodies.back()[1].feature_ids.size(), 10u);
+  const MotionError error = CompareMotion(run, scene.box(1), 1);
+  EXPECT_LT(error.position_m, 0.02);
+}
+
+}  // namespace
+}  // namespace ipsim::estimator
