@@ -87,7 +87,11 @@ struct RigidBodyTrackerOptions {
   /// smoothing), in (0, 1].
   double velocity_smoothing = 0.5;
   /// A feature's position in its body is the running mean of its first this-many inlier
-  /// observations, then fixed (so that it cannot drift with the body's estimate).
+  /// observations, then fixed (so that it cannot drift with the body's estimate). One (no
+  /// refinement) by default: a part that starts moving biases its body for a few frames before
+  /// its features leave, and positions refined then would keep that bias for good, which costs
+  /// more than the depth noise that averaging removes (the update already weighs the noise of a
+  /// feature's first observation).
   int feature_refinement_frames = 1;
   /// Only observations within this of where the body puts the feature refine its place.
   double refinement_threshold_m = 0.004;

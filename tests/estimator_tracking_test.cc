@@ -433,10 +433,18 @@ TEST(RigidBodyTrackerTest, SegmentsAndTracksExactSyntheticMotion) {
   const auto motion = [&](int k) {
     return X_CP0 * ExpSE3(twist * std::max(0, k - 2) / kFrameRate) * X_CP0.inverse();
   };
+  // Features that appear on the part while it moves (ids after the others'): they must join it.
+  const std::vector<Eigen::Vector3d> late = Cloud(rng, 8, {0.1, 0.0, 1.0}, {0.3, 0.2, 0.05});
+  const int first_late_id = static_cast<int>(background.size() + part.size());
   int created = -1;
   Eigen::Isometry3d X_C1_created;
   for (int k = 0; k < 40; ++k) {
-    tracker.Update(k / kFrameRate, Features(background, {part}, {motion(k)}));
+    std::vector<TrackedFeature> features = Features(background, {part}, {motion(k)});
+    if (k >= 20)
+      for (size_t i = 0; i < late.size(); ++i)
+        features.push_back(
+            {first_late_id + static_cast<int>(i), {0, 0}, motion(k) * late[i], true, k - 20});
+    tracker.Update(k / kFrameRate, features);
     if (created < 0 && tracker.bodies().size() > 1) {
       created = k;
       X_C1_created = tracker.bodies()[1].X_CB;
@@ -448,7 +456,9 @@ TEST(RigidBodyTrackerTest, SegmentsAndTracksExactSyntheticMotion) {
   const RigidBodyEstimate& body = tracker.bodies()[1];
   EXPECT_TRUE(environment.X_CB.isApprox(Eigen::Isometry3d::Identity(), 1e-6));
   EXPECT_EQ(environment.feature_ids.size(), background.size());
-  EXPECT_EQ(body.feature_ids.size(), part.size());
+  EXPECT_EQ(body.feature_ids.size(), part.size() + late.size());
+  for (size_t i = 0; i < late.size(); ++i)
+    EXPECT_EQ(tracker.BodyOfFeature(first_late_id + static_cast<int>(i)), 1);
   EXPECT_EQ(body.id, 1);
   EXPECT_NEAR(body.created_time, created / kFrameRate, 1e-12);
   // The motion since creation is the part's true motion since then.
@@ -579,6 +589,28 @@ TEST(RigidBodyTrackerTest, TwoIndependentlyMovingPartsGiveTwoBodies) {
     const MotionError error = CompareMotion(run, scene.box(box), id);
     EXPECT_LT(error.position_m, 0.01) << "body " << id;
     EXPECT_LT(error.rotation_deg, 2.0) << "body " << id;
+  }
+}
+
+TEST(RigidBodyTrackerTest, IsDeterministic) {
+  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  std::vector<RunResult> runs;
+  for (int i = 0; i < 2; ++i) {
+    SyntheticScene scene(k, {Background(), DrawerFront({0.05, 0.05, 1.0}, {0.2, 0.1, -1.0}, 2, 12)},
+                         true);
+    runs.push_back(RunBothLevels(scene, 14));
+  }
+  ASSERT_GE(runs[0].bodies.back().size(), 2u);
+  for (size_t frame = 0; frame < runs[0].bodies.size(); ++frame) {
+    ASSERT_EQ(runs[0].bodies[frame].size(), runs[1].bodies[frame].size());
+    for (size_t b = 0; b < runs[0].bodies[frame].size(); ++b) {
+      const RigidBodyEstimate& x = runs[0].bodies[frame][b];
+      const RigidBodyEstimate& y = runs[1].bodies[frame][b];
+      EXPECT_TRUE(x.X_CB.matrix() == y.X_CB.matrix());
+      EXPECT_TRUE(x.covariance == y.covariance);
+      EXPECT_TRUE(x.velocity == y.velocity);
+      EXPECT_EQ(x.feature_ids, y.feature_ids);
+    }
   }
 }
 
