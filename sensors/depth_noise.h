@@ -72,8 +72,10 @@ class StructuredLightDepthNoise {
   /// The noisy version of `depth_m` (row-major, top row first, NaN = no return, depth along the
   /// camera z axis) taken with `intrinsics` (width, height, fx, fy, cx, cy are used; the
   /// renderer's near/far clip planes are not). Frame `frame_index` selects the random stream.
-  /// Throws std::invalid_argument if depth_m.size() != width * height.
-  std::vector<float> Apply(const std::vector<float>& depth_m, const CameraIntrinsics& intrinsics,
+  /// The image is taken by value and overwritten in place, so a caller that moves its frame in
+  /// allocates nothing per frame (a VGA image is 1.2 MB). The Gaussian draws are
+  /// world::ZigguratNormal. Throws std::invalid_argument if depth_m.size() != width * height.
+  std::vector<float> Apply(std::vector<float> depth_m, const CameraIntrinsics& intrinsics,
                            std::uint64_t frame_index) const;
 
   /// The total axial standard deviation sigma(z) at depth `z_m`, metres.

@@ -1,5 +1,5 @@
-// The project's RNG family: SplitMix64 reference outputs, normal moments, determinism and the
-// independence of derived streams.
+// The project's RNG family: SplitMix64 reference outputs, normal moments and tails (polar and
+// ziggurat), determinism and the independence of derived streams.
 
 #include <gtest/gtest.h>
 
@@ -87,6 +87,55 @@ TEST(StandardNormalTest, IsDeterministicForASeed) {
     if (x != StandardNormal(c)) ++differing;
   }
   EXPECT_EQ(differing, 1000);
+}
+
+// P(|x| > a) of a standard normal.
+double TwoSidedTail(double a) { return std::erfc(a / std::sqrt(2.0)); }
+
+TEST(ZigguratNormalTest, MatchesTheNormalDistributionInMomentsAndTails) {
+  SplitMix64 rng(7);
+  const int n = 1000000;
+  double sum = 0.0, sum2 = 0.0, sum3 = 0.0, sum4 = 0.0;
+  // Thresholds inside the rectangles, near the top layers, at the tail's start R = 3.44 and in
+  // the tail: each path of the method (rectangle, wedge, tail) must give the normal's mass.
+  const std::vector<double> thresholds = {0.5, 1.0, 2.0, 3.0, 3.442619855899, 4.0};
+  std::vector<int> beyond(thresholds.size(), 0);
+  for (int i = 0; i < n; ++i) {
+    const double x = ZigguratNormal(rng);
+    sum += x;
+    sum2 += x * x;
+    sum3 += x * x * x;
+    sum4 += x * x * x * x;
+    for (size_t t = 0; t < thresholds.size(); ++t) beyond[t] += std::abs(x) > thresholds[t];
+  }
+  // Tolerances are about 4.5 standard errors (1/sqrt(n), sqrt(2/n), sqrt(15/n), sqrt(96/n)).
+  EXPECT_NEAR(sum / n, 0.0, 0.0045);
+  EXPECT_NEAR(sum2 / n, 1.0, 0.0064);
+  EXPECT_NEAR(sum3 / n, 0.0, 0.018);
+  EXPECT_NEAR(sum4 / n, 3.0, 0.045);
+  for (size_t t = 0; t < thresholds.size(); ++t) {
+    const double p = TwoSidedTail(thresholds[t]);
+    const double standard_error = std::sqrt(p * (1.0 - p) / n);
+    EXPECT_NEAR(static_cast<double>(beyond[t]) / n, p, 4.5 * standard_error + 1e-6)
+        << "P(|x| > " << thresholds[t] << ")";
+  }
+}
+
+TEST(ZigguratNormalTest, IsSymmetricAndDeterministicForASeed) {
+  SplitMix64 a(31337);
+  SplitMix64 b(31337);
+  SplitMix64 c(31338);
+  int differing = 0;
+  int positive = 0;
+  const int n = 100000;
+  for (int i = 0; i < n; ++i) {
+    const double x = ZigguratNormal(a);
+    EXPECT_EQ(x, ZigguratNormal(b));
+    if (x != ZigguratNormal(c)) ++differing;
+    positive += x > 0.0;
+  }
+  EXPECT_EQ(differing, n);
+  EXPECT_NEAR(static_cast<double>(positive) / n, 0.5, 4.5 * 0.5 / std::sqrt(n));
 }
 
 TEST(DeriveSeedTest, DistinctIdsGiveDistinctSeeds) {

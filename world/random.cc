@@ -39,6 +39,67 @@ double StandardNormal(SplitMix64& rng) {
   }
 }
 
+namespace {
+
+// The ziggurat of the standard normal density f(x) = exp(-x^2 / 2) with 128 layers of equal
+// area V; R is the start of the tail (Marsaglia and Tsang 2000, Doornik 2005).
+constexpr int kZigguratLayers = 128;
+constexpr double kZigguratR = 3.442619855899;
+constexpr double kZigguratV = 9.91256303526217e-3;
+
+struct ZigguratTables {
+  // x[i]: right edge of layer i (x[0] = V / f(R), the bottom layer's width including its tail;
+  // x[1] = R; x[128] = 0); ratio[i] = x[i + 1] / x[i], below which a point lies in the part of
+  // layer i that is inside the density for sure.
+  double x[kZigguratLayers + 1];
+  double ratio[kZigguratLayers];
+
+  ZigguratTables() {
+    double f = std::exp(-0.5 * kZigguratR * kZigguratR);
+    x[0] = kZigguratV / f;
+    x[1] = kZigguratR;
+    x[kZigguratLayers] = 0.0;
+    for (int i = 2; i < kZigguratLayers; ++i) {
+      x[i] = std::sqrt(-2.0 * std::log(kZigguratV / x[i - 1] + f));
+      f = std::exp(-0.5 * x[i] * x[i]);
+    }
+    for (int i = 0; i < kZigguratLayers; ++i) ratio[i] = x[i + 1] / x[i];
+  }
+};
+
+const ZigguratTables& Ziggurat() {
+  static const ZigguratTables tables;
+  return tables;
+}
+
+// A draw from the normal tail beyond `r` (Marsaglia 1964), positive or negative.
+double NormalTail(SplitMix64& rng, double r, bool negative) {
+  while (true) {
+    // 1 - U lies in (0, 1]: log never sees 0.
+    const double x = std::log(1.0 - rng.Uniform01()) / r;
+    const double y = std::log(1.0 - rng.Uniform01());
+    if (-2.0 * y >= x * x) return negative ? x - r : r - x;
+  }
+}
+
+}  // namespace
+
+double ZigguratNormal(SplitMix64& rng) {
+  const ZigguratTables& z = Ziggurat();
+  while (true) {
+    const std::uint64_t bits = rng.Next();
+    const double u = 2.0 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1.0;
+    const int i = static_cast<int>(bits & (kZigguratLayers - 1));
+    if (std::abs(u) < z.ratio[i]) return u * z.x[i];
+    if (i == 0) return NormalTail(rng, kZigguratR, u < 0.0);
+    // The wedge of layer i, between the density at x[i] and at x[i + 1].
+    const double x = u * z.x[i];
+    const double f0 = std::exp(-0.5 * (z.x[i] * z.x[i] - x * x));
+    const double f1 = std::exp(-0.5 * (z.x[i + 1] * z.x[i + 1] - x * x));
+    if (f1 + rng.Uniform01() * (f0 - f1) < 1.0) return x;
+  }
+}
+
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream_id) {
   // Mixing the seed first keeps nearby seeds apart; multiplying the id by an odd constant is a
   // bijection, so for one seed distinct ids reach the final (bijective) mix as distinct values.

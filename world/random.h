@@ -40,6 +40,16 @@ std::uint64_t MixBits(std::uint64_t x);
 /// (exact in IEEE 754) and log.
 double StandardNormal(SplitMix64& rng);
 
+/// A standard normal draw (mean 0, variance 1) by the ziggurat method (Marsaglia and Tsang, "The
+/// ziggurat method for generating random variables", J. Stat. Softw. 2000) in Doornik's form
+/// ("An improved ziggurat method to generate normal random samples", 2005): 128 layers, the
+/// layer chosen by the low 7 bits and the uniform made of the top 53 bits of the same Next(), so
+/// that the two are independent. Exact in distribution like StandardNormal, but about 99% of the
+/// draws take one Next(), a multiplication and a comparison, and only the rest (the wedges and
+/// the tail beyond 3.44) call exp or log: for per-pixel noise, where StandardNormal's log and
+/// sqrt dominate. The two functions give different values for the same stream.
+double ZigguratNormal(SplitMix64& rng);
+
 /// The seed of the stream `stream_id` of the scenario seed `seed` (a frame index, a sensor id, a
 /// pixel index...). For a fixed `seed`, distinct ids give distinct seeds (the map is a
 /// composition of bijections), and the outputs of related ids (k, k+1) are decorrelated by the
