@@ -10,6 +10,7 @@
 #include "app/csv.h"
 #include "app/png_io.h"
 #include "app/report.h"
+#include "robot/recording_backend.h"
 #include "world/urdf_import.h"
 
 namespace ipsim::app {
@@ -98,12 +99,19 @@ namespace {
 
 /// Executes the scenario's robot action on the simulated robot; the series joins what the robot
 /// measured (arm, end effector, wrist sensor) with the object's ground truth.
+///
+/// Everything the robot's consumers saw goes into `log` through a RecordingBackend, as a lab
+/// recording of the same interaction would hold it: the arm state and the wrist wrench at every
+/// set point (the rate at which the executor reads them and timeseries.csv records them;
+/// command_period, 50 Hz by default), the RGB-D frames at outputs.frame_rate and the hand
+/// commands as they change.
 void RunRobotAction(const Scenario& scenario, RunOutcome* outcome,
-                    const world::ProgressCallback& progress,
-                    std::vector<robot::RgbdFrame>* frames) {
+                    const world::ProgressCallback& progress, sensors::InteractionLog* log) {
   const RobotAction& task = *scenario.robot_action;
   world::SimulationResult& result = outcome->result;
   robot::SimBackend backend(scenario.object, task.robot, scenario.simulation);
+  robot::RecordingBackend recorder(backend, "ipsim run: scenario " + scenario.name + ", seed " +
+                                                std::to_string(scenario.seed) + ", simulated");
   const robot::ArmKinematics kinematics(world::ReadUrdf(task.robot.arm_urdf),
                                         world::ReadUrdf(task.robot.arm_urdf).links.at(0).name,
                                         task.robot.flange_link);
@@ -119,15 +127,14 @@ void RunRobotAction(const Scenario& scenario, RunOutcome* outcome,
       scenario.outputs.frame_rate > 0.0 ? 1.0 / scenario.outputs.frame_rate : 0.0;
   double next_frame = 0.0;
   const robot::ExecutionResult execution = robot::ExecuteAction(
-      backend, kinematics, task.robot.X_WA, task.robot.X_FH, plan, task.execution, [&](double t) {
+      recorder, kinematics, task.robot.X_WA, task.robot.X_FH, plan, task.execution, [&](double t) {
         std::vector<double> row;
         backend.SampleObject(&row);
         const world::Pose X_WH = backend.HandPose();
         row.insert(row.end(), {X_WH.p.x(), X_WH.p.y(), X_WH.p.z()});
         object_rows.push_back(std::move(row));
         if (frame_period > 0.0 && t >= next_frame - 1e-9) {
-          if (std::optional<robot::RgbdFrame> frame = backend.GetRgbdFrame())
-            frames->push_back(std::move(*frame));
+          recorder.GetRgbdFrame();  // Recorded; the frames are written from the log.
           next_frame += frame_period;
         }
         if (progress && t >= next_progress) {
@@ -154,6 +161,7 @@ void RunRobotAction(const Scenario& scenario, RunOutcome* outcome,
     result.status = world::SimulationStatus::kDiverged;
     result.message = execution.message;
   }
+  *log = recorder.TakeLog();
 }
 
 }  // namespace
@@ -161,13 +169,15 @@ void RunRobotAction(const Scenario& scenario, RunOutcome* outcome,
 RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
                        const world::ProgressCallback& progress) {
   RunOutcome outcome;
-  std::vector<robot::RgbdFrame> frames;
+  std::optional<sensors::InteractionLog> log;
   if (scenario.robot_action)
-    RunRobotAction(scenario, &outcome, progress, &frames);
+    RunRobotAction(scenario, &outcome, progress, &log.emplace());
   else
     outcome.result =
         world::Simulate(scenario.object, scenario.interactions, scenario.simulation, progress);
   outcome.summary = MakeSummary(scenario, outcome);
+  const std::vector<sensors::RgbdRecord> no_frames;
+  const std::vector<sensors::RgbdRecord>& frames = log ? log->rgbd_frames : no_frames;
   if (!frames.empty()) outcome.summary["frames"] = frames.size();
 
   const fs::path target = fs::absolute(fs::path(out_dir)).lexically_normal();
@@ -181,13 +191,14 @@ RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
       for (size_t k = 0; k < frames.size(); ++k) {
         char index[32];
         std::snprintf(index, sizeof(index), "%04zu", k);
-        const robot::RgbdFrame& frame = frames[k];
+        const sensors::RgbdRecord& frame = frames[k];
         WriteRgbPng((staging / "frames" / ("rgb_" + std::string(index) + ".png")).string(),
                     frame.width, frame.height, frame.rgb);
         WriteDepthPng((staging / "frames" / ("depth_" + std::string(index) + ".png")).string(),
                       frame.width, frame.height, frame.depth_m);
       }
     }
+    if (log) robot::WriteInteractionLog(staging / "interaction.log", *log);
     if (scenario.outputs.timeseries)
       WriteCsv((staging / "timeseries.csv").string(), outcome.result.series);
     if (scenario.outputs.report) {

@@ -30,10 +30,12 @@ struct RunOutcome {
 nlohmann::json MakeSummary(const Scenario& scenario, const RunOutcome& outcome);
 
 /// Simulates `scenario` and writes `out_dir`: scenario.resolved.yaml, summary.json, and as the
-/// scenario's outputs ask timeseries.csv and report.html. `progress`, if set, is called about once
-/// per simulated second. The files are first written to a sibling temporary folder
-/// that then replaces `out_dir`, so a failure leaves no partial run directory. A simulation that
-/// diverges is not an error: it is recorded in the summary ("status": "diverged").
+/// scenario's outputs ask timeseries.csv, report.html and frames/; a robot action also writes
+/// interaction.log, the interaction as the robot's sensors recorded it (docs/log-format.md).
+/// `progress`, if set, is called about once per simulated second. The files are first written to a
+/// sibling temporary folder that then replaces `out_dir`, so a failure leaves no partial run
+/// directory. A simulation that diverges is not an error: it is recorded in the summary ("status":
+/// "diverged").
 RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
                        const world::ProgressCallback& progress = nullptr);
 

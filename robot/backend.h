@@ -12,6 +12,9 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "sensors/camera.h"
 
 namespace ipsim::robot {
 
@@ -44,6 +47,14 @@ struct RgbdFrame {
   int height = 0;
   std::vector<std::uint8_t> rgb;  ///< width * height * 3, row-major, top row first.
   std::vector<float> depth_m;     ///< width * height metres; NaN where there is no return.
+};
+
+/// What a consumer of RGB-D frames needs to know about the (static) camera that took them.
+struct CameraCalibration {
+  sensors::CameraIntrinsics intrinsics;
+  /// The camera frame C in the world W: X_WC * p_C is the world position of a point p_C given
+  /// in C, the computer-vision frame of sensors/camera.h (x right, y down, z forward).
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
 };
 
 /// A backend that cannot go on (a diverged simulation, a dropped connection to the robot).
@@ -86,6 +97,9 @@ class Backend {
 
   /// The latest RGB-D frame, if the backend has a camera.
   virtual std::optional<RgbdFrame> GetRgbdFrame() const = 0;
+
+  /// The calibration of the camera whose frames GetRgbdFrame() returns; none without a camera.
+  virtual std::optional<CameraCalibration> GetCameraCalibration() const = 0;
 };
 
 }  // namespace ipsim::robot

@@ -132,6 +132,15 @@ std::optional<RgbdFrame> ReplayBackend::GetRgbdFrame() const {
   return RgbdFrame{r->time, r->width, r->height, r->rgb, r->depth_m};
 }
 
+std::optional<CameraCalibration> ReplayBackend::GetCameraCalibration() const {
+  if (log_.rgbd_frames.empty()) return std::nullopt;
+  CameraCalibration calibration;
+  calibration.intrinsics = log_.header.intrinsics;
+  calibration.X_WC.linear() = log_.header.X_WC.R;
+  calibration.X_WC.translation() = log_.header.X_WC.p;
+  return calibration;
+}
+
 std::optional<double> ReplayBackend::recorded_hand_pressure() const {
   const auto* r = LatestAtOrBefore(log_.hand_commands, now_);
   if (r == nullptr) return std::nullopt;

@@ -80,6 +80,10 @@ class ReplayBackend : public Backend {
   /// The latest recorded RGB-D frame at or before Now(); none before the log's first frame.
   std::optional<RgbdFrame> GetRgbdFrame() const override;
 
+  /// The log header's intrinsics and X_WC if the log holds RGB-D frames; none otherwise (the
+  /// format's header always has camera fields, which mean nothing in a log without frames).
+  std::optional<CameraCalibration> GetCameraCalibration() const override;
+
   /// Does nothing: a recording holds the readings as they were taken (tared or not).
   void TareWristSensor() override {}
 

@@ -351,6 +351,16 @@ std::optional<RgbdFrame> SimBackend::GetRgbdFrame() const {
   return frame;
 }
 
+std::optional<CameraCalibration> SimBackend::GetCameraCalibration() const {
+  const std::optional<SimCamera>& camera = impl_->robot.camera;
+  if (!camera) return std::nullopt;
+  CameraCalibration calibration;
+  calibration.intrinsics = camera->intrinsics;
+  calibration.X_WC.linear() = camera->X_WC.R;
+  calibration.X_WC.translation() = camera->X_WC.p;
+  return calibration;
+}
+
 double SimBackend::ObjectJointQ(int joint_index) const {
   return impl_->object->JointQ(impl_->Now(), joint_index);
 }

@@ -78,6 +78,9 @@ class SimBackend : public Backend {
   /// Renders the scene now (object, arm and hand) if the robot has a camera; the depth noise of
   /// frame k is drawn from its own stream, so frames are reproducible.
   std::optional<RgbdFrame> GetRgbdFrame() const override;
+  /// The camera's intrinsics and pose as the description gives them (a simulated camera is
+  /// perfectly calibrated); none without a camera.
+  std::optional<CameraCalibration> GetCameraCalibration() const override;
 
   /// Ground truth: the object's joint `joint_index` configuration now.
   double ObjectJointQ(int joint_index) const;

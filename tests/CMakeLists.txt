@@ -31,7 +31,7 @@ ipsim_add_test_executable(app_tests
 # The app tests run the ipsim command line too.
 add_dependencies(app_tests ipsim)
 ipsim_add_test_executable(robot_tests
-  SOURCES hand_action_test.cc wam_kinematics_test.cc sim_backend_test.cc
+  SOURCES hand_action_test.cc wam_kinematics_test.cc sim_backend_test.cc run_log_test.cc
   LIBS ipsim_robot ipsim_robot_sim ipsim_app)
 ipsim_add_test_executable(robot_simbody_tests SIMBODY
   SOURCES joint_impedance_controller_test.cc
