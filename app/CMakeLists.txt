@@ -18,10 +18,11 @@ add_library(ipsim_app
   scenario.cc
   run.cc
   bench.cc
+  estimate_joint.cc
 )
 target_include_directories(ipsim_app PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_app PUBLIC ipsim_world ipsim_robot ipsim_robot_sim ipsim_sensors ipsim_outputs
-                                PRIVATE yaml-cpp)
+                                ipsim_estimator PRIVATE yaml-cpp)
 target_compile_definitions(ipsim_app PRIVATE IPSIM_SOURCE_ROOT="${IPSIM_SOURCE_ROOT}")
 
 add_executable(ipsim main.cc)

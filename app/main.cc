@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/bench.h"
+#include "app/estimate_joint.h"
 #include "app/run.h"
 #include "app/scenario.h"
 #include "sensors/render_benchmark.h"
@@ -179,6 +180,18 @@ int main(int argc, char** argv) {
   bench_render->add_flag("--json", json, "Print one JSON object");
   bench_render->add_option("--frames", frames, "Frames to render")->check(CLI::PositiveNumber);
 
+  // `ipsim estimate-joint TRACK`: the joint-model level alone on a track file.
+  std::string joint_track;
+  EstimateJointOptions joint_options;
+  double joint_sigma = 0.0;
+  CLI::App* estimate_joint = app.add_subcommand(
+      "estimate-joint", "Joint type and parameters of a moving part's track (prints JSON)");
+  estimate_joint->add_option("track", joint_track, "Lines of 'x y z' or 'x y z qx qy qz qw'")
+      ->required();
+  estimate_joint->add_option("--sigma", joint_sigma,
+                             "Position noise per coordinate in m (default: from the track)");
+  estimate_joint->add_option("--period", joint_options.period, "Seconds between samples");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run)
@@ -188,6 +201,10 @@ int main(int argc, char** argv) {
     if (*bench_world) return BenchWorldCommand(json, repetitions);
     if (*bench_simulate) return BenchSimulateCommand(json, actions);
     if (*bench_render) return BenchRenderCommand(json, frames);
+    if (*estimate_joint) {
+      if (estimate_joint->count("--sigma")) joint_options.position_sigma = joint_sigma;
+      return RunEstimateJoint(joint_track, joint_options, std::cout, std::cerr);
+    }
   } catch (const ScenarioError& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;

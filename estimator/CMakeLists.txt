@@ -10,6 +10,10 @@ endforeach()
 # inside the .cc files of the feature tracker so that users of the estimator only pay for Eigen.
 add_library(ipsim_estimator
   lie.cc
+  entropy.cc
+  joint_filters.cc
+  joint_model_estimator.cc
+  track_io.cc
   feature_tracker.cc
   rigid_alignment.cc
   rigid_body_tracker.cc

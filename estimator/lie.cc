@@ -76,14 +76,18 @@ Vector6d LogSE3(const Eigen::Isometry3d& X) {
 
 Eigen::Matrix<double, 3, 2> TangentBasisS2(const Eigen::Vector3d& n) {
   // Rotate the basis (x, y) of the tangent plane at +z onto n along the great circle; the
-  // formula only degenerates at n = -z, where a fixed basis is used instead.
+  // formula only degenerates at n = -z, where a basis built from x at n is used instead.
+  // 1 + z is formed without cancellation on the southern hemisphere, so the basis stays
+  // orthonormal to rounding right up to the pole.
   Eigen::Matrix<double, 3, 2> B;
-  if (n.z() < -1.0 + 1e-9) {
-    B.col(0) = Eigen::Vector3d::UnitX();
-    B.col(1) = -Eigen::Vector3d::UnitY();
+  const double one_plus_z =
+      n.z() >= 0 ? 1.0 + n.z() : (n.x() * n.x() + n.y() * n.y()) / (1.0 - n.z());
+  if (one_plus_z < 1e-12) {
+    B.col(0) = (Eigen::Vector3d::UnitX() - n.x() * n).normalized();
+    B.col(1) = n.cross(B.col(0));
     return B;
   }
-  const double k = 1.0 / (1.0 + n.z());
+  const double k = 1.0 / one_plus_z;
   B.col(0) = Eigen::Vector3d(1.0 - k * n.x() * n.x(), -k * n.x() * n.y(), -n.x());
   B.col(1) = Eigen::Vector3d(-k * n.x() * n.y(), 1.0 - k * n.y() * n.y(), -n.y());
   return B;

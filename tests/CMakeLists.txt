@@ -45,3 +45,9 @@ ipsim_add_test_executable(sensor_models_tests SOURCES sensor_models_test.cc rand
 ipsim_add_test_executable(estimator_tracking_tests
   SOURCES estimator_tracking_test.cc
   LIBS ipsim_estimator ipsim_sensors)
+# The estimator (joint-model level; the pipeline's tests join this executable).
+ipsim_add_test_executable(estimator_tests
+  SOURCES estimator_joint_test.cc estimator_joint_tum_test.cc estimator_joint_track_io_test.cc
+  LIBS ipsim_estimator)
+# `ipsim estimate-joint` (app code).
+ipsim_add_test_executable(estimator_cli_tests SOURCES estimator_joint_cli_test.cc LIBS ipsim_app)
