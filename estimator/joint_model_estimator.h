@@ -37,8 +37,10 @@ struct JointModelOptions {
   /// The shared parameters of the prismatic and revolute fits (process noise, priors, window).
   ArticulationFitOptions fit;
   /// Random-walk process noise of the disconnected hypothesis (m/√s, rad/√s): the free motion of
-  /// B. Equal to the joints' configuration noise so that the hypotheses differ only in how many
-  /// directions of motion they allow.
+  /// B. Broader than the joints' configuration noise (ArticulationFitOptions::speed_sigma): a
+  /// free body (a slipping grasp, a separate object) is not held to a steady pace, and with
+  /// equal noise a random walk would follow a joint's small deviations from its path about as
+  /// well as the joint itself, leaving only a fraction of a nat per frame between them.
   double free_speed_sigma = 0.15;
   double free_angular_speed_sigma = 0.6;
 };
