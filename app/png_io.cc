@@ -72,6 +72,22 @@ void WriteDepthPng(const std::string& path, int width, int height,
   WritePng(path, width, height, PNG_COLOR_TYPE_GRAY, 16, rows);
 }
 
+std::vector<std::uint8_t> ReadRgbPng(const std::string& path, int* width, int* height) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&image, path.c_str()))
+    throw std::runtime_error("cannot read " + path + ": " + image.message);
+  image.format = PNG_FORMAT_RGB;  // 8-bit sRGB in, 8-bit out: no gamma conversion.
+  std::vector<std::uint8_t> pixels(PNG_IMAGE_SIZE(image));
+  if (!png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr)) {
+    png_image_free(&image);
+    throw std::runtime_error("cannot read " + path + ": " + image.message);
+  }
+  *width = static_cast<int>(image.width);
+  *height = static_cast<int>(image.height);
+  return pixels;
+}
+
 std::vector<std::uint16_t> ReadDepthPngMillimetres(const std::string& path, int* width,
                                                    int* height) {
   png_image image{};

@@ -20,6 +20,10 @@ void WriteRgbPng(const std::string& path, int width, int height,
 void WriteDepthPng(const std::string& path, int width, int height,
                    const std::vector<float>& depth_m);
 
+/// Reads an 8-bit RGB PNG (as WriteRgbPng writes it) into width * height * 3 bytes, top row
+/// first. Throws std::runtime_error naming the file if it cannot be read.
+std::vector<std::uint8_t> ReadRgbPng(const std::string& path, int* width, int* height);
+
 /// Reads back a 16-bit grey PNG written by WriteDepthPng as millimetres (for tests and tools).
 std::vector<std::uint16_t> ReadDepthPngMillimetres(const std::string& path, int* width,
                                                    int* height);

@@ -255,6 +255,7 @@ void UpdateGolden(const Scenario& scenario) {
       else
         fs::remove(golden_file);
     }
+    WriteGoldenFrames(run_dir.string(), scenario.golden.dir);
   });
 }
 

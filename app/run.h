@@ -46,7 +46,8 @@ inline constexpr const char* kGoldenFiles[] = {"summary.json", "timeseries.csv"}
 GoldenResult CheckGolden(const Scenario& scenario);
 
 /// Runs `scenario` and replaces its golden folder's files with the new outputs (those of
-/// kGoldenFiles that the scenario writes).
+/// kGoldenFiles that the scenario writes, and the frames manifest and references of
+/// WriteGoldenFrames when it writes frames).
 void UpdateGolden(const Scenario& scenario);
 
 /// The folder of the shipped scenarios (scenarios/ of the source tree this was built from).

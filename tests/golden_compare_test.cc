@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/csv.h"
+#include "app/png_io.h"
 
 namespace ipsim::app {
 namespace {
@@ -412,6 +413,125 @@ TEST_F(CompareRunWithGoldenTest, MissingRunDirectoryFails) {
   EXPECT_FALSE(result.ok);
   ASSERT_EQ(result.failures.size(), 1u) << Joined(result);
   EXPECT_TRUE(HasSubstr(result.failures[0], "run directory"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Frames.
+
+TEST(GoldenFramesTest, Fnv1aMatchesTheReferenceValues) {
+  EXPECT_EQ(Fnv1a64(nullptr, 0), 0xcbf29ce484222325ULL);
+  const std::uint8_t a[] = {'a'};
+  EXPECT_EQ(Fnv1a64(a, 1), 0xaf63dc4c8601ec8cULL);
+}
+
+constexpr int kFrameWidth = 64;
+constexpr int kFrameHeight = 48;
+
+// A textured colour frame k (contrast at every scale, like the rendered wood and labels).
+std::vector<std::uint8_t> TestColour(int k) {
+  std::vector<std::uint8_t> rgb(3 * kFrameWidth * kFrameHeight);
+  for (int v = 0; v < kFrameHeight; ++v)
+    for (int u = 0; u < kFrameWidth; ++u)
+      for (int c = 0; c < 3; ++c)
+        rgb[3 * (v * kFrameWidth + u) + c] =
+            static_cast<std::uint8_t>((u * 37 + v * 11 + c * 60 + k * 5) % 200 + 20);
+  return rgb;
+}
+
+std::vector<float> TestDepth(int k) {
+  std::vector<float> depth(kFrameWidth * kFrameHeight);
+  for (size_t i = 0; i < depth.size(); ++i)
+    depth[i] = i % 17 == 0 ? std::numeric_limits<float>::quiet_NaN()
+                           : 1.0f + 0.001f * static_cast<float>((i * 7 + k) % 300);
+  return depth;
+}
+
+std::string FramePath(const fs::path& run, const char* kind, int k) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%s_%04d.png", kind, k);
+  return (run / "frames" / name).string();
+}
+
+// A run directory with three frames, and a golden folder made from it.
+struct FramesFixture {
+  fs::path run;
+  fs::path golden;
+  FramesFixture() {
+    // One folder per test: CTest runs the tests of this file side by side.
+    const fs::path root =
+        fs::temp_directory_path() /
+        ("ipsim_test_golden_frames_" +
+         std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(root);
+    run = root / "run";
+    golden = root / "golden";
+    fs::create_directories(run / "frames");
+    fs::create_directories(golden);
+    for (int k = 0; k < 3; ++k) {
+      WriteRgbPng(FramePath(run, "rgb", k), kFrameWidth, kFrameHeight, TestColour(k));
+      WriteDepthPng(FramePath(run, "depth", k), kFrameWidth, kFrameHeight, TestDepth(k));
+    }
+    WriteGoldenFrames(run.string(), golden.string());
+  }
+  GoldenResult Check() const {
+    return CompareRunWithGolden(run.string(), golden.string(), Tolerance{});
+  }
+};
+
+TEST(GoldenFramesTest, ManifestAndSmallReferencesAreWritten) {
+  const FramesFixture f;
+  const Json manifest = Json::parse(std::ifstream(f.golden / "frames.json"));
+  ASSERT_EQ(manifest["frames"].size(), 3u);
+  EXPECT_EQ(manifest["frames"][1]["depth_valid_pixels"],
+            kFrameWidth * kFrameHeight - (kFrameWidth * kFrameHeight + 16) / 17);
+  int width = 0, height = 0;
+  ReadRgbPng((f.golden / "frames" / "rgb_0002.png").string(), &width, &height);
+  EXPECT_EQ(width, kFrameWidth / 4);
+  EXPECT_EQ(height, kFrameHeight / 4);
+  EXPECT_TRUE(f.Check().ok) << Joined(f.Check());
+}
+
+TEST(GoldenFramesTest, ColourWithinTheToleranceEverywherePasses) {
+  const FramesFixture f;
+  std::vector<std::uint8_t> rgb = TestColour(1);
+  for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = static_cast<std::uint8_t>(rgb[i] + i % 7 - 3);
+  WriteRgbPng(FramePath(f.run, "rgb", 1), kFrameWidth, kFrameHeight, rgb);
+  const GoldenResult result = f.Check();
+  EXPECT_TRUE(result.ok) << Joined(result);
+}
+
+TEST(GoldenFramesTest, PerturbedColourFrameFailsNamingTheFrameAndWorstPixel) {
+  const FramesFixture f;
+  std::vector<std::uint8_t> rgb = TestColour(1);
+  // An 8 x 8 white patch at (16, 8): four blocks of the reference move far.
+  for (int v = 8; v < 16; ++v)
+    for (int u = 16; u < 24; ++u)
+      for (int c = 0; c < 3; ++c) rgb[3 * (v * kFrameWidth + u) + c] = 255;
+  WriteRgbPng(FramePath(f.run, "rgb", 1), kFrameWidth, kFrameHeight, rgb);
+  const GoldenResult result = f.Check();
+  ASSERT_FALSE(result.ok);
+  const std::string text = Joined(result);
+  EXPECT_NE(text.find("frames.json: frames/rgb_0001.png: 4 of 192"), std::string::npos) << text;
+  EXPECT_NE(text.find("worst pixel"), std::string::npos) << text;
+  EXPECT_EQ(text.find("rgb_0000"), std::string::npos) << text;
+  EXPECT_EQ(text.find("rgb_0002"), std::string::npos) << text;
+}
+
+TEST(GoldenFramesTest, OneChangedDepthPixelFailsNamingTheFrame) {
+  const FramesFixture f;
+  std::vector<float> depth = TestDepth(2);
+  depth[100] += 0.002f;
+  WriteDepthPng(FramePath(f.run, "depth", 2), kFrameWidth, kFrameHeight, depth);
+  const std::string text = Joined(f.Check());
+  EXPECT_NE(text.find("frames/depth_0002.png: millimetre depth hash"), std::string::npos) << text;
+  EXPECT_EQ(text.find("rgb_"), std::string::npos) << text;
+}
+
+TEST(GoldenFramesTest, AMissingFrameFails) {
+  const FramesFixture f;
+  fs::remove(FramePath(f.run, "rgb", 2));
+  const std::string text = Joined(f.Check());
+  EXPECT_NE(text.find("2 frames vs golden 3"), std::string::npos) << text;
 }
 
 }  // namespace
