@@ -18,6 +18,7 @@ add_library(ipsim_app
   scenario.cc
   run.cc
   bench.cc
+  estimate.cc
   estimate_joint.cc
 )
 target_include_directories(ipsim_app PUBLIC ${IPSIM_SOURCE_ROOT})

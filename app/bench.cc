@@ -3,9 +3,14 @@
 #include <algorithm>
 #include <chrono>
 
+#include "app/estimate.h"
 #include "app/run.h"
 #include "app/scenario.h"
 #include "robot/action.h"
+#include "sensors/depth_noise.h"
+#include "sensors/rgbd_renderer.h"
+#include "sensors/room.h"
+#include "sensors/scene_meshes.h"
 #include "world/hand_object_simulation.h"
 
 namespace ipsim::app {
@@ -143,6 +148,76 @@ RobotSceneRenderBenchmark BenchRenderRobotScene(int frames) {
     return frames / std::chrono::duration<double>(stop - start).count();
   };
   return {fps(true), fps(false)};
+}
+
+EstimatorBenchmark BenchEstimate(int frames) {
+  const Scenario scenario = LoadScenario(ShippedScenarioDir() + "/drawer_estimate.yaml");
+  const world::ArticulatedObject& object = scenario.object;
+  const robot::SimCamera& camera = *scenario.robot_action->robot.camera;
+  const world::Joint& joint = object.joints.at(scenario.robot_action->joint_index);
+
+  const sensors::ObjectRenderScene object_scene = sensors::MakeObjectRenderScene(object);
+  const sensors::RoomScene room = sensors::MakeRoomScene();
+  std::vector<sensors::RenderMesh> meshes = object_scene.meshes;
+  meshes.insert(meshes.end(), room.meshes.begin(), room.meshes.end());
+  sensors::RgbdRenderer renderer(camera.intrinsics);
+  renderer.SetScene(meshes);
+  const sensors::StructuredLightDepthNoise noise(camera.noise);
+
+  // The frames of a drawer pulled out at 0.25 m/s, seen at 30 Hz; rendered before timing.
+  constexpr double kRate = 30.0, kSpeed = 0.25;
+  std::vector<robot::RgbdFrame> stream;
+  for (int k = 0; k < frames; ++k) {
+    const double t = k / kRate;
+    std::vector<double> q(object.joints.size(), 0.0);
+    q[scenario.robot_action->joint_index] =
+        std::min(joint.limits ? joint.limits->upper : 1.0, kSpeed * t);
+    const std::vector<world::Pose> X_WL = sensors::LinkPosesAt(object, q);
+    std::vector<world::Pose> X_WM = object_scene.MeshPoses(X_WL);
+    X_WM.insert(X_WM.end(), room.X_WM.begin(), room.X_WM.end());
+    sensors::RgbdImage image = renderer.Render(camera.X_WC, X_WM);
+    robot::RgbdFrame frame;
+    frame.time = t;
+    frame.width = image.width;
+    frame.height = image.height;
+    frame.rgb = std::move(image.rgb);
+    frame.depth_m = noise.Apply(std::move(image.depth_m), camera.intrinsics, k);
+    stream.push_back(std::move(frame));
+  }
+
+  estimator::PinholeCamera pinhole;
+  pinhole.width = camera.intrinsics.width;
+  pinhole.height = camera.intrinsics.height;
+  pinhole.fx = camera.intrinsics.fx;
+  pinhole.fy = camera.intrinsics.fy;
+  pinhole.cx = camera.intrinsics.cx;
+  pinhole.cy = camera.intrinsics.cy;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() = camera.X_WC.R;
+  X_WC.translation() = camera.X_WC.p;
+  estimator::ArticulationEstimator estimator(pinhole, X_WC);
+  EstimatorBenchmark bench;
+  bench.frames = frames;
+  const auto start = std::chrono::steady_clock::now();
+  for (const robot::RgbdFrame& frame : stream) {
+    estimator::RgbdView view{frame.time, frame.width, frame.height, frame.rgb.data(),
+                             frame.depth_m.data()};
+    const estimator::FrameEstimate estimate = estimator.ProcessFrame(view);
+    bench.mean_features += estimate.num_features;
+    bench.mean_features_3d += estimate.num_features_3d;
+  }
+  const auto stop = std::chrono::steady_clock::now();
+  bench.fps = frames / std::chrono::duration<double>(stop - start).count();
+  bench.mean_features /= std::max(1, frames);
+  bench.mean_features_3d /= std::max(1, frames);
+  const estimator::Belief belief = estimator.CurrentBelief();
+  bench.final_type =
+      belief.joints.empty() ? "rigid" : estimator::ToString(belief.joints[0].most_probable);
+  bench.final_probability =
+      belief.joints.empty()
+          ? 1.0
+          : belief.joints[0].probabilities[static_cast<int>(belief.joints[0].most_probable)];
+  return bench;
 }
 
 }  // namespace ipsim::app

@@ -55,4 +55,19 @@ struct RobotSceneRenderBenchmark {
 /// Renders drawer_grasp's camera view (the drawer, the WAM and the hand) `frames` times.
 RobotSceneRenderBenchmark BenchRenderRobotScene(int frames);
 
+/// Throughput of the whole estimator (features, rigid bodies, joints) on one thread.
+struct EstimatorBenchmark {
+  int frames = 0;
+  double fps = 0.0;            ///< Frames estimated per second of wall time (rendering excluded).
+  double mean_features = 0.0;  ///< Features tracked per frame, mean over the frames.
+  double mean_features_3d = 0.0;
+  std::string final_type;  ///< The belief's most probable type after the last frame.
+  double final_probability = 0.0;
+};
+
+/// Renders `frames` 640 x 480 RGB-D frames (depth noise on) of drawer_estimate's camera view of
+/// the drawer opening at 0.25 m/s in its room, without the robot, then times the estimator over
+/// them.
+EstimatorBenchmark BenchEstimate(int frames);
+
 }  // namespace ipsim::app

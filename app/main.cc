@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/bench.h"
+#include "app/estimate.h"
 #include "app/estimate_joint.h"
 #include "app/run.h"
 #include "app/scenario.h"
@@ -134,6 +135,64 @@ int BenchRenderCommand(bool json, int frames) {
   return kExitOk;
 }
 
+/// `ipsim estimate`: a recorded log, or a scenario simulated live, through the estimator.
+int EstimateCommand(const std::string& input, const std::string& out_dir, double frame_rate) {
+  EstimateOptions options;
+  options.frame_rate = frame_rate;
+  const bool is_scenario =
+      fs::path(input).extension() == ".yaml" || fs::path(input).extension() == ".yml";
+  if (!fs::exists(input)) {
+    std::cerr << input << ": no such file\n";
+    return kExitBadInput;
+  }
+  EstimateResult result;
+  std::string name = fs::path(input).stem().string();
+  if (is_scenario) {
+    const Scenario scenario = LoadScenario(input);
+    name = scenario.name;
+    result = EstimateFromScenario(scenario, options);
+  } else {
+    result = EstimateFromLog(input, options);
+  }
+  const std::string dir = out_dir.empty() ? "runs/" + name + "-estimate" : out_dir;
+  WriteEstimate(result, dir);
+  const nlohmann::json belief = ToJson(result.belief);
+  std::cout << "estimate of " << input << ": " << result.frames.size() << " frames\n";
+  for (const nlohmann::json& joint : belief["joints"])
+    std::cout << "  body " << joint["child_body"] << " on body " << joint["parent_body"] << ": "
+              << joint["type"].get<std::string>()
+              << " (p = " << joint["probabilities"][joint["type"].get<std::string>()].get<double>()
+              << ")\n";
+  if (!result.evaluation.is_null()) std::cout << "evaluation: " << result.evaluation.dump() << "\n";
+  std::cout << "output directory: " << fs::absolute(dir).lexically_normal().string()
+            << "\nreport: " << fs::absolute(dir).lexically_normal().string() << "/report.html\n";
+  return kExitOk;
+}
+
+int BenchEstimateCommand(bool json, int frames) {
+  const EstimatorBenchmark bench = BenchEstimate(frames);
+  if (json) {
+    std::cout << nlohmann::json{{"benchmark", "estimate"},
+                                {"fps", bench.fps},
+                                {"frames", bench.frames},
+                                {"width", 640},
+                                {"height", 480},
+                                {"mean_features", bench.mean_features},
+                                {"mean_features_3d", bench.mean_features_3d},
+                                {"final_type", bench.final_type},
+                                {"final_probability", bench.final_probability}}
+                     .dump()
+              << "\n";
+    return kExitOk;
+  }
+  std::cout << "estimator (features, rigid bodies, joints) on " << bench.frames
+            << " frames of 640x480 RGB-D, one thread: " << bench.fps << " frames per second\n"
+            << "  features per frame: " << bench.mean_features << " (" << bench.mean_features_3d
+            << " with depth)\n  final belief: " << bench.final_type
+            << " (p = " << bench.final_probability << ")\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -180,6 +239,25 @@ int main(int argc, char** argv) {
   bench_render->add_flag("--json", json, "Print one JSON object");
   bench_render->add_option("--frames", frames, "Frames to render")->check(CLI::PositiveNumber);
 
+  int estimate_frames = 150;
+  CLI::App* bench_estimate = bench->add_subcommand(
+      "estimate", "Frames per second of the whole estimator on 640x480 RGB-D (one core)");
+  bench_estimate->add_flag("--json", json, "Print one JSON object");
+  bench_estimate->add_option("--frames", estimate_frames, "Frames to estimate")
+      ->check(CLI::PositiveNumber);
+
+  std::string estimate_input;
+  std::string estimate_out;
+  double estimate_rate = 25.0;
+  CLI::App* estimate = app.add_subcommand(
+      "estimate", "Estimate the articulated object from a recorded log or a live scenario");
+  estimate->add_option("input", estimate_input, "Interaction log, or scenario file (.yaml)")
+      ->required();
+  estimate->add_option("--out", estimate_out,
+                       "Output directory (default: runs/<scenario or log name>-estimate)");
+  estimate->add_option("--rate", estimate_rate, "Frames per second to estimate (0: every frame)")
+      ->check(CLI::NonNegativeNumber);
+
   // `ipsim estimate-joint TRACK`: the joint-model level alone on a track file.
   std::string joint_track;
   EstimateJointOptions joint_options;
@@ -201,6 +279,8 @@ int main(int argc, char** argv) {
     if (*bench_world) return BenchWorldCommand(json, repetitions);
     if (*bench_simulate) return BenchSimulateCommand(json, actions);
     if (*bench_render) return BenchRenderCommand(json, frames);
+    if (*bench_estimate) return BenchEstimateCommand(json, estimate_frames);
+    if (*estimate) return EstimateCommand(estimate_input, estimate_out, estimate_rate);
     if (*estimate_joint) {
       if (estimate_joint->count("--sigma")) joint_options.position_sigma = joint_sigma;
       return RunEstimateJoint(joint_track, joint_options, std::cout, std::cerr);

@@ -619,7 +619,7 @@ class ScenarioReader {
   }
 
   static robot::SimCamera ReadCamera(const Cursor& cursor, std::uint64_t seed) {
-    cursor.ExpectMap({"pose", "intrinsics", "noise"});
+    cursor.ExpectMap({"pose", "intrinsics", "noise", "room"});
     robot::SimCamera camera;
     camera.X_WC = ReadPose(cursor.Child("pose"));
     if (cursor.Has("intrinsics")) {
@@ -638,6 +638,7 @@ class ScenarioReader {
     }
     camera.noise.enabled = cursor.Has("noise") ? cursor.Child("noise").Bool() : true;
     camera.noise.seed = seed;
+    if (cursor.Has("room") && !cursor.Child("room").Bool()) camera.room.reset();
     return camera;
   }
 
@@ -907,6 +908,7 @@ std::string ToResolvedYaml(const Scenario& scenario) {
         << k.fy << YAML::Key << "cx" << YAML::Value << k.cx << YAML::Key << "cy" << YAML::Value
         << k.cy << YAML::EndMap;
     out << YAML::Key << "noise" << YAML::Value << camera.noise.enabled;
+    out << YAML::Key << "room" << YAML::Value << camera.room.has_value();
     out << YAML::EndMap;
   }
   out << YAML::EndMap;

@@ -17,6 +17,8 @@ add_library(ipsim_estimator
   feature_tracker.cc
   rigid_alignment.cc
   rigid_body_tracker.cc
+  belief.cc
+  estimator.cc
 )
 target_include_directories(ipsim_estimator PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_estimator PUBLIC ipsim_world ipsim_flags PRIVATE ${IPSIM_OPENCV_LIBRARIES})

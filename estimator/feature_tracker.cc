@@ -74,6 +74,9 @@ class FeatureTracker::Impl {
             "depth_window_radius_px must be in [0, 7]");
     Require(options.quality_level > 0 && options.quality_level < 1,
             "quality_level must be in (0, 1)");
+    Require(options.bucket_columns >= 1 && options.bucket_rows >= 1 &&
+                options.bucket_capacity_factor > 0,
+            "detection buckets must be at least 1 x 1 with a positive capacity");
     Require(options.min_distance_px >= 0 && options.forward_backward_threshold_px > 0 &&
                 options.min_corner_eigenvalue >= 0 && options.lk_min_eigenvalue >= 0 &&
                 options.border_px >= 0 && options.depth_consistency_m > 0 &&
@@ -95,10 +98,13 @@ class FeatureTracker::Impl {
 
     if (!features_.empty() && !previous_pyramid_.empty()) TrackInto(pyramid);
     previous_pyramid_ = std::move(pyramid);
+    ignore_ = frame.ignore;
+    if (ignore_ != nullptr)
+      std::erase_if(features_, [&](const TrackedFeature& f) { return Ignored(f.pixel); });
 
     if (features_.empty() ||
         static_cast<double>(features_.size()) < options_.redetect_fraction * options_.max_features)
-      Detect();
+      Detect(frame);
 
     for (TrackedFeature& f : features_) Lift(frame, f);
     return features_;
@@ -152,7 +158,7 @@ class FeatureTracker::Impl {
     features_ = std::move(kept);
   }
 
-  void Detect() {
+  void Detect(const RgbdView& frame) {
     const int wanted = options_.max_features - static_cast<int>(features_.size());
     if (wanted <= 0) return;
     cv::cornerMinEigenVal(grey_, eigen_, options_.block_size, 3);
@@ -181,14 +187,35 @@ class FeatureTracker::Impl {
     });
 
     FeatureGrid grid(camera_.width, camera_.height, options_.min_distance_px);
-    for (const TrackedFeature& f : features_) grid.Add(f.pixel);
+    const int columns = options_.bucket_columns, rows = options_.bucket_rows;
+    const int capacity = static_cast<int>(
+        std::ceil(options_.bucket_capacity_factor * options_.max_features / (columns * rows)));
+    std::vector<int> bucket_count(static_cast<size_t>(columns * rows), 0);
+    auto bucket = [&](const Eigen::Vector2f& p) {
+      const int cu = std::clamp(static_cast<int>(p.x() * columns / camera_.width), 0, columns - 1);
+      const int cv = std::clamp(static_cast<int>(p.y() * rows / camera_.height), 0, rows - 1);
+      return static_cast<size_t>(cv * columns + cu);
+    };
+    for (const TrackedFeature& f : features_) {
+      grid.Add(f.pixel);
+      ++bucket_count[bucket(f.pixel)];
+    }
     std::vector<cv::Point2f> corners;
     for (const Candidate& c : candidates) {
       if (static_cast<int>(corners.size()) >= wanted) break;
       const Eigen::Vector2f p(static_cast<float>(c.index % grey_.cols),
                               static_cast<float>(c.index / grey_.cols));
+      if (bucket_count[bucket(p)] >= capacity) continue;
+      if (Ignored(p)) continue;
       if (grid.HasNeighbourWithin(p, options_.min_distance_px)) continue;
+      if (options_.detect_only_with_depth) {
+        TrackedFeature probe;
+        probe.pixel = p;
+        Lift(frame, probe);
+        if (!probe.has_depth) continue;
+      }
       grid.Add(p);
+      ++bucket_count[bucket(p)];
       corners.emplace_back(p.x(), p.y());
     }
     if (corners.empty()) return;
@@ -206,6 +233,14 @@ class FeatureTracker::Impl {
       f.age = 0;
       features_.push_back(f);
     }
+  }
+
+  // Whether the pixel nearest `p` is one the frame says to ignore.
+  bool Ignored(const Eigen::Vector2f& p) const {
+    if (ignore_ == nullptr) return false;
+    const int u = std::clamp(static_cast<int>(std::lround(p.x())), 0, camera_.width - 1);
+    const int v = std::clamp(static_cast<int>(std::lround(p.y())), 0, camera_.height - 1);
+    return ignore_[static_cast<size_t>(v) * camera_.width + u] != 0;
   }
 
   void Lift(const RgbdView& frame, TrackedFeature& f) const {
@@ -240,6 +275,7 @@ class FeatureTracker::Impl {
   std::vector<TrackedFeature> features_;
   std::vector<cv::Mat> previous_pyramid_;
   cv::Mat grey_, eigen_, dilated_;
+  const std::uint8_t* ignore_ = nullptr;  // The current frame's, during Track().
   int next_id_ = 0;
 };
 

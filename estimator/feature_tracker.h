@@ -36,6 +36,16 @@ struct FeatureTrackerOptions {
   /// [0, 1]) a corner needs, so that a frame without texture yields no features at all instead of
   /// the best of its noise.
   double min_corner_eigenvalue = 1e-4;
+  /// New corners are detected only where the registered depth gives them a 3-D position (the
+  /// criteria of depth_window_radius_px...): a corner without depth cannot serve the rigid-body
+  /// level, and far textured walls would otherwise take most of the feature budget.
+  bool detect_only_with_depth = true;
+  /// Detection buckets: the image is split into bucket_columns x bucket_rows cells, and no cell
+  /// holds more than bucket_capacity_factor times its even share of max_features, so that one
+  /// strongly textured region cannot take every feature.
+  int bucket_columns = 8;
+  int bucket_rows = 6;
+  double bucket_capacity_factor = 2.0;
   /// Smallest distance between two features, pixels; also how far from existing features new
   /// ones are detected.
   double min_distance_px = 8.0;

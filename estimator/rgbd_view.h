@@ -23,11 +23,14 @@ struct PinholeCamera {
 /// A registered colour and depth frame, not owning its pixels (they must outlive the call that
 /// receives the view).
 struct RgbdView {
-  double time = 0.0;             ///< Seconds.
-  int width = 0;                 ///< Pixels; must match the camera's.
-  int height = 0;                ///< Pixels; must match the camera's.
+  double time = 0.0;                  ///< Seconds.
+  int width = 0;                      ///< Pixels; must match the camera's.
+  int height = 0;                     ///< Pixels; must match the camera's.
   const std::uint8_t* rgb = nullptr;  ///< width * height * 3 bytes, row-major, top row first.
   const float* depth_m = nullptr;     ///< width * height metres along z_C; NaN: no return.
+  /// Optional, width * height: nonzero where the pixel shows the robot itself (its self-filter),
+  /// which no feature may come from.
+  const std::uint8_t* ignore = nullptr;
 };
 
 }  // namespace ipsim::estimator

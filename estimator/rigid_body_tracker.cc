@@ -72,6 +72,19 @@ RigidBodyTracker::RigidBodyTracker(RigidBodyTrackerOptions options) : options_(o
 
 const std::vector<RigidBodyEstimate>& RigidBodyTracker::bodies() const { return bodies_; }
 
+std::vector<std::pair<double, Eigen::Isometry3d>> RigidBodyTracker::RecentPoses(int body_id) const {
+  Require(body_id >= 0 && body_id < static_cast<int>(bodies_.size()), "unknown body");
+  const int H = options_.history_frames;
+  std::vector<std::pair<double, Eigen::Isometry3d>> poses;
+  for (int lag = H - 1; lag >= 0; --lag) {
+    if (frame_ - lag < 0) continue;
+    const size_t slot = static_cast<size_t>((frame_ - lag) % H);
+    if (const std::optional<Eigen::Isometry3d>& X = body_states_[body_id].history[slot])
+      poses.emplace_back(frame_times_[slot], *X);
+  }
+  return poses;
+}
+
 int RigidBodyTracker::BodyOfFeature(int feature_id) const {
   const auto it = feature_states_.find(feature_id);
   return it == feature_states_.end() ? -1 : it->second.body;
@@ -474,6 +487,8 @@ void RigidBodyTracker::Update(double time, const std::vector<TrackedFeature>& fe
   last_time_ = time;
   const int H = options_.history_frames;
   const size_t slot = static_cast<size_t>(frame_ % H);
+  if (frame_times_.empty()) frame_times_.assign(H, 0.0);
+  frame_times_[slot] = time;
 
   if (bodies_.empty()) {
     RigidBodyEstimate environment;

@@ -131,6 +131,12 @@ class RigidBodyTracker {
   /// All bodies, index = id; body 0 exists from the first Update on.
   const std::vector<RigidBodyEstimate>& bodies() const;
 
+  /// The poses X_CB body `body_id` had over the last history_frames frames, oldest first, with
+  /// their times. A new body's poses before its creation are reconstructed from its features'
+  /// positions then, so they reach back to before it started moving. Throws
+  /// std::invalid_argument for an unknown body.
+  std::vector<std::pair<double, Eigen::Isometry3d>> RecentPoses(int body_id) const;
+
   /// The body that feature `feature_id` belongs to, or -1 (unknown, not yet assigned, or left
   /// its body and not yet placed).
   int BodyOfFeature(int feature_id) const;
@@ -171,6 +177,7 @@ class RigidBodyTracker {
   std::vector<RigidBodyEstimate> bodies_;
   std::vector<BodyState> body_states_;
   std::map<int, FeatureState> feature_states_;
+  std::vector<double> frame_times_;  // Ring buffer over the frame counter, like the histories.
   std::int64_t frame_ = -1;
   double last_time_ = 0.0;
 };

@@ -4,6 +4,7 @@ add_library(ipsim_robot
   action_executor.cc
   wam_kinematics.cc
   replay_backend.cc
+  self_filter.cc
   recording_backend.cc
 )
 target_include_directories(ipsim_robot PUBLIC ${IPSIM_SOURCE_ROOT})

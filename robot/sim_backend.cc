@@ -120,6 +120,7 @@ struct SimBackend::Impl {
   sensors::ObjectRenderScene arm_scene;
   std::vector<world::Pose> X_BM_hand;             // Hand meshes in their bodies.
   std::vector<SimTK::MobilizedBody> hand_bodies;  // The body of each hand mesh.
+  sensors::RoomScene room;                        // Static: drawn last, at fixed poses.
   mutable std::uint64_t frames_rendered = 0;
 
   // The wrist sensor's model, if any, and its latest readings: a tare averages the last
@@ -174,6 +175,10 @@ struct SimBackend::Impl {
       X_BM_hand.push_back(world::Pose{
           R_BS, Eigen::Vector3d(0.0, (thumb ? -1.0 : 1.0) * h.segment_length / 2.0, 0.0)});
       hand_bodies.push_back(hand->segments()[i]);
+    }
+    if (camera.room) {
+      room = sensors::MakeRoomScene(*camera.room);
+      meshes.insert(meshes.end(), room.meshes.begin(), room.meshes.end());
     }
     renderer->SetScene(meshes);
   }
@@ -339,6 +344,7 @@ std::optional<RgbdFrame> SimBackend::GetRgbdFrame() const {
   X_WM.insert(X_WM.end(), arm_poses.begin(), arm_poses.end());
   for (size_t i = 0; i < s.hand_bodies.size(); ++i)
     X_WM.push_back(world::ToPose(s.hand_bodies[i].getBodyTransform(s.Now())) * s.X_BM_hand[i]);
+  X_WM.insert(X_WM.end(), s.room.X_WM.begin(), s.room.X_WM.end());
   sensors::RgbdImage image = s.renderer->Render(s.robot.camera->X_WC, X_WM);
   image.depth_m = s.depth_noise->Apply(std::move(image.depth_m), s.robot.camera->intrinsics,
                                        s.frames_rendered++);

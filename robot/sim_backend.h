@@ -15,6 +15,7 @@
 #include "sensors/depth_noise.h"
 #include "sensors/force_torque_sensor.h"
 #include "sensors/joint_encoders.h"
+#include "sensors/room.h"
 #include "world/articulated_object.h"
 #include "world/simulation.h"
 #include "world/soft_hand.h"
@@ -26,6 +27,8 @@ struct SimCamera {
   world::Pose X_WC;  ///< Camera frame C (x right, y down, z forward) in the world.
   sensors::CameraIntrinsics intrinsics;
   sensors::DepthNoiseOptions noise;  ///< Structured-light depth noise; `enabled = false` for none.
+  /// The room around the scene (floor and walls) the camera sees; none if absent.
+  std::optional<sensors::RoomDescription> room = sensors::RoomDescription{};
 };
 
 /// What the simulated robot is made of.

@@ -31,7 +31,7 @@ ipsim_add_test_executable(app_tests
 # The app tests run the ipsim command line too.
 add_dependencies(app_tests ipsim)
 ipsim_add_test_executable(robot_tests
-  SOURCES hand_action_test.cc wam_kinematics_test.cc sim_backend_test.cc run_log_test.cc
+  SOURCES hand_action_test.cc wam_kinematics_test.cc sim_backend_test.cc self_filter_test.cc run_log_test.cc
   LIBS ipsim_robot ipsim_robot_sim ipsim_app)
 ipsim_add_test_executable(robot_simbody_tests SIMBODY
   SOURCES joint_impedance_controller_test.cc
@@ -49,5 +49,9 @@ ipsim_add_test_executable(estimator_tracking_tests
 ipsim_add_test_executable(estimator_tests
   SOURCES estimator_joint_test.cc estimator_joint_tum_test.cc estimator_joint_track_io_test.cc
   LIBS ipsim_estimator)
+# The whole estimator on rendered streams and on the live robot scenarios.
+ipsim_add_test_executable(estimator_pipeline_tests
+  SOURCES estimator_pipeline_test.cc
+  LIBS ipsim_app ipsim_estimator ipsim_sensors)
 # `ipsim estimate-joint` (app code).
 ipsim_add_test_executable(estimator_cli_tests SOURCES estimator_joint_cli_test.cc LIBS ipsim_app)

@@ -291,7 +291,10 @@ TEST(FeatureTrackerTest, LiftsFeaturesWithTheRegisteredDepth) {
 TEST(FeatureTrackerTest, KeepsFeaturesWithoutDepthForTwoDimensionalTrackingOnly) {
   const sensors::CameraIntrinsics k = Intrinsics(320, 240);
   SyntheticScene scene(k, {Background()}, false);
-  FeatureTracker tracker(Pinhole(k));
+  // Detection where depth is missing too: this test is about features that have none.
+  FeatureTrackerOptions options;
+  options.detect_only_with_depth = false;
+  FeatureTracker tracker(Pinhole(k), options);
   const sensors::RgbdImage& image = scene.Render(0);
   // Left half of the depth image missing, the rest a valid return.
   std::vector<float> depth = image.depth_m;

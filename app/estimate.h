@@ -1,0 +1,60 @@
+#pragma once
+
+/// @file
+/// `ipsim estimate`: the estimator over a recorded interaction log or over a live simulated
+/// scenario, and the files it writes (the estimate per frame as CSV, the final belief as JSON, the
+/// entropy-vs-motion series and a report with its plot).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/scenario.h"
+#include "estimator/estimator.h"
+
+namespace ipsim::app {
+
+/// How `ipsim estimate` runs.
+struct EstimateOptions {
+  /// Frames per second handed to the estimator: a live scenario renders at this rate, a log is
+  /// subsampled to it (0: every recorded frame).
+  double frame_rate = 25.0;
+  estimator::EstimatorOptions estimator;
+  /// Whether a live scenario masks the robot's own pixels (robot::RobotSelfFilter) before the
+  /// estimator sees a frame.
+  bool self_filter = true;
+};
+
+/// The estimator's output over a stream, plus (for a simulated scenario only) how it compares
+/// with the simulator's ground truth, computed after the fact from data the estimator never saw.
+struct EstimateResult {
+  std::string source;  ///< The log or scenario file.
+  std::vector<estimator::FrameEstimate> frames;
+  estimator::Belief belief;  ///< After the last frame.
+  /// For a scenario: {"joint", "type", "type_correct", "axis_error_deg", "point_error_m",
+  /// "q_true", "q_estimated", "q_error", "travel"}; null for a log.
+  nlohmann::json evaluation;
+};
+
+/// Runs the estimator over the RGB-D frames of the interaction log at `path` (read through
+/// robot::ReplayBackend). Throws sensors::LogFormatError if the log's header is unreadable and
+/// std::runtime_error if the log has no camera frames; a log damaged later is estimated up to
+/// the damage (recorded in the result's evaluation as {"log_error": ...}).
+EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& options);
+
+/// Runs the scenario's robot action on the simulated robot and the estimator on its camera
+/// frames as they are rendered, then compares the final belief with the scenario's ground truth.
+/// Throws std::invalid_argument if the scenario has no robot action or no camera.
+EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOptions& options);
+
+/// The belief as JSON: per joint its type probabilities and each type's parameters.
+nlohmann::json ToJson(const estimator::Belief& belief);
+
+/// Writes `out_dir` (replacing it): estimate.csv (a row per frame), belief.json (the final
+/// belief and the evaluation), entropy_motion.csv (entropy against observed motion) and
+/// report.html (the entropy-vs-motion plot and the per-frame type probabilities).
+void WriteEstimate(const EstimateResult& result, const std::string& out_dir);
+
+}  // namespace ipsim::app

@@ -1,0 +1,83 @@
+#pragma once
+
+/// @file
+/// The estimator's belief over the articulated object x_ao (paper, section III-A): for each joint
+/// it found, the probabilities of its types and a Gaussian over each type's parameters, in the
+/// world frame W. The selector samples objects from it. This estimator fills in the
+/// kinematic part; link shapes and friction arrive with the shape and dynamics estimators.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "estimator/joint_model_estimator.h"
+#include "world/articulated_object.h"
+#include "world/random.h"
+
+namespace ipsim::estimator {
+
+/// The belief about one joint between two tracked bodies, expressed in the world frame W.
+struct JointBelief {
+  int parent_body = 0;  ///< Tracked body id of the parent (0: the static environment).
+  int child_body = 0;   ///< Tracked body id of the moving part.
+  /// Probabilities indexed by JointType (rigid, prismatic, revolute, disconnected); sum 1.
+  std::array<double, 4> probabilities{1.0, 0.0, 0.0, 0.0};
+  JointType most_probable = JointType::kRigid;
+
+  /// The prismatic hypothesis: axis in W with its tangent covariance on S² (TangentBasisS2).
+  bool prismatic_valid = false;
+  Eigen::Vector3d prismatic_axis_W = Eigen::Vector3d::UnitX();
+  Eigen::Matrix2d prismatic_axis_covariance = Eigen::Matrix2d::Identity();
+  double prismatic_q = 0.0, prismatic_q_std = 0.0;  ///< Metres, from the first observation.
+  double prismatic_q_min = 0.0, prismatic_q_max = 0.0;
+
+  /// The revolute hypothesis: axis and a point on it in W, with their uncertainties.
+  bool revolute_valid = false;
+  Eigen::Vector3d revolute_axis_W = Eigen::Vector3d::UnitZ();
+  Eigen::Matrix2d revolute_axis_covariance = Eigen::Matrix2d::Identity();
+  Eigen::Vector3d revolute_point_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d revolute_point_std = Eigen::Vector3d::Zero();
+  double revolute_radius = 0.0, revolute_radius_std = 0.0;
+  double revolute_q = 0.0, revolute_q_std = 0.0;  ///< Radians, from the first observation.
+  double revolute_q_min = 0.0, revolute_q_max = 0.0;
+
+  /// Where the child body's frame was at its first observation, in W: the grasp point of later
+  /// actions is placed relative to it.
+  Eigen::Vector3d p_WChild_first = Eigen::Vector3d::Zero();
+
+  double entropy = 0.0;  ///< Nats, as JointEstimate::entropy.
+  int num_measurements = 0;
+  /// The largest displacement of the child from its first observation (m, rad).
+  double motion_translation = 0.0;
+  double motion_rotation = 0.0;
+};
+
+/// The belief over x_ao at one time: every joint between a moving body and its parent.
+struct Belief {
+  double time = 0.0;
+  std::vector<JointBelief> joints;
+
+  /// The belief's entropy, nats: the sum of its joints' (independent) entropies; 0 with no joint.
+  double Entropy() const;
+};
+
+/// One sample of the kinematic part of x_ao from a belief joint: its type, and for a prismatic or
+/// revolute type a joint description of the world's kind (axis in W, X_PJ in W, q).
+struct JointSample {
+  JointType type = JointType::kRigid;
+  /// Set for prismatic and revolute samples: a joint whose parent is the world-fixed environment
+  /// link and whose frame J sits at the sampled axis (for revolute on the sampled point), with
+  /// axis_J the sampled axis and q0 the sampled configuration. Shapes and friction are left at
+  /// their defaults until the estimator estimates them.
+  std::optional<world::Joint> joint;
+};
+
+/// Draws a joint type from `belief`'s probabilities and its parameters from that type's Gaussian
+/// (axis by retraction on S² of a tangent draw, point and configuration additively), with draws
+/// from `rng` only, so a fixed seed gives a fixed sample.
+JointSample SampleJoint(const JointBelief& belief, world::SplitMix64& rng);
+
+}  // namespace ipsim::estimator

@@ -1,0 +1,334 @@
+#include "estimator/estimator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "estimator/lie.h"
+
+namespace ipsim::estimator {
+namespace {
+
+/// The rotation that takes tangent coordinates of S² at `axis_A` (TangentBasisS2) to tangent
+/// coordinates at R_WA axis_A, so that a 2x2 axis covariance can change frames.
+Eigen::Matrix2d TangentChange(const Eigen::Matrix3d& R_WA, const Eigen::Vector3d& axis_A) {
+  return TangentBasisS2(R_WA * axis_A).transpose() * R_WA * TangentBasisS2(axis_A);
+}
+
+/// Per-coordinate standard deviations after rotating a diagonal covariance by R.
+Eigen::Vector3d RotateStd(const Eigen::Matrix3d& R, const Eigen::Vector3d& std_A) {
+  const Eigen::Matrix3d covariance = R * std_A.cwiseAbs2().asDiagonal() * R.transpose();
+  return covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+}
+
+}  // namespace
+
+ArticulationEstimator::ArticulationEstimator(const PinholeCamera& camera,
+                                             const Eigen::Isometry3d& X_WC,
+                                             EstimatorOptions options)
+    : camera_(camera),
+      X_WC_(X_WC),
+      options_(std::move(options)),
+      features_(camera, options_.features),
+      bodies_(options_.bodies) {}
+
+FrameEstimate ArticulationEstimator::ProcessFrame(const RgbdView& frame) {
+  if (frame.width != camera_.width || frame.height != camera_.height)
+    throw std::invalid_argument(
+        "frame of " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
+        " for a camera of " + std::to_string(camera_.width) + "x" + std::to_string(camera_.height));
+  if (!(frame.time > last_time_))
+    throw std::invalid_argument("frame times must increase (got " + std::to_string(frame.time) +
+                                " after " + std::to_string(last_time_) + ")");
+  if (frame.rgb == nullptr || frame.depth_m == nullptr)
+    throw std::invalid_argument("frame without colour or depth pixels");
+  last_time_ = frame.time;
+
+  const std::vector<TrackedFeature>& features = features_.Track(frame);
+  FrameEstimate estimate;
+  estimate.time = frame.time;
+  estimate.num_features = static_cast<int>(features.size());
+  for (const TrackedFeature& feature : features) {
+    if (!feature.has_depth) continue;
+    ++estimate.num_features_3d;
+    if (first_position_C_.emplace(feature.id, feature.p_CF).second)
+      first_time_.emplace(feature.id, frame.time);
+  }
+  if (options_.feed_back_joint_prediction) FeedBackPredictions(frame.time);
+  bodies_.Update(frame.time, features);
+  UpdateJoints(frame.time);
+
+  estimate.num_bodies = static_cast<int>(bodies_.bodies().size());
+  estimate.belief = MakeBelief(frame.time);
+  estimate.entropy = estimate.belief.Entropy();
+  if (!estimate.belief.joints.empty()) {
+    estimate.motion_translation = estimate.belief.joints.front().motion_translation;
+    estimate.motion_rotation = estimate.belief.joints.front().motion_rotation;
+    estimate.joint_entropy = estimate.belief.joints.front().entropy;
+  }
+  return estimate;
+}
+
+void ArticulationEstimator::FeedBackPredictions(double time) {
+  const Belief belief = MakeBelief(time);
+  const std::vector<RigidBodyEstimate>& bodies = bodies_.bodies();
+  auto find_body = [&](int id) -> const RigidBodyEstimate* {
+    for (const RigidBodyEstimate& body : bodies)
+      if (body.id == id) return &body;
+    return nullptr;
+  };
+  Matrix6d covariance = Matrix6d::Zero();
+  covariance.diagonal().head<3>().setConstant(std::pow(options_.prediction_rotation_sigma, 2));
+  covariance.diagonal().tail<3>().setConstant(std::pow(options_.prediction_translation_sigma, 2));
+  for (const JointBelief& joint : belief.joints) {
+    // Only a kinematic model predicts better than constant velocity; rigid and disconnected
+    // hypotheses leave the body to its own motion model.
+    if (joint.most_probable != JointType::kPrismatic && joint.most_probable != JointType::kRevolute)
+      continue;
+    const auto it = pairs_.find({joint.parent_body, joint.child_body});
+    const RigidBodyEstimate* parent = find_body(joint.parent_body);
+    if (it == pairs_.end() || parent == nullptr) continue;
+    const std::optional<Eigen::Isometry3d> X_PB = it->second.joint.PredictPose(time);
+    if (!X_PB) continue;
+    bodies_.SetMotionPrediction(joint.child_body, parent->X_CB * *X_PB, covariance);
+  }
+}
+
+void ArticulationEstimator::RecordMotionBeforeSegmentation(const RigidBodyEstimate& parent,
+                                                           const RigidBodyEstimate& child,
+                                                           PairState* pair) const {
+  // A body is segmented only after it has moved. The features it holds now that were tracked
+  // from their first frame on tell where it started: their centroid then and now. The joint
+  // level fits its model from the segmentation on; once it knows the axis, the configuration
+  // change between the two centroids is added to its configuration (OffsetBeforeSegmentation).
+  // This holds for a static parent (the environment) only.
+  const Eigen::Isometry3d X_AC = parent.X_CB.inverse();
+  pair->p_A_first = pair->p_A_segmented = X_AC * child.X_CB.translation();
+  if (parent.id != 0) return;
+  const std::vector<TrackedFeature>& features = features_.features();
+  double t_first = std::numeric_limits<double>::infinity();
+  for (const int id : child.feature_ids)
+    if (const auto f = first_time_.find(id); f != first_time_.end())
+      t_first = std::min(t_first, f->second);
+  Eigen::Vector3d sum_first = Eigen::Vector3d::Zero(), sum_now = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const int id : child.feature_ids) {
+    const auto f = first_time_.find(id);
+    if (f == first_time_.end() || f->second > t_first) continue;
+    const auto now = std::find_if(features.begin(), features.end(),
+                                  [id](const TrackedFeature& x) { return x.id == id; });
+    if (now == features.end() || !now->has_depth) continue;
+    sum_first += first_position_C_.at(id);
+    sum_now += now->p_CF;
+    ++n;
+  }
+  if (n < options_.min_first_pose_features) return;
+  pair->p_A_first = X_AC * (sum_first / n);
+  pair->p_A_segmented = X_AC * (sum_now / n);
+  pair->has_motion_before_segmentation = true;
+}
+
+bool ArticulationEstimator::FeedPosesSinceRest(const RigidBodyEstimate& parent,
+                                               const RigidBodyEstimate& child,
+                                               const JointMeasurement& now, PairState* pair) const {
+  // The rigid-body level reconstructs a new body's poses over its history window from its
+  // features. The joint level gets them from the last pose at rest on (at rest: within
+  // kRestDistance and kRestAngle of the oldest pose), so that it sees the motion from its start,
+  // as the paper's estimator does with the demonstration. The current pose is left to the caller.
+  constexpr double kRestDistance = 0.003, kRestAngle = 0.01;
+  std::vector<std::pair<double, Eigen::Isometry3d>> poses = bodies_.RecentPoses(child.id);
+  if (poses.size() < 2) return false;
+  poses.pop_back();
+  const Eigen::Isometry3d& X_oldest = poses.front().second;
+  size_t start = 0;
+  bool reached_rest = false;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const Eigen::Isometry3d X_rel = X_oldest.inverse() * poses[i].second;
+    if (X_rel.translation().norm() > kRestDistance ||
+        Eigen::AngleAxisd(X_rel.linear()).angle() > kRestAngle)
+      break;
+    start = i;
+    reached_rest = true;
+  }
+  const Eigen::Isometry3d X_AC = parent.X_CB.inverse();
+  for (size_t i = start; i < poses.size(); ++i) {
+    if (!(poses[i].first < now.time)) continue;
+    const Eigen::Isometry3d X_AB = X_AC * poses[i].second;
+    JointMeasurement m = now;
+    m.time = poses[i].first;
+    m.p_AB = X_AB.translation();
+    m.R_AB = Eigen::Quaterniond(X_AB.linear());
+    pair->joint.Update(m);
+  }
+  if (reached_rest)
+    pair->p_WChild_first = X_WC_ * (parent.X_CB * poses[start].second.translation());
+  return reached_rest;
+}
+
+void ArticulationEstimator::UpdateJoints(double time) {
+  const std::vector<RigidBodyEstimate>& bodies = bodies_.bodies();
+  for (const RigidBodyEstimate& child : bodies) {
+    if (child.id == 0 || static_cast<int>(child.feature_ids.size()) < options_.min_body_features)
+      continue;
+    for (const RigidBodyEstimate& parent : bodies) {
+      if (parent.id >= child.id) continue;
+      const std::pair<int, int> ids{parent.id, child.id};
+      auto it = pairs_.find(ids);
+      const Eigen::Isometry3d X_PB = parent.X_CB.inverse() * child.X_CB;
+      const Matrix6d covariance = parent.covariance + child.covariance;
+      JointMeasurement measurement;
+      measurement.time = time;
+      measurement.p_AB = X_PB.translation();
+      measurement.R_AB = Eigen::Quaterniond(X_PB.linear());
+      measurement.position_sigma =
+          std::max(options_.min_position_sigma,
+                   std::sqrt(std::max(0.0, covariance.diagonal().tail<3>().sum()) / 3.0));
+      measurement.rotation_sigma =
+          std::max(options_.min_rotation_sigma,
+                   std::sqrt(std::max(0.0, covariance.diagonal().head<3>().sum()) / 3.0));
+      if (it == pairs_.end()) {
+        it = pairs_.emplace(ids, PairState{JointModelEstimator(options_.joints)}).first;
+        PairState& state = it->second;
+        RecordMotionBeforeSegmentation(parent, child, &state);
+        state.p_WChild_first = X_WC_ * (parent.X_CB * state.p_A_first);
+        if (parent.id == 0 && FeedPosesSinceRest(parent, child, measurement, &state)) {
+          // The joint level has seen the motion from rest: nothing to add afterwards.
+          state.has_motion_before_segmentation = false;
+        }
+      }
+      it->second.joint.Update(measurement);
+    }
+  }
+}
+
+JointBelief ArticulationEstimator::ToWorld(int parent_id, int child_id,
+                                           const PairState& pair) const {
+  const JointEstimate estimate = pair.joint.Estimate();
+  Eigen::Isometry3d X_CA = Eigen::Isometry3d::Identity();
+  for (const RigidBodyEstimate& body : bodies_.bodies())
+    if (body.id == parent_id) X_CA = body.X_CB;
+  const Eigen::Isometry3d X_WA = X_WC_ * X_CA;
+  const Eigen::Matrix3d R_WA = X_WA.linear();
+
+  JointBelief belief;
+  belief.parent_body = parent_id;
+  belief.child_body = child_id;
+  belief.probabilities = estimate.probabilities;
+  // A hinge farther than max_revolute_radius from the part cannot be told from a slide over the
+  // motion a mechanism makes (a 0.35 m pull on a 9 m radius bends by 2 mm), so the prior of
+  // articulated furniture gives such a revolute hypothesis to the prismatic one.
+  if (estimate.revolute_valid && estimate.revolute.radius > options_.max_revolute_radius) {
+    belief.probabilities[static_cast<int>(JointType::kPrismatic)] +=
+        belief.probabilities[static_cast<int>(JointType::kRevolute)];
+    belief.probabilities[static_cast<int>(JointType::kRevolute)] = 0.0;
+  }
+  belief.most_probable = static_cast<JointType>(
+      std::max_element(belief.probabilities.begin(), belief.probabilities.end()) -
+      belief.probabilities.begin());
+  belief.entropy = 0.0;
+  for (int m = 0; m < 4; ++m) {
+    const double p = belief.probabilities[m];
+    if (p > 0.0) belief.entropy += -p * std::log(p) + p * estimate.parameter_entropy[m];
+  }
+  belief.num_measurements = estimate.num_measurements;
+  belief.p_WChild_first = pair.p_WChild_first;
+  belief.motion_translation = estimate.motion_translation;
+  belief.motion_rotation = estimate.motion_rotation;
+  // The configuration counts from the first frame the part was seen in, not from its
+  // segmentation (see RecordMotionBeforeSegmentation).
+  const Eigen::Vector3d moved = pair.p_A_segmented - pair.p_A_first;
+  if (estimate.prismatic_valid) {
+    const PrismaticEstimate& p = estimate.prismatic;
+    const double offset = pair.has_motion_before_segmentation ? moved.dot(p.axis) : 0.0;
+    const Eigen::Matrix2d T = TangentChange(R_WA, p.axis);
+    belief.prismatic_valid = true;
+    belief.prismatic_axis_W = R_WA * p.axis;
+    belief.prismatic_axis_covariance = T * p.axis_covariance * T.transpose();
+    belief.prismatic_q = p.q + offset;
+    belief.prismatic_q_std = p.q_std;
+    belief.prismatic_q_min = std::min(0.0, p.q_min + offset);
+    belief.prismatic_q_max = std::max(0.0, p.q_max + offset);
+  }
+  if (estimate.revolute_valid) {
+    const RevoluteEstimate& r = estimate.revolute;
+    double offset = 0.0;
+    if (pair.has_motion_before_segmentation) {
+      // The angle about the axis from the first centroid to the segmented one.
+      const Eigen::Vector3d a = r.axis.normalized();
+      Eigen::Vector3d u1 = pair.p_A_first - r.point, u2 = pair.p_A_segmented - r.point;
+      u1 -= u1.dot(a) * a;
+      u2 -= u2.dot(a) * a;
+      if (u1.norm() > 1e-6 && u2.norm() > 1e-6)
+        offset = std::atan2(a.dot(u1.cross(u2)), u1.dot(u2));
+    }
+    const Eigen::Matrix2d T = TangentChange(R_WA, r.axis);
+    belief.revolute_valid = true;
+    belief.revolute_axis_W = R_WA * r.axis;
+    belief.revolute_axis_covariance = T * r.axis_covariance * T.transpose();
+    belief.revolute_point_W = X_WA * r.point;
+    belief.revolute_point_std = RotateStd(R_WA, r.point_std);
+    belief.revolute_radius = r.radius;
+    belief.revolute_radius_std = r.radius_std;
+    belief.revolute_q = r.q + offset;
+    belief.revolute_q_std = r.q_std;
+    belief.revolute_q_min = std::min(0.0, r.q_min + offset);
+    belief.revolute_q_max = std::max(0.0, r.q_max + offset);
+  }
+  return belief;
+}
+
+Belief ArticulationEstimator::MakeBelief(double time) const {
+  Belief belief;
+  belief.time = time;
+  // Each moving body hangs from the tracked body it is most probably connected to; a tie goes to
+  // the lower id (the environment first), as the kinematic tree grows from the environment.
+  std::map<int, std::pair<int, double>> best_parent;  // child -> (parent, P(connected))
+  std::map<int, int> support;                         // body id -> supporting features now
+  for (const RigidBodyEstimate& body : bodies_.bodies())
+    support[body.id] = static_cast<int>(body.feature_ids.size());
+  // Two moving bodies joined rigidly are one part that the rigid-body level split (features
+  // found late, or an occluding edge): the one with less support is left out of the belief.
+  std::set<int> parts_of_another;
+  for (const auto& [ids, pair] : pairs_) {
+    if (ids.first == 0) continue;
+    const JointEstimate estimate = pair.joint.Estimate();
+    if (estimate.type != JointType::kRigid ||
+        estimate.probabilities[static_cast<int>(JointType::kRigid)] < 0.5)
+      continue;
+    parts_of_another.insert(support[ids.first] >= support[ids.second] ? ids.second : ids.first);
+  }
+  for (const auto& [ids, pair] : pairs_) {
+    // A body that lost its support (a few features left on an edge, or occluded) says nothing
+    // reliable any more; the belief is about the parts seen now.
+    if (support[ids.second] < options_.min_body_features) continue;
+    if (parts_of_another.count(ids.second) || parts_of_another.count(ids.first)) continue;
+    const double connected =
+        1.0 - pair.joint.Estimate().probabilities[static_cast<int>(JointType::kDisconnected)];
+    auto it = best_parent.find(ids.second);
+    if (it == best_parent.end() || connected > it->second.second + 1e-12)
+      best_parent[ids.second] = {ids.first, connected};
+  }
+  for (const auto& [child, parent] : best_parent)
+    belief.joints.push_back(ToWorld(parent.first, child, pairs_.at({parent.first, child})));
+  // The joint the interaction was about comes first: among the parts seen to move (by 2 cm, a
+  // rotation counting as its arc at a door-handle radius), the one with the most support.
+  constexpr double kHandleRadius = 0.4, kMoved = 0.02;
+  auto moved = [&](const JointBelief& joint) {
+    return joint.motion_translation + kHandleRadius * joint.motion_rotation >= kMoved;
+  };
+  std::stable_sort(belief.joints.begin(), belief.joints.end(),
+                   [&](const JointBelief& a, const JointBelief& b) {
+                     if (moved(a) != moved(b)) return moved(a);
+                     return support[a.child_body] > support[b.child_body];
+                   });
+  return belief;
+}
+
+Belief ArticulationEstimator::CurrentBelief() const { return MakeBelief(last_time_); }
+
+}  // namespace ipsim::estimator

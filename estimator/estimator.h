@@ -1,0 +1,120 @@
+#pragma once
+
+/// @file
+/// The multi-level recursive estimator (Martín-Martín and Brock's, the paper's reference [19]):
+/// each RGB-D frame goes through feature tracking, rigid-body tracking and joint-model
+/// estimation, and the joint level's prediction feeds back into the rigid-body level as its
+/// motion model. It sees only what a robot backend delivers (frames and the camera's
+/// calibration), never the simulator's ground truth.
+
+#include <map>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "estimator/belief.h"
+#include "estimator/feature_tracker.h"
+#include "estimator/joint_model_estimator.h"
+#include "estimator/rgbd_view.h"
+#include "estimator/rigid_body_tracker.h"
+
+namespace ipsim::estimator {
+
+/// Options of the whole estimator.
+struct EstimatorOptions {
+  FeatureTrackerOptions features;
+  RigidBodyTrackerOptions bodies;
+  JointModelOptions joints;
+  /// Whether the joint level's prediction of a body's pose is fed back as its motion model.
+  bool feed_back_joint_prediction = true;
+  /// Standard deviations of that fed-back prediction ([ω; v] tangent, rad and m).
+  double prediction_rotation_sigma = 0.02;
+  double prediction_translation_sigma = 0.01;
+  /// Floors of the measurement noise handed to the joint level, whatever the rigid-body
+  /// covariance says (it does not model the depth noise's correlation across features).
+  double min_position_sigma = 0.003;
+  double min_rotation_sigma = 0.03;
+  /// Revolute hypotheses with a larger radius count as prismatic (metres): furniture hinges sit
+  /// within about a metre of where they are pulled.
+  double max_revolute_radius = 2.0;
+  /// A body supported by fewer features than this is tracked but not handed to the joint level.
+  int min_body_features = 6;
+  /// Fewest features, tracked since the same first frame, from whose centroid the motion a body
+  /// made before it was segmented is recovered.
+  int min_first_pose_features = 4;
+};
+
+/// What the estimator knows after one frame.
+struct FrameEstimate {
+  double time = 0.0;
+  int num_features = 0;     ///< Features tracked in the image.
+  int num_features_3d = 0;  ///< Of those, with valid depth.
+  int num_bodies = 0;       ///< Rigid bodies including the static environment.
+  Belief belief;            ///< The belief after this frame (in W).
+  double entropy = 0.0;     ///< belief.Entropy(): every joint's.
+  /// The entropy of the belief's first joint (the one seen moving most), the ordinate of the
+  /// paper's entropy-vs-motion figure; 0 without a joint.
+  double joint_entropy = 0.0;
+  /// The largest motion of the belief's first joint seen so far (translation m, rotation rad):
+  /// the abscissa of the paper's entropy-vs-motion figure.
+  double motion_translation = 0.0;
+  double motion_rotation = 0.0;
+};
+
+/// The estimator, frame by frame. Not copyable (it owns tracking state); one per stream.
+class ArticulationEstimator {
+ public:
+  /// An estimator for frames of `camera`, a static camera at X_WC in the world.
+  ArticulationEstimator(const PinholeCamera& camera, const Eigen::Isometry3d& X_WC,
+                        EstimatorOptions options = {});
+  ArticulationEstimator(const ArticulationEstimator&) = delete;
+  ArticulationEstimator& operator=(const ArticulationEstimator&) = delete;
+
+  /// Processes one frame (times must increase) and returns the estimate after it. A frame of the
+  /// wrong size throws std::invalid_argument; a frame without any valid depth is processed (the
+  /// bodies coast on their motion models) and never produces NaN.
+  FrameEstimate ProcessFrame(const RgbdView& frame);
+
+  /// The belief after the latest frame.
+  Belief CurrentBelief() const;
+
+  /// The rigid bodies tracked now (body 0 is the environment), in the camera frame.
+  const std::vector<RigidBodyEstimate>& bodies() const { return bodies_.bodies(); }
+
+ private:
+  struct PairState {
+    JointModelEstimator joint;
+    Eigen::Vector3d p_WChild_first = Eigen::Vector3d::Zero();
+    /// Centroid, in the parent's frame, of the child's features tracked since their first frame:
+    /// then, and when the child was segmented.
+    bool has_motion_before_segmentation = false;
+    Eigen::Vector3d p_A_first = Eigen::Vector3d::Zero();
+    Eigen::Vector3d p_A_segmented = Eigen::Vector3d::Zero();
+  };
+
+  bool FeedPosesSinceRest(const RigidBodyEstimate& parent, const RigidBodyEstimate& child,
+                          const JointMeasurement& now, PairState* pair) const;
+  void RecordMotionBeforeSegmentation(const RigidBodyEstimate& parent,
+                                      const RigidBodyEstimate& child, PairState* pair) const;
+
+  void UpdateJoints(double time);
+  void FeedBackPredictions(double time);
+  Belief MakeBelief(double time) const;
+  JointBelief ToWorld(int parent, int child, const PairState& pair) const;
+
+  PinholeCamera camera_;
+  Eigen::Isometry3d X_WC_;
+  EstimatorOptions options_;
+  FeatureTracker features_;
+  RigidBodyTracker bodies_;
+  /// The first 3-D position of every feature (in C), to recover the motion a body made before
+  /// it was segmented from the environment.
+  std::map<int, Eigen::Vector3d> first_position_C_;
+  std::map<int, double> first_time_;
+  /// Joint estimators per (parent body id, child body id).
+  std::map<std::pair<int, int>, PairState> pairs_;
+  double last_time_ = -1e300;
+};
+
+}  // namespace ipsim::estimator

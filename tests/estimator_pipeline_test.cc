@@ -1,0 +1,365 @@
+// The whole estimator (features -> rigid bodies -> joints) on rendered RGB-D streams of the
+// shipped cabinet, and on the live simulated robot scenarios drawer_estimate and door_estimate.
+
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "app/estimate.h"
+#include "app/scenario.h"
+#include "estimator/estimator.h"
+#include "estimator/lie.h"
+#include "sensors/depth_noise.h"
+#include "sensors/interaction_log.h"
+#include "sensors/rgbd_renderer.h"
+#include "sensors/room.h"
+#include "sensors/scene_meshes.h"
+#include "tests/test_support.h"
+#include "world/urdf_import.h"
+
+namespace ipsim {
+namespace {
+
+using estimator::ArticulationEstimator;
+using estimator::Belief;
+using estimator::FrameEstimate;
+using estimator::JointBelief;
+using estimator::JointType;
+
+/// A camera at `eye` looking at `target` (z up): the computer-vision frame C in W.
+world::Pose LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  world::Pose X_WC;
+  X_WC.R.col(0) = x;
+  X_WC.R.col(1) = z.cross(x);
+  X_WC.R.col(2) = z;
+  X_WC.p = eye;
+  return X_WC;
+}
+
+/// Renders the shipped cabinet (a drawer and a door) in its room, with its joints at q(t), at
+/// 30 Hz, and runs the estimator over the frames.
+class RenderedCabinet {
+ public:
+  explicit RenderedCabinet(const world::Pose& X_WC, bool noise = true) : X_WC_(X_WC) {
+    const app::Scenario scenario = app::LoadScenario(testing::ScenarioDir() + "/cabinet.yaml");
+    object_ = scenario.object;
+    scene_ = sensors::MakeObjectRenderScene(object_);
+    room_ = sensors::MakeRoomScene();
+    std::vector<sensors::RenderMesh> meshes = scene_.meshes;
+    meshes.insert(meshes.end(), room_.meshes.begin(), room_.meshes.end());
+    renderer_.SetScene(meshes);
+    noise_options_.enabled = noise;
+  }
+
+  int JointIndex(const std::string& name) const { return object_.FindJoint(name); }
+  const world::ArticulatedObject& object() const { return object_; }
+
+  /// Estimates over `frames` frames at 30 Hz with configuration q(t) per joint; `transform`
+  /// may spoil a frame's pixels first.
+  std::vector<FrameEstimate> Run(
+      int frames, const std::function<std::vector<double>(double)>& q,
+      const std::function<void(sensors::RgbdImage*)>& transform = nullptr) {
+    estimator::PinholeCamera camera;
+    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+    X_WC.linear() = X_WC_.R;
+    X_WC.translation() = X_WC_.p;
+    estimator_ = std::make_unique<ArticulationEstimator>(camera, X_WC);
+    std::vector<FrameEstimate> estimates;
+    for (int k = 0; k < frames; ++k) {
+      const double t = k / 30.0;
+      sensors::RgbdImage image = RenderFrame(k, q);
+      if (transform) transform(&image);
+      const estimator::RgbdView view{t, image.width, image.height, image.rgb.data(),
+                                     image.depth_m.data()};
+      estimates.push_back(estimator_->ProcessFrame(view));
+    }
+    return estimates;
+  }
+
+  /// Frame k (at k / 30 s) with configuration q(t) per joint, depth noise as constructed.
+  sensors::RgbdImage RenderFrame(int k, const std::function<std::vector<double>(double)>& q) {
+    const sensors::StructuredLightDepthNoise noise(noise_options_);
+    std::vector<world::Pose> X_WM = scene_.MeshPoses(sensors::LinkPosesAt(object_, q(k / 30.0)));
+    X_WM.insert(X_WM.end(), room_.X_WM.begin(), room_.X_WM.end());
+    sensors::RgbdImage image = renderer_.Render(X_WC_, X_WM);
+    image.depth_m = noise.Apply(std::move(image.depth_m), renderer_.intrinsics(), k);
+    return image;
+  }
+
+  const world::Pose& X_WC() const { return X_WC_; }
+
+  ArticulationEstimator& estimator() { return *estimator_; }
+
+  /// The true axis of joint `j` in W (the shipped cabinet's joints hang from its root).
+  Eigen::Vector3d AxisW(int j) const {
+    const world::Joint& joint = object_.joints[j];
+    return object_.X_WR.R * joint.X_PJ.R * joint.axis_J;
+  }
+  Eigen::Vector3d PointW(int j) const { return object_.X_WR * object_.joints[j].X_PJ.p; }
+
+ private:
+  world::Pose X_WC_;
+  world::ArticulatedObject object_;
+  sensors::ObjectRenderScene scene_;
+  sensors::RoomScene room_;
+  sensors::RgbdRenderer renderer_{sensors::CameraIntrinsics{}};
+  sensors::DepthNoiseOptions noise_options_;
+  std::unique_ptr<ArticulationEstimator> estimator_;
+};
+
+// In front of the cabinet (front face at x = 1), a little to its left and above.
+world::Pose FrontCamera() { return LookAt({0.1, 0.45, 1.25}, {1.0, 0.0, 0.55}); }
+
+double Probability(const JointBelief& joint, JointType type) {
+  return joint.probabilities[static_cast<int>(type)];
+}
+
+void ExpectFinite(const std::vector<FrameEstimate>& estimates) {
+  for (const FrameEstimate& e : estimates) {
+    ASSERT_TRUE(std::isfinite(e.entropy)) << "t = " << e.time;
+    for (const JointBelief& joint : e.belief.joints)
+      for (const double p : joint.probabilities) ASSERT_TRUE(std::isfinite(p)) << "t = " << e.time;
+  }
+}
+
+TEST(EstimatorPipeline, FindsTheDrawerAsPrismaticWithItsAxisAndOpening) {
+  RenderedCabinet cabinet(FrontCamera());
+  const int drawer = cabinet.JointIndex("drawer_slide");
+  const int n = static_cast<int>(cabinet.object().joints.size());
+  // Pulled out 0.3 m at 0.25 m/s after a still start.
+  auto q = [&](double t) {
+    std::vector<double> q(n, 0.0);
+    q[drawer] = std::clamp(0.25 * (t - 0.3), 0.0, 0.3);
+    return q;
+  };
+  const std::vector<FrameEstimate> estimates = cabinet.Run(54, q);
+  ExpectFinite(estimates);
+  const Belief& belief = estimates.back().belief;
+  ASSERT_FALSE(belief.joints.empty());
+  const JointBelief& joint = belief.joints.front();
+  EXPECT_EQ(joint.most_probable, JointType::kPrismatic);
+  EXPECT_GE(Probability(joint, JointType::kPrismatic), 0.95);
+  ASSERT_TRUE(joint.prismatic_valid);
+  const double axis_error =
+      estimator::AngleBetween(joint.prismatic_axis_W, cabinet.AxisW(drawer), true);
+  EXPECT_LE(axis_error * 180.0 / M_PI, 2.0);
+  EXPECT_NEAR(std::abs(joint.prismatic_q), 0.3, 0.05 * 0.3);
+}
+
+TEST(EstimatorPipeline, FindsTheDoorAsRevoluteWithItsHinge) {
+  RenderedCabinet cabinet(LookAt({0.1, 0.8, 0.9}, {1.0, 0.0, 0.3}));
+  const int door = cabinet.JointIndex("door_hinge");
+  const int n = static_cast<int>(cabinet.object().joints.size());
+  auto q = [&](double t) {
+    std::vector<double> q(n, 0.0);
+    q[door] = std::clamp(0.6 * (t - 0.3), 0.0, 0.9);
+    return q;
+  };
+  const std::vector<FrameEstimate> estimates = cabinet.Run(60, q);
+  ExpectFinite(estimates);
+  const Belief& belief = estimates.back().belief;
+  ASSERT_FALSE(belief.joints.empty());
+  const JointBelief& joint = belief.joints.front();
+  EXPECT_EQ(joint.most_probable, JointType::kRevolute);
+  EXPECT_GE(Probability(joint, JointType::kRevolute), 0.95);
+  ASSERT_TRUE(joint.revolute_valid);
+  const Eigen::Vector3d axis_true = cabinet.AxisW(door);
+  EXPECT_LE(estimator::AngleBetween(joint.revolute_axis_W, axis_true, true) * 180.0 / M_PI, 2.0);
+  const Eigen::Vector3d n_axis = joint.revolute_axis_W.normalized();
+  const Eigen::Vector3d d = cabinet.PointW(door) - joint.revolute_point_W;
+  EXPECT_LE((d - d.dot(n_axis) * n_axis).norm(), 0.01);
+  EXPECT_NEAR(std::abs(joint.revolute_q), 0.9, 0.05 * 0.9);
+}
+
+/// Entropy against observed motion (the paper's Fig. 3): once the part has moved `after_m` (the
+/// 5 cm by which rigid is rejected; before, the type posterior moves weight between hypotheses
+/// whose parameter priors differ in breadth), every frame's entropy is at most the one before, give
+/// or take `tolerance` nats for the noise of one frame. Returns the total fall over that stretch.
+double ExpectEntropyFallsWithMotion(const std::vector<FrameEstimate>& estimates, double after_m,
+                                    double tolerance) {
+  double first = NAN, previous = NAN;
+  for (const FrameEstimate& e : estimates) {
+    if (e.belief.joints.empty()) continue;
+    const double motion = e.motion_translation + 0.4 * e.motion_rotation;
+    if (motion < after_m) continue;
+    if (std::isnan(first)) first = e.joint_entropy;
+    if (!std::isnan(previous)) {
+      EXPECT_LE(e.joint_entropy, previous + tolerance) << "t = " << e.time;
+    }
+    previous = e.joint_entropy;
+  }
+  EXPECT_FALSE(std::isnan(first)) << "no frame with " << after_m << " m of motion";
+  return first - previous;
+}
+
+TEST(EstimatorPipeline, EntropyFallsAsTheDrawerOpens) {
+  RenderedCabinet cabinet(FrontCamera());
+  const int drawer = cabinet.JointIndex("drawer_slide");
+  const int n = static_cast<int>(cabinet.object().joints.size());
+  auto q = [&](double t) {
+    std::vector<double> q(n, 0.0);
+    q[drawer] = std::clamp(0.25 * (t - 0.3), 0.0, 0.3);
+    return q;
+  };
+  EXPECT_GT(ExpectEntropyFallsWithMotion(cabinet.Run(54, q), 0.05, 0.05), 1.0);
+}
+
+TEST(EstimatorPipeline, AStillSceneHasNoMovingJoint) {
+  RenderedCabinet cabinet(FrontCamera());
+  const int n = static_cast<int>(cabinet.object().joints.size());
+  const std::vector<FrameEstimate> estimates =
+      cabinet.Run(20, [&](double) { return std::vector<double>(n, 0.0); });
+  ExpectFinite(estimates);
+  EXPECT_GT(estimates.back().num_features, 100);
+  for (const JointBelief& joint : estimates.back().belief.joints)
+    EXPECT_EQ(joint.most_probable, JointType::kRigid);
+  EXPECT_EQ(estimates.back().num_bodies, 1);
+}
+
+TEST(EstimatorPipeline, FramesWithoutDepthProduceNoMotionAndNoNaN) {
+  RenderedCabinet cabinet(FrontCamera());
+  const int drawer = cabinet.JointIndex("drawer_slide");
+  const int n = static_cast<int>(cabinet.object().joints.size());
+  auto q = [&](double t) {
+    std::vector<double> q(n, 0.0);
+    q[drawer] = std::clamp(0.25 * t, 0.0, 0.3);
+    return q;
+  };
+  const std::vector<FrameEstimate> estimates = cabinet.Run(20, q, [](sensors::RgbdImage* image) {
+    std::fill(image->depth_m.begin(), image->depth_m.end(), NAN);
+  });
+  ExpectFinite(estimates);
+  EXPECT_EQ(estimates.back().num_features_3d, 0);
+  EXPECT_TRUE(estimates.back().belief.joints.empty());
+}
+
+TEST(EstimatorPipeline, ACameraThatSeesNothingFindsNothing) {
+  // Looking up at the open side of the room: no surface in view.
+  RenderedCabinet cabinet(LookAt({1.0, 0.0, 1.0}, {-3.0, 0.0, 1.5}));
+  const int n = static_cast<int>(cabinet.object().joints.size());
+  const std::vector<FrameEstimate> estimates =
+      cabinet.Run(10, [&](double t) { return std::vector<double>(n, 0.2 * t); });
+  ExpectFinite(estimates);
+  EXPECT_EQ(estimates.back().num_features, 0);
+  EXPECT_TRUE(estimates.back().belief.joints.empty());
+}
+
+TEST(EstimatorPipeline, TwoMovingPartsGiveTwoJoints) {
+  RenderedCabinet cabinet(LookAt({0.0, 0.5, 1.3}, {1.0, 0.0, 0.5}));
+  const int drawer = cabinet.JointIndex("drawer_slide");
+  const int door = cabinet.JointIndex("door_hinge");
+  const int n = static_cast<int>(cabinet.object().joints.size());
+  auto q = [&](double t) {
+    std::vector<double> q(n, 0.0);
+    q[drawer] = std::clamp(0.2 * (t - 0.2), 0.0, 0.3);
+    q[door] = std::clamp(0.5 * (t - 0.2), 0.0, 0.8);
+    return q;
+  };
+  const std::vector<FrameEstimate> estimates = cabinet.Run(60, q);
+  ExpectFinite(estimates);
+  const Belief& belief = estimates.back().belief;
+  int prismatic = 0, revolute = 0;
+  for (const JointBelief& joint : belief.joints) {
+    if (joint.parent_body != 0) continue;
+    prismatic += joint.most_probable == JointType::kPrismatic;
+    revolute += joint.most_probable == JointType::kRevolute;
+  }
+  EXPECT_GE(prismatic, 1);
+  EXPECT_GE(revolute, 1);
+}
+
+TEST(EstimatorPipeline, RejectsAFrameOfTheWrongSize) {
+  ArticulationEstimator estimator(estimator::PinholeCamera{}, Eigen::Isometry3d::Identity());
+  std::vector<std::uint8_t> rgb(320 * 240 * 3, 0);
+  std::vector<float> depth(320 * 240, 1.0f);
+  EXPECT_THROW(estimator.ProcessFrame({0.0, 320, 240, rgb.data(), depth.data()}),
+               std::invalid_argument);
+}
+
+// A recorded log (as a lab recording converted to the log format would be) through
+// robot::ReplayBackend; a damaged one is estimated up to the damage.
+TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
+  RenderedCabinet cabinet(FrontCamera());
+  const int drawer = cabinet.JointIndex("drawer_slide");
+  const int n = static_cast<int>(cabinet.object().joints.size());
+  auto q = [&](double t) {
+    std::vector<double> q(n, 0.0);
+    q[drawer] = std::clamp(0.25 * (t - 0.2), 0.0, 0.3);
+    return q;
+  };
+  const std::filesystem::path dir = testing::ScratchDir("estimator_log");
+  const std::filesystem::path log = dir / "drawer.log";
+  sensors::LogHeader header;
+  header.X_WC = cabinet.X_WC();
+  header.depth_encoding = sensors::DepthEncoding::kUint16Millimetres;
+  header.metadata = "rendered cabinet drawer, estimator test";
+  constexpr int kFrames = 45;
+  {
+    sensors::LogWriter writer(log, header);
+    for (int k = 0; k < kFrames; ++k) {
+      sensors::RgbdImage image = cabinet.RenderFrame(k, q);
+      writer.Append(sensors::RgbdRecord{k / 30.0, image.width, image.height, std::move(image.rgb),
+                                        std::move(image.depth_m)});
+    }
+    writer.Close();
+  }
+  app::EstimateOptions options;
+  options.frame_rate = 0.0;
+  const app::EstimateResult whole = app::EstimateFromLog(log.string(), options);
+  EXPECT_EQ(static_cast<int>(whole.frames.size()), kFrames);
+  EXPECT_FALSE(whole.evaluation.contains("log_error"));
+  ASSERT_FALSE(whole.belief.joints.empty());
+  EXPECT_EQ(whole.belief.joints.front().most_probable, JointType::kPrismatic);
+  EXPECT_NEAR(std::abs(whole.belief.joints.front().prismatic_q), 0.25 * (44 / 30.0 - 0.2), 0.02);
+
+  // Cut in the middle of a frame: the frames before it are estimated, the damage recorded.
+  std::filesystem::resize_file(log, std::filesystem::file_size(log) * 2 / 3);
+  const app::EstimateResult cut = app::EstimateFromLog(log.string(), options);
+  EXPECT_GT(cut.frames.size(), 20u);
+  EXPECT_LT(cut.frames.size(), whole.frames.size());
+  ASSERT_TRUE(cut.evaluation.contains("log_error"));
+  EXPECT_NE(cut.evaluation["log_error"].get<std::string>().find("offset"), std::string::npos)
+      << cut.evaluation["log_error"];
+
+  // Not a log at all: a clear error, no estimate.
+  testing::WriteFile(dir / "garbage.log", "this is not an interaction log\n");
+  EXPECT_THROW(app::EstimateFromLog((dir / "garbage.log").string(), options),
+               sensors::LogFormatError);
+}
+
+// The live robot scenarios: the robot opens the mechanism, the estimator watches its camera.
+void ExpectAccurate(const nlohmann::json& evaluation, double max_point_error) {
+  SCOPED_TRACE(evaluation.dump(2));
+  EXPECT_TRUE(evaluation.at("type_correct").get<bool>());
+  EXPECT_GE(evaluation.at("type_probability").get<double>(), 0.95);
+  EXPECT_LE(evaluation.at("axis_error_deg").get<double>(), 2.0);
+  EXPECT_LE(evaluation.at("q_error_fraction_of_travel").get<double>(), 0.05);
+  if (max_point_error > 0) {
+    EXPECT_LE(evaluation.at("point_error_m").get<double>(), max_point_error);
+  }
+}
+
+TEST(EstimatorScenario, DrawerOpenedByTheRobotIsEstimated) {
+  const app::Scenario scenario =
+      app::LoadScenario(testing::ScenarioDir() + "/drawer_estimate.yaml");
+  const app::EstimateResult result = app::EstimateFromScenario(scenario, {});
+  ExpectFinite(result.frames);
+  ExpectAccurate(result.evaluation, 0.0);
+  EXPECT_GT(ExpectEntropyFallsWithMotion(result.frames, 0.05, 0.05), 1.0);
+}
+
+TEST(EstimatorScenario, DoorOpenedByTheRobotIsEstimated) {
+  const app::Scenario scenario = app::LoadScenario(testing::ScenarioDir() + "/door_estimate.yaml");
+  const app::EstimateResult result = app::EstimateFromScenario(scenario, {});
+  ExpectFinite(result.frames);
+  ExpectAccurate(result.evaluation, 0.01);
+  EXPECT_GT(ExpectEntropyFallsWithMotion(result.frames, 0.05, 0.05), 1.0);
+}
+
+}  // namespace
+}  // namespace ipsim
