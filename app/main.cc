@@ -15,6 +15,7 @@
 #include "app/estimate_joint.h"
 #include "app/run.h"
 #include "app/scenario.h"
+#include "sensors/interaction_log.h"
 #include "sensors/render_benchmark.h"
 
 namespace {
@@ -150,7 +151,12 @@ int EstimateCommand(const std::string& input, const std::string& out_dir, double
   if (is_scenario) {
     const Scenario scenario = LoadScenario(input);
     name = scenario.name;
-    result = EstimateFromScenario(scenario, options);
+    try {
+      result = EstimateFromScenario(scenario, options);
+    } catch (const std::invalid_argument& e) {  // No robot action or no camera in the scenario.
+      std::cerr << e.what() << "\n";
+      return kExitBadInput;
+    }
   } else {
     result = EstimateFromLog(input, options);
   }
@@ -286,6 +292,9 @@ int main(int argc, char** argv) {
       return RunEstimateJoint(joint_track, joint_options, std::cout, std::cerr);
     }
   } catch (const ScenarioError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const ipsim::sensors::LogFormatError& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {

@@ -154,6 +154,23 @@ TEST(BadScenarioFile, MissingScenarioFile) {
   EXPECT_FALSE(fs::exists(dir / "run"));
 }
 
+TEST(BadEstimateInput, MissingOrCorruptLogIsBadInputWithNoOutput) {
+  const fs::path dir = ScratchDir("bad_estimate_input");
+  WriteFile(dir / "garbage.log", "not an interaction log");
+  for (const char* input : {"absent.log", "garbage.log"}) {
+    SCOPED_TRACE(input);
+    EXPECT_EQ(RunCommand(IpsimBinary() + " estimate " + (dir / input).string() + " --out " +
+                         (dir / "estimate").string() + " 2> /dev/null"),
+              2);
+    EXPECT_FALSE(fs::exists(dir / "estimate"));
+  }
+  // A mechanism scenario has no camera to estimate from: bad input too.
+  EXPECT_EQ(RunCommand(IpsimBinary() + " estimate " + ipsim::testing::ScenarioDir() +
+                       "/drawer.yaml --out " + (dir / "estimate").string() + " 2> /dev/null"),
+            2);
+  EXPECT_FALSE(fs::exists(dir / "estimate"));
+}
+
 TEST(DivergingSimulation, IsRecordedWithItsOutputs) {
   const fs::path dir = ScratchDir("diverging");
   // 1e9 N on 2 kg: the kinetic energy blows through any physical bound within milliseconds.

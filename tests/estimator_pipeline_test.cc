@@ -281,6 +281,55 @@ TEST(EstimatorPipeline, RejectsAFrameOfTheWrongSize) {
                std::invalid_argument);
 }
 
+// Objects sampled from a belief, as the selector will: types in proportion to their
+// probabilities, axes spread as their covariance says, the same samples for the same seed.
+TEST(BeliefSampling, DrawsTypesAndAxesAsTheBeliefSays) {
+  JointBelief joint;
+  joint.probabilities = {0.1, 0.6, 0.3, 0.0};
+  joint.prismatic_valid = joint.revolute_valid = true;
+  joint.prismatic_axis_W = Eigen::Vector3d(-1, 0, 0);
+  joint.prismatic_axis_covariance = Eigen::Matrix2d::Identity() * std::pow(0.02, 2);
+  joint.prismatic_q = 0.3;
+  joint.prismatic_q_std = 0.01;
+  joint.revolute_axis_W = Eigen::Vector3d(0, 0, 1);
+  joint.revolute_axis_covariance = Eigen::Matrix2d::Identity() * std::pow(0.05, 2);
+  joint.revolute_point_W = Eigen::Vector3d(1.0, 0.25, 0.4);
+  joint.revolute_point_std = Eigen::Vector3d::Constant(0.01);
+  world::SplitMix64 rng(7), same(7);
+  std::array<int, 4> counts{};
+  double prismatic_angle2 = 0.0;
+  int prismatic = 0;
+  constexpr int kSamples = 4000;
+  for (int k = 0; k < kSamples; ++k) {
+    const estimator::JointSample sample = estimator::SampleJoint(joint, rng);
+    const estimator::JointSample again = estimator::SampleJoint(joint, same);
+    ASSERT_EQ(sample.type, again.type);
+    ++counts[static_cast<int>(sample.type)];
+    if (sample.type == JointType::kRigid) {
+      EXPECT_FALSE(sample.joint.has_value());
+    }
+    if (sample.type == JointType::kPrismatic) {
+      ASSERT_TRUE(sample.joint.has_value());
+      EXPECT_EQ(sample.joint->axis_J, again.joint->axis_J);
+      EXPECT_EQ(sample.joint->type, world::JointType::kPrismatic);
+      const double angle =
+          estimator::AngleBetween(sample.joint->axis_J, joint.prismatic_axis_W, false);
+      prismatic_angle2 += angle * angle;
+      ++prismatic;
+    }
+    if (sample.type == JointType::kRevolute) {
+      ASSERT_TRUE(sample.joint.has_value());
+      EXPECT_NEAR(sample.joint->X_PJ.p.x(), 1.0, 0.06);
+    }
+  }
+  EXPECT_NEAR(counts[0] / double(kSamples), 0.1, 0.02);
+  EXPECT_NEAR(counts[1] / double(kSamples), 0.6, 0.03);
+  EXPECT_NEAR(counts[2] / double(kSamples), 0.3, 0.03);
+  EXPECT_EQ(counts[3], 0);
+  // The angle of a 2-D isotropic tangent draw of σ = 0.02 has E[angle²] = 2σ².
+  EXPECT_NEAR(std::sqrt(prismatic_angle2 / prismatic), 0.02 * std::sqrt(2.0), 0.003);
+}
+
 // A recorded log (as a lab recording converted to the log format would be) through
 // robot::ReplayBackend; a damaged one is estimated up to the damage.
 TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
