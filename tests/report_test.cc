@@ -277,5 +277,28 @@ TEST_F(ReportTest, UnwritablePathIsAnError) {
   EXPECT_THROW(WriteReport(path, input_), std::runtime_error);
 }
 
+TEST(ReportXyFigure, PlotsAgainstItsOwnAbscissaWithItsLabels) {
+  const fs::path dir = fs::temp_directory_path() / "ipsim_report_xy";
+  fs::create_directories(dir);
+  ReportInput input;
+  input.title = "estimate";
+  world::TimeSeries entropy;
+  entropy.columns = {"motion", "entropy"};
+  for (int k = 0; k < 20; ++k) entropy.rows.push_back({0.01 * k, 3.0 - 0.4 * k});
+  input.xy_figures.push_back({"Entropy against motion", "motion [m]", "entropy [nats]", entropy});
+  const std::string path = (dir / "report.html").string();
+  WriteReport(path, input);
+  std::ifstream file(path, std::ios::binary);
+  const std::string html((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  fs::remove_all(dir);
+  EXPECT_EQ(CountOccurrences(html, "<svg"), 1u);
+  EXPECT_NE(html.find("Entropy against motion"), std::string::npos);
+  EXPECT_NE(html.find(">motion [m]<"), std::string::npos);
+  EXPECT_NE(html.find(">entropy [nats]<"), std::string::npos);
+  EXPECT_NE(html.find("aria-label=\"Entropy against motion against motion [m]\""),
+            std::string::npos);
+  EXPECT_EQ(html.find("time t [s]"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace ipsim::app
