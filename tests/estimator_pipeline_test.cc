@@ -209,6 +209,28 @@ TEST(EstimatorPipeline, EntropyFallsAsTheDrawerOpens) {
   EXPECT_GT(ExpectEntropyFallsWithMotion(cabinet.Run(54, q), 0.05, 0.05), 1.0);
 }
 
+TEST(EstimatorPipeline, IsDeterministic) {
+  RenderedCabinet cabinet(FrontCamera());
+  const int drawer = cabinet.JointIndex("drawer_slide");
+  const int n = static_cast<int>(cabinet.object().joints.size());
+  auto q = [&](double t) {
+    std::vector<double> q(n, 0.0);
+    q[drawer] = std::clamp(0.25 * (t - 0.1), 0.0, 0.3);
+    return q;
+  };
+  const std::vector<FrameEstimate> first = cabinet.Run(25, q);
+  const std::vector<FrameEstimate> second = cabinet.Run(25, q);
+  ASSERT_EQ(first.size(), second.size());
+  for (size_t k = 0; k < first.size(); ++k) {
+    EXPECT_EQ(first[k].num_features, second[k].num_features);
+    EXPECT_EQ(first[k].num_bodies, second[k].num_bodies);
+    EXPECT_EQ(first[k].entropy, second[k].entropy) << "frame " << k;
+    ASSERT_EQ(first[k].belief.joints.size(), second[k].belief.joints.size());
+    for (size_t j = 0; j < first[k].belief.joints.size(); ++j)
+      EXPECT_EQ(first[k].belief.joints[j].probabilities, second[k].belief.joints[j].probabilities);
+  }
+}
+
 TEST(EstimatorPipeline, AStillSceneHasNoMovingJoint) {
   RenderedCabinet cabinet(FrontCamera());
   const int n = static_cast<int>(cabinet.object().joints.size());
