@@ -246,6 +246,9 @@ void WriteEstimate(const EstimateResult& result, const std::string& out_dir) {
                        "p_rigid", "p_prismatic",   "p_revolute", "p_disconnected"};
   world::TimeSeries entropy_motion;
   entropy_motion.columns = {"motion", "entropy"};
+  // Every estimate starts from the same prior belief (the paper's Fig. 3 starts there too): the
+  // joint level's before any measurement.
+  entropy_motion.rows.push_back({0.0, estimator::JointModelEstimator().Estimate().entropy});
   for (const estimator::FrameEstimate& frame : result.frames) {
     std::array<double, 4> p{1.0, 0.0, 0.0, 0.0};
     if (!frame.belief.joints.empty()) p = frame.belief.joints.front().probabilities;

@@ -388,6 +388,16 @@ TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
   EXPECT_EQ(whole.belief.joints.front().most_probable, JointType::kPrismatic);
   EXPECT_NEAR(std::abs(whole.belief.joints.front().prismatic_q), 0.25 * (44 / 30.0 - 0.2), 0.02);
 
+  // The output directory: per-frame CSV, the belief, the entropy against motion from the prior.
+  app::WriteEstimate(whole, (dir / "estimate").string());
+  for (const char* file : {"estimate.csv", "belief.json", "entropy_motion.csv", "report.html"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "estimate" / file)) << file;
+  const nlohmann::json belief =
+      nlohmann::json::parse(testing::ReadFile(dir / "estimate" / "belief.json"));
+  EXPECT_EQ(belief["joints"][0]["type"], "prismatic");
+  const std::string entropy_motion = testing::ReadFile(dir / "estimate" / "entropy_motion.csv");
+  EXPECT_EQ(entropy_motion.rfind("motion,entropy\n0,", 0), 0u) << entropy_motion.substr(0, 80);
+
   // Cut in the middle of a frame: the frames before it are estimated, the damage recorded.
   std::filesystem::resize_file(log, std::filesystem::file_size(log) * 2 / 3);
   const app::EstimateResult cut = app::EstimateFromLog(log.string(), options);
