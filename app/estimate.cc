@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 
 #include "app/csv.h"
@@ -122,6 +123,17 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
     throw std::runtime_error(path + ": the log holds no RGB-D frames");
   estimator::ArticulationEstimator estimator(ToPinhole(camera.intrinsics), camera.X_WC,
                                              options.estimator);
+  std::unique_ptr<robot::RobotSelfFilter> self_filter;
+  if (options.recorded_robot) {
+    world::ArticulatedObject arm = world::ReadUrdf(options.recorded_robot->arm_urdf);
+    arm.X_WR = options.recorded_robot->X_WA;
+    if (static_cast<int>(arm.MovableJoints().size()) != backend.num_arm_joints())
+      throw std::invalid_argument(
+          path + ": the log's arm has " + std::to_string(backend.num_arm_joints()) +
+          " joints, the robot given " + std::to_string(arm.MovableJoints().size()));
+    self_filter = std::make_unique<robot::RobotSelfFilter>(arm, options.recorded_robot->flange_link,
+                                                           options.recorded_robot->X_FH, camera);
+  }
   EstimateResult result;
   result.source = path;
   const double period = options.frame_rate > 0.0 ? 1.0 / options.frame_rate : 0.0;
@@ -136,7 +148,15 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
     }
     const std::optional<robot::RgbdFrame> frame = backend.GetRgbdFrame();
     if (!frame || (!result.frames.empty() && frame->time <= result.frames.back().time)) continue;
-    result.frames.push_back(estimator.ProcessFrame(ToView(*frame)));
+    std::vector<std::uint8_t> robot_pixels;
+    if (self_filter) {
+      try {
+        robot_pixels = self_filter->Mask(backend.GetArmState().q, *frame);
+      } catch (const robot::BackendError&) {
+        // No arm state recorded yet: nothing to mask the arm from.
+      }
+    }
+    result.frames.push_back(estimator.ProcessFrame(ToView(*frame, &robot_pixels)));
     next_time = frame->time + period;
   }
   if (backend.log_error() && !result.evaluation.contains("log_error"))

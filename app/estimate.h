@@ -13,6 +13,7 @@
 
 #include "app/scenario.h"
 #include "estimator/estimator.h"
+#include "robot/sim_backend.h"
 
 namespace ipsim::app {
 
@@ -25,6 +26,10 @@ struct EstimateOptions {
   /// Whether a live scenario masks the robot's own pixels (robot::RobotSelfFilter) before the
   /// estimator sees a frame.
   bool self_filter = true;
+  /// The robot that recorded a log (its arm, base pose, flange and hand mount): when set, its
+  /// pixels are masked from the log's arm states, as in a live run. A log does not say which
+  /// robot recorded it.
+  std::optional<robot::SimRobotDescription> recorded_robot;
 };
 
 /// The estimator's output over a stream, plus (for a simulated scenario only) how it compares
@@ -39,9 +44,10 @@ struct EstimateResult {
 };
 
 /// Runs the estimator over the RGB-D frames of the interaction log at `path` (read through
-/// robot::ReplayBackend). Throws sensors::LogFormatError if the log's header is unreadable and
-/// std::runtime_error if the log has no camera frames; a log damaged later is estimated up to
-/// the damage (recorded in the result's evaluation as {"log_error": ...}).
+/// robot::ReplayBackend), with the robot's pixels masked when options.recorded_robot is set. Throws
+/// sensors::LogFormatError if the log's header is unreadable and std::runtime_error if the log has
+/// no camera frames; a log damaged later is estimated up to the damage (recorded in the result's
+/// evaluation as {"log_error": ...}).
 EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& options);
 
 /// Runs the scenario's robot action on the simulated robot and the estimator on its camera

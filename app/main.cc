@@ -137,9 +137,18 @@ int BenchRenderCommand(bool json, int frames) {
 }
 
 /// `ipsim estimate`: a recorded log, or a scenario simulated live, through the estimator.
-int EstimateCommand(const std::string& input, const std::string& out_dir, double frame_rate) {
+int EstimateCommand(const std::string& input, const std::string& out_dir, double frame_rate,
+                    const std::string& robot_scenario) {
   EstimateOptions options;
   options.frame_rate = frame_rate;
+  if (!robot_scenario.empty()) {
+    const Scenario with_robot = LoadScenario(robot_scenario);
+    if (!with_robot.robot_action) {
+      std::cerr << robot_scenario << ": --robot needs a scenario with world.robot\n";
+      return kExitBadInput;
+    }
+    options.recorded_robot = with_robot.robot_action->robot;
+  }
   const bool is_scenario =
       fs::path(input).extension() == ".yaml" || fs::path(input).extension() == ".yml";
   if (!fs::exists(input)) {
@@ -263,6 +272,9 @@ int main(int argc, char** argv) {
                        "Output directory (default: runs/<scenario or log name>-estimate)");
   estimate->add_option("--rate", estimate_rate, "Frames per second to estimate (0: every frame)")
       ->check(CLI::NonNegativeNumber);
+  std::string estimate_robot;
+  estimate->add_option("--robot", estimate_robot,
+                       "For a log: a scenario whose world.robot recorded it, to mask the arm");
 
   // `ipsim estimate-joint TRACK`: the joint-model level alone on a track file.
   std::string joint_track;
@@ -286,7 +298,8 @@ int main(int argc, char** argv) {
     if (*bench_simulate) return BenchSimulateCommand(json, actions);
     if (*bench_render) return BenchRenderCommand(json, frames);
     if (*bench_estimate) return BenchEstimateCommand(json, estimate_frames);
-    if (*estimate) return EstimateCommand(estimate_input, estimate_out, estimate_rate);
+    if (*estimate)
+      return EstimateCommand(estimate_input, estimate_out, estimate_rate, estimate_robot);
     if (*estimate_joint) {
       if (estimate_joint->count("--sigma")) joint_options.position_sigma = joint_sigma;
       return RunEstimateJoint(joint_track, joint_options, std::cout, std::cerr);

@@ -164,6 +164,11 @@ TEST(BadEstimateInput, MissingOrCorruptLogIsBadInputWithNoOutput) {
               2);
     EXPECT_FALSE(fs::exists(dir / "estimate"));
   }
+  // --robot names a scenario without a robot: bad input.
+  EXPECT_EQ(RunCommand(IpsimBinary() + " estimate " + (dir / "garbage.log").string() + " --robot " +
+                       ipsim::testing::ScenarioDir() + "/drawer.yaml --out " +
+                       (dir / "estimate").string() + " 2> /dev/null"),
+            2);
   // A mechanism scenario has no camera to estimate from: bad input too.
   EXPECT_EQ(RunCommand(IpsimBinary() + " estimate " + ipsim::testing::ScenarioDir() +
                        "/drawer.yaml --out " + (dir / "estimate").string() + " 2> /dev/null"),

@@ -12,6 +12,7 @@
 #include "app/scenario.h"
 #include "estimator/estimator.h"
 #include "estimator/lie.h"
+#include "robot/self_filter.h"
 #include "sensors/depth_noise.h"
 #include "sensors/interaction_log.h"
 #include "sensors/rgbd_renderer.h"
@@ -370,9 +371,17 @@ TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
   header.depth_encoding = sensors::DepthEncoding::kUint16Millimetres;
   header.metadata = "rendered cabinet drawer, estimator test";
   constexpr int kFrames = 45;
+  // The arm's recorded state: drawer_estimate's robot reaching towards the cabinet.
+  const app::Scenario with_robot =
+      app::LoadScenario(testing::ScenarioDir() + "/drawer_estimate.yaml");
+  const robot::SimRobotDescription& recorder = with_robot.robot_action->robot;
+  Eigen::VectorXd reaching(7);
+  reaching << 0.0, 1.0, 0.0, 0.5, 0.0, 0.0, 0.0;
   {
     sensors::LogWriter writer(log, header);
     for (int k = 0; k < kFrames; ++k) {
+      const Eigen::VectorXd zero = Eigen::VectorXd::Zero(7);
+      writer.Append(sensors::ArmStateRecord{k / 30.0, reaching, zero, zero});
       sensors::RgbdImage image = cabinet.RenderFrame(k, q);
       writer.Append(sensors::RgbdRecord{k / 30.0, image.width, image.height, std::move(image.rgb),
                                         std::move(image.depth_m)});
@@ -387,6 +396,31 @@ TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
   ASSERT_FALSE(whole.belief.joints.empty());
   EXPECT_EQ(whole.belief.joints.front().most_probable, JointType::kPrismatic);
   EXPECT_NEAR(std::abs(whole.belief.joints.front().prismatic_q), 0.25 * (44 / 30.0 - 0.2), 0.02);
+
+  // Told which robot recorded the log, the estimator masks where its arm stands (drawn nowhere
+  // here: about a tenth of the view is given up) and still finds the drawer.
+  app::EstimateOptions masked = options;
+  masked.recorded_robot = recorder;
+  const app::EstimateResult filtered = app::EstimateFromLog(log.string(), masked);
+  {
+    world::ArticulatedObject arm = world::ReadUrdf(recorder.arm_urdf);
+    arm.X_WR = recorder.X_WA;
+    robot::CameraCalibration calibration;
+    calibration.X_WC.linear() = cabinet.X_WC().R;
+    calibration.X_WC.translation() = cabinet.X_WC().p;
+    robot::RobotSelfFilter filter(arm, recorder.flange_link, recorder.X_FH, calibration);
+    sensors::RgbdImage image = cabinet.RenderFrame(0, q);
+    const std::vector<std::uint8_t> mask = filter.Mask(
+        reaching, robot::RgbdFrame{0.0, image.width, image.height, image.rgb, image.depth_m});
+    EXPECT_GT(std::count(mask.begin(), mask.end(), 1), static_cast<long>(mask.size() / 20));
+  }
+  ASSERT_EQ(filtered.frames.size(), whole.frames.size());
+  int differ = 0;
+  for (size_t k = 0; k < whole.frames.size(); ++k)
+    differ += filtered.frames[k].num_features_3d != whole.frames[k].num_features_3d;
+  EXPECT_GT(differ, 0);
+  ASSERT_FALSE(filtered.belief.joints.empty());
+  EXPECT_EQ(filtered.belief.joints.front().most_probable, JointType::kPrismatic);
 
   // The output directory: per-frame CSV, the belief, the entropy against motion from the prior.
   app::WriteEstimate(whole, (dir / "estimate").string());
