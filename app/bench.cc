@@ -185,17 +185,10 @@ EstimatorBenchmark BenchEstimate(int frames) {
     stream.push_back(std::move(frame));
   }
 
-  estimator::PinholeCamera pinhole;
-  pinhole.width = camera.intrinsics.width;
-  pinhole.height = camera.intrinsics.height;
-  pinhole.fx = camera.intrinsics.fx;
-  pinhole.fy = camera.intrinsics.fy;
-  pinhole.cx = camera.intrinsics.cx;
-  pinhole.cy = camera.intrinsics.cy;
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   X_WC.linear() = camera.X_WC.R;
   X_WC.translation() = camera.X_WC.p;
-  estimator::ArticulationEstimator estimator(pinhole, X_WC);
+  estimator::ArticulationEstimator estimator(ToPinhole(camera.intrinsics), X_WC);
   EstimatorBenchmark bench;
   bench.frames = frames;
   const auto start = std::chrono::steady_clock::now();

@@ -2,12 +2,12 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <stdexcept>
 
 #include "app/csv.h"
 #include "app/report.h"
+#include "app/run.h"
 #include "estimator/lie.h"
 #include "robot/action_executor.h"
 #include "robot/replay_backend.h"
@@ -21,17 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using estimator::JointType;
-
-estimator::PinholeCamera ToPinhole(const sensors::CameraIntrinsics& intrinsics) {
-  estimator::PinholeCamera camera;
-  camera.width = intrinsics.width;
-  camera.height = intrinsics.height;
-  camera.fx = intrinsics.fx;
-  camera.fy = intrinsics.fy;
-  camera.cx = intrinsics.cx;
-  camera.cy = intrinsics.cy;
-  return camera;
-}
 
 estimator::RgbdView ToView(const robot::RgbdFrame& frame,
                            const std::vector<std::uint8_t>* ignore = nullptr) {
@@ -50,6 +39,22 @@ robot::CameraCalibration RequireCamera(const robot::Backend& backend, const std:
   const std::optional<robot::CameraCalibration> calibration = backend.GetCameraCalibration();
   if (!calibration) throw std::runtime_error(source + ": the robot has no camera to estimate from");
   return *calibration;
+}
+
+/// The self-filter of `robot` seen by `camera`; throws std::invalid_argument naming `source` if
+/// the robot's arm has not `num_arm_joints` joints (those of the arm states it will be fed).
+std::unique_ptr<robot::RobotSelfFilter> MakeSelfFilter(const robot::SimRobotDescription& robot,
+                                                       const robot::CameraCalibration& camera,
+                                                       int num_arm_joints,
+                                                       const std::string& source) {
+  world::ArticulatedObject arm = world::ReadUrdf(robot.arm_urdf);
+  arm.X_WR = robot.X_WA;
+  const int joints = static_cast<int>(arm.MovableJoints().size());
+  if (joints != num_arm_joints)
+    throw std::invalid_argument(source + ": the recorded arm has " +
+                                std::to_string(num_arm_joints) + " joints, the robot given " +
+                                std::to_string(joints));
+  return std::make_unique<robot::RobotSelfFilter>(arm, robot.flange_link, robot.X_FH, camera);
 }
 
 /// Scores a belief's first joint against the scenario's true joint. Only the command line sees
@@ -108,13 +113,18 @@ nlohmann::json Evaluate(const Scenario& scenario, int joint_index,
 
 nlohmann::json Vector(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-void WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-}
-
 }  // namespace
+
+estimator::PinholeCamera ToPinhole(const sensors::CameraIntrinsics& intrinsics) {
+  estimator::PinholeCamera camera;
+  camera.width = intrinsics.width;
+  camera.height = intrinsics.height;
+  camera.fx = intrinsics.fx;
+  camera.fy = intrinsics.fy;
+  camera.cx = intrinsics.cx;
+  camera.cy = intrinsics.cy;
+  return camera;
+}
 
 EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& options) {
   robot::ReplayBackend backend{fs::path(path)};
@@ -123,17 +133,10 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
     throw std::runtime_error(path + ": the log holds no RGB-D frames");
   estimator::ArticulationEstimator estimator(ToPinhole(camera.intrinsics), camera.X_WC,
                                              options.estimator);
-  std::unique_ptr<robot::RobotSelfFilter> self_filter;
-  if (options.recorded_robot) {
-    world::ArticulatedObject arm = world::ReadUrdf(options.recorded_robot->arm_urdf);
-    arm.X_WR = options.recorded_robot->X_WA;
-    if (static_cast<int>(arm.MovableJoints().size()) != backend.num_arm_joints())
-      throw std::invalid_argument(
-          path + ": the log's arm has " + std::to_string(backend.num_arm_joints()) +
-          " joints, the robot given " + std::to_string(arm.MovableJoints().size()));
-    self_filter = std::make_unique<robot::RobotSelfFilter>(arm, options.recorded_robot->flange_link,
-                                                           options.recorded_robot->X_FH, camera);
-  }
+  const std::unique_ptr<robot::RobotSelfFilter> self_filter =
+      options.recorded_robot
+          ? MakeSelfFilter(*options.recorded_robot, camera, backend.num_arm_joints(), path)
+          : nullptr;
   EstimateResult result;
   result.source = path;
   const double period = options.frame_rate > 0.0 ? 1.0 / options.frame_rate : 0.0;
@@ -172,22 +175,17 @@ EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOpti
   if (!task.robot.camera)
     throw std::invalid_argument(scenario.source_file + ": estimation needs world.camera");
   robot::SimBackend backend(scenario.object, task.robot, scenario.simulation);
-  const world::ArticulatedObject arm = world::ReadUrdf(task.robot.arm_urdf);
-  const robot::ArmKinematics kinematics(arm, arm.links.at(0).name, task.robot.flange_link);
-  // The demonstration's action is scripted from the true joint; the estimator sees its frames only.
-  robot::JointBelief action_belief = robot::GroundTruthBelief(scenario.object, task.joint_index);
-  if (task.observed_range) {
-    action_belief.range_lower = task.observed_range->first;
-    action_belief.range_upper = task.observed_range->second;
-  }
-  const world::HandCommand plan = robot::PlanAction(task.action, action_belief, task.timing);
+  const robot::ArmKinematics kinematics = ScenarioArmKinematics(task);
+  // The action is scripted from the true joint; the estimator sees its frames only.
+  const world::HandCommand plan = PlanScriptedAction(scenario);
   const robot::CameraCalibration camera = RequireCamera(backend, scenario.source_file);
   estimator::ArticulationEstimator estimator(ToPinhole(camera.intrinsics), camera.X_WC,
                                              options.estimator);
   // The robot's own pixels are masked from its measured joint angles, as on the real robot.
-  world::ArticulatedObject arm_in_world = arm;
-  arm_in_world.X_WR = task.robot.X_WA;
-  robot::RobotSelfFilter self_filter(arm_in_world, task.robot.flange_link, task.robot.X_FH, camera);
+  const std::unique_ptr<robot::RobotSelfFilter> self_filter =
+      options.self_filter
+          ? MakeSelfFilter(task.robot, camera, backend.num_arm_joints(), scenario.source_file)
+          : nullptr;
   EstimateResult result;
   result.source = scenario.source_file;
   const double period = options.frame_rate > 0.0 ? 1.0 / options.frame_rate : 0.0;
@@ -201,8 +199,8 @@ EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOpti
         next_time += period;
         if (const std::optional<robot::RgbdFrame> frame = backend.GetRgbdFrame()) {
           const std::vector<std::uint8_t> robot_pixels =
-              options.self_filter ? self_filter.Mask(backend.GetArmState().q, *frame)
-                                  : std::vector<std::uint8_t>{};
+              self_filter ? self_filter->Mask(backend.GetArmState().q, *frame)
+                          : std::vector<std::uint8_t>{};
           result.frames.push_back(estimator.ProcessFrame(ToView(*frame, &robot_pixels)));
         }
       });
@@ -281,18 +279,14 @@ void WriteEstimate(const EstimateResult& result, const std::string& out_dir) {
           {frame.motion_translation + 0.4 * frame.motion_rotation, frame.joint_entropy});
   }
 
-  const fs::path target = fs::absolute(fs::path(out_dir)).lexically_normal();
-  const fs::path staging = target.parent_path() / ("." + target.filename().string() + ".partial");
-  fs::remove_all(staging);
-  fs::create_directories(staging);
-  try {
+  WriteDirectoryAtomically(out_dir, [&](const fs::path& staging) {
     WriteCsv((staging / "estimate.csv").string(), per_frame);
     WriteCsv((staging / "entropy_motion.csv").string(), entropy_motion);
     nlohmann::json belief = ToJson(result.belief);
     belief["source"] = result.source;
     belief["frames"] = result.frames.size();
     if (!result.evaluation.is_null()) belief["evaluation"] = result.evaluation;
-    WriteText(staging / "belief.json", belief.dump(2) + "\n");
+    WriteTextFile(staging / "belief.json", belief.dump(2) + "\n");
     ReportInput report;
     report.title = "estimate: " + fs::path(result.source).filename().string();
     report.summary = &belief;
@@ -301,13 +295,7 @@ void WriteEstimate(const EstimateResult& result, const std::string& out_dir) {
                                  "motion [m, rotation counted as its arc at 0.4 m]",
                                  "entropy [nats]", entropy_motion});
     WriteReport((staging / "report.html").string(), report);
-    fs::remove_all(target);
-    fs::rename(staging, target);
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove_all(staging, ignored);
-    throw;
-  }
+  });
 }
 
 }  // namespace ipsim::app

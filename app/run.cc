@@ -18,12 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-}
-
 /// A fresh folder next to `target` whose name cannot collide with another run's.
 fs::path TemporarySibling(const fs::path& target) {
   const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
@@ -45,6 +39,43 @@ nlohmann::json OptionalTime(const std::optional<double>& t) {
 }
 
 }  // namespace
+
+fs::path WriteDirectoryAtomically(const std::string& out_dir,
+                                  const std::function<void(const fs::path&)>& write) {
+  const fs::path target = fs::absolute(fs::path(out_dir)).lexically_normal();
+  const fs::path staging = TemporarySibling(target);
+  try {
+    write(staging);
+    fs::remove_all(target);
+    fs::rename(staging, target);
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove_all(staging, ignored);
+    throw;
+  }
+  return target;
+}
+
+void WriteTextFile(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+robot::ArmKinematics ScenarioArmKinematics(const RobotAction& task) {
+  const world::ArticulatedObject arm = world::ReadUrdf(task.robot.arm_urdf);
+  return robot::ArmKinematics(arm, arm.links.at(0).name, task.robot.flange_link);
+}
+
+world::HandCommand PlanScriptedAction(const Scenario& scenario) {
+  const RobotAction& task = *scenario.robot_action;
+  robot::JointBelief belief = robot::GroundTruthBelief(scenario.object, task.joint_index);
+  if (task.observed_range) {
+    belief.range_lower = task.observed_range->first;
+    belief.range_upper = task.observed_range->second;
+  }
+  return robot::PlanAction(task.action, belief, task.timing);
+}
 
 nlohmann::json MakeSummary(const Scenario& scenario, const RunOutcome& outcome) {
   const world::SimulationResult& result = outcome.result;
@@ -112,15 +143,8 @@ void RunRobotAction(const Scenario& scenario, RunOutcome* outcome,
   robot::SimBackend backend(scenario.object, task.robot, scenario.simulation);
   robot::RecordingBackend recorder(backend, "ipsim run: scenario " + scenario.name + ", seed " +
                                                 std::to_string(scenario.seed) + ", simulated");
-  const robot::ArmKinematics kinematics(world::ReadUrdf(task.robot.arm_urdf),
-                                        world::ReadUrdf(task.robot.arm_urdf).links.at(0).name,
-                                        task.robot.flange_link);
-  robot::JointBelief belief = robot::GroundTruthBelief(scenario.object, task.joint_index);
-  if (task.observed_range) {
-    belief.range_lower = task.observed_range->first;
-    belief.range_upper = task.observed_range->second;
-  }
-  const world::HandCommand plan = robot::PlanAction(task.action, belief, task.timing);
+  const robot::ArmKinematics kinematics = ScenarioArmKinematics(task);
+  const world::HandCommand plan = PlanScriptedAction(scenario);
   std::vector<std::vector<double>> object_rows;
   double next_progress = 1.0;
   const double frame_period =
@@ -180,12 +204,10 @@ RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
   const std::vector<sensors::RgbdRecord>& frames = log ? log->rgbd_frames : no_frames;
   if (!frames.empty()) outcome.summary["frames"] = frames.size();
 
-  const fs::path target = fs::absolute(fs::path(out_dir)).lexically_normal();
-  const fs::path staging = TemporarySibling(target);
-  try {
+  const fs::path target = WriteDirectoryAtomically(out_dir, [&](const fs::path& staging) {
     const std::string resolved = ToResolvedYaml(scenario);
-    WriteText(staging / "scenario.resolved.yaml", resolved);
-    WriteText(staging / "summary.json", outcome.summary.dump(2) + "\n");
+    WriteTextFile(staging / "scenario.resolved.yaml", resolved);
+    WriteTextFile(staging / "summary.json", outcome.summary.dump(2) + "\n");
     if (!frames.empty()) {
       fs::create_directories(staging / "frames");
       for (size_t k = 0; k < frames.size(); ++k) {
@@ -209,13 +231,7 @@ RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
       report.series = &outcome.result.series;
       WriteReport((staging / "report.html").string(), report);
     }
-    fs::remove_all(target);
-    fs::rename(staging, target);
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove_all(staging, ignored);
-    throw;
-  }
+  });
   outcome.run_dir = target.string();
   return outcome;
 }

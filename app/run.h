@@ -3,6 +3,8 @@
 /// @file
 /// Running a scenario into a run directory, and the golden-file workflow built on it.
 
+#include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -10,6 +12,7 @@
 
 #include "app/golden.h"
 #include "app/scenario.h"
+#include "robot/wam_kinematics.h"
 #include "world/simulation.h"
 
 namespace ipsim::app {
@@ -38,6 +41,22 @@ nlohmann::json MakeSummary(const Scenario& scenario, const RunOutcome& outcome);
 /// "diverged").
 RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
                        const world::ProgressCallback& progress = nullptr);
+
+/// Writes the output directory `out_dir` all at once: `write` fills a fresh sibling folder, which
+/// then replaces `out_dir`; if `write` throws, the folder is removed and `out_dir` is left as it
+/// was (no partial output). Returns the absolute, normalized path of `out_dir`.
+std::filesystem::path WriteDirectoryAtomically(
+    const std::string& out_dir, const std::function<void(const std::filesystem::path&)>& write);
+
+/// Writes `text` to `path`; throws std::runtime_error if it cannot.
+void WriteTextFile(const std::filesystem::path& path, const std::string& text);
+
+/// The arm kinematics of the scenario robot (from its URDF's root to its flange link).
+robot::ArmKinematics ScenarioArmKinematics(const RobotAction& task);
+
+/// The plan of the scenario's scripted robot action: its hand poses and pressures on the joint
+/// believed from the object's ground truth, over the observed range when the scenario gives one.
+world::HandCommand PlanScriptedAction(const Scenario& scenario);
 
 /// The files of a run directory that golden folders keep.
 inline constexpr const char* kGoldenFiles[] = {"summary.json", "timeseries.csv"};
