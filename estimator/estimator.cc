@@ -59,12 +59,20 @@ FrameEstimate ArticulationEstimator::ProcessFrame(const RgbdView& frame) {
     if (first_position_C_.emplace(feature.id, feature.p_CF).second)
       first_time_.emplace(feature.id, frame.time);
   }
+  // Only features tracked now are ever looked up again: forget the lost ones, so that the maps
+  // do not grow with the length of the stream.
+  std::set<int> tracked;
+  for (const TrackedFeature& feature : features) tracked.insert(feature.id);
+  std::erase_if(first_position_C_, [&](const auto& entry) { return !tracked.count(entry.first); });
+  std::erase_if(first_time_, [&](const auto& entry) { return !tracked.count(entry.first); });
+  // The belief of the previous frame (belief_) predicts this one.
   if (options_.feed_back_joint_prediction) FeedBackPredictions(frame.time);
   bodies_.Update(frame.time, features);
   UpdateJoints(frame.time);
 
   estimate.num_bodies = static_cast<int>(bodies_.bodies().size());
-  estimate.belief = MakeBelief(frame.time);
+  belief_ = MakeBelief(frame.time);
+  estimate.belief = belief_;
   estimate.entropy = estimate.belief.Entropy();
   if (!estimate.belief.joints.empty()) {
     estimate.motion_translation = estimate.belief.joints.front().motion_translation;
@@ -75,7 +83,6 @@ FrameEstimate ArticulationEstimator::ProcessFrame(const RgbdView& frame) {
 }
 
 void ArticulationEstimator::FeedBackPredictions(double time) {
-  const Belief belief = MakeBelief(time);
   const std::vector<RigidBodyEstimate>& bodies = bodies_.bodies();
   auto find_body = [&](int id) -> const RigidBodyEstimate* {
     for (const RigidBodyEstimate& body : bodies)
@@ -85,7 +92,7 @@ void ArticulationEstimator::FeedBackPredictions(double time) {
   Matrix6d covariance = Matrix6d::Zero();
   covariance.diagonal().head<3>().setConstant(std::pow(options_.prediction_rotation_sigma, 2));
   covariance.diagonal().tail<3>().setConstant(std::pow(options_.prediction_translation_sigma, 2));
-  for (const JointBelief& joint : belief.joints) {
+  for (const JointBelief& joint : belief_.joints) {
     // Only a kinematic model predicts better than constant velocity; rigid and disconnected
     // hypotheses leave the body to its own motion model.
     if (joint.most_probable != JointType::kPrismatic && joint.most_probable != JointType::kRevolute)
@@ -145,15 +152,13 @@ bool ArticulationEstimator::FeedPosesSinceRest(const RigidBodyEstimate& parent,
   if (poses.size() < 2) return false;
   poses.pop_back();
   const Eigen::Isometry3d& X_oldest = poses.front().second;
-  size_t start = 0;
-  bool reached_rest = false;
-  for (size_t i = 0; i < poses.size(); ++i) {
+  size_t start = 0;  // The oldest pose is at rest by definition.
+  for (size_t i = 1; i < poses.size(); ++i) {
     const Eigen::Isometry3d X_rel = X_oldest.inverse() * poses[i].second;
     if (X_rel.translation().norm() > kRestDistance ||
         Eigen::AngleAxisd(X_rel.linear()).angle() > kRestAngle)
       break;
     start = i;
-    reached_rest = true;
   }
   const Eigen::Isometry3d X_AC = parent.X_CB.inverse();
   for (size_t i = start; i < poses.size(); ++i) {
@@ -165,9 +170,8 @@ bool ArticulationEstimator::FeedPosesSinceRest(const RigidBodyEstimate& parent,
     m.R_AB = Eigen::Quaterniond(X_AB.linear());
     pair->joint.Update(m);
   }
-  if (reached_rest)
-    pair->p_WChild_first = X_WC_ * (parent.X_CB * poses[start].second.translation());
-  return reached_rest;
+  pair->p_WChild_first = X_WC_ * (parent.X_CB * poses[start].second.translation());
+  return true;
 }
 
 void ArticulationEstimator::UpdateJoints(double time) {
@@ -206,9 +210,8 @@ void ArticulationEstimator::UpdateJoints(double time) {
   }
 }
 
-JointBelief ArticulationEstimator::ToWorld(int parent_id, int child_id,
-                                           const PairState& pair) const {
-  const JointEstimate estimate = pair.joint.Estimate();
+JointBelief ArticulationEstimator::ToWorld(int parent_id, int child_id, const PairState& pair,
+                                           const JointEstimate& estimate) const {
   Eigen::Isometry3d X_CA = Eigen::Isometry3d::Identity();
   for (const RigidBodyEstimate& body : bodies_.bodies())
     if (body.id == parent_id) X_CA = body.X_CB;
@@ -293,28 +296,30 @@ Belief ArticulationEstimator::MakeBelief(double time) const {
     support[body.id] = static_cast<int>(body.feature_ids.size());
   // Two moving bodies joined rigidly are one part that the rigid-body level split (features
   // found late, or an occluding edge): the one with less support is left out of the belief.
+  std::map<std::pair<int, int>, JointEstimate> estimates;
+  for (const auto& [ids, pair] : pairs_) estimates.emplace(ids, pair.joint.Estimate());
   std::set<int> parts_of_another;
-  for (const auto& [ids, pair] : pairs_) {
+  for (const auto& [ids, estimate] : estimates) {
     if (ids.first == 0) continue;
-    const JointEstimate estimate = pair.joint.Estimate();
     if (estimate.type != JointType::kRigid ||
         estimate.probabilities[static_cast<int>(JointType::kRigid)] < 0.5)
       continue;
     parts_of_another.insert(support[ids.first] >= support[ids.second] ? ids.second : ids.first);
   }
-  for (const auto& [ids, pair] : pairs_) {
+  for (const auto& [ids, estimate] : estimates) {
     // A body that lost its support (a few features left on an edge, or occluded) says nothing
     // reliable any more; the belief is about the parts seen now.
     if (support[ids.second] < options_.min_body_features) continue;
     if (parts_of_another.count(ids.second) || parts_of_another.count(ids.first)) continue;
     const double connected =
-        1.0 - pair.joint.Estimate().probabilities[static_cast<int>(JointType::kDisconnected)];
+        1.0 - estimate.probabilities[static_cast<int>(JointType::kDisconnected)];
     auto it = best_parent.find(ids.second);
     if (it == best_parent.end() || connected > it->second.second + 1e-12)
       best_parent[ids.second] = {ids.first, connected};
   }
   for (const auto& [child, parent] : best_parent)
-    belief.joints.push_back(ToWorld(parent.first, child, pairs_.at({parent.first, child})));
+    belief.joints.push_back(ToWorld(parent.first, child, pairs_.at({parent.first, child}),
+                                    estimates.at({parent.first, child})));
   // The joint the interaction was about comes first: among the parts seen to move (by 2 cm, a
   // rotation counting as its arc at a door-handle radius), the one with the most support.
   constexpr double kHandleRadius = 0.4, kMoved = 0.02;
@@ -329,6 +334,6 @@ Belief ArticulationEstimator::MakeBelief(double time) const {
   return belief;
 }
 
-Belief ArticulationEstimator::CurrentBelief() const { return MakeBelief(last_time_); }
+Belief ArticulationEstimator::CurrentBelief() const { return belief_; }
 
 }  // namespace ipsim::estimator

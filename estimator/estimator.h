@@ -101,7 +101,8 @@ class ArticulationEstimator {
   void UpdateJoints(double time);
   void FeedBackPredictions(double time);
   Belief MakeBelief(double time) const;
-  JointBelief ToWorld(int parent, int child, const PairState& pair) const;
+  JointBelief ToWorld(int parent, int child, const PairState& pair,
+                      const JointEstimate& estimate) const;
 
   PinholeCamera camera_;
   Eigen::Isometry3d X_WC_;
@@ -115,6 +116,7 @@ class ArticulationEstimator {
   /// Joint estimators per (parent body id, child body id).
   std::map<std::pair<int, int>, PairState> pairs_;
   double last_time_ = -1e300;
+  Belief belief_;  ///< After the latest frame.
 };
 
 }  // namespace ipsim::estimator
