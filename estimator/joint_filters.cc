@@ -316,23 +316,27 @@ double ArticulationFit::Optimize(Params* params, std::vector<double>* q, int ite
   return cost;
 }
 
+Eigen::Matrix3d ArticulationFit::PositionScatter(Eigen::Vector3d* mean) const {
+  double w_sum = 0.0;
+  *mean = Eigen::Vector3d::Zero();
+  for (const Keyframe& kf : keyframes_) {
+    w_sum += kf.info_p;
+    *mean += kf.info_p * kf.p;
+  }
+  *mean /= w_sum;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Keyframe& kf : keyframes_)
+    scatter += kf.info_p * (kf.p - *mean) * (kf.p - *mean).transpose();
+  return scatter / w_sum;
+}
+
 bool ArticulationFit::Initialize(Params* params, std::vector<double>* q) const {
   const size_t n = keyframes_.size();
   if (n < 2) return false;
   const Keyframe& first = keyframes_.front();
   const Keyframe& last = keyframes_.back();
-  double w_sum = 0.0;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const Keyframe& kf : keyframes_) {
-    w_sum += kf.info_p;
-    mean += kf.info_p * kf.p;
-  }
-  mean /= w_sum;
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const Keyframe& kf : keyframes_)
-    scatter += kf.info_p * (kf.p - mean) * (kf.p - mean).transpose();
-  scatter /= w_sum;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+  Eigen::Vector3d mean;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(PositionScatter(&mean));
   const Eigen::Vector3d smallest = eig.eigenvectors().col(0);
   const Eigen::Vector3d middle = eig.eigenvectors().col(1);
   const Eigen::Vector3d principal = eig.eigenvectors().col(2);
@@ -514,18 +518,9 @@ void ArticulationFit::Update(const JointMeasurement& m, bool use_rotation) {
     } else if (keyframes_.size() >= 4 && MotionIdentifies()) {
       // The track bends once its spread across the principal line clearly exceeds the spread
       // out of its plane (the noise): an F-like ratio of the scatter's two smaller eigenvalues.
-      double w_sum = 0.0;
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const Keyframe& kf : keyframes_) {
-        w_sum += kf.info_p;
-        mean += kf.info_p * kf.p;
-      }
-      mean /= w_sum;
-      Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-      for (const Keyframe& kf : keyframes_)
-        scatter += kf.info_p * (kf.p - mean) * (kf.p - mean).transpose();
+      Eigen::Vector3d mean;
       const Eigen::Vector3d lambda =
-          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter / w_sum).eigenvalues();
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(PositionScatter(&mean)).eigenvalues();
       curvature_seen_ = lambda(1) > options_.curvature_ratio * lambda(0);
     }
   }

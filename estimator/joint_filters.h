@@ -213,6 +213,8 @@ class ArticulationFit {
   VectorK NormalEquations(const Params& params, const std::vector<double>& q, MatrixK* H,
                           std::vector<double>* dq, double* hqq_last, RowVectorK* hqt_last) const;
   bool MotionIdentifies() const;
+  // The information-weighted covariance of the keyframe positions, and their weighted mean.
+  Eigen::Matrix3d PositionScatter(Eigen::Vector3d* mean) const;
   double Optimize(Params* params, std::vector<double>* q, int iterations) const;
   bool Initialize(Params* params, std::vector<double>* q) const;
   void AddToWindow(const JointMeasurement& m);
