@@ -58,6 +58,24 @@ class RenderedCabinet {
   }
 
   int JointIndex(const std::string& name) const { return object_.FindJoint(name); }
+
+  /// A joint opening at `rate` (m/s or rad/s) from `start` (s) until it reaches `upper`.
+  struct Ramp {
+    std::string joint;
+    double rate, start, upper;
+  };
+  /// The configurations over time with the ramped joints moving and the others at 0.
+  std::function<std::vector<double>(double)> Opening(const std::vector<Ramp>& ramps) const {
+    const size_t n = object_.joints.size();
+    std::vector<std::pair<int, Ramp>> indexed;
+    for (const Ramp& ramp : ramps) indexed.emplace_back(JointIndex(ramp.joint), ramp);
+    return [n, indexed](double t) {
+      std::vector<double> q(n, 0.0);
+      for (const auto& [j, ramp] : indexed)
+        q[j] = std::clamp(ramp.rate * (t - ramp.start), 0.0, ramp.upper);
+      return q;
+    };
+  }
   const world::ArticulatedObject& object() const { return object_; }
 
   /// Estimates over `frames` frames at 30 Hz with configuration q(t) per joint; `transform`
@@ -131,13 +149,8 @@ void ExpectFinite(const std::vector<FrameEstimate>& estimates) {
 TEST(EstimatorPipeline, FindsTheDrawerAsPrismaticWithItsAxisAndOpening) {
   RenderedCabinet cabinet(FrontCamera());
   const int drawer = cabinet.JointIndex("drawer_slide");
-  const int n = static_cast<int>(cabinet.object().joints.size());
   // Pulled out 0.3 m at 0.25 m/s after a still start.
-  auto q = [&](double t) {
-    std::vector<double> q(n, 0.0);
-    q[drawer] = std::clamp(0.25 * (t - 0.3), 0.0, 0.3);
-    return q;
-  };
+  const auto q = cabinet.Opening({{"drawer_slide", 0.25, 0.3, 0.3}});
   const std::vector<FrameEstimate> estimates = cabinet.Run(54, q);
   ExpectFinite(estimates);
   const Belief& belief = estimates.back().belief;
@@ -155,12 +168,7 @@ TEST(EstimatorPipeline, FindsTheDrawerAsPrismaticWithItsAxisAndOpening) {
 TEST(EstimatorPipeline, FindsTheDoorAsRevoluteWithItsHinge) {
   RenderedCabinet cabinet(LookAt({0.1, 0.8, 0.9}, {1.0, 0.0, 0.3}));
   const int door = cabinet.JointIndex("door_hinge");
-  const int n = static_cast<int>(cabinet.object().joints.size());
-  auto q = [&](double t) {
-    std::vector<double> q(n, 0.0);
-    q[door] = std::clamp(0.6 * (t - 0.3), 0.0, 0.9);
-    return q;
-  };
+  const auto q = cabinet.Opening({{"door_hinge", 0.6, 0.3, 0.9}});
   const std::vector<FrameEstimate> estimates = cabinet.Run(60, q);
   ExpectFinite(estimates);
   const Belief& belief = estimates.back().belief;
@@ -200,25 +208,13 @@ double ExpectEntropyFallsWithMotion(const std::vector<FrameEstimate>& estimates,
 
 TEST(EstimatorPipeline, EntropyFallsAsTheDrawerOpens) {
   RenderedCabinet cabinet(FrontCamera());
-  const int drawer = cabinet.JointIndex("drawer_slide");
-  const int n = static_cast<int>(cabinet.object().joints.size());
-  auto q = [&](double t) {
-    std::vector<double> q(n, 0.0);
-    q[drawer] = std::clamp(0.25 * (t - 0.3), 0.0, 0.3);
-    return q;
-  };
+  const auto q = cabinet.Opening({{"drawer_slide", 0.25, 0.3, 0.3}});
   EXPECT_GT(ExpectEntropyFallsWithMotion(cabinet.Run(54, q), 0.05, 0.05), 1.0);
 }
 
 TEST(EstimatorPipeline, IsDeterministic) {
   RenderedCabinet cabinet(FrontCamera());
-  const int drawer = cabinet.JointIndex("drawer_slide");
-  const int n = static_cast<int>(cabinet.object().joints.size());
-  auto q = [&](double t) {
-    std::vector<double> q(n, 0.0);
-    q[drawer] = std::clamp(0.25 * (t - 0.1), 0.0, 0.3);
-    return q;
-  };
+  const auto q = cabinet.Opening({{"drawer_slide", 0.25, 0.1, 0.3}});
   const std::vector<FrameEstimate> first = cabinet.Run(25, q);
   const std::vector<FrameEstimate> second = cabinet.Run(25, q);
   ASSERT_EQ(first.size(), second.size());
@@ -246,13 +242,7 @@ TEST(EstimatorPipeline, AStillSceneHasNoMovingJoint) {
 
 TEST(EstimatorPipeline, FramesWithoutDepthProduceNoMotionAndNoNaN) {
   RenderedCabinet cabinet(FrontCamera());
-  const int drawer = cabinet.JointIndex("drawer_slide");
-  const int n = static_cast<int>(cabinet.object().joints.size());
-  auto q = [&](double t) {
-    std::vector<double> q(n, 0.0);
-    q[drawer] = std::clamp(0.25 * t, 0.0, 0.3);
-    return q;
-  };
+  const auto q = cabinet.Opening({{"drawer_slide", 0.25, 0.0, 0.3}});
   const std::vector<FrameEstimate> estimates = cabinet.Run(20, q, [](sensors::RgbdImage* image) {
     std::fill(image->depth_m.begin(), image->depth_m.end(), NAN);
   });
@@ -274,15 +264,7 @@ TEST(EstimatorPipeline, ACameraThatSeesNothingFindsNothing) {
 
 TEST(EstimatorPipeline, TwoMovingPartsGiveTwoJoints) {
   RenderedCabinet cabinet(LookAt({0.0, 0.5, 1.3}, {1.0, 0.0, 0.5}));
-  const int drawer = cabinet.JointIndex("drawer_slide");
-  const int door = cabinet.JointIndex("door_hinge");
-  const int n = static_cast<int>(cabinet.object().joints.size());
-  auto q = [&](double t) {
-    std::vector<double> q(n, 0.0);
-    q[drawer] = std::clamp(0.2 * (t - 0.2), 0.0, 0.3);
-    q[door] = std::clamp(0.5 * (t - 0.2), 0.0, 0.8);
-    return q;
-  };
+  const auto q = cabinet.Opening({{"drawer_slide", 0.2, 0.2, 0.3}, {"door_hinge", 0.5, 0.2, 0.8}});
   const std::vector<FrameEstimate> estimates = cabinet.Run(60, q);
   ExpectFinite(estimates);
   const Belief& belief = estimates.back().belief;
@@ -357,13 +339,7 @@ TEST(BeliefSampling, DrawsTypesAndAxesAsTheBeliefSays) {
 // robot::ReplayBackend; a damaged one is estimated up to the damage.
 TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
   RenderedCabinet cabinet(FrontCamera());
-  const int drawer = cabinet.JointIndex("drawer_slide");
-  const int n = static_cast<int>(cabinet.object().joints.size());
-  auto q = [&](double t) {
-    std::vector<double> q(n, 0.0);
-    q[drawer] = std::clamp(0.25 * (t - 0.2), 0.0, 0.3);
-    return q;
-  };
+  const auto q = cabinet.Opening({{"drawer_slide", 0.25, 0.2, 0.3}});
   const std::filesystem::path dir = testing::ScratchDir("estimator_log");
   const std::filesystem::path log = dir / "drawer.log";
   sensors::LogHeader header;
