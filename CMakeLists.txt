@@ -25,6 +25,7 @@ set(IPSIM_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 
 option(IPSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 
+add_subdirectory(common)
 add_subdirectory(world)
 add_subdirectory(robot)
 add_subdirectory(sensors)

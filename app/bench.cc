@@ -83,7 +83,7 @@ std::vector<ActionBenchmark> BenchSimulate(int actions_per_object) {
   for (const Target& target : targets) {
     const world::ArticulatedObject object =
         LoadScenario(ShippedScenarioDir() + "/" + target.object + ".yaml").object;
-    const robot::JointBelief belief = robot::GroundTruthBelief(object, 0);
+    const common::JointModel belief = robot::GroundTruthJointModel(object, 0);
     std::vector<double> wall_ms, steps, realizations, opening;
     for (int a = 0; a < actions_per_object; ++a) {
       // A 5 x 4 grid of grasps: 2 cm of height in the hand, 2 cm along the handle.
@@ -166,17 +166,17 @@ EstimatorBenchmark BenchEstimate(int frames) {
 
   // The frames of a drawer pulled out at 0.25 m/s, seen at 30 Hz; rendered before timing.
   constexpr double kRate = 30.0, kSpeed = 0.25;
-  std::vector<robot::RgbdFrame> stream;
+  std::vector<common::RgbdFrame> stream;
   for (int k = 0; k < frames; ++k) {
     const double t = k / kRate;
     std::vector<double> q(object.joints.size(), 0.0);
     q[scenario.robot_action->joint_index] =
         std::min(joint.limits ? joint.limits->upper : 1.0, kSpeed * t);
-    const std::vector<world::Pose> X_WL = sensors::LinkPosesAt(object, q);
-    std::vector<world::Pose> X_WM = object_scene.MeshPoses(X_WL);
+    const std::vector<common::Pose> X_WL = sensors::LinkPosesAt(object, q);
+    std::vector<common::Pose> X_WM = object_scene.MeshPoses(X_WL);
     X_WM.insert(X_WM.end(), room.X_WM.begin(), room.X_WM.end());
-    sensors::RgbdImage image = renderer.Render(camera.X_WC, X_WM);
-    robot::RgbdFrame frame;
+    common::RgbdFrame image = renderer.Render(camera.X_WC, X_WM);
+    common::RgbdFrame frame;
     frame.time = t;
     frame.width = image.width;
     frame.height = image.height;
@@ -185,17 +185,13 @@ EstimatorBenchmark BenchEstimate(int frames) {
     stream.push_back(std::move(frame));
   }
 
-  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
-  X_WC.linear() = camera.X_WC.R;
-  X_WC.translation() = camera.X_WC.p;
-  estimator::ArticulationEstimator estimator(ToPinhole(camera.intrinsics), X_WC);
+  estimator::ArticulationEstimator estimator(
+      common::CameraCalibration{camera.intrinsics, camera.X_WC});
   EstimatorBenchmark bench;
   bench.frames = frames;
   const auto start = std::chrono::steady_clock::now();
-  for (const robot::RgbdFrame& frame : stream) {
-    estimator::RgbdView view{frame.time, frame.width, frame.height, frame.rgb.data(),
-                             frame.depth_m.data()};
-    const estimator::FrameEstimate estimate = estimator.ProcessFrame(view);
+  for (const common::RgbdFrame& frame : stream) {
+    const estimator::FrameEstimate estimate = estimator.ProcessFrame(frame);
     bench.mean_features += estimate.num_features;
     bench.mean_features_3d += estimate.num_features_3d;
   }
@@ -205,7 +201,7 @@ EstimatorBenchmark BenchEstimate(int frames) {
   bench.mean_features_3d /= std::max(1, frames);
   const estimator::Belief belief = estimator.CurrentBelief();
   bench.final_type =
-      belief.joints.empty() ? "rigid" : estimator::ToString(belief.joints[0].most_probable);
+      belief.joints.empty() ? "rigid" : common::ToString(belief.joints[0].most_probable);
   bench.final_probability =
       belief.joints.empty()
           ? 1.0

@@ -20,23 +20,11 @@ namespace ipsim::app {
 namespace {
 
 namespace fs = std::filesystem;
-using estimator::JointType;
-
-estimator::RgbdView ToView(const robot::RgbdFrame& frame,
-                           const std::vector<std::uint8_t>* ignore = nullptr) {
-  estimator::RgbdView view;
-  view.ignore = ignore != nullptr && !ignore->empty() ? ignore->data() : nullptr;
-  view.time = frame.time;
-  view.width = frame.width;
-  view.height = frame.height;
-  view.rgb = frame.rgb.data();
-  view.depth_m = frame.depth_m.data();
-  return view;
-}
+using common::JointType;
 
 /// The camera a backend reports, or an error saying the stream cannot be estimated.
-robot::CameraCalibration RequireCamera(const robot::Backend& backend, const std::string& source) {
-  const std::optional<robot::CameraCalibration> calibration = backend.GetCameraCalibration();
+common::CameraCalibration RequireCamera(const robot::Backend& backend, const std::string& source) {
+  const std::optional<common::CameraCalibration> calibration = backend.GetCameraCalibration();
   if (!calibration) throw std::runtime_error(source + ": the robot has no camera to estimate from");
   return *calibration;
 }
@@ -44,7 +32,7 @@ robot::CameraCalibration RequireCamera(const robot::Backend& backend, const std:
 /// The self-filter of `robot` seen by `camera`; throws std::invalid_argument naming `source` if
 /// the robot's arm has not `num_arm_joints` joints (those of the arm states it will be fed).
 std::unique_ptr<robot::RobotSelfFilter> MakeSelfFilter(const robot::SimRobotDescription& robot,
-                                                       const robot::CameraCalibration& camera,
+                                                       const common::CameraCalibration& camera,
                                                        int num_arm_joints,
                                                        const std::string& source) {
   world::ArticulatedObject arm = world::ReadUrdf(robot.arm_urdf);
@@ -65,11 +53,11 @@ nlohmann::json Evaluate(const Scenario& scenario, int joint_index,
   const world::Joint& joint = scenario.object.joints.at(joint_index);
   nlohmann::json evaluation;
   evaluation["joint"] = joint.name;
-  evaluation["true_type"] = world::ToString(joint.type);
+  evaluation["true_type"] = common::ToString(joint.type);
   // The true axis in W is known in closed form when the joint hangs from the root link, as in
   // every shipped object; deeper joints are scored on their type only.
   const bool parent_is_root = scenario.object.FindLink(joint.parent) == scenario.object.RootLink();
-  const world::Pose X_WJ = scenario.object.X_WR * joint.X_PJ;
+  const common::Pose X_WJ = scenario.object.X_WR * joint.X_PJ;
   const Eigen::Vector3d axis_W = X_WJ.R * joint.axis_J;
   double q_true = 0.0, travel = 0.0;
   for (const world::JointOutcome& outcome : outcomes)
@@ -85,18 +73,18 @@ nlohmann::json Evaluate(const Scenario& scenario, int joint_index,
     return evaluation;
   }
   const estimator::JointBelief& estimate = belief.joints.front();
-  evaluation["type"] = estimator::ToString(estimate.most_probable);
+  evaluation["type"] = common::ToString(estimate.most_probable);
   evaluation["type_probability"] = estimate.probabilities[static_cast<int>(estimate.most_probable)];
   evaluation["type_correct"] =
-      std::string(estimator::ToString(estimate.most_probable)) == world::ToString(joint.type);
+      estimate.most_probable == joint.type;
   if (!parent_is_root) return evaluation;
-  if (joint.type == world::JointType::kPrismatic && estimate.prismatic_valid) {
+  if (joint.type == common::JointType::kPrismatic && estimate.prismatic_valid) {
     evaluation["axis_error_deg"] =
         estimator::AngleBetween(estimate.prismatic_axis_W, axis_W, true) * 180.0 / M_PI;
     evaluation["q_estimated"] = std::abs(estimate.prismatic_q);
     evaluation["q_error"] = std::abs(std::abs(estimate.prismatic_q) - std::abs(q_true));
   }
-  if (joint.type == world::JointType::kRevolute && estimate.revolute_valid) {
+  if (joint.type == common::JointType::kRevolute && estimate.revolute_valid) {
     evaluation["axis_error_deg"] =
         estimator::AngleBetween(estimate.revolute_axis_W, axis_W, true) * 180.0 / M_PI;
     // Distance of the true hinge point from the estimated axis line.
@@ -115,24 +103,12 @@ nlohmann::json Vector(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; 
 
 }  // namespace
 
-estimator::PinholeCamera ToPinhole(const sensors::CameraIntrinsics& intrinsics) {
-  estimator::PinholeCamera camera;
-  camera.width = intrinsics.width;
-  camera.height = intrinsics.height;
-  camera.fx = intrinsics.fx;
-  camera.fy = intrinsics.fy;
-  camera.cx = intrinsics.cx;
-  camera.cy = intrinsics.cy;
-  return camera;
-}
-
 EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& options) {
   robot::ReplayBackend backend{fs::path(path)};
-  const robot::CameraCalibration camera = RequireCamera(backend, path);
+  const common::CameraCalibration camera = RequireCamera(backend, path);
   if (backend.log().rgbd_frames.empty())
     throw std::runtime_error(path + ": the log holds no RGB-D frames");
-  estimator::ArticulationEstimator estimator(ToPinhole(camera.intrinsics), camera.X_WC,
-                                             options.estimator);
+  estimator::ArticulationEstimator estimator(camera, options.estimator);
   const std::unique_ptr<robot::RobotSelfFilter> self_filter =
       options.recorded_robot
           ? MakeSelfFilter(*options.recorded_robot, camera, backend.num_arm_joints(), path)
@@ -141,7 +117,7 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
   result.source = path;
   const double period = options.frame_rate > 0.0 ? 1.0 / options.frame_rate : 0.0;
   double next_time = -1e300;
-  for (const sensors::RgbdRecord& record : backend.log().rgbd_frames) {
+  for (const common::RgbdFrame& record : backend.log().rgbd_frames) {
     if (record.time < next_time - 1e-9) continue;
     try {
       backend.AdvanceTo(std::max(record.time, backend.Now()));
@@ -149,7 +125,7 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
       result.evaluation["log_error"] = error.what();
       break;
     }
-    const std::optional<robot::RgbdFrame> frame = backend.GetRgbdFrame();
+    const std::optional<common::RgbdFrame> frame = backend.GetRgbdFrame();
     if (!frame || (!result.frames.empty() && frame->time <= result.frames.back().time)) continue;
     std::vector<std::uint8_t> robot_pixels;
     if (self_filter) {
@@ -159,7 +135,7 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
         // No arm state recorded yet: nothing to mask the arm from.
       }
     }
-    result.frames.push_back(estimator.ProcessFrame(ToView(*frame, &robot_pixels)));
+    result.frames.push_back(estimator.ProcessFrame(*frame, robot_pixels.empty() ? nullptr : &robot_pixels));
     next_time = frame->time + period;
   }
   if (backend.log_error() && !result.evaluation.contains("log_error"))
@@ -178,9 +154,8 @@ EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOpti
   const robot::ArmKinematics kinematics = ScenarioArmKinematics(task);
   // The action is scripted from the true joint; the estimator sees its frames only.
   const world::HandCommand plan = PlanScriptedAction(scenario);
-  const robot::CameraCalibration camera = RequireCamera(backend, scenario.source_file);
-  estimator::ArticulationEstimator estimator(ToPinhole(camera.intrinsics), camera.X_WC,
-                                             options.estimator);
+  const common::CameraCalibration camera = RequireCamera(backend, scenario.source_file);
+  estimator::ArticulationEstimator estimator(camera, options.estimator);
   // The robot's own pixels are masked from its measured joint angles, as on the real robot.
   const std::unique_ptr<robot::RobotSelfFilter> self_filter =
       options.self_filter
@@ -197,11 +172,11 @@ EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOpti
         backend.SampleObject(&ground_truth);
         if (t < next_time - 1e-9) return;
         next_time += period;
-        if (const std::optional<robot::RgbdFrame> frame = backend.GetRgbdFrame()) {
+        if (const std::optional<common::RgbdFrame> frame = backend.GetRgbdFrame()) {
           const std::vector<std::uint8_t> robot_pixels =
               self_filter ? self_filter->Mask(backend.GetArmState().q, *frame)
                           : std::vector<std::uint8_t>{};
-          result.frames.push_back(estimator.ProcessFrame(ToView(*frame, &robot_pixels)));
+          result.frames.push_back(estimator.ProcessFrame(*frame, robot_pixels.empty() ? nullptr : &robot_pixels));
         }
       });
   result.belief = estimator.CurrentBelief();
@@ -216,7 +191,7 @@ nlohmann::json ToJson(const estimator::Belief& belief) {
     nlohmann::json j;
     j["parent_body"] = joint.parent_body;
     j["child_body"] = joint.child_body;
-    j["type"] = estimator::ToString(joint.most_probable);
+    j["type"] = common::ToString(joint.most_probable);
     j["probabilities"] = {
         {"rigid", joint.probabilities[0]},
         {"prismatic", joint.probabilities[1]},

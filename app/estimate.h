@@ -43,8 +43,6 @@ struct EstimateResult {
   nlohmann::json evaluation;
 };
 
-/// The estimator's camera model of a sensor's intrinsics (size and pinhole parameters).
-estimator::PinholeCamera ToPinhole(const sensors::CameraIntrinsics& intrinsics);
 
 /// Runs the estimator over the RGB-D frames of the interaction log at `path` (read through
 /// robot::ReplayBackend), with the robot's pixels masked when options.recorded_robot is set. Throws

@@ -14,7 +14,7 @@ namespace ipsim::app {
 namespace {
 
 using estimator::JointEstimate;
-using estimator::JointType;
+using common::JointType;
 
 nlohmann::json ToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -56,7 +56,7 @@ nlohmann::json RevoluteJson(const JointEstimate& e) {
 
 nlohmann::json JointEstimateToJson(const JointEstimate& e) {
   nlohmann::json j;
-  j["type"] = estimator::ToString(e.type);
+  j["type"] = common::ToString(e.type);
   j["probabilities"] = {
       {"prismatic", e.probabilities[static_cast<int>(JointType::kPrismatic)]},
       {"revolute", e.probabilities[static_cast<int>(JointType::kRevolute)]},

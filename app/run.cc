@@ -69,7 +69,7 @@ robot::ArmKinematics ScenarioArmKinematics(const RobotAction& task) {
 
 world::HandCommand PlanScriptedAction(const Scenario& scenario) {
   const RobotAction& task = *scenario.robot_action;
-  robot::JointBelief belief = robot::GroundTruthBelief(scenario.object, task.joint_index);
+  common::JointModel belief = robot::GroundTruthJointModel(scenario.object, task.joint_index);
   if (task.observed_range) {
     belief.range_lower = task.observed_range->first;
     belief.range_upper = task.observed_range->second;
@@ -90,7 +90,7 @@ nlohmann::json MakeSummary(const Scenario& scenario, const RunOutcome& outcome) 
   nlohmann::json joints = nlohmann::json::object();
   for (const world::JointOutcome& joint : result.joints) {
     joints[joint.name] = {
-        {"type", world::ToString(joint.type)},
+        {"type", common::ToString(joint.type)},
         {"final_q", joint.final_q},
         {"final_qdot", joint.final_qdot},
         {"min_q", joint.min_q},
@@ -154,7 +154,7 @@ void RunRobotAction(const Scenario& scenario, RunOutcome* outcome,
       recorder, kinematics, task.robot.X_WA, task.robot.X_FH, plan, task.execution, [&](double t) {
         std::vector<double> row;
         backend.SampleObject(&row);
-        const world::Pose X_WH = backend.HandPose();
+        const common::Pose X_WH = backend.HandPose();
         row.insert(row.end(), {X_WH.p.x(), X_WH.p.y(), X_WH.p.z()});
         object_rows.push_back(std::move(row));
         if (frame_period > 0.0 && t >= next_frame - 1e-9) {
@@ -200,8 +200,8 @@ RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
     outcome.result =
         world::Simulate(scenario.object, scenario.interactions, scenario.simulation, progress);
   outcome.summary = MakeSummary(scenario, outcome);
-  const std::vector<sensors::RgbdRecord> no_frames;
-  const std::vector<sensors::RgbdRecord>& frames = log ? log->rgbd_frames : no_frames;
+  const std::vector<common::RgbdFrame> no_frames;
+  const std::vector<common::RgbdFrame>& frames = log ? log->rgbd_frames : no_frames;
   if (!frames.empty()) outcome.summary["frames"] = frames.size();
 
   const fs::path target = WriteDirectoryAtomically(out_dir, [&](const fs::path& staging) {
@@ -213,7 +213,7 @@ RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
       for (size_t k = 0; k < frames.size(); ++k) {
         char index[32];
         std::snprintf(index, sizeof(index), "%04zu", k);
-        const sensors::RgbdRecord& frame = frames[k];
+        const common::RgbdFrame& frame = frames[k];
         WriteRgbPng((staging / "frames" / ("rgb_" + std::string(index) + ".png")).string(),
                     frame.width, frame.height, frame.rgb);
         WriteDepthPng((staging / "frames" / ("depth_" + std::string(index) + ".png")).string(),

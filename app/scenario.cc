@@ -11,6 +11,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "common/random_streams.h"
 #include "world/urdf_import.h"
 
 namespace ipsim::app {
@@ -28,7 +29,7 @@ ScenarioError::ScenarioError(std::string file, int line, int column, std::string
 namespace {
 
 namespace fs = std::filesystem;
-using world::Pose;
+using common::Pose;
 
 std::string Num(double value) {
   std::ostringstream out;
@@ -225,10 +226,14 @@ class ScenarioReader {
         root.Child("interaction").Fail("give either scripted interactions or a robot action");
       RobotAction robot_action;
       robot_action.robot = ReadRobot(world_cursor.Child("robot"));
-      if (robot_action.robot.ft_sensor) robot_action.robot.ft_sensor->seed = scenario.seed;
+      if (robot_action.robot.ft_sensor)
+        robot_action.robot.ft_sensor->seed =
+            common::StreamSeed(scenario.seed, common::RandomStream::kForceTorque);
       if (world_cursor.Has("camera"))
         robot_action.robot.camera = ReadCamera(world_cursor.Child("camera"), scenario.seed);
       ReadAction(root.Child("action"), scenario.object, &robot_action);
+      robot_action.execution.ik.seed =
+          common::StreamSeed(scenario.seed, common::RandomStream::kInverseKinematics);
       scenario.robot_action = robot_action;
       // The whole robot restarts the integrator at every 2 ms control tick (the held torques
       // jump): an explicit method restarts for free, while CPodes ramps its order and step up
@@ -379,11 +384,11 @@ class ScenarioReader {
     const Cursor type = cursor.Child("type");
     const std::string type_name = type.String();
     if (type_name == "prismatic")
-      joint.type = world::JointType::kPrismatic;
+      joint.type = common::JointType::kPrismatic;
     else if (type_name == "revolute")
-      joint.type = world::JointType::kRevolute;
+      joint.type = common::JointType::kRevolute;
     else if (type_name == "rigid")
-      joint.type = world::JointType::kRigid;
+      joint.type = common::JointType::kRigid;
     else
       type.Fail("unknown joint type '" + type_name + "' (prismatic, revolute, rigid)");
     for (const char* end : {"parent", "child"}) {
@@ -393,11 +398,11 @@ class ScenarioReader {
     joint.parent = cursor.Child("parent").String();
     joint.child = cursor.Child("child").String();
     if (cursor.Has("origin")) joint.X_PJ = ReadPose(cursor.Child("origin"));
-    if (joint.type != world::JointType::kRigid) joint.axis_J = ReadUnitVector(cursor.Child("axis"));
+    if (joint.type != common::JointType::kRigid) joint.axis_J = ReadUnitVector(cursor.Child("axis"));
     if (cursor.Has("limits")) {
       const Cursor limits = cursor.Child("limits");
       limits.ExpectMap({"lower", "upper", "stop_stiffness", "stop_dissipation"});
-      world::JointLimits values;
+      common::JointLimits values;
       values.lower = limits.Child("lower").Double();
       values.upper = limits.Child("upper").Double();
       if (values.lower > values.upper)
@@ -570,7 +575,7 @@ class ScenarioReader {
         {"joint", "observed_range", "grasp", "timing", "transfer_time", "command_period"});
     const Cursor joint = cursor.Child("joint");
     out->joint_index = object.FindJoint(joint.String());
-    if (out->joint_index < 0 || object.joints[out->joint_index].type == world::JointType::kRigid)
+    if (out->joint_index < 0 || object.joints[out->joint_index].type == common::JointType::kRigid)
       joint.Fail("no movable joint '" + joint.String() + "' in the object");
     if (cursor.Has("observed_range")) {
       const Cursor range = cursor.Child("observed_range");
@@ -625,7 +630,7 @@ class ScenarioReader {
     if (cursor.Has("intrinsics")) {
       const Cursor intrinsics = cursor.Child("intrinsics");
       intrinsics.ExpectMap({"width", "height", "fx", "fy", "cx", "cy"});
-      sensors::CameraIntrinsics& k = camera.intrinsics;
+      common::CameraIntrinsics& k = camera.intrinsics;
       if (intrinsics.Has("width")) k.width = static_cast<int>(intrinsics.Child("width").Integer());
       if (intrinsics.Has("height"))
         k.height = static_cast<int>(intrinsics.Child("height").Integer());
@@ -637,7 +642,7 @@ class ScenarioReader {
       if (intrinsics.Has("cy")) k.cy = intrinsics.Child("cy").Double();
     }
     camera.noise.enabled = cursor.Has("noise") ? cursor.Child("noise").Bool() : true;
-    camera.noise.seed = seed;
+    camera.noise.seed = common::StreamSeed(seed, common::RandomStream::kDepthNoise);
     if (cursor.Has("room") && !cursor.Child("room").Bool()) camera.room.reset();
     return camera;
   }
@@ -736,12 +741,12 @@ void EmitObject(YAML::Emitter& out, const world::ArticulatedObject& object) {
   out << YAML::Key << "joints" << YAML::Value << YAML::BeginSeq;
   for (const world::Joint& joint : object.joints) {
     out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << joint.name;
-    out << YAML::Key << "type" << YAML::Value << world::ToString(joint.type);
+    out << YAML::Key << "type" << YAML::Value << common::ToString(joint.type);
     out << YAML::Key << "parent" << YAML::Value << joint.parent;
     out << YAML::Key << "child" << YAML::Value << joint.child;
     out << YAML::Key << "origin" << YAML::Value;
     EmitPose(out, joint.X_PJ);
-    if (joint.type != world::JointType::kRigid) {
+    if (joint.type != common::JointType::kRigid) {
       out << YAML::Key << "axis" << YAML::Value;
       EmitVec3(out, joint.axis_J);
       if (joint.limits) {
@@ -901,7 +906,7 @@ std::string ToResolvedYaml(const Scenario& scenario) {
     out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "pose" << YAML::Value;
     EmitPose(out, camera.X_WC);
-    const sensors::CameraIntrinsics& k = camera.intrinsics;
+    const common::CameraIntrinsics& k = camera.intrinsics;
     out << YAML::Key << "intrinsics" << YAML::Value << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "width" << YAML::Value << k.width << YAML::Key << "height" << YAML::Value
         << k.height << YAML::Key << "fx" << YAML::Value << k.fx << YAML::Key << "fy" << YAML::Value

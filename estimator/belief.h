@@ -15,7 +15,7 @@
 
 #include "estimator/joint_model_estimator.h"
 #include "world/articulated_object.h"
-#include "world/random.h"
+#include "common/random.h"
 
 namespace ipsim::estimator {
 
@@ -23,9 +23,9 @@ namespace ipsim::estimator {
 struct JointBelief {
   int parent_body = 0;  ///< Tracked body id of the parent (0: the static environment).
   int child_body = 0;   ///< Tracked body id of the moving part.
-  /// Probabilities indexed by JointType (rigid, prismatic, revolute, disconnected); sum 1.
+  /// Probabilities indexed by common::JointType (rigid, prismatic, revolute, disconnected); sum 1.
   std::array<double, 4> probabilities{1.0, 0.0, 0.0, 0.0};
-  JointType most_probable = JointType::kRigid;
+  common::JointType most_probable = common::JointType::kRigid;
 
   /// The prismatic hypothesis: axis in W with its tangent covariance on S² (TangentBasisS2).
   bool prismatic_valid = false;
@@ -67,7 +67,7 @@ struct Belief {
 /// One sample of the kinematic part of x_ao from a belief joint: its type, and for a prismatic or
 /// revolute type a joint description of the world's kind (axis in W, X_PJ in W, q).
 struct JointSample {
-  JointType type = JointType::kRigid;
+  common::JointType type = common::JointType::kRigid;
   /// Set for prismatic and revolute samples: a joint whose parent is the world-fixed environment
   /// link and whose frame J sits at the sampled axis (for revolute on the sampled point), with
   /// axis_J the sampled axis and q0 the sampled configuration. Shapes and friction are left at
@@ -78,6 +78,6 @@ struct JointSample {
 /// Draws a joint type from `belief`'s probabilities and its parameters from that type's Gaussian
 /// (axis by retraction on S² of a tangent draw, point and configuration additively), with draws
 /// from `rng` only, so a fixed seed gives a fixed sample.
-JointSample SampleJoint(const JointBelief& belief, world::SplitMix64& rng);
+JointSample SampleJoint(const JointBelief& belief, common::SplitMix64& rng);
 
 }  // namespace ipsim::estimator

@@ -28,16 +28,16 @@ Eigen::Vector3d RotateStd(const Eigen::Matrix3d& R, const Eigen::Vector3d& std_A
 
 }  // namespace
 
-ArticulationEstimator::ArticulationEstimator(const PinholeCamera& camera,
-                                             const Eigen::Isometry3d& X_WC,
+ArticulationEstimator::ArticulationEstimator(const common::CameraCalibration& camera,
                                              EstimatorOptions options)
-    : camera_(camera),
-      X_WC_(X_WC),
+    : camera_(camera.intrinsics),
+      X_WC_(camera.X_WC.ToIsometry()),
       options_(std::move(options)),
-      features_(camera, options_.features),
+      features_(camera.intrinsics, options_.features),
       bodies_(options_.bodies) {}
 
-FrameEstimate ArticulationEstimator::ProcessFrame(const RgbdView& frame) {
+FrameEstimate ArticulationEstimator::ProcessFrame(const common::RgbdFrame& frame,
+                                                  const std::vector<std::uint8_t>* ignore) {
   if (frame.width != camera_.width || frame.height != camera_.height)
     throw std::invalid_argument(
         "frame of " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
@@ -45,11 +45,12 @@ FrameEstimate ArticulationEstimator::ProcessFrame(const RgbdView& frame) {
   if (!(frame.time > last_time_))
     throw std::invalid_argument("frame times must increase (got " + std::to_string(frame.time) +
                                 " after " + std::to_string(last_time_) + ")");
-  if (frame.rgb == nullptr || frame.depth_m == nullptr)
+  const size_t pixels = static_cast<size_t>(frame.width) * frame.height;
+  if (frame.rgb.size() != 3 * pixels || frame.depth_m.size() != pixels)
     throw std::invalid_argument("frame without colour or depth pixels");
   last_time_ = frame.time;
 
-  const std::vector<TrackedFeature>& features = features_.Track(frame);
+  const std::vector<TrackedFeature>& features = features_.Track(frame, ignore);
   FrameEstimate estimate;
   estimate.time = frame.time;
   estimate.num_features = static_cast<int>(features.size());
@@ -95,7 +96,7 @@ void ArticulationEstimator::FeedBackPredictions(double time) {
   for (const JointBelief& joint : belief_.joints) {
     // Only a kinematic model predicts better than constant velocity; rigid and disconnected
     // hypotheses leave the body to its own motion model.
-    if (joint.most_probable != JointType::kPrismatic && joint.most_probable != JointType::kRevolute)
+    if (joint.most_probable != common::JointType::kPrismatic && joint.most_probable != common::JointType::kRevolute)
       continue;
     const auto it = pairs_.find({joint.parent_body, joint.child_body});
     const RigidBodyEstimate* parent = find_body(joint.parent_body);
@@ -226,11 +227,11 @@ JointBelief ArticulationEstimator::ToWorld(int parent_id, int child_id, const Pa
   // motion a mechanism makes (a 0.35 m pull on a 9 m radius bends by 2 mm), so the prior of
   // articulated furniture gives such a revolute hypothesis to the prismatic one.
   if (estimate.revolute_valid && estimate.revolute.radius > options_.max_revolute_radius) {
-    belief.probabilities[static_cast<int>(JointType::kPrismatic)] +=
-        belief.probabilities[static_cast<int>(JointType::kRevolute)];
-    belief.probabilities[static_cast<int>(JointType::kRevolute)] = 0.0;
+    belief.probabilities[static_cast<int>(common::JointType::kPrismatic)] +=
+        belief.probabilities[static_cast<int>(common::JointType::kRevolute)];
+    belief.probabilities[static_cast<int>(common::JointType::kRevolute)] = 0.0;
   }
-  belief.most_probable = static_cast<JointType>(
+  belief.most_probable = static_cast<common::JointType>(
       std::max_element(belief.probabilities.begin(), belief.probabilities.end()) -
       belief.probabilities.begin());
   belief.entropy = 0.0;
@@ -301,8 +302,8 @@ Belief ArticulationEstimator::MakeBelief(double time) const {
   std::set<int> parts_of_another;
   for (const auto& [ids, estimate] : estimates) {
     if (ids.first == 0) continue;
-    if (estimate.type != JointType::kRigid ||
-        estimate.probabilities[static_cast<int>(JointType::kRigid)] < 0.5)
+    if (estimate.type != common::JointType::kRigid ||
+        estimate.probabilities[static_cast<int>(common::JointType::kRigid)] < 0.5)
       continue;
     parts_of_another.insert(support[ids.first] >= support[ids.second] ? ids.second : ids.first);
   }
@@ -312,7 +313,7 @@ Belief ArticulationEstimator::MakeBelief(double time) const {
     if (support[ids.second] < options_.min_body_features) continue;
     if (parts_of_another.count(ids.second) || parts_of_another.count(ids.first)) continue;
     const double connected =
-        1.0 - estimate.probabilities[static_cast<int>(JointType::kDisconnected)];
+        1.0 - estimate.probabilities[static_cast<int>(common::JointType::kDisconnected)];
     auto it = best_parent.find(ids.second);
     if (it == best_parent.end() || connected > it->second.second + 1e-12)
       best_parent[ids.second] = {ids.first, connected};

@@ -16,7 +16,8 @@
 #include "estimator/belief.h"
 #include "estimator/feature_tracker.h"
 #include "estimator/joint_model_estimator.h"
-#include "estimator/rgbd_view.h"
+#include "common/camera.h"
+#include "common/rgbd_frame.h"
 #include "estimator/rigid_body_tracker.h"
 
 namespace ipsim::estimator {
@@ -65,16 +66,18 @@ struct FrameEstimate {
 /// The estimator, frame by frame. Not copyable (it owns tracking state); one per stream.
 class ArticulationEstimator {
  public:
-  /// An estimator for frames of `camera`, a static camera at X_WC in the world.
-  ArticulationEstimator(const PinholeCamera& camera, const Eigen::Isometry3d& X_WC,
-                        EstimatorOptions options = {});
+  /// An estimator for frames of `camera`, a static calibrated camera.
+  explicit ArticulationEstimator(const common::CameraCalibration& camera,
+                                 EstimatorOptions options = {});
   ArticulationEstimator(const ArticulationEstimator&) = delete;
   ArticulationEstimator& operator=(const ArticulationEstimator&) = delete;
 
   /// Processes one frame (times must increase) and returns the estimate after it. A frame of the
   /// wrong size throws std::invalid_argument; a frame without any valid depth is processed (the
   /// bodies coast on their motion models) and never produces NaN.
-  FrameEstimate ProcessFrame(const RgbdView& frame);
+  /// `ignore` (optional, width * height) is nonzero on the pixels that show the robot itself.
+  FrameEstimate ProcessFrame(const common::RgbdFrame& frame,
+                             const std::vector<std::uint8_t>* ignore = nullptr);
 
   /// The belief after the latest frame.
   Belief CurrentBelief() const;
@@ -104,7 +107,7 @@ class ArticulationEstimator {
   JointBelief ToWorld(int parent, int child, const PairState& pair,
                       const JointEstimate& estimate) const;
 
-  PinholeCamera camera_;
+  common::CameraIntrinsics camera_;
   Eigen::Isometry3d X_WC_;
   EstimatorOptions options_;
   FeatureTracker features_;

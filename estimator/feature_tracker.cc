@@ -60,7 +60,7 @@ class FeatureGrid {
 
 class FeatureTracker::Impl {
  public:
-  Impl(PinholeCamera camera, FeatureTrackerOptions options) : camera_(camera), options_(options) {
+  Impl(common::CameraIntrinsics camera, FeatureTrackerOptions options) : camera_(camera), options_(options) {
     Require(camera.width > 0 && camera.height > 0, "camera size must be positive");
     Require(camera.fx > 0 && camera.fy > 0, "focal lengths must be positive");
     Require(options.max_features >= 1, "max_features must be at least 1");
@@ -86,11 +86,16 @@ class FeatureTracker::Impl {
     cv::setNumThreads(1);
   }
 
-  const std::vector<TrackedFeature>& Track(const RgbdView& frame) {
+  const std::vector<TrackedFeature>& Track(const common::RgbdFrame& frame,
+                                           const std::vector<std::uint8_t>* ignore) {
     Require(frame.width == camera_.width && frame.height == camera_.height,
             "frame size differs from the camera's");
-    Require(frame.rgb != nullptr && frame.depth_m != nullptr, "frame without pixels");
-    const cv::Mat rgb(frame.height, frame.width, CV_8UC3, const_cast<std::uint8_t*>(frame.rgb));
+    const size_t pixels = static_cast<size_t>(frame.width) * frame.height;
+    Require(frame.rgb.size() == 3 * pixels && frame.depth_m.size() == pixels,
+            "frame without pixels");
+    Require(ignore == nullptr || ignore->size() == pixels, "ignore mask of the wrong size");
+    const cv::Mat rgb(frame.height, frame.width, CV_8UC3,
+                      const_cast<std::uint8_t*>(frame.rgb.data()));
     cv::cvtColor(rgb, grey_, cv::COLOR_RGB2GRAY);
     const cv::Size window(options_.lk_window_px, options_.lk_window_px);
     std::vector<cv::Mat> pyramid;
@@ -98,7 +103,7 @@ class FeatureTracker::Impl {
 
     if (!features_.empty() && !previous_pyramid_.empty()) TrackInto(pyramid);
     previous_pyramid_ = std::move(pyramid);
-    ignore_ = frame.ignore;
+    ignore_ = ignore == nullptr ? nullptr : ignore->data();
     if (ignore_ != nullptr)
       std::erase_if(features_, [&](const TrackedFeature& f) { return Ignored(f.pixel); });
 
@@ -111,7 +116,7 @@ class FeatureTracker::Impl {
   }
 
   const std::vector<TrackedFeature>& features() const { return features_; }
-  const PinholeCamera& camera() const { return camera_; }
+  const common::CameraIntrinsics& camera() const { return camera_; }
 
  private:
   void TrackInto(const std::vector<cv::Mat>& pyramid) {
@@ -158,7 +163,7 @@ class FeatureTracker::Impl {
     features_ = std::move(kept);
   }
 
-  void Detect(const RgbdView& frame) {
+  void Detect(const common::RgbdFrame& frame) {
     const int wanted = options_.max_features - static_cast<int>(features_.size());
     if (wanted <= 0) return;
     cv::cornerMinEigenVal(grey_, eigen_, options_.block_size, 3);
@@ -243,7 +248,7 @@ class FeatureTracker::Impl {
     return ignore_[static_cast<size_t>(v) * camera_.width + u] != 0;
   }
 
-  void Lift(const RgbdView& frame, TrackedFeature& f) const {
+  void Lift(const common::RgbdFrame& frame, TrackedFeature& f) const {
     f.has_depth = false;
     f.p_CF.setZero();
     const int r = options_.depth_window_radius_px;
@@ -270,7 +275,7 @@ class FeatureTracker::Impl {
     f.has_depth = true;
   }
 
-  PinholeCamera camera_;
+  common::CameraIntrinsics camera_;
   FeatureTrackerOptions options_;
   std::vector<TrackedFeature> features_;
   std::vector<cv::Mat> previous_pyramid_;
@@ -279,16 +284,17 @@ class FeatureTracker::Impl {
   int next_id_ = 0;
 };
 
-FeatureTracker::FeatureTracker(PinholeCamera camera, FeatureTrackerOptions options)
+FeatureTracker::FeatureTracker(common::CameraIntrinsics camera, FeatureTrackerOptions options)
     : impl_(std::make_unique<Impl>(camera, options)) {}
 FeatureTracker::~FeatureTracker() = default;
 FeatureTracker::FeatureTracker(FeatureTracker&&) noexcept = default;
 FeatureTracker& FeatureTracker::operator=(FeatureTracker&&) noexcept = default;
 
-const std::vector<TrackedFeature>& FeatureTracker::Track(const RgbdView& frame) {
-  return impl_->Track(frame);
+const std::vector<TrackedFeature>& FeatureTracker::Track(const common::RgbdFrame& frame,
+                                                         const std::vector<std::uint8_t>* ignore) {
+  return impl_->Track(frame, ignore);
 }
 const std::vector<TrackedFeature>& FeatureTracker::features() const { return impl_->features(); }
-const PinholeCamera& FeatureTracker::camera() const { return impl_->camera(); }
+const common::CameraIntrinsics& FeatureTracker::camera() const { return impl_->camera(); }
 
 }  // namespace ipsim::estimator

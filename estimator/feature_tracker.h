@@ -9,7 +9,8 @@
 
 #include <Eigen/Core>
 
-#include "estimator/rgbd_view.h"
+#include "common/camera.h"
+#include "common/rgbd_frame.h"
 
 namespace ipsim::estimator {
 
@@ -89,7 +90,7 @@ class FeatureTracker {
  public:
   /// A tracker for frames of `camera`. Throws std::invalid_argument for impossible options
   /// (max_features < 1, even or tiny windows, negative thresholds) or a camera without pixels.
-  explicit FeatureTracker(PinholeCamera camera, FeatureTrackerOptions options = {});
+  explicit FeatureTracker(common::CameraIntrinsics camera, FeatureTrackerOptions options = {});
   ~FeatureTracker();
   /// Moves the tracker; a moved-from tracker may only be destroyed or assigned to.
   FeatureTracker(FeatureTracker&&) noexcept;
@@ -102,14 +103,17 @@ class FeatureTracker {
   /// registered depth (median of valid depth in a small window; has_depth = false and p_CF zeros
   /// when there is no valid, consistent depth), drops lost features, and re-detects new ones in
   /// empty regions. Features keep their order of detection (ascending id). Throws
-  /// std::invalid_argument if the frame's size differs from the camera's or a pointer is null.
-  const std::vector<TrackedFeature>& Track(const RgbdView& frame);
+  /// std::invalid_argument if the frame's size differs from the camera's or it lacks pixels.
+  /// `ignore` (optional, width * height) is nonzero where the pixel shows the robot itself (its
+  /// self-filter): no feature comes from there.
+  const std::vector<TrackedFeature>& Track(const common::RgbdFrame& frame,
+                                           const std::vector<std::uint8_t>* ignore = nullptr);
 
   /// The features of the last tracked frame.
   const std::vector<TrackedFeature>& features() const;
 
   /// The camera the tracker was made for.
-  const PinholeCamera& camera() const;
+  const common::CameraIntrinsics& camera() const;
 
  private:
   class Impl;

@@ -10,19 +10,6 @@
 
 namespace ipsim::estimator {
 
-const char* ToString(JointType type) {
-  switch (type) {
-    case JointType::kRigid:
-      return "rigid";
-    case JointType::kPrismatic:
-      return "prismatic";
-    case JointType::kRevolute:
-      return "revolute";
-    case JointType::kDisconnected:
-      return "disconnected";
-  }
-  return "unknown";
-}
 
 JointModelEstimator::JointModelEstimator(JointModelOptions options)
     : options_(options),
@@ -58,12 +45,12 @@ void JointModelEstimator::Update(const JointMeasurement& measurement) {
     first_ = m;
   } else {
     // The first measurement's density is the same under every hypothesis and is left out.
-    log_evidence_[static_cast<int>(JointType::kRigid)] += rigid_.LogPredictive(m, use_rotation_);
-    log_evidence_[static_cast<int>(JointType::kPrismatic)] +=
+    log_evidence_[static_cast<int>(common::JointType::kRigid)] += rigid_.LogPredictive(m, use_rotation_);
+    log_evidence_[static_cast<int>(common::JointType::kPrismatic)] +=
         prismatic_.LogPredictive(m, use_rotation_);
-    log_evidence_[static_cast<int>(JointType::kRevolute)] +=
+    log_evidence_[static_cast<int>(common::JointType::kRevolute)] +=
         revolute_.LogPredictive(m, use_rotation_);
-    log_evidence_[static_cast<int>(JointType::kDisconnected)] +=
+    log_evidence_[static_cast<int>(common::JointType::kDisconnected)] +=
         free_.LogPredictive(m, use_rotation_);
   }
   rigid_.Update(m, use_rotation_);
@@ -108,7 +95,7 @@ JointEstimate JointModelEstimator::Estimate() const {
   out.log_evidence = log_evidence_;
   out.probabilities = Posterior(options_.prior, log_evidence_);
   out.type =
-      static_cast<JointType>(std::max_element(out.probabilities.begin(), out.probabilities.end()) -
+      static_cast<common::JointType>(std::max_element(out.probabilities.begin(), out.probabilities.end()) -
                              out.probabilities.begin());
 
   const ArticulationFitOptions& fit = options_.fit;
@@ -158,12 +145,12 @@ JointEstimate JointModelEstimator::Estimate() const {
   Eigen::MatrixXd pri_kinematic =
       Eigen::Matrix2d::Identity() * fit.axis_prior_sigma * fit.axis_prior_sigma;
   if (out.prismatic_valid) pri_kinematic = out.prismatic.axis_covariance;
-  out.parameter_entropy[static_cast<int>(JointType::kPrismatic)] = GaussianEntropy(pri_kinematic);
+  out.parameter_entropy[static_cast<int>(common::JointType::kPrismatic)] = GaussianEntropy(pri_kinematic);
   Eigen::MatrixXd rev_kinematic = Eigen::MatrixXd::Identity(4, 4);
   rev_kinematic.topLeftCorner<2, 2>() *= fit.axis_prior_sigma * fit.axis_prior_sigma;
   rev_kinematic.bottomRightCorner<2, 2>() *= fit.offset_prior_sigma * fit.offset_prior_sigma;
   if (out.revolute_valid) rev_kinematic = out.revolute.covariance.topLeftCorner<4, 4>();
-  out.parameter_entropy[static_cast<int>(JointType::kRevolute)] = GaussianEntropy(rev_kinematic);
+  out.parameter_entropy[static_cast<int>(common::JointType::kRevolute)] = GaussianEntropy(rev_kinematic);
   out.entropy = out.type_entropy;
   for (int i = 0; i < 4; ++i) out.entropy += out.probabilities[i] * out.parameter_entropy[i];
   return out;
@@ -172,20 +159,20 @@ JointEstimate JointModelEstimator::Estimate() const {
 std::optional<Eigen::Isometry3d> JointModelEstimator::PredictPose(double time) const {
   if (num_measurements_ == 0) return std::nullopt;
   const std::array<double, 4> p = Posterior(options_.prior, log_evidence_);
-  const JointType type = static_cast<JointType>(std::max_element(p.begin(), p.end()) - p.begin());
+  const common::JointType type = static_cast<common::JointType>(std::max_element(p.begin(), p.end()) - p.begin());
   const double t = std::max(time, last_.time);
   const auto extrapolate = [&](const ArticulationFit& fit) { return fit.PoseAt(fit.PredictQ(t)); };
   Eigen::Isometry3d latest = Eigen::Isometry3d::Identity();
   latest.translation() = last_.p_AB;
   if (last_.R_AB) latest.linear() = last_.R_AB->toRotationMatrix();
   switch (type) {
-    case JointType::kRigid:
+    case common::JointType::kRigid:
       return rigid_.pose();
-    case JointType::kPrismatic:
+    case common::JointType::kPrismatic:
       return prismatic_.identified() ? extrapolate(prismatic_) : latest;
-    case JointType::kRevolute:
+    case common::JointType::kRevolute:
       return revolute_.identified() ? extrapolate(revolute_) : latest;
-    case JointType::kDisconnected:
+    case common::JointType::kDisconnected:
       return free_.pose();
   }
   return latest;

@@ -13,22 +13,17 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "common/joint.h"
 #include "estimator/joint_filters.h"
 #include "estimator/joint_measurement.h"
 #include "estimator/track_io.h"
 
 namespace ipsim::estimator {
 
-/// The kind of joint between two bodies; the values index JointEstimate::probabilities.
-enum class JointType { kRigid = 0, kPrismatic = 1, kRevolute = 2, kDisconnected = 3 };
-
-/// "rigid", "prismatic", "revolute" or "disconnected".
-const char* ToString(JointType type);
-
 /// Priors and noise models of the four hypotheses. The defaults suit a hand or a tracked part
 /// moving at up to about half a metre per second, observed at tens of hertz.
 struct JointModelOptions {
-  /// Prior probabilities, indexed by JointType (normalized on use).
+  /// Prior probabilities, indexed by common::JointType (normalized on use).
   std::array<double, 4> prior = {0.25, 0.25, 0.25, 0.25};
   /// Lower bounds on the measurement standard deviations (m, rad), so that an overconfident
   /// sensor cannot make the likelihoods degenerate.
@@ -82,8 +77,8 @@ struct RevoluteEstimate {
 
 /// The belief of the joint level about one pair of bodies.
 struct JointEstimate {
-  JointType type = JointType::kRigid;  ///< The most probable hypothesis.
-  /// Posterior probabilities indexed by JointType; they sum to 1.
+  common::JointType type = common::JointType::kRigid;  ///< The most probable hypothesis.
+  /// Posterior probabilities indexed by common::JointType; they sum to 1.
   std::array<double, 4> probabilities = {0.25, 0.25, 0.25, 0.25};
   PrismaticEstimate prismatic;
   RevoluteEstimate revolute;
@@ -96,10 +91,10 @@ struct JointEstimate {
   /// tangent and centre offset (4) for revolute, none for rigid and disconnected (metres,
   /// radians). Before motion the parameter covariances are the priors'.
   double entropy = 0.0;
-  /// The parts of `entropy`: H(type), and the differential entropies H(N_m) per JointType.
+  /// The parts of `entropy`: H(type), and the differential entropies H(N_m) per common::JointType.
   double type_entropy = 0.0;
   std::array<double, 4> parameter_entropy = {0.0, 0.0, 0.0, 0.0};
-  /// log p(measurements | m) per JointType, up to a common constant (the first measurement's
+  /// log p(measurements | m) per common::JointType, up to a common constant (the first measurement's
   /// likelihood, the same under every hypothesis, is left out).
   std::array<double, 4> log_evidence = {0.0, 0.0, 0.0, 0.0};
   int num_measurements = 0;

@@ -9,7 +9,7 @@
 #include <Eigen/Cholesky>
 
 #include "estimator/rigid_alignment.h"
-#include "world/random.h"
+#include "common/random.h"
 
 namespace ipsim::estimator {
 
@@ -362,8 +362,8 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
       p_anchor.push_back(s.p_BF);
       p_now.push_back(q);
     }
-    world::SplitMix64 rng(
-        world::DeriveSeed(world::DeriveSeed(o.seed, static_cast<std::uint64_t>(frame_)),
+    common::SplitMix64 rng(
+        common::DeriveSeed(common::DeriveSeed(o.seed, static_cast<std::uint64_t>(frame_)),
                           static_cast<std::uint64_t>(parent)));
     std::vector<bool> taken(candidates.size(), false);
     while (true) {

@@ -44,7 +44,8 @@ struct RigidBodyTrackerOptions {
   /// The three points of a hypothesis must span at least this (the second singular value of
   /// their cross-covariance, m²); thinner triangles leave a rotation unobservable.
   double ransac_min_spread_m2 = 1e-4;
-  /// Seed of RANSAC; frame k samples from DeriveSeed(seed, k).
+  /// Root seed of RANSAC (a scenario's RandomStream::kRansac); frame k samples from
+  /// DeriveSeed(seed, k).
   std::uint64_t seed = 0;
   /// A feature supports its body while its measured position is within this of where the body
   /// puts it.

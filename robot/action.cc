@@ -7,7 +7,7 @@
 
 namespace ipsim::robot {
 
-double MoveTarget(const JointBelief& joint) {
+double MoveTarget(const common::JointModel& joint) {
   return std::abs(joint.range_upper - joint.q) >= std::abs(joint.q - joint.range_lower)
              ? joint.range_upper
              : joint.range_lower;
@@ -16,11 +16,11 @@ double MoveTarget(const JointBelief& joint) {
 namespace {
 
 /// The rigid motion the believed joint applies to every point of its child when q changes by dq.
-world::Pose JointMotion(const JointBelief& joint, double dq) {
-  world::Pose X;
-  if (joint.type == world::JointType::kPrismatic) {
+common::Pose JointMotion(const common::JointModel& joint, double dq) {
+  common::Pose X;
+  if (joint.type == common::JointType::kPrismatic) {
     X.p = joint.axis_W * dq;
-  } else if (joint.type == world::JointType::kRevolute) {
+  } else if (joint.type == common::JointType::kRevolute) {
     X.R = Eigen::AngleAxisd(dq, joint.axis_W).toRotationMatrix();
     X.p = joint.point_W - X.R * joint.point_W;
   }
@@ -43,7 +43,7 @@ Action HookGrasp(const Eigen::Vector3d& p_W_bar, const Eigen::Vector3d& bar_axis
   return action;
 }
 
-world::HandCommand PlanAction(const Action& action, const JointBelief& belief,
+world::HandCommand PlanAction(const Action& action, const common::JointModel& belief,
                               const ActionTiming& timing) {
   if (!(timing.reach >= 0.0 && timing.close > 0.0 && timing.move > 0.0 && timing.hold >= 0.0))
     throw std::invalid_argument(
@@ -51,7 +51,7 @@ world::HandCommand PlanAction(const Action& action, const JointBelief& belief,
   world::HandCommand command;
   double t = 0.0;
   if (timing.reach > 0.0) {
-    world::Pose pre_grasp = action.X_WG;
+    common::Pose pre_grasp = action.X_WG;
     pre_grasp.p -= action.approach_W.normalized() * timing.pre_grasp_distance;
     command.times = {t};
     command.X_WH = {pre_grasp};
@@ -78,10 +78,10 @@ world::HandCommand PlanAction(const Action& action, const JointBelief& belief,
   return command;
 }
 
-JointBelief GroundTruthBelief(const world::ArticulatedObject& object, int joint_index) {
+common::JointModel GroundTruthJointModel(const world::ArticulatedObject& object, int joint_index) {
   const world::Joint& joint = object.joints.at(joint_index);
   // The joint frame in the world at the initial configuration: walk from the root.
-  world::Pose X_WP = object.X_WR;
+  common::Pose X_WP = object.X_WR;
   std::vector<int> chain;
   for (std::string link = joint.parent; link != object.links[object.RootLink()].name;) {
     int parent_joint = -1;
@@ -93,14 +93,14 @@ JointBelief GroundTruthBelief(const world::ArticulatedObject& object, int joint_
   }
   for (int j : chain) {
     const world::Joint& up = object.joints[j];
-    world::Pose X_JC;
-    if (up.type == world::JointType::kPrismatic) X_JC.p = up.axis_J * up.q0;
-    if (up.type == world::JointType::kRevolute)
+    common::Pose X_JC;
+    if (up.type == common::JointType::kPrismatic) X_JC.p = up.axis_J * up.q0;
+    if (up.type == common::JointType::kRevolute)
       X_JC.R = Eigen::AngleAxisd(up.q0, up.axis_J).toRotationMatrix();
     X_WP = X_WP * up.X_PJ * X_JC;
   }
-  const world::Pose X_WJ = X_WP * joint.X_PJ;
-  JointBelief belief;
+  const common::Pose X_WJ = X_WP * joint.X_PJ;
+  common::JointModel belief;
   belief.type = joint.type;
   belief.axis_W = X_WJ.R * joint.axis_J;
   belief.point_W = X_WJ.p;

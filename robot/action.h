@@ -10,26 +10,16 @@
 
 #include <Eigen/Core>
 
+#include "common/joint.h"
 #include "world/articulated_object.h"
 #include "world/soft_hand.h"
 
 namespace ipsim::robot {
 
-/// What is believed about the joint to actuate: from the estimator's belief, or the ground truth
-/// in scripted runs. World frame.
-struct JointBelief {
-  world::JointType type = world::JointType::kPrismatic;
-  Eigen::Vector3d axis_W = Eigen::Vector3d::UnitX();  ///< Unit; positive q moves along it.
-  Eigen::Vector3d point_W = Eigen::Vector3d::Zero();  ///< A point on a revolute axis.
-  double q = 0.0;                                     ///< Current configuration.
-  double range_lower = 0.0;                           ///< Borders of the range observed so far.
-  double range_upper = 0.0;
-};
-
 /// One action a in S^2 x SE(3).
 struct Action {
   /// The hand frame H at the grasp (see world::SoftHandDescription): z_H points into the surface.
-  world::Pose X_WG;
+  common::Pose X_WG;
   /// Direction of travel while reaching, world frame, unit; usually z_H.
   Eigen::Vector3d approach_W = Eigen::Vector3d::UnitX();
 };
@@ -61,16 +51,16 @@ Action HookGrasp(const Eigen::Vector3d& p_W_bar, const Eigen::Vector3d& bar_axis
 
 /// The configuration the move phase drives towards: the border of the observed range farther
 /// from the current configuration.
-double MoveTarget(const JointBelief& joint);
+double MoveTarget(const common::JointModel& joint);
 
 /// The hand command that executes `action` under `belief`: the hand starts at the pre-grasp pose,
 /// reaches the grasp pose, closes, then follows the motion the believed joint would give the
 /// grasp frame from q to MoveTarget(belief), and holds.
-world::HandCommand PlanAction(const Action& action, const JointBelief& belief,
+world::HandCommand PlanAction(const Action& action, const common::JointModel& belief,
                               const ActionTiming& timing);
 
 /// The believed joint of `object`'s joint `joint_index` when the whole range is known (scripted
 /// runs and tests): axis and point in the world at the object's initial configuration.
-JointBelief GroundTruthBelief(const world::ArticulatedObject& object, int joint_index);
+common::JointModel GroundTruthJointModel(const world::ArticulatedObject& object, int joint_index);
 
 }  // namespace ipsim::robot

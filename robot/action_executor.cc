@@ -1,7 +1,10 @@
 #include "robot/action_executor.h"
 
 #include <cmath>
+#include <cstdint>
 #include <sstream>
+
+#include "common/random.h"
 
 namespace ipsim::robot {
 
@@ -19,7 +22,7 @@ const char* ToString(ExecutionResult::Status status) {
 
 namespace {
 
-std::string Describe(const world::Pose& X) {
+std::string Describe(const common::Pose& X) {
   std::ostringstream out;
   out << "[" << X.p.x() << ", " << X.p.y() << ", " << X.p.z() << "]";
   return out.str();
@@ -27,8 +30,8 @@ std::string Describe(const world::Pose& X) {
 
 }  // namespace
 
-ExecutionResult ExecuteAction(Backend& backend, const ArmKinematics& arm, const world::Pose& X_WA,
-                              const world::Pose& X_TH, const world::HandCommand& plan,
+ExecutionResult ExecuteAction(Backend& backend, const ArmKinematics& arm, const common::Pose& X_WA,
+                              const common::Pose& X_TH, const world::HandCommand& plan,
                               const ExecutionOptions& options,
                               const std::function<void(double)>& after_step) {
   ExecutionResult result;
@@ -43,8 +46,8 @@ ExecutionResult ExecuteAction(Backend& backend, const ArmKinematics& arm, const 
 
   // Plan every set point first: an unreachable pose anywhere makes the whole action infeasible
   // before the arm moves.
-  const world::Pose X_AW = X_WA.inverse();
-  const world::Pose X_HT = X_TH.inverse();
+  const common::Pose X_AW = X_WA.inverse();
+  const common::Pose X_HT = X_TH.inverse();
   const double duration = plan.times.back() - plan.times.front();
   const int points = std::max(1, static_cast<int>(std::ceil(duration / options.command_period)));
   std::vector<Eigen::VectorXd> set_points;
@@ -52,9 +55,12 @@ ExecutionResult ExecuteAction(Backend& backend, const ArmKinematics& arm, const 
   InverseKinematicsOptions ik = options.ik;
   for (int k = 0; k <= points; ++k) {
     const double t = plan.times.front() + duration * k / points;
-    world::Pose X_WH;
+    common::Pose X_WH;
     Eigen::Vector3d w, v;
     plan.At(t, &X_WH, &w, &v);
+    // Each set point restarts from its own sub-stream, so that a solve's restarts do not depend
+    // on how many draws the solves before it took.
+    ik.seed = common::DeriveSeed(options.ik.seed, static_cast<std::uint64_t>(k));
     const InverseKinematicsResult solution =
         SolveInverseKinematics(arm, X_AW * X_WH * X_HT, seed, ik);
     if (!solution.success) {
@@ -77,9 +83,9 @@ ExecutionResult ExecuteAction(Backend& backend, const ArmKinematics& arm, const 
   }
 
   const auto record = [&](const Eigen::VectorXd& q_set, double pressure) {
-    const ArmState state = backend.GetArmState();
-    const Wrench wrench = backend.GetWristWrench();
-    const world::Pose X_WH = X_WA * arm.ForwardKinematics(state.q) * X_TH;
+    const common::ArmState state = backend.GetArmState();
+    const common::Wrench wrench = backend.GetWristWrench();
+    const common::Pose X_WH = X_WA * arm.ForwardKinematics(state.q) * X_TH;
     std::vector<double> row{state.time};
     row.insert(row.end(), state.q.data(), state.q.data() + n);
     row.insert(row.end(), q_set.data(), q_set.data() + n);

@@ -21,6 +21,9 @@ struct ExecutionOptions {
   /// Largest joint change between two set points of a continuous path; more means the path
   /// needs a reconfiguration of the arm and is infeasible as a motion.
   double max_joint_jump = 0.3;  ///< rad.
+  /// The inverse kinematics of each set point; set point k's random restarts draw from the
+  /// sub-stream DeriveSeed(ik.seed, k) (a scenario roots ik.seed at its
+  /// RandomStream::kInverseKinematics).
   InverseKinematicsOptions ik;
 };
 
@@ -48,8 +51,8 @@ const char* ToString(ExecutionResult::Status status);
 /// X_TH from its tip. The plan's times are relative to the start of the plan, which follows a
 /// joint-space transfer from the arm's current configuration. `after_step`, if set, is called
 /// after every set point with the backend's time (for recording ground truth).
-ExecutionResult ExecuteAction(Backend& backend, const ArmKinematics& arm, const world::Pose& X_WA,
-                              const world::Pose& X_TH, const world::HandCommand& plan,
+ExecutionResult ExecuteAction(Backend& backend, const ArmKinematics& arm, const common::Pose& X_WA,
+                              const common::Pose& X_TH, const world::HandCommand& plan,
                               const ExecutionOptions& options,
                               const std::function<void(double)>& after_step = nullptr);
 

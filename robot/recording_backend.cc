@@ -17,17 +17,15 @@ bool IsNew(const std::vector<Record>& records, double time) {
 
 RecordingBackend::RecordingBackend(Backend& inner, std::string metadata) : inner_(inner) {
   log_.header.num_arm_joints = inner.num_arm_joints();
-  if (const std::optional<CameraCalibration> camera = inner.GetCameraCalibration()) {
-    log_.header.intrinsics = camera->intrinsics;
-    log_.header.X_WC.R = camera->X_WC.linear();
-    log_.header.X_WC.p = camera->X_WC.translation();
+  if (const std::optional<common::CameraCalibration> camera = inner.GetCameraCalibration()) {
+    log_.header.camera = *camera;
   }
   log_.header.depth_encoding = sensors::DepthEncoding::kFloat32Metres;
   log_.header.metadata = std::move(metadata);
 }
 
-ArmState RecordingBackend::GetArmState() const {
-  ArmState state = inner_.GetArmState();
+common::ArmState RecordingBackend::GetArmState() const {
+  common::ArmState state = inner_.GetArmState();
   if (IsNew(log_.arm_states, state.time))
     log_.arm_states.push_back({state.time, state.q, state.qdot, state.torque});
   return state;
@@ -41,15 +39,15 @@ void RecordingBackend::CommandHand(double pressure) {
     log_.hand_commands.push_back({inner_.Now(), taken});
 }
 
-Wrench RecordingBackend::GetWristWrench() const {
-  Wrench wrench = inner_.GetWristWrench();
+common::Wrench RecordingBackend::GetWristWrench() const {
+  common::Wrench wrench = inner_.GetWristWrench();
   if (IsNew(log_.wrenches, wrench.time))
     log_.wrenches.push_back({wrench.time, wrench.force_S, wrench.torque_S});
   return wrench;
 }
 
-std::optional<RgbdFrame> RecordingBackend::GetRgbdFrame() const {
-  std::optional<RgbdFrame> frame = inner_.GetRgbdFrame();
+std::optional<common::RgbdFrame> RecordingBackend::GetRgbdFrame() const {
+  std::optional<common::RgbdFrame> frame = inner_.GetRgbdFrame();
   if (frame && IsNew(log_.rgbd_frames, frame->time))
     log_.rgbd_frames.push_back(
         {frame->time, frame->width, frame->height, frame->rgb, frame->depth_m});

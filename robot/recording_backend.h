@@ -36,16 +36,16 @@ class RecordingBackend : public Backend {
   double Now() const override { return inner_.Now(); }
   void AdvanceTo(double time) override { inner_.AdvanceTo(time); }
   /// The inner backend's state, recorded.
-  ArmState GetArmState() const override;
-  void CommandArm(const ArmCommand& command) override { inner_.CommandArm(command); }
+  common::ArmState GetArmState() const override;
+  void CommandArm(const common::ArmCommand& command) override { inner_.CommandArm(command); }
   /// Passed on; recorded (with the pressure clamped to [0, 1], as a hand takes it) if it changes.
   void CommandHand(double pressure) override;
   /// The inner backend's wrench, recorded.
-  Wrench GetWristWrench() const override;
+  common::Wrench GetWristWrench() const override;
   void TareWristSensor() override { inner_.TareWristSensor(); }
   /// The inner backend's frame, recorded.
-  std::optional<RgbdFrame> GetRgbdFrame() const override;
-  std::optional<CameraCalibration> GetCameraCalibration() const override {
+  std::optional<common::RgbdFrame> GetRgbdFrame() const override;
+  std::optional<common::CameraCalibration> GetCameraCalibration() const override {
     return inner_.GetCameraCalibration();
   }
 

@@ -91,7 +91,7 @@ void ReplayBackend::AdvanceTo(double time) {
   now_ = time;
 }
 
-ArmState ReplayBackend::GetArmState() const {
+common::ArmState ReplayBackend::GetArmState() const {
   const auto* r = LatestAtOrBefore(log_.arm_states, now_);
   if (r == nullptr) {
     throw BackendError("replay: the log holds no arm state at or before " + Seconds(now_));
@@ -99,7 +99,7 @@ ArmState ReplayBackend::GetArmState() const {
   return {r->time, r->q, r->qdot, r->torque};
 }
 
-void ReplayBackend::CommandArm(const ArmCommand& command) {
+void ReplayBackend::CommandArm(const common::ArmCommand& command) {
   const int n = num_arm_joints();
   if (command.q_desired.size() != n || command.qdot_desired.size() != n) {
     throw std::invalid_argument("CommandArm: needs " + std::to_string(n) + " joints");
@@ -118,7 +118,7 @@ void ReplayBackend::CommandHand(double pressure) {
   hand_commands_.push_back({now_, pressure});
 }
 
-Wrench ReplayBackend::GetWristWrench() const {
+common::Wrench ReplayBackend::GetWristWrench() const {
   const auto* r = LatestAtOrBefore(log_.wrenches, now_);
   if (r == nullptr) {
     throw BackendError("replay: the log holds no wrench at or before " + Seconds(now_));
@@ -126,19 +126,15 @@ Wrench ReplayBackend::GetWristWrench() const {
   return {r->time, r->force_S, r->torque_S};
 }
 
-std::optional<RgbdFrame> ReplayBackend::GetRgbdFrame() const {
+std::optional<common::RgbdFrame> ReplayBackend::GetRgbdFrame() const {
   const auto* r = LatestAtOrBefore(log_.rgbd_frames, now_);
   if (r == nullptr) return std::nullopt;
-  return RgbdFrame{r->time, r->width, r->height, r->rgb, r->depth_m};
+  return *r;
 }
 
-std::optional<CameraCalibration> ReplayBackend::GetCameraCalibration() const {
+std::optional<common::CameraCalibration> ReplayBackend::GetCameraCalibration() const {
   if (log_.rgbd_frames.empty()) return std::nullopt;
-  CameraCalibration calibration;
-  calibration.intrinsics = log_.header.intrinsics;
-  calibration.X_WC.linear() = log_.header.X_WC.R;
-  calibration.X_WC.translation() = log_.header.X_WC.p;
-  return calibration;
+  return log_.header.camera;
 }
 
 std::optional<double> ReplayBackend::recorded_hand_pressure() const {

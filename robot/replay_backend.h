@@ -16,7 +16,7 @@ namespace ipsim::robot {
 /// An arm command that a ReplayBackend received, with the replay time at which it came.
 struct ReceivedArmCommand {
   double time = 0.0;
-  ArmCommand command;
+  common::ArmCommand command;
 };
 
 /// A hand command that a ReplayBackend received, with the replay time at which it came.
@@ -64,25 +64,25 @@ class ReplayBackend : public Backend {
 
   /// The latest recorded arm state at or before Now(). Throws BackendError if there is none
   /// yet: a replay does not invent a state the log does not hold.
-  ArmState GetArmState() const override;
+  common::ArmState GetArmState() const override;
 
   /// Kept in received_arm_commands(), otherwise ignored. Throws std::invalid_argument unless
   /// both vectors have num_arm_joints() finite entries.
-  void CommandArm(const ArmCommand& command) override;
+  void CommandArm(const common::ArmCommand& command) override;
 
   /// Kept in received_hand_commands(), otherwise ignored. Throws std::invalid_argument unless
   /// `pressure` is in [0, 1].
   void CommandHand(double pressure) override;
 
   /// The latest recorded wrench at or before Now(). Throws BackendError if there is none yet.
-  Wrench GetWristWrench() const override;
+  common::Wrench GetWristWrench() const override;
 
   /// The latest recorded RGB-D frame at or before Now(); none before the log's first frame.
-  std::optional<RgbdFrame> GetRgbdFrame() const override;
+  std::optional<common::RgbdFrame> GetRgbdFrame() const override;
 
   /// The log header's intrinsics and X_WC if the log holds RGB-D frames; none otherwise (the
   /// format's header always has camera fields, which mean nothing in a log without frames).
-  std::optional<CameraCalibration> GetCameraCalibration() const override;
+  std::optional<common::CameraCalibration> GetCameraCalibration() const override;
 
   /// Does nothing: a recording holds the readings as they were taken (tared or not).
   void TareWristSensor() override {}

@@ -12,9 +12,9 @@ namespace ipsim::robot {
 struct RobotSelfFilter::Impl {
   world::ArticulatedObject arm;
   int flange = -1;
-  world::Pose X_FH;
-  world::Pose X_HBox;
-  world::Pose X_WC;
+  common::Pose X_FH;
+  common::Pose X_HBox;
+  common::Pose X_WC;
   SelfFilterOptions options;
   sensors::ObjectRenderScene arm_scene;
   std::unique_ptr<sensors::RgbdRenderer> renderer;
@@ -22,8 +22,8 @@ struct RobotSelfFilter::Impl {
 };
 
 RobotSelfFilter::RobotSelfFilter(const world::ArticulatedObject& arm,
-                                 const std::string& flange_link, const world::Pose& X_FH,
-                                 const CameraCalibration& camera, SelfFilterOptions options)
+                                 const std::string& flange_link, const common::Pose& X_FH,
+                                 const common::CameraCalibration& camera, SelfFilterOptions options)
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.arm = arm;
@@ -31,8 +31,7 @@ RobotSelfFilter::RobotSelfFilter(const world::ArticulatedObject& arm,
   if (s.flange < 0) throw std::invalid_argument("self filter: no arm link '" + flange_link + "'");
   s.X_FH = X_FH;
   s.X_HBox.p = options.hand_box_center_H;
-  s.X_WC.R = camera.X_WC.linear();
-  s.X_WC.p = camera.X_WC.translation();
+  s.X_WC = camera.X_WC;
   s.options = options;
   s.movable = arm.MovableJoints();
   s.arm_scene = sensors::MakeObjectRenderScene(arm);
@@ -44,22 +43,22 @@ RobotSelfFilter::RobotSelfFilter(const world::ArticulatedObject& arm,
 
 RobotSelfFilter::~RobotSelfFilter() = default;
 
-std::vector<std::uint8_t> RobotSelfFilter::Mask(const Eigen::VectorXd& q, const RgbdFrame& frame) {
+std::vector<std::uint8_t> RobotSelfFilter::Mask(const Eigen::VectorXd& q, const common::RgbdFrame& frame) {
   Impl& s = *impl_;
   if (q.size() != static_cast<Eigen::Index>(s.movable.size()))
     throw std::invalid_argument("self filter: " + std::to_string(s.movable.size()) +
                                 " joint angles needed, got " + std::to_string(q.size()));
-  const sensors::CameraIntrinsics& intrinsics = s.renderer->intrinsics();
+  const common::CameraIntrinsics& intrinsics = s.renderer->intrinsics();
   if (frame.width != intrinsics.width || frame.height != intrinsics.height ||
       frame.depth_m.size() != static_cast<size_t>(frame.width) * frame.height)
     throw std::invalid_argument("self filter: the frame does not fit the camera");
   std::vector<double> q_joints(s.arm.joints.size(), 0.0);
   for (size_t k = 0; k < s.movable.size(); ++k)
     q_joints[s.movable[k]] = q[static_cast<Eigen::Index>(k)];
-  const std::vector<world::Pose> X_WL = sensors::LinkPosesAt(s.arm, q_joints);
-  std::vector<world::Pose> X_WM = s.arm_scene.MeshPoses(X_WL);
+  const std::vector<common::Pose> X_WL = sensors::LinkPosesAt(s.arm, q_joints);
+  std::vector<common::Pose> X_WM = s.arm_scene.MeshPoses(X_WL);
   X_WM.push_back(X_WL[s.flange] * s.X_FH * s.X_HBox);
-  const sensors::RgbdImage robot = s.renderer->Render(s.X_WC, X_WM);
+  const common::RgbdFrame robot = s.renderer->Render(s.X_WC, X_WM);
 
   const int w = frame.width, h = frame.height;
   std::vector<std::uint8_t> seed(static_cast<size_t>(w) * h, 0);

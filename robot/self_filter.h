@@ -39,7 +39,7 @@ class RobotSelfFilter {
   /// Throws std::invalid_argument if `flange_link` is not a link of `arm`, and what the renderer
   /// throws for impossible intrinsics.
   RobotSelfFilter(const world::ArticulatedObject& arm, const std::string& flange_link,
-                  const world::Pose& X_FH, const CameraCalibration& camera,
+                  const common::Pose& X_FH, const common::CameraCalibration& camera,
                   SelfFilterOptions options = {});
   ~RobotSelfFilter();
   RobotSelfFilter(const RobotSelfFilter&) = delete;
@@ -48,7 +48,7 @@ class RobotSelfFilter {
   /// The mask of `frame` (1: the robot, 0: the rest), width * height, row-major, top row first,
   /// with the arm's movable joints at `q` (declaration order). Throws std::invalid_argument if q
   /// or the frame does not fit the arm or the camera.
-  std::vector<std::uint8_t> Mask(const Eigen::VectorXd& q, const RgbdFrame& frame);
+  std::vector<std::uint8_t> Mask(const Eigen::VectorXd& q, const common::RgbdFrame& frame);
 
  private:
   struct Impl;

@@ -118,7 +118,7 @@ struct SimBackend::Impl {
   std::unique_ptr<sensors::StructuredLightDepthNoise> depth_noise;
   sensors::ObjectRenderScene object_scene;
   sensors::ObjectRenderScene arm_scene;
-  std::vector<world::Pose> X_BM_hand;             // Hand meshes in their bodies.
+  std::vector<common::Pose> X_BM_hand;             // Hand meshes in their bodies.
   std::vector<SimTK::MobilizedBody> hand_bodies;  // The body of each hand mesh.
   sensors::RoomScene room;                        // Static: drawn last, at fixed poses.
   mutable std::uint64_t frames_rendered = 0;
@@ -141,7 +141,7 @@ struct SimBackend::Impl {
     // The flange's reaction on the palm, at the palm's origin, in the world; the sensor reads
     // what the hand exerts on it, the opposite.
     const SimTK::SpatialVec reaction = hand->palm().findMobilizerReactionOnBodyAtMInGround(state);
-    const world::Pose X_WH = world::ToPose(hand->palm().getBodyTransform(state));
+    const common::Pose X_WH = world::ToPose(hand->palm().getBodyTransform(state));
     *torque_S = -(X_WH.R.transpose() * world::ToEigen(reaction[0]));
     *force_S = -(X_WH.R.transpose() * world::ToEigen(reaction[1]));
   }
@@ -164,7 +164,7 @@ struct SimBackend::Impl {
     silicone.color = Eigen::Vector3f(0.92f, 0.92f, 0.88f);
     const world::SoftHandDescription& h = robot.hand;
     meshes.push_back(sensors::BoxMesh(h.palm_size, silicone));
-    X_BM_hand.push_back(world::Pose{Eigen::Matrix3d::Identity(),
+    X_BM_hand.push_back(common::Pose{Eigen::Matrix3d::Identity(),
                                     Eigen::Vector3d(0.0, 0.0, -h.palm_size.z() / 2.0)});
     hand_bodies.push_back(hand->palm());
     const Eigen::Matrix3d R_BS =
@@ -172,7 +172,7 @@ struct SimBackend::Impl {
     for (size_t i = 0; i < hand->segments().size(); ++i) {
       const bool thumb = static_cast<int>(i) >= h.fingers * h.segments;
       meshes.push_back(sensors::CylinderMesh(h.segment_radius, h.segment_length, 12, silicone));
-      X_BM_hand.push_back(world::Pose{
+      X_BM_hand.push_back(common::Pose{
           R_BS, Eigen::Vector3d(0.0, (thumb ? -1.0 : 1.0) * h.segment_length / 2.0, 0.0)});
       hand_bodies.push_back(hand->segments()[i]);
     }
@@ -183,9 +183,9 @@ struct SimBackend::Impl {
     renderer->SetScene(meshes);
   }
 
-  std::vector<world::Pose> LinkPoses(const world::SimbodyObject& body,
+  std::vector<common::Pose> LinkPoses(const world::SimbodyObject& body,
                                      const world::ArticulatedObject& description) const {
-    std::vector<world::Pose> X_WL;
+    std::vector<common::Pose> X_WL;
     for (size_t l = 0; l < description.links.size(); ++l)
       X_WL.push_back(world::ToPose(body.LinkBody(static_cast<int>(l)).getBodyTransform(Now())));
     return X_WL;
@@ -274,9 +274,9 @@ void SimBackend::AdvanceTo(double time) {
                        std::to_string(s.Now().getTime()) + " s");
 }
 
-ArmState SimBackend::GetArmState() const {
+common::ArmState SimBackend::GetArmState() const {
   const SimTK::State& state = impl_->Now();
-  ArmState arm;
+  common::ArmState arm;
   arm.time = state.getTime();
   arm.q = impl_->controller->JointPositions(state);
   arm.qdot = impl_->controller->JointVelocities(state);
@@ -289,7 +289,7 @@ ArmState SimBackend::GetArmState() const {
   return arm;
 }
 
-void SimBackend::CommandArm(const ArmCommand& command) {
+void SimBackend::CommandArm(const common::ArmCommand& command) {
   Impl& s = *impl_;
   s.controller->SetTarget(s.stepper->updIntegrator().updAdvancedState(), command.q_desired,
                           command.qdot_desired);
@@ -310,9 +310,9 @@ void SimBackend::CommandHand(double pressure) {
   s.stepper->initialize(state);
 }
 
-Wrench SimBackend::GetWristWrench() const {
+common::Wrench SimBackend::GetWristWrench() const {
   const Impl& s = *impl_;
-  Wrench wrench;
+  common::Wrench wrench;
   wrench.time = Now();
   s.TrueWrench(&wrench.force_S, &wrench.torque_S);
   if (!s.ft_sensor) return wrench;
@@ -334,21 +334,21 @@ void SimBackend::TareWristSensor() {
   s.ft_recent.clear();
 }
 
-std::optional<RgbdFrame> SimBackend::GetRgbdFrame() const {
+std::optional<common::RgbdFrame> SimBackend::GetRgbdFrame() const {
   const Impl& s = *impl_;
   if (!s.renderer) return std::nullopt;
-  std::vector<world::Pose> X_WM =
+  std::vector<common::Pose> X_WM =
       s.object_scene.MeshPoses(s.LinkPoses(*s.object, s.object->object()));
-  const std::vector<world::Pose> arm_poses =
+  const std::vector<common::Pose> arm_poses =
       s.arm_scene.MeshPoses(s.LinkPoses(*s.arm, s.arm_description));
   X_WM.insert(X_WM.end(), arm_poses.begin(), arm_poses.end());
   for (size_t i = 0; i < s.hand_bodies.size(); ++i)
     X_WM.push_back(world::ToPose(s.hand_bodies[i].getBodyTransform(s.Now())) * s.X_BM_hand[i]);
   X_WM.insert(X_WM.end(), s.room.X_WM.begin(), s.room.X_WM.end());
-  sensors::RgbdImage image = s.renderer->Render(s.robot.camera->X_WC, X_WM);
+  common::RgbdFrame image = s.renderer->Render(s.robot.camera->X_WC, X_WM);
   image.depth_m = s.depth_noise->Apply(std::move(image.depth_m), s.robot.camera->intrinsics,
                                        s.frames_rendered++);
-  RgbdFrame frame;
+  common::RgbdFrame frame;
   frame.time = Now();
   frame.width = image.width;
   frame.height = image.height;
@@ -357,14 +357,10 @@ std::optional<RgbdFrame> SimBackend::GetRgbdFrame() const {
   return frame;
 }
 
-std::optional<CameraCalibration> SimBackend::GetCameraCalibration() const {
+std::optional<common::CameraCalibration> SimBackend::GetCameraCalibration() const {
   const std::optional<SimCamera>& camera = impl_->robot.camera;
   if (!camera) return std::nullopt;
-  CameraCalibration calibration;
-  calibration.intrinsics = camera->intrinsics;
-  calibration.X_WC.linear() = camera->X_WC.R;
-  calibration.X_WC.translation() = camera->X_WC.p;
-  return calibration;
+  return common::CameraCalibration{camera->intrinsics, camera->X_WC};
 }
 
 double SimBackend::ObjectJointQ(int joint_index) const {
@@ -391,7 +387,7 @@ std::vector<world::JointOutcome> SimBackend::ObjectOutcomes() const {
   return impl_->object_recorder->Finish(impl_->transitions);
 }
 
-world::Pose SimBackend::HandPose() const {
+common::Pose SimBackend::HandPose() const {
   return world::ToPose(impl_->hand->palm().getBodyTransform(impl_->Now()));
 }
 

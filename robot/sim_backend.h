@@ -11,7 +11,8 @@
 
 #include "robot/backend.h"
 #include "robot/joint_impedance_controller.h"
-#include "sensors/camera.h"
+#include "common/camera.h"
+#include "common/rgbd_frame.h"
 #include "sensors/depth_noise.h"
 #include "sensors/force_torque_sensor.h"
 #include "sensors/joint_encoders.h"
@@ -24,8 +25,8 @@ namespace ipsim::robot {
 
 /// A static RGB-D camera in the simulated world.
 struct SimCamera {
-  world::Pose X_WC;  ///< Camera frame C (x right, y down, z forward) in the world.
-  sensors::CameraIntrinsics intrinsics;
+  common::Pose X_WC;  ///< Camera frame C (x right, y down, z forward) in the world.
+  common::CameraIntrinsics intrinsics;
   sensors::DepthNoiseOptions noise;  ///< Structured-light depth noise; `enabled = false` for none.
   /// The room around the scene (floor and walls) the camera sees; none if absent.
   std::optional<sensors::RoomDescription> room = sensors::RoomDescription{};
@@ -35,14 +36,14 @@ struct SimCamera {
 struct SimRobotDescription {
   std::string arm_urdf;                   ///< The WAM (scenarios/robots/wam7.urdf).
   std::string flange_link = "wam_link7";  ///< The link the hand is mounted on.
-  world::Pose X_WA;                       ///< The arm's base in the world.
+  common::Pose X_WA;                       ///< The arm's base in the world.
   Eigen::VectorXd q0;                     ///< Initial joint angles (size 7), rad.
   /// Joint impedance gains; empty vectors choose gains from the arm's inertia at q0 (see
   /// DefaultGains()).
   JointImpedanceGains gains;
   world::SoftHandDescription hand;
   /// The hand frame H (= sensor frame S) relative to the flange frame F.
-  world::Pose X_FH;
+  common::Pose X_FH;
   /// Time constant of the hand's pneumatic pressure response, seconds: the pressure approaches
   /// the commanded one exponentially (the RBO Hand 2's valves and tubing take a few tenths of a
   /// second to inflate it).
@@ -73,17 +74,17 @@ class SimBackend : public Backend {
   int num_arm_joints() const override;
   double Now() const override;
   void AdvanceTo(double time) override;
-  ArmState GetArmState() const override;
-  void CommandArm(const ArmCommand& command) override;
+  common::ArmState GetArmState() const override;
+  void CommandArm(const common::ArmCommand& command) override;
   void CommandHand(double pressure) override;
-  Wrench GetWristWrench() const override;
+  common::Wrench GetWristWrench() const override;
   void TareWristSensor() override;
   /// Renders the scene now (object, arm and hand) if the robot has a camera; the depth noise of
   /// frame k is drawn from its own stream, so frames are reproducible.
-  std::optional<RgbdFrame> GetRgbdFrame() const override;
+  std::optional<common::RgbdFrame> GetRgbdFrame() const override;
   /// The camera's intrinsics and pose as the description gives them (a simulated camera is
   /// perfectly calibrated); none without a camera.
-  std::optional<CameraCalibration> GetCameraCalibration() const override;
+  std::optional<common::CameraCalibration> GetCameraCalibration() const override;
 
   /// Ground truth: the object's joint `joint_index` configuration now.
   double ObjectJointQ(int joint_index) const;
@@ -96,7 +97,7 @@ class SimBackend : public Backend {
   void SampleObject(std::vector<double>* row);
   std::vector<world::JointOutcome> ObjectOutcomes() const;
   /// Ground truth: the hand frame in the world now.
-  world::Pose HandPose() const;
+  common::Pose HandPose() const;
   /// Ground truth: the hand's mass (palm and fingers), kg.
   double HandMass() const;
   /// The gains in use.

@@ -10,10 +10,12 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
+#include "common/random.h"
+
 namespace ipsim::robot {
 namespace {
 
-using world::Pose;
+using common::Pose;
 
 constexpr double kPi = std::numbers::pi;
 
@@ -86,7 +88,7 @@ Eigen::VectorXd LimitedStep(const ArmKinematics& arm, const Eigen::VectorXd& q,
                             const Eigen::MatrixXd& J, const Eigen::Matrix<double, 6, 1>& e,
                             double damping, double max_joint_step) {
   const int n = arm.num_joints();
-  const JointLimits& limits = arm.joint_limits();
+  const JointRanges& limits = arm.joint_limits();
   std::vector<bool> frozen(n, false);
   Eigen::VectorXd dq = Eigen::VectorXd::Zero(n);
   for (int pass = 0; pass <= n; ++pass) {
@@ -183,8 +185,8 @@ std::array<DhParameters, 7> WamDhTable() {
            {0.0, 0.0, 0.06, 0.0}}};
 }
 
-JointLimits WamJointLimits() {
-  JointLimits limits;
+JointRanges WamJointRanges() {
+  JointRanges limits;
   limits.lower.resize(7);
   limits.upper.resize(7);
   limits.lower << -2.6, -2.0, -2.8, -0.9, -4.76, -1.6, -3.0;
@@ -206,19 +208,6 @@ std::array<Pose, 7> DhFramePoses(const std::array<DhParameters, 7>& table,
 
 Pose DhForwardKinematics(const std::array<DhParameters, 7>& table, const Eigen::VectorXd& q) {
   return DhFramePoses(table, q)[6];
-}
-
-std::uint64_t SplitMix64::Next() {
-  std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-double SplitMix64::NextUniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
-
-double SplitMix64::Uniform(double lower, double upper) {
-  return lower + (upper - lower) * NextUniform();
 }
 
 ArmKinematics::ArmKinematics(const world::ArticulatedObject& object, const std::string& base_link,
@@ -245,12 +234,12 @@ ArmKinematics::ArmKinematics(const world::ArticulatedObject& object, const std::
   Pose X_fixed;  // Rigid joints accumulated since the last movable joint's child frame.
   std::vector<double> lower, upper;
   for (const world::Joint* joint : path) {
-    if (joint->type == world::JointType::kRigid) {
+    if (joint->type == common::JointType::kRigid) {
       X_fixed = X_fixed * joint->X_PJ;
       continue;
     }
     joints_.push_back({X_fixed * joint->X_PJ, joint->axis_J.normalized(),
-                       joint->type == world::JointType::kRevolute});
+                       joint->type == common::JointType::kRevolute});
     X_fixed = Pose();
     joint_names_.push_back(joint->name);
     link_names_.push_back(joint->child);
@@ -371,8 +360,8 @@ InverseKinematicsResult SolveInverseKinematics(const ArmKinematics& arm, const P
     return fail_at_seed("target is " + Format(distance) + " m from the first joint, beyond the " +
                         "arm's reach of " + Format(arm.reach()) + " m");
 
-  SplitMix64 random(options.seed);
-  const JointLimits& limits = arm.joint_limits();
+  common::SplitMix64 random(options.seed);
+  const JointRanges& limits = arm.joint_limits();
   Attempt best_failure;
   bool have_failure = false;
   Attempt chosen;

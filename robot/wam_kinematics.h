@@ -29,40 +29,22 @@ struct DhParameters {
 std::array<DhParameters, 7> WamDhTable();
 
 /// Lower and upper bounds of each joint of an arm, in radians (revolute) or metres (prismatic);
-/// an unlimited joint has infinite bounds. Not to be confused with world::JointLimits, the limit
+/// an unlimited joint has infinite bounds. Not to be confused with common::JointLimits, the limit
 /// stop of a single joint of an articulated object.
-struct JointLimits {
+struct JointRanges {
   Eigen::VectorXd lower;
   Eigen::VectorXd upper;
 };
 
 /// The 7-DoF WAM's joint ranges, the same as in scenarios/robots/wam7.urdf.
-JointLimits WamJointLimits();
+JointRanges WamJointRanges();
 
 /// X_0F_7: the pose of DH frame 7 in frame 0 at joint angles `q` (7 entries).
-world::Pose DhForwardKinematics(const std::array<DhParameters, 7>& table, const Eigen::VectorXd& q);
+common::Pose DhForwardKinematics(const std::array<DhParameters, 7>& table, const Eigen::VectorXd& q);
 
 /// X_0F_i for i = 1..7, the poses of all DH frames in frame 0 at joint angles `q` (7 entries).
-std::array<world::Pose, 7> DhFramePoses(const std::array<DhParameters, 7>& table,
+std::array<common::Pose, 7> DhFramePoses(const std::array<DhParameters, 7>& table,
                                         const Eigen::VectorXd& q);
-
-/// The SplitMix64 generator (Steele, Lea, Flood 2014): the project's own random stream, so that
-/// results do not depend on the standard library's distributions.
-class SplitMix64 {
- public:
-  /// A stream fully determined by `seed`.
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-
-  /// The next 64 random bits.
-  std::uint64_t Next();
-  /// A uniform draw from [0, 1) with 53 random bits.
-  double NextUniform();
-  /// A uniform draw from [lower, upper).
-  double Uniform(double lower, double upper);
-
- private:
-  std::uint64_t state_;
-};
 
 /// Kinematics of a serial chain of an articulated object (a robot arm imported from URDF), from
 /// a base link B to a tip link T. Revolute and prismatic joints along the chain are its joints q,
@@ -81,7 +63,7 @@ class ArmKinematics {
   /// The name of each joint's child link, base to tip.
   const std::vector<std::string>& link_names() const { return link_names_; }
   /// The joints' bounds.
-  const JointLimits& joint_limits() const { return limits_; }
+  const JointRanges& joint_limits() const { return limits_; }
 
   /// Whether every q_i lies within its bounds widened by `tolerance`.
   bool IsWithinLimits(const Eigen::VectorXd& q, double tolerance = 0.0) const;
@@ -89,10 +71,10 @@ class ArmKinematics {
   Eigen::VectorXd ClampToLimits(const Eigen::VectorXd& q) const;
 
   /// X_BT, the tip link's pose in the base link at `q`.
-  world::Pose ForwardKinematics(const Eigen::VectorXd& q) const;
+  common::Pose ForwardKinematics(const Eigen::VectorXd& q) const;
   /// X_BL for the child link L of every joint, base to tip (the last is X_BT unless rigid
   /// joints follow the last joint).
-  std::vector<world::Pose> LinkPoses(const Eigen::VectorXd& q) const;
+  std::vector<common::Pose> LinkPoses(const Eigen::VectorXd& q) const;
   /// The 6 x n geometric Jacobian of the tip at `q`, expressed in B: rows 0-2 map qdot to the
   /// tip's angular velocity w_BT_B, rows 3-5 to the velocity of its origin v_BTo_B (the
   /// spatial-velocity order of Drake, angular first).
@@ -106,19 +88,19 @@ class ArmKinematics {
 
  private:
   struct ChainJoint {
-    world::Pose X_PJ;  // Joint frame in the previous joint's child frame (rigid joints folded).
+    common::Pose X_PJ;  // Joint frame in the previous joint's child frame (rigid joints folded).
     Eigen::Vector3d axis_J;
     bool revolute = true;  // Otherwise prismatic.
   };
 
   void CheckSize(const Eigen::VectorXd& q) const;
-  static world::Pose JointMotion(const ChainJoint& joint, double q);
+  static common::Pose JointMotion(const ChainJoint& joint, double q);
 
   std::vector<ChainJoint> joints_;
-  world::Pose X_LastT_;  // Tip in the last joint's child frame (rigid joints after it).
+  common::Pose X_LastT_;  // Tip in the last joint's child frame (rigid joints after it).
   std::vector<std::string> joint_names_;
   std::vector<std::string> link_names_;
-  JointLimits limits_;
+  JointRanges limits_;
   double reach_ = 0.0;
   Eigen::Vector3d p_BoJ1o_B_ = Eigen::Vector3d::Zero();
 };
@@ -170,7 +152,7 @@ struct InverseKinematicsResult {
 /// Targets beyond arm.reach() fail at once. Throws std::invalid_argument if `q_seed` has the
 /// wrong size or is not finite.
 InverseKinematicsResult SolveInverseKinematics(const ArmKinematics& arm,
-                                               const world::Pose& X_BT_target,
+                                               const common::Pose& X_BT_target,
                                                const Eigen::VectorXd& q_seed,
                                                const InverseKinematicsOptions& options = {});
 

@@ -8,7 +8,7 @@
 
 #include <Eigen/Geometry>
 
-#include "world/random.h"
+#include "common/random.h"
 
 namespace ipsim::sensors {
 namespace {
@@ -108,7 +108,7 @@ double StructuredLightDepthNoise::QuantizeDepth(double z_m, double fx_px) const 
 }
 
 std::vector<float> StructuredLightDepthNoise::Apply(std::vector<float> depth_m,
-                                                    const CameraIntrinsics& intrinsics,
+                                                    const common::CameraIntrinsics& intrinsics,
                                                     std::uint64_t frame_index) const {
   if (intrinsics.width < 0 || intrinsics.height < 0 ||
       depth_m.size() != static_cast<size_t>(intrinsics.width) * intrinsics.height) {
@@ -126,7 +126,7 @@ std::vector<float> StructuredLightDepthNoise::Apply(std::vector<float> depth_m,
   const double cos2_max_incidence =
       std::cos(o.max_incidence_angle_rad) * std::cos(o.max_incidence_angle_rad);
   const double fb = intrinsics.fx * o.baseline_m;
-  const std::uint64_t frame_seed = world::DeriveSeed(o.seed, frame_index);
+  const std::uint64_t frame_seed = common::DeriveSeed(o.seed, frame_index);
   // Per pixel, sigma^2 - step^2 / 12 without a division: step = z^2 step_per_z2.
   const double step_per_z2 = o.disparity_step_px / fb;
   // The reported depth of each disparity step count n, fb / (n step), within the working range,
@@ -190,7 +190,7 @@ std::vector<float> StructuredLightDepthNoise::Apply(std::vector<float> depth_m,
       }
 
       // The pixel's own stream: its draws do not depend on any other pixel.
-      world::SplitMix64 rng(world::DeriveSeed(frame_seed, static_cast<size_t>(v) * width + u));
+      common::SplitMix64 rng(common::DeriveSeed(frame_seed, static_cast<size_t>(v) * width + u));
       const double edge_draw = rng.Uniform01();
       // Near a discontinuity: an 8-neighbour with a return further than the threshold away.
       // Tested for every pixel, without branches, so that the one branch left is rarely taken.
@@ -208,7 +208,7 @@ std::vector<float> StructuredLightDepthNoise::Apply(std::vector<float> depth_m,
       const double sigma = AxialSigma(z);
       const double step = z * z * step_per_z2;
       const double gaussian_variance = std::max(0.0, sigma * sigma - step * step * (1.0 / 12.0));
-      const double z_noisy = z + std::sqrt(gaussian_variance) * world::ZigguratNormal(rng);
+      const double z_noisy = z + std::sqrt(gaussian_variance) * common::ZigguratNormal(rng);
       if (!(z_noisy > 0.0)) continue;
 
       // QuantizeDepth(z_noisy) and the range test, through the table.

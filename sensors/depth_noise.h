@@ -8,7 +8,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "sensors/camera.h"
+#include "common/camera.h"
+#include "common/rgbd_frame.h"
 
 namespace ipsim::sensors {
 
@@ -16,7 +17,8 @@ namespace ipsim::sensors {
 struct DepthNoiseOptions {
   /// False: Apply() returns its input unchanged (for tests and ground-truth runs).
   bool enabled = true;
-  /// Seed of the noise; frame k uses the stream DeriveSeed(seed, k).
+  /// Root seed of the noise (a scenario's RandomStream::kDepthNoise); frame k uses the stream
+  /// DeriveSeed(seed, k).
   std::uint64_t seed = 0;
 
   /// Axial (along z) standard deviation sigma(z) = sigma_a + sigma_b (z - sigma_z0)^2, metres:
@@ -74,8 +76,8 @@ class StructuredLightDepthNoise {
   /// renderer's near/far clip planes are not). Frame `frame_index` selects the random stream.
   /// The image is taken by value and overwritten in place, so a caller that moves its frame in
   /// allocates nothing per frame (a VGA image is 1.2 MB). The Gaussian draws are
-  /// world::ZigguratNormal. Throws std::invalid_argument if depth_m.size() != width * height.
-  std::vector<float> Apply(std::vector<float> depth_m, const CameraIntrinsics& intrinsics,
+  /// common::ZigguratNormal. Throws std::invalid_argument if depth_m.size() != width * height.
+  std::vector<float> Apply(std::vector<float> depth_m, const common::CameraIntrinsics& intrinsics,
                            std::uint64_t frame_index) const;
 
   /// The total axial standard deviation sigma(z) at depth `z_m`, metres.

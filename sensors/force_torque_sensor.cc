@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "world/random.h"
+#include "common/random.h"
 
 namespace ipsim::sensors {
 namespace {
@@ -43,13 +43,13 @@ ForceTorqueSensor::ForceTorqueSensor(const ForceTorqueSensorOptions& options) : 
           "biases must be finite");
   Require(std::isfinite(options.sample_rate_hz) && options.sample_rate_hz > 0.0,
           "sample_rate_hz must be > 0");
-  world::SplitMix64 rng(world::DeriveSeed(options.seed, kBiasStream));
+  common::SplitMix64 rng(common::DeriveSeed(options.seed, kBiasStream));
   bias_force_N_ = options.bias_force_N;
   bias_torque_Nm_ = options.bias_torque_Nm;
   for (int i = 0; i < 3; ++i)
-    bias_force_N_[i] += options.bias_force_std_N * world::StandardNormal(rng);
+    bias_force_N_[i] += options.bias_force_std_N * common::StandardNormal(rng);
   for (int i = 0; i < 3; ++i) {
-    bias_torque_Nm_[i] += options.bias_torque_std_Nm * world::StandardNormal(rng);
+    bias_torque_Nm_[i] += options.bias_torque_std_Nm * common::StandardNormal(rng);
   }
 }
 
@@ -66,12 +66,12 @@ ForceTorqueReading ForceTorqueSensor::Sample(const Eigen::Vector3d& force_N,
   r.time = static_cast<double>(k) / options_.sample_rate_hz;
   if (!force_N.allFinite() || !torque_Nm.allFinite()) return r;  // valid = false, zero wrench.
 
-  world::SplitMix64 rng(world::DeriveSeed(world::DeriveSeed(options_.seed, kNoiseStream),
+  common::SplitMix64 rng(common::DeriveSeed(common::DeriveSeed(options_.seed, kNoiseStream),
                                           static_cast<std::uint64_t>(k)));
   // One channel: load + offset + noise, clamped at the gauge range, rounded to counts.
   auto channel = [&rng](double load, double bias, double noise_std, double range, double resolution,
                         bool* saturated) {
-    double raw = load + bias + noise_std * world::StandardNormal(rng);
+    double raw = load + bias + noise_std * common::StandardNormal(rng);
     *saturated = std::abs(raw) >= range;
     if (*saturated) raw = std::copysign(range, raw);
     return std::round(raw / resolution) * resolution;

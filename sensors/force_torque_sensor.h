@@ -40,8 +40,8 @@ struct ForceTorqueSensorOptions {
   /// WAM's control rate, at which the lab reads the sensor.
   double sample_rate_hz = 500.0;
 
-  /// Seed of the bias and the noise: the bias uses DeriveSeed(seed, 0) and sample k uses
-  /// DeriveSeed(DeriveSeed(seed, 1), k), so a sample's noise does not depend on how often or in
+  /// Root seed of the sensor's stream (a scenario's RandomStream::kForceTorque): the bias uses
+  /// DeriveSeed(seed, 0) and sample k uses DeriveSeed(DeriveSeed(seed, 1), k), so a sample's noise does not depend on how often or in
   /// which order the sensor is queried.
   std::uint64_t seed = 0;
 };

@@ -142,7 +142,7 @@ class PayloadReader {
 // ---- Validation, shared by the writer (std::invalid_argument) and the reader (LogFormatError).
 
 std::optional<std::string> HeaderProblem(const LogHeader& h) {
-  const CameraIntrinsics& k = h.intrinsics;
+  const common::CameraIntrinsics& k = h.camera.intrinsics;
   if (h.num_arm_joints < 0) return "num_arm_joints is negative";
   if (k.width <= 0 || k.height <= 0) return "intrinsics: width and height must be positive";
   // Keeps width * height * 7 bytes (one frame) well inside a 32-bit payload length.
@@ -157,10 +157,10 @@ std::optional<std::string> HeaderProblem(const LogHeader& h) {
   if (!(std::isfinite(k.near) && std::isfinite(k.far) && 0 < k.near && k.near < k.far)) {
     return "intrinsics: needs 0 < near < far";
   }
-  if (!h.X_WC.R.allFinite() || !h.X_WC.p.allFinite()) return "X_WC is not finite";
+  if (!h.camera.X_WC.R.allFinite() || !h.camera.X_WC.p.allFinite()) return "X_WC is not finite";
   // Calibrations come with a few digits; 1e-6 accepts them and rejects a wrong matrix.
-  if (!(h.X_WC.R.transpose() * h.X_WC.R).isIdentity(1e-6) ||
-      std::abs(h.X_WC.R.determinant() - 1.0) > 1e-6) {
+  if (!(h.camera.X_WC.R.transpose() * h.camera.X_WC.R).isIdentity(1e-6) ||
+      std::abs(h.camera.X_WC.R.determinant() - 1.0) > 1e-6) {
     return "X_WC.R is not a rotation matrix";
   }
   if (h.depth_encoding != DepthEncoding::kFloat32Metres &&
@@ -185,11 +185,11 @@ std::optional<std::string> TimeProblem(double time, double previous, Stream stre
   return std::nullopt;
 }
 
-std::optional<std::string> RecordProblem(const RgbdRecord& r, const LogHeader& h) {
-  if (r.width != h.intrinsics.width || r.height != h.intrinsics.height) {
+std::optional<std::string> RecordProblem(const common::RgbdFrame& r, const LogHeader& h) {
+  if (r.width != h.camera.intrinsics.width || r.height != h.camera.intrinsics.height) {
     return "RGB-D record is " + std::to_string(r.width) + "x" + std::to_string(r.height) +
-           ", the header's intrinsics say " + std::to_string(h.intrinsics.width) + "x" +
-           std::to_string(h.intrinsics.height);
+           ", the header's intrinsics say " + std::to_string(h.camera.intrinsics.width) + "x" +
+           std::to_string(h.camera.intrinsics.height);
   }
   const std::size_t n = static_cast<std::size_t>(r.width) * r.height;
   if (r.rgb.size() != 3 * n) return "RGB-D record: rgb needs " + std::to_string(3 * n) + " bytes";
@@ -210,12 +210,12 @@ std::optional<std::string> RecordProblem(const RgbdRecord& r, const LogHeader& h
   return std::nullopt;
 }
 
-std::optional<std::string> RecordProblem(const WrenchRecord& r, const LogHeader&) {
+std::optional<std::string> RecordProblem(const common::Wrench& r, const LogHeader&) {
   if (!r.force_S.allFinite() || !r.torque_S.allFinite()) return "wrench record not finite";
   return std::nullopt;
 }
 
-std::optional<std::string> RecordProblem(const ArmStateRecord& r, const LogHeader& h) {
+std::optional<std::string> RecordProblem(const common::ArmState& r, const LogHeader& h) {
   const auto n = static_cast<Eigen::Index>(h.num_arm_joints);
   if (r.q.size() != n || r.qdot.size() != n || r.torque.size() != n) {
     return "arm state record: q, qdot and torque need " + std::to_string(n) +
@@ -240,23 +240,23 @@ std::optional<std::string> RecordProblem(const HandCommandRecord& r, const LogHe
 std::vector<std::uint8_t> Encode(const LogHeader& h) {
   PayloadWriter w;
   w.I32(h.num_arm_joints);
-  w.I32(h.intrinsics.width);
-  w.I32(h.intrinsics.height);
-  for (double v : {h.intrinsics.fx, h.intrinsics.fy, h.intrinsics.cx, h.intrinsics.cy,
-                   h.intrinsics.near, h.intrinsics.far}) {
+  w.I32(h.camera.intrinsics.width);
+  w.I32(h.camera.intrinsics.height);
+  for (double v : {h.camera.intrinsics.fx, h.camera.intrinsics.fy, h.camera.intrinsics.cx, h.camera.intrinsics.cy,
+                   h.camera.intrinsics.near, h.camera.intrinsics.far}) {
     w.F64(v);
   }
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) w.F64(h.X_WC.R(i, j));
+    for (int j = 0; j < 3; ++j) w.F64(h.camera.X_WC.R(i, j));
   }
-  for (int i = 0; i < 3; ++i) w.F64(h.X_WC.p(i));
+  for (int i = 0; i < 3; ++i) w.F64(h.camera.X_WC.p(i));
   w.U8(static_cast<std::uint8_t>(h.depth_encoding));
   w.U32(static_cast<std::uint32_t>(h.metadata.size()));
   w.Bytes({reinterpret_cast<const std::uint8_t*>(h.metadata.data()), h.metadata.size()});
   return std::move(w.bytes());
 }
 
-std::vector<std::uint8_t> Encode(const RgbdRecord& r, DepthEncoding encoding) {
+std::vector<std::uint8_t> Encode(const common::RgbdFrame& r, DepthEncoding encoding) {
   const std::size_t n = r.depth_m.size();
   PayloadWriter w;
   w.Reserve(16 + 3 * n + 4 * n);
@@ -277,7 +277,7 @@ std::vector<std::uint8_t> Encode(const RgbdRecord& r, DepthEncoding encoding) {
   return std::move(w.bytes());
 }
 
-std::vector<std::uint8_t> Encode(const WrenchRecord& r) {
+std::vector<std::uint8_t> Encode(const common::Wrench& r) {
   PayloadWriter w;
   w.F64(r.time);
   for (int i = 0; i < 3; ++i) w.F64(r.force_S(i));
@@ -285,7 +285,7 @@ std::vector<std::uint8_t> Encode(const WrenchRecord& r) {
   return std::move(w.bytes());
 }
 
-std::vector<std::uint8_t> Encode(const ArmStateRecord& r) {
+std::vector<std::uint8_t> Encode(const common::ArmState& r) {
   PayloadWriter w;
   w.F64(r.time);
   w.U32(static_cast<std::uint32_t>(r.q.size()));
@@ -308,16 +308,16 @@ LogHeader DecodeHeader(std::span<const std::uint8_t> payload) {
   PayloadReader r(payload);
   LogHeader h;
   h.num_arm_joints = r.I32();
-  h.intrinsics.width = r.I32();
-  h.intrinsics.height = r.I32();
-  for (double* v : {&h.intrinsics.fx, &h.intrinsics.fy, &h.intrinsics.cx, &h.intrinsics.cy,
-                    &h.intrinsics.near, &h.intrinsics.far}) {
+  h.camera.intrinsics.width = r.I32();
+  h.camera.intrinsics.height = r.I32();
+  for (double* v : {&h.camera.intrinsics.fx, &h.camera.intrinsics.fy, &h.camera.intrinsics.cx, &h.camera.intrinsics.cy,
+                    &h.camera.intrinsics.near, &h.camera.intrinsics.far}) {
     *v = r.F64();
   }
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) h.X_WC.R(i, j) = r.F64();
+    for (int j = 0; j < 3; ++j) h.camera.X_WC.R(i, j) = r.F64();
   }
-  for (int i = 0; i < 3; ++i) h.X_WC.p(i) = r.F64();
+  for (int i = 0; i < 3; ++i) h.camera.X_WC.p(i) = r.F64();
   h.depth_encoding = static_cast<DepthEncoding>(r.U8());
   const std::uint32_t length = r.U32();
   const auto text = r.Take(length);
@@ -326,14 +326,14 @@ LogHeader DecodeHeader(std::span<const std::uint8_t> payload) {
   return h;
 }
 
-RgbdRecord DecodeRgbd(std::span<const std::uint8_t> payload, const LogHeader& h) {
+common::RgbdFrame DecodeRgbd(std::span<const std::uint8_t> payload, const LogHeader& h) {
   PayloadReader r(payload);
-  RgbdRecord f;
+  common::RgbdFrame f;
   f.time = r.F64();
   f.width = r.I32();
   f.height = r.I32();
   // Checked before the sizes below are trusted for allocation.
-  if (f.width != h.intrinsics.width || f.height != h.intrinsics.height) {
+  if (f.width != h.camera.intrinsics.width || f.height != h.camera.intrinsics.height) {
     throw PayloadProblem{*RecordProblem(f, h)};
   }
   const std::size_t n = static_cast<std::size_t>(f.width) * f.height;
@@ -354,9 +354,9 @@ RgbdRecord DecodeRgbd(std::span<const std::uint8_t> payload, const LogHeader& h)
   return f;
 }
 
-WrenchRecord DecodeWrench(std::span<const std::uint8_t> payload) {
+common::Wrench DecodeWrench(std::span<const std::uint8_t> payload) {
   PayloadReader r(payload);
-  WrenchRecord w;
+  common::Wrench w;
   w.time = r.F64();
   for (int i = 0; i < 3; ++i) w.force_S(i) = r.F64();
   for (int i = 0; i < 3; ++i) w.torque_S(i) = r.F64();
@@ -364,9 +364,9 @@ WrenchRecord DecodeWrench(std::span<const std::uint8_t> payload) {
   return w;
 }
 
-ArmStateRecord DecodeArmState(std::span<const std::uint8_t> payload, const LogHeader& h) {
+common::ArmState DecodeArmState(std::span<const std::uint8_t> payload, const LogHeader& h) {
   PayloadReader r(payload);
-  ArmStateRecord a;
+  common::ArmState a;
   a.time = r.F64();
   const std::uint32_t n = r.U32();
   if (n != static_cast<std::uint32_t>(h.num_arm_joints)) {
@@ -461,21 +461,21 @@ void AppendRecord(const std::filesystem::path& path, const LogHeader& header, co
 }
 }  // namespace
 
-void LogWriter::Append(const RgbdRecord& record) {
+void LogWriter::Append(const common::RgbdFrame& record) {
   CheckOpen();
   AppendRecord(path_, header_, record, kRgbdStream, last_times_[kRgbdStream],
                [&] { WriteChunk(kRgbdType, Encode(record, header_.depth_encoding)); });
   ++num_records_;
 }
 
-void LogWriter::Append(const WrenchRecord& record) {
+void LogWriter::Append(const common::Wrench& record) {
   CheckOpen();
   AppendRecord(path_, header_, record, kWrenchStream, last_times_[kWrenchStream],
                [&] { WriteChunk(kWrenchType, Encode(record)); });
   ++num_records_;
 }
 
-void LogWriter::Append(const ArmStateRecord& record) {
+void LogWriter::Append(const common::ArmState& record) {
   CheckOpen();
   AppendRecord(path_, header_, record, kArmStateStream, last_times_[kArmStateStream],
                [&] { WriteChunk(kArmStateType, Encode(record)); });
@@ -658,11 +658,11 @@ LogReadResult LogReader::ReadAll() {
       std::visit(
           [&](auto&& r) {
             using T = std::decay_t<decltype(r)>;
-            if constexpr (std::is_same_v<T, RgbdRecord>) {
+            if constexpr (std::is_same_v<T, common::RgbdFrame>) {
               result.log.rgbd_frames.push_back(std::move(r));
-            } else if constexpr (std::is_same_v<T, WrenchRecord>) {
+            } else if constexpr (std::is_same_v<T, common::Wrench>) {
               result.log.wrenches.push_back(std::move(r));
-            } else if constexpr (std::is_same_v<T, ArmStateRecord>) {
+            } else if constexpr (std::is_same_v<T, common::ArmState>) {
               result.log.arm_states.push_back(std::move(r));
             } else {
               result.log.hand_commands.push_back(std::move(r));

@@ -21,8 +21,9 @@
 
 #include <Eigen/Core>
 
-#include "sensors/camera.h"
-#include "world/articulated_object.h"
+#include "common/camera.h"
+#include "common/rgbd_frame.h"
+#include "common/robot_signals.h"
 
 namespace ipsim::sensors {
 
@@ -40,36 +41,12 @@ enum class DepthEncoding : std::uint8_t {
 
 /// What holds for the whole log: the robot, the (static) camera and free-text provenance.
 struct LogHeader {
-  int num_arm_joints = 7;       ///< Size of every ArmStateRecord's vectors (7 for the WAM).
-  CameraIntrinsics intrinsics;  ///< Every RGB-D record has intrinsics.width x intrinsics.height.
-  world::Pose X_WC;             ///< The camera frame C (camera.h convention) in the world W.
+  int num_arm_joints = 7;  ///< Size of every arm state's vectors (7 for the WAM).
+  /// The camera: every RGB-D record has camera.intrinsics.width x camera.intrinsics.height.
+  common::CameraCalibration camera;
   DepthEncoding depth_encoding = DepthEncoding::kFloat32Metres;
   /// Free text (UTF-8 by convention): where the recording came from, its converter, the scene.
   std::string metadata;
-};
-
-/// One registered colour and depth image.
-struct RgbdRecord {
-  double time = 0.0;  ///< Seconds on the log's clock.
-  int width = 0;
-  int height = 0;
-  std::vector<std::uint8_t> rgb;  ///< width * height * 3, row-major, top row first.
-  std::vector<float> depth_m;     ///< width * height metres; NaN where there is no return.
-};
-
-/// One wrist force-torque reading, in the sensor frame S (see robot::Wrench).
-struct WrenchRecord {
-  double time = 0.0;
-  Eigen::Vector3d force_S = Eigen::Vector3d::Zero();   ///< N.
-  Eigen::Vector3d torque_S = Eigen::Vector3d::Zero();  ///< N m, about S's origin.
-};
-
-/// One arm joint state; each vector has LogHeader::num_arm_joints entries.
-struct ArmStateRecord {
-  double time = 0.0;
-  Eigen::VectorXd q;       ///< Joint angles, rad.
-  Eigen::VectorXd qdot;    ///< Joint speeds, rad/s.
-  Eigen::VectorXd torque;  ///< Joint torques being applied, N m.
 };
 
 /// One hand actuation command, pressure in [0, 1] of the hand's working pressure.
@@ -79,14 +56,14 @@ struct HandCommandRecord {
 };
 
 /// Any one record of a log, as LogReader::Next() returns it.
-using LogRecord = std::variant<RgbdRecord, WrenchRecord, ArmStateRecord, HandCommandRecord>;
+using LogRecord = std::variant<common::RgbdFrame, common::Wrench, common::ArmState, HandCommandRecord>;
 
 /// A whole log in memory: its header and each stream in file (hence time) order.
 struct InteractionLog {
   LogHeader header;
-  std::vector<RgbdRecord> rgbd_frames;
-  std::vector<WrenchRecord> wrenches;
-  std::vector<ArmStateRecord> arm_states;
+  std::vector<common::RgbdFrame> rgbd_frames;
+  std::vector<common::Wrench> wrenches;
+  std::vector<common::ArmState> arm_states;
   std::vector<HandCommandRecord> hand_commands;
 };
 
@@ -143,14 +120,14 @@ class LogWriter {
   /// non-finite value where one is not allowed, sizes that do not match the header, a pressure
   /// outside [0, 1] or a depth the header's encoding cannot hold; std::runtime_error on an I/O
   /// failure; std::logic_error after Close().
-  void Append(const RgbdRecord& record);
-  /// @copydoc Append(const RgbdRecord&)
-  void Append(const WrenchRecord& record);
-  /// @copydoc Append(const RgbdRecord&)
-  void Append(const ArmStateRecord& record);
-  /// @copydoc Append(const RgbdRecord&)
+  void Append(const common::RgbdFrame& record);
+  /// @copydoc Append(const common::RgbdFrame&)
+  void Append(const common::Wrench& record);
+  /// @copydoc Append(const common::RgbdFrame&)
+  void Append(const common::ArmState& record);
+  /// @copydoc Append(const common::RgbdFrame&)
   void Append(const HandCommandRecord& record);
-  /// @copydoc Append(const RgbdRecord&)
+  /// @copydoc Append(const common::RgbdFrame&)
   void Append(const LogRecord& record);
 
   /// Pushes buffered records to the operating system (a recording that dies later keeps them).

@@ -21,8 +21,8 @@ CabinetScene LoadCabinetScene() {
   return {scene.meshes, scene.MeshPoses(LinkPosesAtZero(cabinet))};
 }
 
-world::Pose CabinetBenchmarkCameraPose() {
-  world::Pose X_WC;
+common::Pose CabinetBenchmarkCameraPose() {
+  common::Pose X_WC;
   // Columns: the camera's x (right) is the cabinet's -y, its y (down) is -z, its z (forward) +x.
   X_WC.R << 0, 0, 1,  //
       -1, 0, 0,       //
@@ -34,9 +34,9 @@ world::Pose CabinetBenchmarkCameraPose() {
 double BenchmarkRenderFps(int frames) {
   if (frames < 1) throw std::invalid_argument("BenchmarkRenderFps needs at least one frame");
   const CabinetScene scene = LoadCabinetScene();
-  RgbdRenderer renderer{CameraIntrinsics{}};
+  RgbdRenderer renderer{common::CameraIntrinsics{}};
   renderer.SetScene(scene.meshes);
-  const world::Pose X_WC = CabinetBenchmarkCameraPose();
+  const common::Pose X_WC = CabinetBenchmarkCameraPose();
   renderer.Render(X_WC, scene.X_WM);
   const auto start = std::chrono::steady_clock::now();
   for (int i = 0; i < frames; ++i) renderer.Render(X_WC, scene.X_WM);

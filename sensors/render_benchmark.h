@@ -13,7 +13,7 @@ namespace ipsim::sensors {
 /// grain, drawer with a label texture, door in a lighter wood, with the mesh poses in world.
 struct CabinetScene {
   std::vector<RenderMesh> meshes;
-  std::vector<world::Pose> X_WM;
+  std::vector<common::Pose> X_WM;
 };
 
 /// Loads the cabinet scene described at CabinetScene. Throws what world::ReadUrdf throws.
@@ -21,7 +21,7 @@ CabinetScene LoadCabinetScene();
 
 /// The camera pose used by the benchmark: 1.5 m in front of the cabinet's front face (the
 /// cabinet's x points into it, z up), at half its height, looking at it.
-world::Pose CabinetBenchmarkCameraPose();
+common::Pose CabinetBenchmarkCameraPose();
 
 /// Renders the cabinet scene `frames` times (colour and depth read back, default 640 x 480
 /// intrinsics) from CabinetBenchmarkCameraPose after one untimed warm-up frame (llvmpipe compiles

@@ -145,7 +145,7 @@ DrawArrays Expand(const RenderMesh& mesh, size_t index) {
 /// (u + 0.5, height - v - 0.5): OpenGL's window origin is the bottom-left corner of the bottom-left
 /// pixel, whose centre is therefore at (0.5, 0.5), whereas the intrinsics put pixel centres at
 /// integers, rows counted from the top.
-Eigen::Matrix4d ProjectionMatrix(const CameraIntrinsics& k) {
+Eigen::Matrix4d ProjectionMatrix(const common::CameraIntrinsics& k) {
   const double w = k.width, h = k.height, n = k.near, f = k.far;
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
   P(0, 0) = 2.0 * k.fx / w;
@@ -162,7 +162,7 @@ Eigen::Matrix4d ProjectionMatrix(const CameraIntrinsics& k) {
 /// reversed.
 Eigen::Matrix4d EyeFromCamera() { return Eigen::Vector4d(1.0, -1.0, -1.0, 1.0).asDiagonal(); }
 
-Eigen::Matrix4d Homogeneous(const world::Pose& X) {
+Eigen::Matrix4d Homogeneous(const common::Pose& X) {
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
   T.topLeftCorner<3, 3>() = X.R;
   T.topRightCorner<3, 1>() = X.p;
@@ -173,7 +173,7 @@ Eigen::Matrix4d Homogeneous(const world::Pose& X) {
 
 class RgbdRenderer::Impl {
  public:
-  Impl(const CameraIntrinsics& intrinsics, const RenderOptions& options)
+  Impl(const common::CameraIntrinsics& intrinsics, const RenderOptions& options)
       : intrinsics_(intrinsics), options_(options), context_(intrinsics.width, intrinsics.height) {
     CreateTextures();
   }
@@ -184,7 +184,7 @@ class RgbdRenderer::Impl {
       glDeleteTextures(static_cast<GLsizei>(std::size(textures_)), textures_);
   }
 
-  const CameraIntrinsics& intrinsics() const { return intrinsics_; }
+  const common::CameraIntrinsics& intrinsics() const { return intrinsics_; }
 
   void SetScene(const std::vector<RenderMesh>& meshes) {
     std::vector<DrawArrays> arrays;
@@ -193,7 +193,7 @@ class RgbdRenderer::Impl {
     scene_ = std::move(arrays);
   }
 
-  RgbdImage Render(const world::Pose& X_WC, const std::vector<world::Pose>& X_WM) {
+  common::RgbdFrame Render(const common::Pose& X_WC, const std::vector<common::Pose>& X_WM) {
     if (X_WM.size() != scene_.size())
       throw std::invalid_argument("Render got " + std::to_string(X_WM.size()) +
                                   " mesh poses for a scene of " + std::to_string(scene_.size()) +
@@ -246,7 +246,7 @@ class RgbdRenderer::Impl {
     if (const GLenum error = glGetError(); error != GL_NO_ERROR)
       throw std::runtime_error("OpenGL error " + std::to_string(error) + " while rendering");
 
-    RgbdImage image;
+    common::RgbdFrame image;
     image.width = w;
     image.height = h;
     image.rgb.resize(rgb_up.size());
@@ -342,7 +342,7 @@ class RgbdRenderer::Impl {
       throw std::runtime_error("OpenGL error " + std::to_string(error) + " creating textures");
   }
 
-  CameraIntrinsics intrinsics_;
+  common::CameraIntrinsics intrinsics_;
   RenderOptions options_;
   OsMesaContext context_;
   GLuint textures_[RenderMesh::kChecker + 1] = {};  // Indexed by RenderMesh::Texture.
@@ -353,7 +353,7 @@ class RgbdRenderer::Impl {
 
 namespace {
 
-void CheckIntrinsics(const CameraIntrinsics& k) {
+void CheckIntrinsics(const common::CameraIntrinsics& k) {
   if (k.width <= 0 || k.height <= 0)
     throw std::invalid_argument("camera size " + std::to_string(k.width) + "x" +
                                 std::to_string(k.height) + " is not positive");
@@ -364,24 +364,24 @@ void CheckIntrinsics(const CameraIntrinsics& k) {
 }
 
 /// Checks before constructing Impl, so that no context is created for impossible intrinsics.
-const CameraIntrinsics& Checked(const CameraIntrinsics& k) {
+const common::CameraIntrinsics& Checked(const common::CameraIntrinsics& k) {
   CheckIntrinsics(k);
   return k;
 }
 
 }  // namespace
 
-RgbdRenderer::RgbdRenderer(const CameraIntrinsics& intrinsics, const RenderOptions& options)
+RgbdRenderer::RgbdRenderer(const common::CameraIntrinsics& intrinsics, const RenderOptions& options)
     : impl_(std::make_unique<Impl>(Checked(intrinsics), options)) {}
 RgbdRenderer::~RgbdRenderer() = default;
 RgbdRenderer::RgbdRenderer(RgbdRenderer&&) noexcept = default;
 RgbdRenderer& RgbdRenderer::operator=(RgbdRenderer&&) noexcept = default;
 
-const CameraIntrinsics& RgbdRenderer::intrinsics() const { return impl_->intrinsics(); }
+const common::CameraIntrinsics& RgbdRenderer::intrinsics() const { return impl_->intrinsics(); }
 
 void RgbdRenderer::SetScene(const std::vector<RenderMesh>& meshes) { impl_->SetScene(meshes); }
 
-RgbdImage RgbdRenderer::Render(const world::Pose& X_WC, const std::vector<world::Pose>& X_WM) {
+common::RgbdFrame RgbdRenderer::Render(const common::Pose& X_WC, const std::vector<common::Pose>& X_WM) {
   return impl_->Render(X_WC, X_WM);
 }
 

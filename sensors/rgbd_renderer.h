@@ -9,7 +9,8 @@
 
 #include <Eigen/Core>
 
-#include "sensors/camera.h"
+#include "common/camera.h"
+#include "common/rgbd_frame.h"
 #include "sensors/render_mesh.h"
 #include "world/articulated_object.h"
 
@@ -40,7 +41,7 @@ struct RenderOptions {
 /// so another CPU may round differently).
 ///
 /// Rendering is pixel-exact with respect to the intrinsics: a surface covers pixel (u, v) when it
-/// covers the pixel's centre, the point p_C projects to CameraIntrinsics::Project(p_C), and depth
+/// covers the pixel's centre, the point p_C projects to common::CameraIntrinsics::Project(p_C), and depth
 /// is the camera-frame z recovered from a 24-bit depth buffer (better than 0.1 mm at 2 m with the
 /// default near and far planes). There is no antialiasing, so colour and depth cover exactly the
 /// same pixels.
@@ -49,7 +50,7 @@ class RgbdRenderer {
   /// Creates the OSMesa context. Throws std::invalid_argument for impossible intrinsics (size
   /// not positive, focal lengths not positive, not 0 < near < far) and std::runtime_error if
   /// OSMesa cannot create a context of that size with a depth buffer of at least 24 bits.
-  explicit RgbdRenderer(const CameraIntrinsics& intrinsics, const RenderOptions& options = {});
+  explicit RgbdRenderer(const common::CameraIntrinsics& intrinsics, const RenderOptions& options = {});
   ~RgbdRenderer();
   /// Moves the context; a moved-from renderer may only be destroyed or assigned to.
   RgbdRenderer(RgbdRenderer&&) noexcept;
@@ -59,7 +60,7 @@ class RgbdRenderer {
   RgbdRenderer& operator=(const RgbdRenderer&) = delete;
 
   /// The camera this renderer images with.
-  const CameraIntrinsics& intrinsics() const;
+  const common::CameraIntrinsics& intrinsics() const;
 
   /// Replaces the scene by `meshes` (copied). Throws std::invalid_argument naming the mesh if a
   /// triangle indexes a missing vertex or `uv` is neither empty nor one per vertex.
@@ -67,7 +68,7 @@ class RgbdRenderer {
 
   /// Renders the scene from a camera whose frame C is at X_WC, with mesh i at X_WM[i]. Throws
   /// std::invalid_argument if X_WM does not hold one pose per mesh.
-  RgbdImage Render(const world::Pose& X_WC, const std::vector<world::Pose>& X_WM);
+  common::RgbdFrame Render(const common::Pose& X_WC, const std::vector<common::Pose>& X_WM);
 
  private:
   class Impl;

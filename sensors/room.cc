@@ -12,7 +12,7 @@ RoomScene MakeRoomScene(const RoomDescription& room) {
   auto place = [&](const Eigen::Vector3d& size, const Eigen::Vector3d& centre,
                    const Appearance& appearance) {
     scene.meshes.push_back(BoxMesh(size, appearance));
-    world::Pose X_WM;
+    common::Pose X_WM;
     X_WM.p = centre;
     scene.X_WM.push_back(X_WM);
   };

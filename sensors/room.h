@@ -27,7 +27,7 @@ struct RoomDescription {
 /// open so that the camera can stand anywhere in the room.
 struct RoomScene {
   std::vector<RenderMesh> meshes;
-  std::vector<world::Pose> X_WM;
+  std::vector<common::Pose> X_WM;
 };
 
 /// The room of `room`: a tiled grey floor (wood-grain texture, tinted) and pale walls carrying

@@ -128,14 +128,14 @@ std::vector<LinkRenderMesh> MeshesOfLink(const world::Link& link, const Appearan
   return meshes;
 }
 
-std::vector<world::Pose> LinkPosesAt(const world::ArticulatedObject& object,
+std::vector<common::Pose> LinkPosesAt(const world::ArticulatedObject& object,
                                      const std::vector<double>& q) {
   if (q.size() != object.joints.size())
     throw std::invalid_argument("object '" + object.name + "' has " +
                                 std::to_string(object.joints.size()) + " joints, got " +
                                 std::to_string(q.size()) + " configurations");
   const size_t n = object.links.size();
-  std::vector<world::Pose> X_WL(n);
+  std::vector<common::Pose> X_WL(n);
   std::vector<bool> placed(n, false);
   const int root = object.RootLink();
   if (root < 0) throw std::invalid_argument("object '" + object.name + "' has no root link");
@@ -151,9 +151,9 @@ std::vector<world::Pose> LinkPosesAt(const world::ArticulatedObject& object,
       if (parent < 0 || child < 0)
         throw std::invalid_argument("joint '" + joint.name + "' names a missing link");
       if (placed[parent] && !placed[child]) {
-        world::Pose X_JL;  // The joint's motion: the child frame in the joint frame.
-        if (joint.type == world::JointType::kPrismatic) X_JL.p = q[j] * joint.axis_J;
-        if (joint.type == world::JointType::kRevolute)
+        common::Pose X_JL;  // The joint's motion: the child frame in the joint frame.
+        if (joint.type == common::JointType::kPrismatic) X_JL.p = q[j] * joint.axis_J;
+        if (joint.type == common::JointType::kRevolute)
           X_JL.R = Eigen::AngleAxisd(q[j], joint.axis_J.normalized()).toRotationMatrix();
         X_WL[child] = X_WL[parent] * joint.X_PJ * X_JL;
         placed[child] = true;
@@ -168,12 +168,12 @@ std::vector<world::Pose> LinkPosesAt(const world::ArticulatedObject& object,
   return X_WL;
 }
 
-std::vector<world::Pose> LinkPosesAtZero(const world::ArticulatedObject& object) {
+std::vector<common::Pose> LinkPosesAtZero(const world::ArticulatedObject& object) {
   return LinkPosesAt(object, std::vector<double>(object.joints.size(), 0.0));
 }
 
-std::vector<world::Pose> ObjectRenderScene::MeshPoses(const std::vector<world::Pose>& X_WL) const {
-  std::vector<world::Pose> X_WM;
+std::vector<common::Pose> ObjectRenderScene::MeshPoses(const std::vector<common::Pose>& X_WL) const {
+  std::vector<common::Pose> X_WM;
   X_WM.reserve(meshes.size());
   for (size_t i = 0; i < meshes.size(); ++i) X_WM.push_back(X_WL.at(link_of_mesh[i]) * X_LM[i]);
   return X_WM;

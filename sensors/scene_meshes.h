@@ -22,7 +22,7 @@ struct Appearance {
 /// A render mesh placed in its link: the shape's pose X_LG.
 struct LinkRenderMesh {
   RenderMesh mesh;  ///< In the geometry frame G.
-  world::Pose X_LG;
+  common::Pose X_LG;
 };
 
 /// A box of full edge lengths `size` centred on its frame: 24 vertices (4 per face, so that each
@@ -45,23 +45,23 @@ std::vector<LinkRenderMesh> MeshesOfLink(const world::Link& link, const Appearan
 /// q[j] (metres or radians; rigid joints ignore theirs): the root at X_WR and each child link
 /// frame at X_WP X_PJ X_JL(q). Throws std::invalid_argument if q has not one entry per joint, a
 /// joint names a missing link or a link is not reachable from the root.
-std::vector<world::Pose> LinkPosesAt(const world::ArticulatedObject& object,
+std::vector<common::Pose> LinkPosesAt(const world::ArticulatedObject& object,
                                      const std::vector<double>& q);
 
 /// The world pose X_WL of every link of `object` (in link order) with every joint at q = 0: the
 /// root at X_WR and each child link frame at its joint frame J (X_WC = X_WP X_PJ). Throws
 /// std::invalid_argument if a joint names a missing link or a link is not reachable from the
 /// root.
-std::vector<world::Pose> LinkPosesAtZero(const world::ArticulatedObject& object);
+std::vector<common::Pose> LinkPosesAtZero(const world::ArticulatedObject& object);
 
 /// All render meshes of an articulated object, with what is needed to place them from link poses.
 struct ObjectRenderScene {
   std::vector<RenderMesh> meshes;
   std::vector<int> link_of_mesh;  ///< Index into the object's links.
-  std::vector<world::Pose> X_LM;  ///< Pose of each mesh in its link.
+  std::vector<common::Pose> X_LM;  ///< Pose of each mesh in its link.
 
   /// X_WM of every mesh given the world pose X_WL of every link.
-  std::vector<world::Pose> MeshPoses(const std::vector<world::Pose>& X_WL) const;
+  std::vector<common::Pose> MeshPoses(const std::vector<common::Pose>& X_WL) const;
 };
 
 /// The meshes of every link of `object`; link i looks like appearance[i], or like the default

@@ -8,13 +8,16 @@
 namespace ipsim::world {
 namespace {
 
+using common::JointLimits;
+using common::Pose;
+
 ArticulatedObject TwoLinkDrawer() {
   ArticulatedObject object;
   object.name = "drawer";
   object.links = {Link{"cabinet", {}, {}}, Link{"drawer", {}, {}}};
   Joint joint;
   joint.name = "slide";
-  joint.type = JointType::kPrismatic;
+  joint.type = common::JointType::kPrismatic;
   joint.parent = "cabinet";
   joint.child = "drawer";
   joint.limits = JointLimits{0.0, 0.4};

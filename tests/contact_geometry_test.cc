@@ -10,6 +10,9 @@
 namespace ipsim::world {
 namespace {
 
+using common::JointLimits;
+using common::Pose;
+
 using Kind = ContactShape::Kind;
 
 ContactShape Sphere(double r) {

@@ -11,7 +11,7 @@
 #include "estimator/joint_model_estimator.h"
 #include "estimator/lie.h"
 #include "tests/estimator_joint_tracks.h"
-#include "world/random.h"
+#include "common/random.h"
 
 namespace ipsim::estimator {
 namespace {
@@ -20,7 +20,7 @@ using testing::SyntheticJoint;
 
 constexpr double kDeg = M_PI / 180.0;
 
-double Probability(const JointEstimate& e, JointType type) {
+double Probability(const JointEstimate& e, common::JointType type) {
   return e.probabilities[static_cast<int>(type)];
 }
 
@@ -54,11 +54,11 @@ double DistanceToLine(const Eigen::Vector3d& p, const Eigen::Vector3d& point,
 // The Lie-group helpers.
 
 TEST(LieTest, ExpLogSO3RoundTripIncludingNearZeroAndNearPi) {
-  world::SplitMix64 rng(7);
+  common::SplitMix64 rng(7);
   for (double angle : {0.0, 1e-9, 1e-5, 0.3, 2.0, M_PI - 1e-7, M_PI}) {
     for (int i = 0; i < 5; ++i) {
-      Eigen::Vector3d axis(world::StandardNormal(rng), world::StandardNormal(rng),
-                           world::StandardNormal(rng));
+      Eigen::Vector3d axis(common::StandardNormal(rng), common::StandardNormal(rng),
+                           common::StandardNormal(rng));
       axis.normalize();
       const Eigen::Vector3d w = angle * axis;
       const Eigen::Matrix3d R = ExpSO3(w);
@@ -125,7 +125,7 @@ TEST(JointModelEstimatorTest, NoMeasurementAndOneMeasurementAreDefined) {
   e = estimator.Estimate();
   ExpectFinite(e);
   EXPECT_EQ(e.num_measurements, 1);
-  EXPECT_EQ(e.type, JointType::kRigid);  // ties go to the simplest hypothesis
+  EXPECT_EQ(e.type, common::JointType::kRigid);  // ties go to the simplest hypothesis
   ASSERT_TRUE(estimator.PredictPose(1.0).has_value());
   EXPECT_NEAR((estimator.PredictPose(1.0)->translation() - m.p_AB).norm(), 0.0, 1e-12);
 }
@@ -140,11 +140,11 @@ TEST(JointModelEstimatorTest, NoMotionStaysRigidWithoutNaN) {
       const JointEstimate e = estimator.Estimate();
       ExpectFinite(e);
       if (e.num_measurements > 10) {
-        EXPECT_EQ(e.type, JointType::kRigid);
+        EXPECT_EQ(e.type, common::JointType::kRigid);
       }
     }
     const JointEstimate e = estimator.Estimate();
-    EXPECT_GT(Probability(e, JointType::kRigid), 0.99) << "with rotation " << with_rotation;
+    EXPECT_GT(Probability(e, common::JointType::kRigid), 0.99) << "with rotation " << with_rotation;
     EXPECT_FALSE(e.prismatic_valid);
     EXPECT_FALSE(e.revolute_valid);
     // A part at rest with exactly repeated measurements (zero innovation throughout).
@@ -154,7 +154,7 @@ TEST(JointModelEstimatorTest, NoMotionStaysRigidWithoutNaN) {
     if (with_rotation) m.R_AB = Eigen::Quaterniond::Identity();
     for (int i = 0; i < 100; ++i, m.time += 1.0 / 30) exact.Update(m);
     ExpectFinite(exact.Estimate());
-    EXPECT_EQ(exact.Estimate().type, JointType::kRigid);
+    EXPECT_EQ(exact.Estimate().type, common::JointType::kRigid);
   }
 }
 
@@ -174,12 +174,12 @@ Accuracy Evaluate(const SyntheticJoint& truth, const JointEstimate& e) {
     // The sign of q follows the estimated axis.
     const double q = e.revolute.axis.dot(truth.axis) > 0 ? e.revolute.q : -e.revolute.q;
     a.q_error_fraction = std::abs(q - q_true) / truth.travel;
-    a.p_correct = Probability(e, JointType::kRevolute);
+    a.p_correct = Probability(e, common::JointType::kRevolute);
   } else {
     a.axis_error_deg = AngleBetween(e.prismatic.axis, truth.axis, true) / kDeg;
     const double q = e.prismatic.axis.dot(truth.axis) > 0 ? e.prismatic.q : -e.prismatic.q;
     a.q_error_fraction = std::abs(q - q_true) / truth.travel;
-    a.p_correct = Probability(e, JointType::kPrismatic);
+    a.p_correct = Probability(e, common::JointType::kPrismatic);
   }
   return a;
 }
@@ -194,7 +194,7 @@ TEST(JointModelEstimatorTest, DrawerIsPrismaticWithAccurateAxisAndConfiguration)
       std::printf("drawer (rotation %d, seed %d): p = %.4f, axis error %.3f deg, q error %.2f%%\n",
                   with_rotation, static_cast<int>(seed), a.p_correct, a.axis_error_deg,
                   100 * a.q_error_fraction);
-      EXPECT_EQ(e.type, JointType::kPrismatic);
+      EXPECT_EQ(e.type, common::JointType::kPrismatic);
       EXPECT_GE(a.p_correct, 0.95);
       EXPECT_LE(a.axis_error_deg, 2.0);
       EXPECT_LE(a.q_error_fraction, 0.05);
@@ -220,7 +220,7 @@ TEST(JointModelEstimatorTest, DoorIsRevoluteWithAccurateAxisPointAndConfiguratio
           with_rotation, static_cast<int>(seed), a.p_correct, a.axis_error_deg,
           1000 * a.point_error, 100 * a.q_error_fraction, e.revolute.radius, true_radius,
           e.revolute.radius_std);
-      EXPECT_EQ(e.type, JointType::kRevolute);
+      EXPECT_EQ(e.type, common::JointType::kRevolute);
       EXPECT_GE(a.p_correct, 0.95);
       EXPECT_LE(a.axis_error_deg, 2.0);
       EXPECT_LE(a.point_error, 0.01);
@@ -234,7 +234,7 @@ TEST(JointModelEstimatorTest, DoorIsRevoluteWithAccurateAxisPointAndConfiguratio
 }
 
 // The angle (or distance) moved when a hypothesis first becomes, and stays, the most probable.
-double MotionWhenRecognised(const SyntheticJoint& truth, JointType type, bool* recognised) {
+double MotionWhenRecognised(const SyntheticJoint& truth, common::JointType type, bool* recognised) {
   JointModelEstimator estimator;
   const std::vector<JointMeasurement> track = truth.Track();
   double when = -1.0;
@@ -258,7 +258,7 @@ TEST(JointModelEstimatorTest, RevoluteIsRecognisedSoonAfterThreeDegreesWithPoses
       door.rotation_sigma = rotation_sigma;
       door.position_sigma = rotation_sigma == 0.02 ? 0.005 : 0.003;
       bool recognised = false;
-      const double angle = MotionWhenRecognised(door, JointType::kRevolute, &recognised);
+      const double angle = MotionWhenRecognised(door, common::JointType::kRevolute, &recognised);
       std::printf("rotation noise %.3f rad, seed %d: revolute recognised after %.2f deg\n",
                   rotation_sigma, static_cast<int>(seed), angle / kDeg);
       ASSERT_TRUE(recognised);
@@ -279,7 +279,7 @@ TEST(JointModelEstimatorTest, RigidIsRejectedOnceMotionExceedsFiveCentimetresOrA
         const bool beyond = moved.norm() > 0.05 || (truth.revolute && truth.Q(m.time) > 0.1);
         if (!beyond) continue;
         checked = true;
-        EXPECT_LT(Probability(estimator.Estimate(), JointType::kRigid), 0.05)
+        EXPECT_LT(Probability(estimator.Estimate(), common::JointType::kRigid), 0.05)
             << (truth.revolute ? "door" : "drawer") << " at t = " << m.time;
       }
       EXPECT_TRUE(checked);
@@ -289,7 +289,7 @@ TEST(JointModelEstimatorTest, RigidIsRejectedOnceMotionExceedsFiveCentimetresOrA
 
 TEST(JointModelEstimatorTest, FreeMotionIsDisconnected) {
   for (bool with_rotation : {true, false}) {
-    world::SplitMix64 rng(99);
+    common::SplitMix64 rng(99);
     JointModelEstimator estimator;
     Eigen::Vector3d p(0.5, 0.0, 0.3), v = Eigen::Vector3d::Zero();
     Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
@@ -298,21 +298,21 @@ TEST(JointModelEstimatorTest, FreeMotionIsDisconnected) {
     for (int i = 0; i < 150; ++i) {
       // Smooth random motion: velocities that wander.
       for (int k = 0; k < 3; ++k) {
-        v(k) = 0.9 * v(k) + 0.05 * world::StandardNormal(rng);
-        w(k) = 0.9 * w(k) + 0.2 * world::StandardNormal(rng);
+        v(k) = 0.9 * v(k) + 0.05 * common::StandardNormal(rng);
+        w(k) = 0.9 * w(k) + 0.2 * common::StandardNormal(rng);
       }
       p += v * dt;
       R = R * ExpSO3(w * dt);
       JointMeasurement m;
       m.time = i * dt;
-      for (int k = 0; k < 3; ++k) m.p_AB(k) = p(k) + 0.005 * world::StandardNormal(rng);
+      for (int k = 0; k < 3; ++k) m.p_AB(k) = p(k) + 0.005 * common::StandardNormal(rng);
       if (with_rotation) m.R_AB = Eigen::Quaterniond(R);
       estimator.Update(m);
     }
     const JointEstimate e = estimator.Estimate();
     ExpectFinite(e);
-    EXPECT_EQ(e.type, JointType::kDisconnected) << "with rotation " << with_rotation;
-    EXPECT_GT(Probability(e, JointType::kDisconnected), 0.95);
+    EXPECT_EQ(e.type, common::JointType::kDisconnected) << "with rotation " << with_rotation;
+    EXPECT_GT(Probability(e, common::JointType::kDisconnected), 0.95);
   }
 }
 
@@ -348,7 +348,7 @@ TEST(JointModelEstimatorTest, PredictPoseFollowsTheMostProbableModel) {
   const std::vector<JointMeasurement> track = door.Track();
   const int stop = static_cast<int>(track.size()) / 2;
   for (int i = 0; i < stop; ++i) estimator.Update(track[i]);
-  ASSERT_EQ(estimator.Estimate().type, JointType::kRevolute);
+  ASSERT_EQ(estimator.Estimate().type, common::JointType::kRevolute);
   const double t = track[stop].time;
   const std::optional<Eigen::Isometry3d> X = estimator.PredictPose(t);
   ASSERT_TRUE(X.has_value());
@@ -388,7 +388,7 @@ TEST(JointModelEstimatorTest, ReportsTheCostPerUpdate) {
   std::printf("%zu updates with poses: %.1f us per update\n", track.size(),
               1e6 * seconds / track.size());
   EXPECT_EQ(estimator.num_measurements(), static_cast<int>(track.size()));
-  EXPECT_EQ(estimator.Estimate().type, JointType::kRevolute);
+  EXPECT_EQ(estimator.Estimate().type, common::JointType::kRevolute);
 }
 
 }  // namespace

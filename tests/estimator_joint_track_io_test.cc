@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "estimator/track_io.h"
-#include "world/random.h"
+#include "common/random.h"
 
 namespace ipsim::estimator {
 namespace {
@@ -76,13 +76,13 @@ TEST(TrackIoTest, SingleLineIsATrackOfOneSample) {
 }
 
 TEST(TrackIoTest, NoiseEstimateRecoversWhiteNoiseOnSmoothMotion) {
-  world::SplitMix64 rng(3);
+  common::SplitMix64 rng(3);
   std::vector<JointMeasurement> track;
   for (int i = 0; i < 2000; ++i) {
     JointMeasurement m;
     const double s = 0.001 * i;
     m.p_AB = Eigen::Vector3d(std::cos(s), std::sin(s), 0.1 * s);
-    for (int k = 0; k < 3; ++k) m.p_AB(k) += 0.004 * world::StandardNormal(rng);
+    for (int k = 0; k < 3; ++k) m.p_AB(k) += 0.004 * common::StandardNormal(rng);
     track.push_back(m);
   }
   EXPECT_NEAR(EstimatePositionNoise(track), 0.004, 0.0004);

@@ -14,7 +14,7 @@
 
 #include "estimator/joint_measurement.h"
 #include "estimator/lie.h"
-#include "world/random.h"
+#include "common/random.h"
 
 namespace ipsim::testing {
 
@@ -57,7 +57,7 @@ struct SyntheticJoint {
 
   /// The noisy track.
   std::vector<estimator::JointMeasurement> Track() const {
-    world::SplitMix64 rng(seed);
+    common::SplitMix64 rng(seed);
     std::vector<estimator::JointMeasurement> track;
     const int n = static_cast<int>(std::round((rest + duration + hold) * rate)) + 1;
     for (int i = 0; i < n; ++i) {
@@ -68,10 +68,10 @@ struct SyntheticJoint {
       m.position_sigma = position_sigma;
       m.rotation_sigma = rotation_sigma;
       for (int k = 0; k < 3; ++k)
-        m.p_AB(k) = X.translation()(k) + position_sigma * world::StandardNormal(rng);
+        m.p_AB(k) = X.translation()(k) + position_sigma * common::StandardNormal(rng);
       if (with_rotation) {
         Eigen::Vector3d w;
-        for (int k = 0; k < 3; ++k) w(k) = rotation_sigma * world::StandardNormal(rng);
+        for (int k = 0; k < 3; ++k) w(k) = rotation_sigma * common::StandardNormal(rng);
         m.R_AB = Eigen::Quaterniond(X.linear() * estimator::ExpSO3(w));
       }
       track.push_back(m);

@@ -26,7 +26,7 @@ fs::path TumRoot() {
 
 struct Folder {
   std::string path;
-  JointType type;
+  common::JointType type;
 };
 
 // The estimator as `ipsim estimate-joint` runs it on a position-only track: measurement noise
@@ -48,11 +48,11 @@ TEST(TumArticulationTest, EveryTrackIsClassifiedAsItsFolderWithPlausibleRadii) {
     GTEST_SKIP() << "TUM articulation data not found at " << TumRoot()
                  << " (see ../shared/data/tum-articulation/README.md)";
   const std::vector<Folder> folders = {
-      {"mechanisms_iros_2010/drawer", JointType::kPrismatic},
-      {"drawer_one", JointType::kPrismatic},
-      {"mechanisms_iros_2010/left_door", JointType::kRevolute},
-      {"mechanisms_iros_2010/right_door", JointType::kRevolute},
-      {"mechanisms_iros_2010/dishwasher", JointType::kRevolute},
+      {"mechanisms_iros_2010/drawer", common::JointType::kPrismatic},
+      {"drawer_one", common::JointType::kPrismatic},
+      {"mechanisms_iros_2010/left_door", common::JointType::kRevolute},
+      {"mechanisms_iros_2010/right_door", common::JointType::kRevolute},
+      {"mechanisms_iros_2010/dishwasher", common::JointType::kRevolute},
   };
   int total = 0, total_correct = 0;
   for (const Folder& folder : folders) {
@@ -73,7 +73,7 @@ TEST(TumArticulationTest, EveryTrackIsClassifiedAsItsFolderWithPlausibleRadii) {
           << file << ": p = [" << e.probabilities[0] << " " << e.probabilities[1] << " "
           << e.probabilities[2] << " " << e.probabilities[3] << "]";
       char buf[64];
-      if (folder.type == JointType::kRevolute) {
+      if (folder.type == common::JointType::kRevolute) {
         std::snprintf(buf, sizeof(buf), " %.2f", e.revolute.radius);
         radii += buf;
         EXPECT_GE(e.revolute.radius, 0.2) << file;

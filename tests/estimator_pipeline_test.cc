@@ -28,13 +28,13 @@ using estimator::ArticulationEstimator;
 using estimator::Belief;
 using estimator::FrameEstimate;
 using estimator::JointBelief;
-using estimator::JointType;
+using common::JointType;
 
 /// A camera at `eye` looking at `target` (z up): the computer-vision frame C in W.
-world::Pose LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+common::Pose LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
   const Eigen::Vector3d z = (target - eye).normalized();
   const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  world::Pose X_WC;
+  common::Pose X_WC;
   X_WC.R.col(0) = x;
   X_WC.R.col(1) = z.cross(x);
   X_WC.R.col(2) = z;
@@ -46,7 +46,7 @@ world::Pose LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
 /// 30 Hz, and runs the estimator over the frames.
 class RenderedCabinet {
  public:
-  explicit RenderedCabinet(const world::Pose& X_WC, bool noise = true) : X_WC_(X_WC) {
+  explicit RenderedCabinet(const common::Pose& X_WC, bool noise = true) : X_WC_(X_WC) {
     const app::Scenario scenario = app::LoadScenario(testing::ScenarioDir() + "/cabinet.yaml");
     object_ = scenario.object;
     scene_ = sensors::MakeObjectRenderScene(object_);
@@ -82,35 +82,31 @@ class RenderedCabinet {
   /// may spoil a frame's pixels first.
   std::vector<FrameEstimate> Run(
       int frames, const std::function<std::vector<double>(double)>& q,
-      const std::function<void(sensors::RgbdImage*)>& transform = nullptr) {
-    estimator::PinholeCamera camera;
-    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
-    X_WC.linear() = X_WC_.R;
-    X_WC.translation() = X_WC_.p;
-    estimator_ = std::make_unique<ArticulationEstimator>(camera, X_WC);
+      const std::function<void(common::RgbdFrame*)>& transform = nullptr) {
+    estimator_ = std::make_unique<ArticulationEstimator>(
+        common::CameraCalibration{common::CameraIntrinsics{}, X_WC_});
     std::vector<FrameEstimate> estimates;
     for (int k = 0; k < frames; ++k) {
       const double t = k / 30.0;
-      sensors::RgbdImage image = RenderFrame(k, q);
+      common::RgbdFrame image = RenderFrame(k, q);
       if (transform) transform(&image);
-      const estimator::RgbdView view{t, image.width, image.height, image.rgb.data(),
-                                     image.depth_m.data()};
-      estimates.push_back(estimator_->ProcessFrame(view));
+      image.time = t;
+      estimates.push_back(estimator_->ProcessFrame(image));
     }
     return estimates;
   }
 
   /// Frame k (at k / 30 s) with configuration q(t) per joint, depth noise as constructed.
-  sensors::RgbdImage RenderFrame(int k, const std::function<std::vector<double>(double)>& q) {
+  common::RgbdFrame RenderFrame(int k, const std::function<std::vector<double>(double)>& q) {
     const sensors::StructuredLightDepthNoise noise(noise_options_);
-    std::vector<world::Pose> X_WM = scene_.MeshPoses(sensors::LinkPosesAt(object_, q(k / 30.0)));
+    std::vector<common::Pose> X_WM = scene_.MeshPoses(sensors::LinkPosesAt(object_, q(k / 30.0)));
     X_WM.insert(X_WM.end(), room_.X_WM.begin(), room_.X_WM.end());
-    sensors::RgbdImage image = renderer_.Render(X_WC_, X_WM);
+    common::RgbdFrame image = renderer_.Render(X_WC_, X_WM);
     image.depth_m = noise.Apply(std::move(image.depth_m), renderer_.intrinsics(), k);
     return image;
   }
 
-  const world::Pose& X_WC() const { return X_WC_; }
+  const common::Pose& X_WC() const { return X_WC_; }
 
   ArticulationEstimator& estimator() { return *estimator_; }
 
@@ -122,19 +118,19 @@ class RenderedCabinet {
   Eigen::Vector3d PointW(int j) const { return object_.X_WR * object_.joints[j].X_PJ.p; }
 
  private:
-  world::Pose X_WC_;
+  common::Pose X_WC_;
   world::ArticulatedObject object_;
   sensors::ObjectRenderScene scene_;
   sensors::RoomScene room_;
-  sensors::RgbdRenderer renderer_{sensors::CameraIntrinsics{}};
+  sensors::RgbdRenderer renderer_{common::CameraIntrinsics{}};
   sensors::DepthNoiseOptions noise_options_;
   std::unique_ptr<ArticulationEstimator> estimator_;
 };
 
 // In front of the cabinet (front face at x = 1), a little to its left and above.
-world::Pose FrontCamera() { return LookAt({0.1, 0.45, 1.25}, {1.0, 0.0, 0.55}); }
+common::Pose FrontCamera() { return LookAt({0.1, 0.45, 1.25}, {1.0, 0.0, 0.55}); }
 
-double Probability(const JointBelief& joint, JointType type) {
+double Probability(const JointBelief& joint, common::JointType type) {
   return joint.probabilities[static_cast<int>(type)];
 }
 
@@ -156,8 +152,8 @@ TEST(EstimatorPipeline, FindsTheDrawerAsPrismaticWithItsAxisAndOpening) {
   const Belief& belief = estimates.back().belief;
   ASSERT_FALSE(belief.joints.empty());
   const JointBelief& joint = belief.joints.front();
-  EXPECT_EQ(joint.most_probable, JointType::kPrismatic);
-  EXPECT_GE(Probability(joint, JointType::kPrismatic), 0.95);
+  EXPECT_EQ(joint.most_probable, common::JointType::kPrismatic);
+  EXPECT_GE(Probability(joint, common::JointType::kPrismatic), 0.95);
   ASSERT_TRUE(joint.prismatic_valid);
   const double axis_error =
       estimator::AngleBetween(joint.prismatic_axis_W, cabinet.AxisW(drawer), true);
@@ -174,8 +170,8 @@ TEST(EstimatorPipeline, FindsTheDoorAsRevoluteWithItsHinge) {
   const Belief& belief = estimates.back().belief;
   ASSERT_FALSE(belief.joints.empty());
   const JointBelief& joint = belief.joints.front();
-  EXPECT_EQ(joint.most_probable, JointType::kRevolute);
-  EXPECT_GE(Probability(joint, JointType::kRevolute), 0.95);
+  EXPECT_EQ(joint.most_probable, common::JointType::kRevolute);
+  EXPECT_GE(Probability(joint, common::JointType::kRevolute), 0.95);
   ASSERT_TRUE(joint.revolute_valid);
   const Eigen::Vector3d axis_true = cabinet.AxisW(door);
   EXPECT_LE(estimator::AngleBetween(joint.revolute_axis_W, axis_true, true) * 180.0 / M_PI, 2.0);
@@ -236,14 +232,14 @@ TEST(EstimatorPipeline, AStillSceneHasNoMovingJoint) {
   ExpectFinite(estimates);
   EXPECT_GT(estimates.back().num_features, 100);
   for (const JointBelief& joint : estimates.back().belief.joints)
-    EXPECT_EQ(joint.most_probable, JointType::kRigid);
+    EXPECT_EQ(joint.most_probable, common::JointType::kRigid);
   EXPECT_EQ(estimates.back().num_bodies, 1);
 }
 
 TEST(EstimatorPipeline, FramesWithoutDepthProduceNoMotionAndNoNaN) {
   RenderedCabinet cabinet(FrontCamera());
   const auto q = cabinet.Opening({{"drawer_slide", 0.25, 0.0, 0.3}});
-  const std::vector<FrameEstimate> estimates = cabinet.Run(20, q, [](sensors::RgbdImage* image) {
+  const std::vector<FrameEstimate> estimates = cabinet.Run(20, q, [](common::RgbdFrame* image) {
     std::fill(image->depth_m.begin(), image->depth_m.end(), NAN);
   });
   ExpectFinite(estimates);
@@ -271,18 +267,18 @@ TEST(EstimatorPipeline, TwoMovingPartsGiveTwoJoints) {
   int prismatic = 0, revolute = 0;
   for (const JointBelief& joint : belief.joints) {
     if (joint.parent_body != 0) continue;
-    prismatic += joint.most_probable == JointType::kPrismatic;
-    revolute += joint.most_probable == JointType::kRevolute;
+    prismatic += joint.most_probable == common::JointType::kPrismatic;
+    revolute += joint.most_probable == common::JointType::kRevolute;
   }
   EXPECT_GE(prismatic, 1);
   EXPECT_GE(revolute, 1);
 }
 
 TEST(EstimatorPipeline, RejectsAFrameOfTheWrongSize) {
-  ArticulationEstimator estimator(estimator::PinholeCamera{}, Eigen::Isometry3d::Identity());
+  ArticulationEstimator estimator(common::CameraCalibration{});
   std::vector<std::uint8_t> rgb(320 * 240 * 3, 0);
   std::vector<float> depth(320 * 240, 1.0f);
-  EXPECT_THROW(estimator.ProcessFrame({0.0, 320, 240, rgb.data(), depth.data()}),
+  EXPECT_THROW(estimator.ProcessFrame(common::RgbdFrame{0.0, 320, 240, rgb, depth}),
                std::invalid_argument);
 }
 
@@ -300,7 +296,7 @@ TEST(BeliefSampling, DrawsTypesAndAxesAsTheBeliefSays) {
   joint.revolute_axis_covariance = Eigen::Matrix2d::Identity() * std::pow(0.05, 2);
   joint.revolute_point_W = Eigen::Vector3d(1.0, 0.25, 0.4);
   joint.revolute_point_std = Eigen::Vector3d::Constant(0.01);
-  world::SplitMix64 rng(7), same(7);
+  common::SplitMix64 rng(7), same(7);
   std::array<int, 4> counts{};
   double prismatic_angle2 = 0.0;
   int prismatic = 0;
@@ -310,19 +306,19 @@ TEST(BeliefSampling, DrawsTypesAndAxesAsTheBeliefSays) {
     const estimator::JointSample again = estimator::SampleJoint(joint, same);
     ASSERT_EQ(sample.type, again.type);
     ++counts[static_cast<int>(sample.type)];
-    if (sample.type == JointType::kRigid) {
+    if (sample.type == common::JointType::kRigid) {
       EXPECT_FALSE(sample.joint.has_value());
     }
-    if (sample.type == JointType::kPrismatic) {
+    if (sample.type == common::JointType::kPrismatic) {
       ASSERT_TRUE(sample.joint.has_value());
       EXPECT_EQ(sample.joint->axis_J, again.joint->axis_J);
-      EXPECT_EQ(sample.joint->type, world::JointType::kPrismatic);
+      EXPECT_EQ(sample.joint->type, common::JointType::kPrismatic);
       const double angle =
           estimator::AngleBetween(sample.joint->axis_J, joint.prismatic_axis_W, false);
       prismatic_angle2 += angle * angle;
       ++prismatic;
     }
-    if (sample.type == JointType::kRevolute) {
+    if (sample.type == common::JointType::kRevolute) {
       ASSERT_TRUE(sample.joint.has_value());
       EXPECT_NEAR(sample.joint->X_PJ.p.x(), 1.0, 0.06);
     }
@@ -343,7 +339,7 @@ TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
   const std::filesystem::path dir = testing::ScratchDir("estimator_log");
   const std::filesystem::path log = dir / "drawer.log";
   sensors::LogHeader header;
-  header.X_WC = cabinet.X_WC();
+  header.camera.X_WC = cabinet.X_WC();
   header.depth_encoding = sensors::DepthEncoding::kUint16Millimetres;
   header.metadata = "rendered cabinet drawer, estimator test";
   constexpr int kFrames = 45;
@@ -357,9 +353,9 @@ TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
     sensors::LogWriter writer(log, header);
     for (int k = 0; k < kFrames; ++k) {
       const Eigen::VectorXd zero = Eigen::VectorXd::Zero(7);
-      writer.Append(sensors::ArmStateRecord{k / 30.0, reaching, zero, zero});
-      sensors::RgbdImage image = cabinet.RenderFrame(k, q);
-      writer.Append(sensors::RgbdRecord{k / 30.0, image.width, image.height, std::move(image.rgb),
+      writer.Append(common::ArmState{k / 30.0, reaching, zero, zero});
+      common::RgbdFrame image = cabinet.RenderFrame(k, q);
+      writer.Append(common::RgbdFrame{k / 30.0, image.width, image.height, std::move(image.rgb),
                                         std::move(image.depth_m)});
     }
     writer.Close();
@@ -370,7 +366,7 @@ TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
   EXPECT_EQ(static_cast<int>(whole.frames.size()), kFrames);
   EXPECT_FALSE(whole.evaluation.contains("log_error"));
   ASSERT_FALSE(whole.belief.joints.empty());
-  EXPECT_EQ(whole.belief.joints.front().most_probable, JointType::kPrismatic);
+  EXPECT_EQ(whole.belief.joints.front().most_probable, common::JointType::kPrismatic);
   EXPECT_NEAR(std::abs(whole.belief.joints.front().prismatic_q), 0.25 * (44 / 30.0 - 0.2), 0.02);
 
   // Told which robot recorded the log, the estimator masks where its arm stands (drawn nowhere
@@ -381,13 +377,11 @@ TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
   {
     world::ArticulatedObject arm = world::ReadUrdf(recorder.arm_urdf);
     arm.X_WR = recorder.X_WA;
-    robot::CameraCalibration calibration;
-    calibration.X_WC.linear() = cabinet.X_WC().R;
-    calibration.X_WC.translation() = cabinet.X_WC().p;
+    common::CameraCalibration calibration;
+    calibration.X_WC = cabinet.X_WC();
     robot::RobotSelfFilter filter(arm, recorder.flange_link, recorder.X_FH, calibration);
-    sensors::RgbdImage image = cabinet.RenderFrame(0, q);
-    const std::vector<std::uint8_t> mask = filter.Mask(
-        reaching, robot::RgbdFrame{0.0, image.width, image.height, image.rgb, image.depth_m});
+    common::RgbdFrame image = cabinet.RenderFrame(0, q);
+    const std::vector<std::uint8_t> mask = filter.Mask(reaching, image);
     EXPECT_GT(std::count(mask.begin(), mask.end(), 1), static_cast<long>(mask.size() / 20));
   }
   ASSERT_EQ(filtered.frames.size(), whole.frames.size());
@@ -396,7 +390,7 @@ TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
     differ += filtered.frames[k].num_features_3d != whole.frames[k].num_features_3d;
   EXPECT_GT(differ, 0);
   ASSERT_FALSE(filtered.belief.joints.empty());
-  EXPECT_EQ(filtered.belief.joints.front().most_probable, JointType::kPrismatic);
+  EXPECT_EQ(filtered.belief.joints.front().most_probable, common::JointType::kPrismatic);
 
   // The output directory: per-frame CSV, the belief, the entropy against motion from the prior.
   app::WriteEstimate(whole, (dir / "estimate").string());

@@ -14,14 +14,16 @@
 
 #include "estimator/feature_tracker.h"
 #include "estimator/lie.h"
-#include "estimator/rgbd_view.h"
+#include "common/camera.h"
+#include "common/rgbd_frame.h"
 #include "estimator/rigid_alignment.h"
 #include "estimator/rigid_body_tracker.h"
-#include "sensors/camera.h"
+#include "common/camera.h"
+#include "common/rgbd_frame.h"
 #include "sensors/depth_noise.h"
 #include "sensors/rgbd_renderer.h"
 #include "sensors/scene_meshes.h"
-#include "world/random.h"
+#include "common/random.h"
 
 namespace ipsim::estimator {
 namespace {
@@ -29,8 +31,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kFrameRate = 30.0;
 
-sensors::CameraIntrinsics Intrinsics(int width, int height) {
-  sensors::CameraIntrinsics k;
+common::CameraIntrinsics Intrinsics(int width, int height) {
+  common::CameraIntrinsics k;
   k.width = width;
   k.height = height;
   k.fx = k.fy = 525.0 * width / 640.0;
@@ -39,11 +41,7 @@ sensors::CameraIntrinsics Intrinsics(int width, int height) {
   return k;
 }
 
-PinholeCamera Pinhole(const sensors::CameraIntrinsics& k) {
-  return {k.width, k.height, k.fx, k.fy, k.cx, k.cy};
-}
-
-world::Pose ToPose(const Eigen::Isometry3d& X) { return {X.linear(), X.translation()}; }
+common::Pose ToPose(const Eigen::Isometry3d& X) { return {X.linear(), X.translation()}; }
 
 /// A box in the scene and how it moves: its pose in the camera frame at frame k.
 struct SceneBox {
@@ -57,7 +55,7 @@ struct SceneBox {
 /// optional depth noise.
 class SyntheticScene {
  public:
-  SyntheticScene(const sensors::CameraIntrinsics& k, std::vector<SceneBox> boxes, bool noise)
+  SyntheticScene(const common::CameraIntrinsics& k, std::vector<SceneBox> boxes, bool noise)
       : intrinsics_(k), renderer_(k), boxes_(std::move(boxes)) {
     std::vector<sensors::RenderMesh> meshes;
     for (const SceneBox& b : boxes_) meshes.push_back(sensors::BoxMesh(b.size, b.appearance));
@@ -69,34 +67,29 @@ class SyntheticScene {
     }
   }
 
-  const sensors::RgbdImage& Render(int k) {
-    std::vector<world::Pose> poses;
+  const common::RgbdFrame& Render(int k) {
+    std::vector<common::Pose> poses;
     for (const SceneBox& b : boxes_) poses.push_back(ToPose(b.X_CM(k)));
-    image_ = renderer_.Render(world::Pose{}, poses);
+    image_ = renderer_.Render(common::Pose{}, poses);
     if (noise_) image_.depth_m = noise_->Apply(image_.depth_m, intrinsics_, k);
     return image_;
   }
 
-  RgbdView View(int k) {
-    const sensors::RgbdImage& image = Render(k);
-    RgbdView view;
+  common::RgbdFrame View(int k) {
+    common::RgbdFrame view = Render(k);
     view.time = k / kFrameRate;
-    view.width = image.width;
-    view.height = image.height;
-    view.rgb = image.rgb.data();
-    view.depth_m = image.depth_m.data();
     return view;
   }
 
   const SceneBox& box(int i) const { return boxes_[i]; }
-  const sensors::CameraIntrinsics& intrinsics() const { return intrinsics_; }
+  const common::CameraIntrinsics& intrinsics() const { return intrinsics_; }
 
  private:
-  sensors::CameraIntrinsics intrinsics_;
+  common::CameraIntrinsics intrinsics_;
   sensors::RgbdRenderer renderer_;
   std::vector<SceneBox> boxes_;
   std::optional<sensors::StructuredLightDepthNoise> noise_;
-  sensors::RgbdImage image_;
+  common::RgbdFrame image_;
 };
 
 Eigen::Isometry3d Translated(const Eigen::Vector3d& p) {
@@ -159,18 +152,18 @@ struct RunResult {
 RunResult RunBothLevels(
     SyntheticScene& scene, int frames,
     const std::function<bool(int)>& blank_depth = [](int) { return false; }) {
-  FeatureTracker tracker(Pinhole(scene.intrinsics()));
+  FeatureTracker tracker(scene.intrinsics());
   RigidBodyTrackerOptions options;
   options.focal_length_px = scene.intrinsics().fx;
   RigidBodyTracker bodies(options);
   RunResult result;
   std::vector<float> nan_depth;
   for (int k = 0; k < frames; ++k) {
-    RgbdView view = scene.View(k);
+    common::RgbdFrame view = scene.View(k);
     if (blank_depth(k)) {
       nan_depth.assign(static_cast<size_t>(view.width) * view.height,
                        std::numeric_limits<float>::quiet_NaN());
-      view.depth_m = nan_depth.data();
+      view.depth_m = nan_depth;
     }
     const std::vector<TrackedFeature>& features = tracker.Track(view);
     bodies.Update(view.time, features);
@@ -226,10 +219,10 @@ bool AllFinite(const std::vector<RigidBodyEstimate>& bodies) {
 // Level 1: features.
 
 TEST(FeatureTrackerTest, TracksATexturedMovingPartWithSubpixelError) {
-  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
   SyntheticScene scene(k, {Background(), DrawerFront({0.0, 0.0, 1.0}, {0.3, 0.1, -1.0}, 0, 30)},
                        false);
-  FeatureTracker tracker(Pinhole(k));
+  FeatureTracker tracker(k);
   // Where each feature was first seen with depth, on the drawer front's face (in the box frame),
   // or on the static background; features near a silhouette follow no surface and are skipped.
   struct Origin {
@@ -240,7 +233,7 @@ TEST(FeatureTrackerTest, TracksATexturedMovingPartWithSubpixelError) {
   std::vector<double> errors;
   int tracked_over_20 = 0;
   for (int frame = 0; frame < 25; ++frame) {
-    const RgbdView view = scene.View(frame);
+    const common::RgbdFrame view = scene.View(frame);
     const std::vector<TrackedFeature>& features = tracker.Track(view);
     const Eigen::Isometry3d X_CM = scene.box(1).X_CM(frame);
     const Eigen::Vector3d half = scene.box(1).size / 2;
@@ -275,9 +268,9 @@ TEST(FeatureTrackerTest, TracksATexturedMovingPartWithSubpixelError) {
 }
 
 TEST(FeatureTrackerTest, LiftsFeaturesWithTheRegisteredDepth) {
-  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
   SyntheticScene scene(k, {Background()}, false);
-  FeatureTracker tracker(Pinhole(k));
+  FeatureTracker tracker(k);
   const std::vector<TrackedFeature>& features = tracker.Track(scene.View(0));
   ASSERT_GT(features.size(), 150u);
   for (const TrackedFeature& f : features) {
@@ -289,19 +282,19 @@ TEST(FeatureTrackerTest, LiftsFeaturesWithTheRegisteredDepth) {
 }
 
 TEST(FeatureTrackerTest, KeepsFeaturesWithoutDepthForTwoDimensionalTrackingOnly) {
-  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
   SyntheticScene scene(k, {Background()}, false);
   // Detection where depth is missing too: this test is about features that have none.
   FeatureTrackerOptions options;
   options.detect_only_with_depth = false;
-  FeatureTracker tracker(Pinhole(k), options);
-  const sensors::RgbdImage& image = scene.Render(0);
+  FeatureTracker tracker(k, options);
+  const common::RgbdFrame& image = scene.Render(0);
   // Left half of the depth image missing, the rest a valid return.
   std::vector<float> depth = image.depth_m;
   for (int v = 0; v < k.height; ++v)
     for (int u = 0; u < k.width / 2; ++u)
       depth[static_cast<size_t>(v) * k.width + u] = std::numeric_limits<float>::quiet_NaN();
-  RgbdView view{0.0, k.width, k.height, image.rgb.data(), depth.data()};
+  common::RgbdFrame view{0.0, k.width, k.height, image.rgb, depth};
   const std::vector<TrackedFeature> first = tracker.Track(view);
   int without = 0, with = 0;
   for (const TrackedFeature& f : first) {
@@ -321,7 +314,7 @@ TEST(FeatureTrackerTest, KeepsFeaturesWithoutDepthForTwoDimensionalTrackingOnly)
   // All depth gone: the features are still tracked, none has depth, nothing is NaN.
   std::vector<float> nan_depth(depth.size(), std::numeric_limits<float>::quiet_NaN());
   view.time = 1 / kFrameRate;
-  view.depth_m = nan_depth.data();
+  view.depth_m = nan_depth;
   const std::vector<TrackedFeature>& second = tracker.Track(view);
   EXPECT_GE(second.size(), first.size() * 9 / 10);
   for (const TrackedFeature& f : second) {
@@ -332,13 +325,13 @@ TEST(FeatureTrackerTest, KeepsFeaturesWithoutDepthForTwoDimensionalTrackingOnly)
 }
 
 TEST(FeatureTrackerTest, UniformFramesGiveNoFeatures) {
-  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
   std::vector<std::uint8_t> rgb(3 * k.width * k.height, 140);
   std::vector<float> depth(k.width * k.height, 1.2f);
-  FeatureTracker tracker(Pinhole(k));
+  FeatureTracker tracker(k);
   RigidBodyTracker bodies;
   for (int frame = 0; frame < 5; ++frame) {
-    const RgbdView view{frame / kFrameRate, k.width, k.height, rgb.data(), depth.data()};
+    const common::RgbdFrame view{frame / kFrameRate, k.width, k.height, rgb, depth};
     EXPECT_TRUE(tracker.Track(view).empty());
     bodies.Update(view.time, tracker.features());
   }
@@ -349,11 +342,11 @@ TEST(FeatureTrackerTest, UniformFramesGiveNoFeatures) {
 }
 
 TEST(FeatureTrackerTest, IsDeterministic) {
-  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
   std::vector<std::vector<TrackedFeature>> runs[2];
   for (auto& run : runs) {
     SyntheticScene scene(k, {Background(), Door(0, 10)}, true);
-    FeatureTracker tracker(Pinhole(k));
+    FeatureTracker tracker(k);
     for (int frame = 0; frame < 8; ++frame) run.push_back(tracker.Track(scene.View(frame)));
   }
   ASSERT_EQ(runs[0].size(), runs[1].size());
@@ -368,22 +361,22 @@ TEST(FeatureTrackerTest, IsDeterministic) {
 }
 
 TEST(FeatureTrackerTest, RejectsFramesOfAnotherSize) {
-  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
   std::vector<std::uint8_t> rgb(3 * 64 * 48, 0);
   std::vector<float> depth(64 * 48, 1.0f);
-  FeatureTracker tracker(Pinhole(k));
-  EXPECT_THROW(tracker.Track({0.0, 64, 48, rgb.data(), depth.data()}), std::invalid_argument);
-  EXPECT_THROW(tracker.Track({0.0, 320, 240, nullptr, nullptr}), std::invalid_argument);
+  FeatureTracker tracker(k);
+  EXPECT_THROW(tracker.Track(common::RgbdFrame{0.0, 64, 48, rgb, depth}), std::invalid_argument);
+  EXPECT_THROW(tracker.Track(common::RgbdFrame{0.0, 320, 240, {}, {}}), std::invalid_argument);
   FeatureTrackerOptions bad;
   bad.lk_window_px = 4;
-  EXPECT_THROW(FeatureTracker(Pinhole(k), bad), std::invalid_argument);
+  EXPECT_THROW(FeatureTracker(k, bad), std::invalid_argument);
 }
 
 // ---------------------------------------------------------------------------------------------
 // Rigid alignment.
 
 TEST(AlignPointsTest, RecoversARigidTransformAndRefusesCollinearPoints) {
-  world::SplitMix64 rng(3);
+  common::SplitMix64 rng(3);
   std::vector<Eigen::Vector3d> p_B, p_A;
   Eigen::Isometry3d X_AB = ExpSE3((Vector6d() << 0.3, -0.2, 0.5, 0.1, 0.4, -0.3).finished());
   for (int i = 0; i < 12; ++i) {
@@ -416,7 +409,7 @@ std::vector<TrackedFeature> Features(const std::vector<Eigen::Vector3d>& static_
   return features;
 }
 
-std::vector<Eigen::Vector3d> Cloud(world::SplitMix64& rng, int n, const Eigen::Vector3d& centre,
+std::vector<Eigen::Vector3d> Cloud(common::SplitMix64& rng, int n, const Eigen::Vector3d& centre,
                                    const Eigen::Vector3d& extent) {
   std::vector<Eigen::Vector3d> points;
   for (int i = 0; i < n; ++i)
@@ -427,7 +420,7 @@ std::vector<Eigen::Vector3d> Cloud(world::SplitMix64& rng, int n, const Eigen::V
 }
 
 TEST(RigidBodyTrackerTest, SegmentsAndTracksExactSyntheticMotion) {
-  world::SplitMix64 rng(11);
+  common::SplitMix64 rng(11);
   const std::vector<Eigen::Vector3d> background = Cloud(rng, 150, {0, 0, 1.5}, {1.5, 1.0, 0.05});
   const std::vector<Eigen::Vector3d> part = Cloud(rng, 40, {0.1, 0.0, 1.0}, {0.3, 0.2, 0.05});
   const Vector6d twist = (Vector6d() << 0.0, 0.3, 0.0, 0.02, 0.0, -0.15).finished();  // Per s.
@@ -481,7 +474,7 @@ TEST(RigidBodyTrackerTest, SegmentsAndTracksExactSyntheticMotion) {
 }
 
 TEST(RigidBodyTrackerTest, MotionPredictionIsFusedWhenTheFeaturesAreGone) {
-  world::SplitMix64 rng(5);
+  common::SplitMix64 rng(5);
   const std::vector<Eigen::Vector3d> background = Cloud(rng, 80, {0, 0, 1.5}, {1.5, 1.0, 0.05});
   const std::vector<Eigen::Vector3d> part = Cloud(rng, 30, {0.0, 0.0, 1.0}, {0.3, 0.2, 0.05});
   RigidBodyTracker tracker;
@@ -506,7 +499,7 @@ TEST(RigidBodyTrackerTest, MotionPredictionIsFusedWhenTheFeaturesAreGone) {
 }
 
 TEST(RigidBodyTrackerTest, IgnoresNonFiniteAndMissingDepth) {
-  world::SplitMix64 rng(9);
+  common::SplitMix64 rng(9);
   const std::vector<Eigen::Vector3d> background = Cloud(rng, 60, {0, 0, 1.5}, {1.5, 1.0, 0.05});
   RigidBodyTracker tracker;
   for (int k = 0; k < 5; ++k) {
@@ -525,7 +518,7 @@ TEST(RigidBodyTrackerTest, IgnoresNonFiniteAndMissingDepth) {
 }
 
 TEST(RigidBodyTrackerTest, StaticSceneGivesOnlyTheEnvironment) {
-  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
   SyntheticScene scene(k, {Background(), DrawerFront({0.0, 0.0, 1.0}, {0, 0, -1}, 1000)}, true);
   const RunResult run = RunBothLevels(scene, 30);
   EXPECT_GT(run.min_features_with_depth, 100);
@@ -536,7 +529,7 @@ TEST(RigidBodyTrackerTest, StaticSceneGivesOnlyTheEnvironment) {
   EXPECT_GT(environment.feature_ids.size(), 100u);
 }
 
-void ExpectPartFound(const sensors::CameraIntrinsics& k, bool noise, const SceneBox& part,
+void ExpectPartFound(const common::CameraIntrinsics& k, bool noise, const SceneBox& part,
                      double position_tolerance_m, double rotation_tolerance_deg) {
   SyntheticScene scene(k, {Background(), part}, noise);
   const RunResult run = RunBothLevels(scene, 46);
@@ -576,7 +569,7 @@ TEST(RigidBodyTrackerTest, FindsAndTracksAnOpeningDoorWithDepthNoise) {
 }
 
 TEST(RigidBodyTrackerTest, TwoIndependentlyMovingPartsGiveTwoBodies) {
-  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
   SceneBox left = DrawerFront({-0.3, 0.0, 1.0}, {0.0, 0.0, -1.0}, 3, 40);
   SceneBox right = DrawerFront({0.3, 0.05, 1.1}, {0.0, -0.5, -1.0}, 8, 30);
   SyntheticScene scene(k, {Background(), left, right}, true);
@@ -596,7 +589,7 @@ TEST(RigidBodyTrackerTest, TwoIndependentlyMovingPartsGiveTwoBodies) {
 }
 
 TEST(RigidBodyTrackerTest, IsDeterministic) {
-  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
   std::vector<RunResult> runs;
   for (int i = 0; i < 2; ++i) {
     SyntheticScene scene(k, {Background(), DrawerFront({0.05, 0.05, 1.0}, {0.2, 0.1, -1.0}, 2, 12)},
@@ -618,7 +611,7 @@ TEST(RigidBodyTrackerTest, IsDeterministic) {
 }
 
 TEST(RigidBodyTrackerTest, AllNanDepthFramesKeepTheBodiesPredicting) {
-  const sensors::CameraIntrinsics k = Intrinsics(320, 240);
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
   SyntheticScene scene(k, {Background(), DrawerFront({0.05, 0.05, 1.0}, {0.2, 0.1, -1.0})}, false);
   const RunResult run =
       RunBothLevels(scene, 40, [](int frame) { return frame >= 20 && frame < 25; });

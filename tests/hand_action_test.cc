@@ -34,7 +34,7 @@ world::HandSimulationResult SimulateHandleGrasp(const world::ArticulatedObject& 
   const Action action = HookGrasp(p_W_bar, bar_axis_W, Eigen::Vector3d::UnitX(), 0.01);
   const ActionTiming timing;
   return world::SimulateHandOnObject(object, world::SoftHandDescription{},
-                                     PlanAction(action, GroundTruthBelief(object, 0), timing),
+                                     PlanAction(action, GroundTruthJointModel(object, 0), timing),
                                      HandSettings(timing.Duration()));
 }
 
@@ -67,7 +67,7 @@ TEST(HandAction, PushOnTheWrongSideOfTheDoorSlipsOff) {
   action.approach_W = R.col(2);                               // and its hinge.
   ActionTiming timing;
   const auto result = world::SimulateHandOnObject(
-      door, world::SoftHandDescription{}, PlanAction(action, GroundTruthBelief(door, 0), timing),
+      door, world::SoftHandDescription{}, PlanAction(action, GroundTruthJointModel(door, 0), timing),
       HandSettings(timing.Duration()));
   ASSERT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
   EXPECT_LT(std::abs(result.joints[0].final_q), 0.01);
@@ -104,7 +104,7 @@ TEST(HandAction, EdgeGraspOpensALightDrawer) {
   ActionTiming timing;
   const auto result =
       world::SimulateHandOnObject(drawer, world::SoftHandDescription{},
-                                  PlanAction(EdgeGrasp(), GroundTruthBelief(drawer, 0), timing),
+                                  PlanAction(EdgeGrasp(), GroundTruthJointModel(drawer, 0), timing),
                                   HandSettings(timing.Duration()));
   ASSERT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
   EXPECT_GE(result.joints[0].final_q, 0.2);
@@ -116,7 +116,7 @@ TEST(HandAction, EdgeGraspSlipsOffAHeavyDrawer) {
   ActionTiming timing;
   const auto result =
       world::SimulateHandOnObject(drawer, world::SoftHandDescription{},
-                                  PlanAction(EdgeGrasp(), GroundTruthBelief(drawer, 0), timing),
+                                  PlanAction(EdgeGrasp(), GroundTruthJointModel(drawer, 0), timing),
                                   HandSettings(timing.Duration()));
   ASSERT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
   EXPECT_LT(result.joints[0].final_q, 0.01);

@@ -46,17 +46,17 @@ void WriteBytes(const fs::path& path, const std::vector<char>& bytes) {
 LogHeader SmallHeader() {
   LogHeader h;
   h.num_arm_joints = 3;
-  h.intrinsics = {3, 2, 100.0, 101.0, 1.25, 0.75, 0.2, 8.0};
-  h.X_WC.R = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
-  h.X_WC.p = {0.1, -2.0, 1.5};
+  h.camera.intrinsics = {3, 2, 100.0, 101.0, 1.25, 0.75, 0.2, 8.0};
+  h.camera.X_WC.R = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  h.camera.X_WC.p = {0.1, -2.0, 1.5};
   h.metadata = "lab run 7, WAM + RBO hand, \xC3\xA9t\xC3\xA9\n";
   h.metadata += '\0';  // Free text is bytes: not even a NUL ends it.
   h.metadata += "tail";
   return h;
 }
 
-RgbdRecord Frame(double time, float base) {
-  RgbdRecord f;
+common::RgbdFrame Frame(double time, float base) {
+  common::RgbdFrame f;
   f.time = time;
   f.width = 3;
   f.height = 2;
@@ -70,12 +70,12 @@ RgbdRecord Frame(double time, float base) {
   return f;
 }
 
-WrenchRecord Wrench(double time, double scale) {
+common::Wrench MakeWrench(double time, double scale) {
   return {time, Eigen::Vector3d(1.0, -2.0, 0.1) * scale, Eigen::Vector3d(0.01, 1e-300, -3.0)};
 }
 
-ArmStateRecord Arm(double time, double q0) {
-  ArmStateRecord a;
+common::ArmState Arm(double time, double q0) {
+  common::ArmState a;
   a.time = time;
   a.q = Eigen::Vector3d(q0, std::numbers::pi / 7.0, -1e-12);
   a.qdot = Eigen::Vector3d(0.5, -0.25, 0.0);
@@ -87,7 +87,7 @@ bool SameBits(float a, float b) {
   return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
 }
 
-void ExpectBitExact(const RgbdRecord& a, const RgbdRecord& b) {
+void ExpectBitExact(const common::RgbdFrame& a, const common::RgbdFrame& b) {
   EXPECT_EQ(std::bit_cast<std::uint64_t>(a.time), std::bit_cast<std::uint64_t>(b.time));
   EXPECT_EQ(a.width, b.width);
   EXPECT_EQ(a.height, b.height);
@@ -110,7 +110,7 @@ std::vector<std::uint64_t> WriteSmallLog(const fs::path& path) {
   mark();  // Start of the first data record.
   writer.Append(Arm(0.0, 0.1));
   mark();
-  writer.Append(Wrench(0.0, 1.0));
+  writer.Append(MakeWrench(0.0, 1.0));
   mark();
   writer.Append(Frame(0.033, 10.0f));
   mark();
@@ -118,7 +118,7 @@ std::vector<std::uint64_t> WriteSmallLog(const fs::path& path) {
   mark();
   writer.Append(Arm(0.05, 0.2));
   mark();
-  writer.Append(Wrench(0.05, 2.0));
+  writer.Append(MakeWrench(0.05, 2.0));
   mark();
   writer.Append(Frame(0.066, 20.0f));
   mark();
@@ -146,16 +146,16 @@ TEST(InteractionLogTest, EveryRecordTypeAndTheHeaderRoundTripBitExact) {
   const LogHeader expected = SmallHeader();
   const LogHeader& h = read.log.header;
   EXPECT_EQ(h.num_arm_joints, 3);
-  EXPECT_EQ(h.intrinsics.width, 3);
-  EXPECT_EQ(h.intrinsics.height, 2);
-  EXPECT_EQ(h.intrinsics.fx, 100.0);
-  EXPECT_EQ(h.intrinsics.fy, 101.0);
-  EXPECT_EQ(h.intrinsics.cx, 1.25);
-  EXPECT_EQ(h.intrinsics.cy, 0.75);
-  EXPECT_EQ(h.intrinsics.near, 0.2);
-  EXPECT_EQ(h.intrinsics.far, 8.0);
-  EXPECT_EQ(h.X_WC.R, expected.X_WC.R);  // Exact: every bit of the rotation survives.
-  EXPECT_EQ(h.X_WC.p, expected.X_WC.p);
+  EXPECT_EQ(h.camera.intrinsics.width, 3);
+  EXPECT_EQ(h.camera.intrinsics.height, 2);
+  EXPECT_EQ(h.camera.intrinsics.fx, 100.0);
+  EXPECT_EQ(h.camera.intrinsics.fy, 101.0);
+  EXPECT_EQ(h.camera.intrinsics.cx, 1.25);
+  EXPECT_EQ(h.camera.intrinsics.cy, 0.75);
+  EXPECT_EQ(h.camera.intrinsics.near, 0.2);
+  EXPECT_EQ(h.camera.intrinsics.far, 8.0);
+  EXPECT_EQ(h.camera.X_WC.R, expected.camera.X_WC.R);  // Exact: every bit of the rotation survives.
+  EXPECT_EQ(h.camera.X_WC.p, expected.camera.X_WC.p);
   EXPECT_EQ(h.depth_encoding, DepthEncoding::kFloat32Metres);
   EXPECT_EQ(h.metadata, expected.metadata);
   EXPECT_NE(h.metadata.find('\0'), std::string::npos);  // The embedded NUL survives.
@@ -167,8 +167,8 @@ TEST(InteractionLogTest, EveryRecordTypeAndTheHeaderRoundTripBitExact) {
 
   ASSERT_EQ(read.log.wrenches.size(), 2u);
   EXPECT_EQ(read.log.wrenches[1].time, 0.05);
-  EXPECT_EQ(read.log.wrenches[1].force_S, Wrench(0.05, 2.0).force_S);
-  EXPECT_EQ(read.log.wrenches[1].torque_S, Wrench(0.05, 2.0).torque_S);
+  EXPECT_EQ(read.log.wrenches[1].force_S, MakeWrench(0.05, 2.0).force_S);
+  EXPECT_EQ(read.log.wrenches[1].torque_S, MakeWrench(0.05, 2.0).torque_S);
 
   ASSERT_EQ(read.log.arm_states.size(), 2u);
   EXPECT_EQ(read.log.arm_states[0].q, Arm(0.0, 0.1).q);
@@ -198,12 +198,12 @@ TEST(InteractionLogTest, Uint16MillimetreDepthRoundsAndKeepsNoReturn) {
   const fs::path path = TempLog();
   LogHeader header = SmallHeader();
   header.depth_encoding = DepthEncoding::kUint16Millimetres;
-  RgbdRecord frame = Frame(0.0, 1.0f);
+  common::RgbdFrame frame = Frame(0.0, 1.0f);
   frame.depth_m = {1.0f, 1.23449f, std::numeric_limits<float>::quiet_NaN(), 0.0f, 65.535f, 2.0006f};
   {
     LogWriter writer(path, header);
     writer.Append(frame);
-    RgbdRecord too_far = frame;
+    common::RgbdFrame too_far = frame;
     too_far.time = 1.0;
     too_far.depth_m[0] = 65.6f;
     EXPECT_THROW(writer.Append(too_far), std::invalid_argument);
@@ -226,21 +226,21 @@ TEST(InteractionLogTest, Uint16MillimetreDepthRoundsAndKeepsNoReturn) {
 TEST(InteractionLogTest, TimesMustNotDecreaseWithinAStream) {
   const fs::path path = TempLog();
   LogWriter writer(path, SmallHeader());
-  writer.Append(Wrench(1.0, 1.0));
-  writer.Append(Wrench(1.0, 2.0));  // Equal times are allowed.
+  writer.Append(MakeWrench(1.0, 1.0));
+  writer.Append(MakeWrench(1.0, 2.0));  // Equal times are allowed.
   writer.Append(Arm(0.5, 0.0));     // Another stream has its own clock.
   try {
-    writer.Append(Wrench(0.9, 3.0));
+    writer.Append(MakeWrench(0.9, 3.0));
     FAIL() << "a wrench before the previous one was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("must not decrease"), std::string::npos) << e.what();
   }
   EXPECT_THROW(writer.Append(Arm(0.4, 0.0)), std::invalid_argument);
-  EXPECT_THROW(writer.Append(Wrench(std::nan(""), 1.0)), std::invalid_argument);
-  writer.Append(Wrench(2.0, 1.0));  // The rejected records left the writer usable.
+  EXPECT_THROW(writer.Append(MakeWrench(std::nan(""), 1.0)), std::invalid_argument);
+  writer.Append(MakeWrench(2.0, 1.0));  // The rejected records left the writer usable.
   writer.Close();
-  EXPECT_THROW(writer.Append(Wrench(3.0, 1.0)), std::logic_error);
+  EXPECT_THROW(writer.Append(MakeWrench(3.0, 1.0)), std::logic_error);
 
   const LogReadResult read = ReadInteractionLog(path);
   ASSERT_FALSE(read.error) << read.error->what();
@@ -251,19 +251,19 @@ TEST(InteractionLogTest, TimesMustNotDecreaseWithinAStream) {
 TEST(InteractionLogTest, WriterRejectsRecordsThatDoNotMatchTheHeader) {
   const fs::path path = TempLog();
   LogHeader bad = SmallHeader();
-  bad.X_WC.R(0, 0) = 2.0;
+  bad.camera.X_WC.R(0, 0) = 2.0;
   EXPECT_THROW(LogWriter(path, bad), std::invalid_argument);
   bad = SmallHeader();
-  bad.intrinsics.near = 0.0;
+  bad.camera.intrinsics.near = 0.0;
   EXPECT_THROW(LogWriter(path, bad), std::invalid_argument);
   EXPECT_THROW(LogWriter("/nonexistent-folder/x.log", SmallHeader()), std::runtime_error);
 
   LogWriter writer(path, SmallHeader());
-  ArmStateRecord arm = Arm(0.0, 0.0);
+  common::ArmState arm = Arm(0.0, 0.0);
   arm.q.resize(7);
   arm.q.setZero();
   EXPECT_THROW(writer.Append(arm), std::invalid_argument);
-  RgbdRecord frame = Frame(0.0, 1.0f);
+  common::RgbdFrame frame = Frame(0.0, 1.0f);
   frame.width = 4;
   EXPECT_THROW(writer.Append(frame), std::invalid_argument);
   frame = Frame(0.0, 1.0f);
@@ -414,7 +414,7 @@ TEST(InteractionLogTest, AnUnclosedLogReadsButIsReportedIncomplete) {
   const fs::path path = TempLog();
   {
     LogWriter writer(path, SmallHeader());
-    writer.Append(Wrench(0.0, 1.0));
+    writer.Append(MakeWrench(0.0, 1.0));
     writer.Append(Arm(0.0, 0.0));
   }  // No Close(): a recording that died.
   const LogReadResult read = ReadInteractionLog(path);
@@ -446,12 +446,12 @@ namespace ipsim::robot {
 namespace {
 
 namespace fs = std::filesystem;
-using sensors::ArmStateRecord;
+using common::ArmState;
 using sensors::HandCommandRecord;
 using sensors::InteractionLog;
 using sensors::LogReadResult;
-using sensors::RgbdRecord;
-using sensors::WrenchRecord;
+using common::RgbdFrame;
+using common::Wrench;
 
 fs::path TempLog() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -463,16 +463,16 @@ fs::path TempLog() {
 sensors::LogHeader Header() {
   sensors::LogHeader h;
   h.num_arm_joints = 2;
-  h.intrinsics.width = 2;
-  h.intrinsics.height = 1;
+  h.camera.intrinsics.width = 2;
+  h.camera.intrinsics.height = 1;
   return h;
 }
 
-RgbdRecord Frame(double time) {
+common::RgbdFrame Frame(double time) {
   return {time, 2, 1, {1, 2, 3, 4, 5, 6}, {static_cast<float>(time), 1.0f}};
 }
 
-ArmStateRecord Arm(double time) {
+common::ArmState Arm(double time) {
   return {time, Eigen::Vector2d(time, -time), Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones()};
 }
 
@@ -483,10 +483,10 @@ fs::path WriteLog() {
   sensors::LogWriter writer(path, Header());
   writer.Append(Arm(1.0));
   writer.Append(HandCommandRecord{1.0, 0.0});
-  writer.Append(WrenchRecord{1.05, Eigen::Vector3d(1, 0, 0), Eigen::Vector3d::Zero()});
+  writer.Append(common::Wrench{1.05, Eigen::Vector3d(1, 0, 0), Eigen::Vector3d::Zero()});
   writer.Append(Arm(1.1));
   writer.Append(Frame(1.1));
-  writer.Append(WrenchRecord{1.15, Eigen::Vector3d(2, 0, 0), Eigen::Vector3d::Zero()});
+  writer.Append(common::Wrench{1.15, Eigen::Vector3d(2, 0, 0), Eigen::Vector3d::Zero()});
   writer.Append(HandCommandRecord{1.15, 0.8});
   writer.Append(Arm(1.2));
   writer.Append(Frame(1.2));

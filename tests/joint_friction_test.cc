@@ -10,6 +10,9 @@
 namespace ipsim::world {
 namespace {
 
+using common::JointLimits;
+using common::Pose;
+
 constexpr double kStiction = 3.0;
 constexpr double kKinetic = 1.0;
 
@@ -26,7 +29,7 @@ ArticulatedObject Slider(double stiction = kStiction, double kinetic = kKinetic)
   object.links = {base, slide};
   Joint joint;
   joint.name = "x";
-  joint.type = JointType::kPrismatic;
+  joint.type = common::JointType::kPrismatic;
   joint.parent = "base";
   joint.child = "slide";
   joint.axis_J = Eigen::Vector3d::UnitX();
@@ -50,7 +53,7 @@ ArticulatedObject Door(double stiction, double kinetic) {
   object.links = {frame, leaf};
   Joint hinge;
   hinge.name = "hinge";
-  hinge.type = JointType::kRevolute;
+  hinge.type = common::JointType::kRevolute;
   hinge.parent = "frame";
   hinge.child = "leaf";
   hinge.axis_J = Eigen::Vector3d::UnitZ();

@@ -59,12 +59,12 @@ world::ArticulatedObject SerialArm(const std::vector<RodLink>& rods,
     arm.links.push_back(link);
     world::Joint joint;
     joint.name = "joint" + std::to_string(i + 1);
-    joint.type = world::JointType::kRevolute;
+    joint.type = common::JointType::kRevolute;
     joint.parent = arm.links[i].name;
     joint.child = link.name;
     joint.X_PJ.p = parent_length * extent_L;
     joint.axis_J = rod.joint_axis;
-    joint.limits = world::JointLimits{-2.8, 2.8, 1e4, 10.0};
+    joint.limits = common::JointLimits{-2.8, 2.8, 1e4, 10.0};
     joint.q0 = rod.q0;
     arm.joints.push_back(joint);
     parent_length = rod.length;

@@ -8,9 +8,9 @@
 #include <set>
 #include <vector>
 
-#include "world/random.h"
+#include "common/random.h"
 
-namespace ipsim::world {
+namespace ipsim::common {
 namespace {
 
 TEST(SplitMix64Test, MatchesReferenceOutputsForSeedZero) {
@@ -176,4 +176,4 @@ TEST(DeriveSeedTest, AdjacentStreamsAreUncorrelated) {
 }
 
 }  // namespace
-}  // namespace ipsim::world
+}  // namespace ipsim::common

@@ -6,7 +6,8 @@
 #include <cstring>
 #include <iostream>
 
-#include "sensors/camera.h"
+#include "common/camera.h"
+#include "common/rgbd_frame.h"
 #include "sensors/procedural_texture.h"
 #include "sensors/render_benchmark.h"
 #include "sensors/rgbd_renderer.h"
@@ -47,29 +48,29 @@ RenderMesh Sphere(float radius, int stacks, int slices) {
   return mesh;
 }
 
-world::Pose Translation(double x, double y, double z) {
-  world::Pose X;
+common::Pose Translation(double x, double y, double z) {
+  common::Pose X;
   X.p = {x, y, z};
   return X;
 }
 
-int CountFinite(const RgbdImage& image) {
+int CountFinite(const common::RgbdFrame& image) {
   int n = 0;
   for (float d : image.depth_m) n += std::isfinite(d) ? 1 : 0;
   return n;
 }
 
 TEST(CameraIntrinsicsTest, ProjectIsThePinholeModel) {
-  const CameraIntrinsics k;
+  const common::CameraIntrinsics k;
   const Eigen::Vector2d uv = k.Project({0.3, -0.15, 1.5});
   EXPECT_DOUBLE_EQ(uv.x(), 525.0 * 0.2 + 319.5);
   EXPECT_DOUBLE_EQ(uv.y(), -525.0 * 0.1 + 239.5);
 }
 
 TEST(RgbdRendererTest, PlaneFacingTheCameraHasItsDepthEverywhere) {
-  RgbdRenderer renderer{CameraIntrinsics{}};
+  RgbdRenderer renderer{common::CameraIntrinsics{}};
   renderer.SetScene({Quad({-3, -3, 1.5f}, {3, -3, 1.5f}, {3, 3, 1.5f}, {-3, 3, 1.5f})});
-  const RgbdImage image = renderer.Render(world::Pose{}, {world::Pose{}});
+  const common::RgbdFrame image = renderer.Render(common::Pose{}, {common::Pose{}});
   ASSERT_EQ(image.width, 640);
   ASSERT_EQ(image.height, 480);
   ASSERT_EQ(image.depth_m.size(), 640u * 480u);
@@ -85,7 +86,7 @@ TEST(RgbdRendererTest, PlaneFacingTheCameraHasItsDepthEverywhere) {
 TEST(RgbdRendererTest, TiltedPlaneDepthMatchesTheRayIntersection) {
   // The plane n . p_C = d, seen by a camera with off-centre intrinsics; the depth of pixel (u, v)
   // is z = d / (n . ((u - cx) / fx, (v - cy) / fy, 1)).
-  CameraIntrinsics k;
+  common::CameraIntrinsics k;
   k.fx = 600.0;
   k.fy = 570.0;
   k.cx = 301.25;
@@ -99,7 +100,7 @@ TEST(RgbdRendererTest, TiltedPlaneDepthMatchesTheRayIntersection) {
   auto corner = [&](double s, double t) { return (o + 8.0 * (s * a + t * b)).cast<float>(); };
   RgbdRenderer renderer{k};
   renderer.SetScene({Quad(corner(-1, -1), corner(1, -1), corner(1, 1), corner(-1, 1))});
-  const RgbdImage image = renderer.Render(world::Pose{}, {world::Pose{}});
+  const common::RgbdFrame image = renderer.Render(common::Pose{}, {common::Pose{}});
   double worst = 0.0;
   for (int v = 0; v < k.height; ++v)
     for (int u = 0; u < k.width; ++u) {
@@ -111,7 +112,7 @@ TEST(RgbdRendererTest, TiltedPlaneDepthMatchesTheRayIntersection) {
 }
 
 TEST(RgbdRendererTest, BoxEdgesProjectToThePixelsTheIntrinsicsPredict) {
-  CameraIntrinsics k;
+  common::CameraIntrinsics k;
   k.fx = 610.0;
   k.fy = 590.0;
   k.cx = 310.3;
@@ -121,8 +122,8 @@ TEST(RgbdRendererTest, BoxEdgesProjectToThePixelsTheIntrinsicsPredict) {
   look.texture = RenderMesh::kNone;
   renderer.SetScene({BoxMesh({0.4, 0.3, 0.4}, look)});
   // Box centre 1.5 m ahead, offset so that only its front face (z = 1.3) bounds the silhouette.
-  const world::Pose X_WB = Translation(0.05, 0.03, 1.5);
-  const RgbdImage image = renderer.Render(world::Pose{}, {X_WB});
+  const common::Pose X_WB = Translation(0.05, 0.03, 1.5);
+  const common::RgbdFrame image = renderer.Render(common::Pose{}, {X_WB});
   const double right_edge = k.Project({0.25, 0.0, 1.3}).x();   // x = 0.05 + 0.2.
   const double bottom_edge = k.Project({0.0, 0.18, 1.3}).y();  // y = 0.03 + 0.15.
   const int v_mid = static_cast<int>(k.Project({0.05, 0.03, 1.3}).y());
@@ -143,7 +144,7 @@ TEST(RgbdRendererTest, EdgesFollowThePixelCentreRuleAtSubpixelOffsets) {
   // A pixel is covered when its centre is: the last covered column is floor(u_edge) exactly.
   // Moving the box by a third of a pixel per render sweeps the edge's fractional part, so a
   // projection that is off by half a pixel fails for about half of the offsets.
-  CameraIntrinsics k;
+  common::CameraIntrinsics k;
   k.fx = 610.0;
   k.fy = 590.0;
   k.cx = 310.3;
@@ -153,7 +154,7 @@ TEST(RgbdRendererTest, EdgesFollowThePixelCentreRuleAtSubpixelOffsets) {
   int checked = 0;
   for (int step = 0; step < 12; ++step) {
     const double dx = 0.05 + 7e-4 * step, dy = 0.03 + 7e-4 * step;
-    const RgbdImage image = renderer.Render(world::Pose{}, {Translation(dx, dy, 1.5)});
+    const common::RgbdFrame image = renderer.Render(common::Pose{}, {Translation(dx, dy, 1.5)});
     const double right_edge = k.Project({dx + 0.2, 0.0, 1.3}).x();
     const double bottom_edge = k.Project({0.0, dy + 0.15, 1.3}).y();
     const Eigen::Vector2d mid = k.Project({dx, dy, 1.3});
@@ -178,18 +179,18 @@ TEST(RgbdRendererTest, EdgesFollowThePixelCentreRuleAtSubpixelOffsets) {
 TEST(RgbdRendererTest, ColourAndDepthCoverTheSamePixelsAndBackgroundIsNan) {
   RenderOptions options;
   options.background_rgb = {10, 200, 30};
-  RgbdRenderer renderer{CameraIntrinsics{}, options};
+  RgbdRenderer renderer{common::CameraIntrinsics{}, options};
   Appearance wood;
   Appearance plain;
   plain.texture = RenderMesh::kNone;
   plain.color = {0.9f, 0.1f, 0.6f};
   renderer.SetScene(
       {BoxMesh({0.3, 0.2, 0.25}, wood), CylinderMesh(0.08, 0.3, 24, plain), Sphere(0.1f, 20, 20)});
-  world::Pose X_WC;
+  common::Pose X_WC;
   X_WC.R = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  world::Pose X_WCyl = Translation(0.25, 0.1, 1.2);
+  common::Pose X_WCyl = Translation(0.25, 0.1, 1.2);
   X_WCyl.R = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  const RgbdImage image =
+  const common::RgbdFrame image =
       renderer.Render(X_WC, {Translation(0.0, 0.0, 1.4), X_WCyl, Translation(-0.1, -0.2, 1.0)});
   int covered = 0;
   for (int v = 0; v < image.height; ++v)
@@ -206,16 +207,16 @@ TEST(RgbdRendererTest, ColourAndDepthCoverTheSamePixelsAndBackgroundIsNan) {
 
 TEST(RgbdRendererTest, TwoRendersAreByteIdentical) {
   const CabinetScene scene = LoadCabinetScene();
-  RgbdRenderer first{CameraIntrinsics{}};
+  RgbdRenderer first{common::CameraIntrinsics{}};
   first.SetScene(scene.meshes);
-  const world::Pose X_WC = CabinetBenchmarkCameraPose();
-  const RgbdImage a = first.Render(X_WC, scene.X_WM);
-  const RgbdImage b = first.Render(X_WC, scene.X_WM);
-  RgbdRenderer second{CameraIntrinsics{}};  // A second context, alive beside the first.
+  const common::Pose X_WC = CabinetBenchmarkCameraPose();
+  const common::RgbdFrame a = first.Render(X_WC, scene.X_WM);
+  const common::RgbdFrame b = first.Render(X_WC, scene.X_WM);
+  RgbdRenderer second{common::CameraIntrinsics{}};  // A second context, alive beside the first.
   second.SetScene(scene.meshes);
-  const RgbdImage c = second.Render(X_WC, scene.X_WM);
-  const RgbdImage d = first.Render(X_WC, scene.X_WM);  // After the other context was current.
-  for (const RgbdImage* other : {&b, &c, &d}) {
+  const common::RgbdFrame c = second.Render(X_WC, scene.X_WM);
+  const common::RgbdFrame d = first.Render(X_WC, scene.X_WM);  // After the other context was current.
+  for (const common::RgbdFrame* other : {&b, &c, &d}) {
     ASSERT_EQ(a.rgb, other->rgb);
     ASSERT_EQ(a.depth_m.size(), other->depth_m.size());
     EXPECT_EQ(std::memcmp(a.depth_m.data(), other->depth_m.data(), a.depth_m.size() * 4), 0);
@@ -224,27 +225,27 @@ TEST(RgbdRendererTest, TwoRendersAreByteIdentical) {
 }
 
 TEST(RgbdRendererTest, CameraSeeingNothingGivesAllNanDepth) {
-  RgbdRenderer renderer{CameraIntrinsics{}};
+  RgbdRenderer renderer{common::CameraIntrinsics{}};
   renderer.SetScene({Sphere(0.2f, 10, 10)});
   // The sphere is behind the camera, and another beyond the far plane.
-  const RgbdImage behind = renderer.Render(world::Pose{}, {Translation(0, 0, -1.0)});
-  const RgbdImage beyond = renderer.Render(world::Pose{}, {Translation(0, 0, 12.0)});
-  for (const RgbdImage* image : {&behind, &beyond}) {
+  const common::RgbdFrame behind = renderer.Render(common::Pose{}, {Translation(0, 0, -1.0)});
+  const common::RgbdFrame beyond = renderer.Render(common::Pose{}, {Translation(0, 0, 12.0)});
+  for (const common::RgbdFrame* image : {&behind, &beyond}) {
     EXPECT_EQ(CountFinite(*image), 0);
     for (uint8_t c : image->rgb) ASSERT_EQ(c, 0);
   }
   // An empty scene, too.
   renderer.SetScene({});
-  EXPECT_EQ(CountFinite(renderer.Render(world::Pose{}, {})), 0);
+  EXPECT_EQ(CountFinite(renderer.Render(common::Pose{}, {})), 0);
 }
 
 TEST(RgbdRendererTest, RendersFiveThousandTrianglesAtVga) {
   RenderMesh sphere = Sphere(0.3f, 50, 50);
   ASSERT_EQ(sphere.triangles.size(), 5000u);
   sphere.texture = RenderMesh::kChecker;
-  RgbdRenderer renderer{CameraIntrinsics{}};
+  RgbdRenderer renderer{common::CameraIntrinsics{}};
   renderer.SetScene({sphere});
-  const RgbdImage image = renderer.Render(world::Pose{}, {Translation(0, 0, 2.0)});
+  const common::RgbdFrame image = renderer.Render(common::Pose{}, {Translation(0, 0, 2.0)});
   EXPECT_NEAR(image.depth(320, 240), 1.7, 2e-3);  // Faceting moves the surface < 1 mm.
   // The silhouette is a disc of radius f r / sqrt(z^2 - r^2) pixels.
   const double radius_px = 525.0 * 0.3 / std::sqrt(2.0 * 2.0 - 0.3 * 0.3);
@@ -264,13 +265,13 @@ TEST(RgbdRendererTest, RendersFiveThousandTrianglesAtVga) {
 TEST(RgbdRendererTest, LightingShadesFacesByTheirAngleToTheLight) {
   RenderOptions options;
   options.light_direction_C = {0.0f, 0.0f, 1.0f};  // Along the view direction.
-  RgbdRenderer renderer{CameraIntrinsics{}, options};
+  RgbdRenderer renderer{common::CameraIntrinsics{}, options};
   Appearance white;
   white.texture = RenderMesh::kNone;
   renderer.SetScene({BoxMesh({0.3, 0.3, 0.3}, white)});
-  world::Pose X_WB = Translation(0, 0, 1.5);
+  common::Pose X_WB = Translation(0, 0, 1.5);
   X_WB.R = Eigen::AngleAxisd(kPi / 3, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  const RgbdImage image = renderer.Render(world::Pose{}, {X_WB});
+  const common::RgbdFrame image = renderer.Render(common::Pose{}, {X_WB});
   // Two faces are visible, at 60 and 30 degrees to the view direction: ambient + diffuse cos.
   std::vector<int> levels;
   for (int u = 0; u < image.width; ++u)
@@ -286,9 +287,9 @@ TEST(RgbdRendererTest, LightingShadesFacesByTheirAngleToTheLight) {
 
 TEST(RgbdRendererTest, TexturedCabinetFrontIsAtItsDepthAndHasContrast) {
   const CabinetScene scene = LoadCabinetScene();
-  RgbdRenderer renderer{CameraIntrinsics{}};
+  RgbdRenderer renderer{common::CameraIntrinsics{}};
   renderer.SetScene(scene.meshes);
-  const RgbdImage image = renderer.Render(CabinetBenchmarkCameraPose(), scene.X_WM);
+  const common::RgbdFrame image = renderer.Render(CabinetBenchmarkCameraPose(), scene.X_WM);
   // The door's front face is 2 cm proud of the cabinet front, 1.48 m from the camera.
   EXPECT_NEAR(image.depth(320, 240), 1.48, 1e-3);
   int lo = 255, hi = 0;
@@ -301,15 +302,15 @@ TEST(RgbdRendererTest, TexturedCabinetFrontIsAtItsDepthAndHasContrast) {
 }
 
 TEST(RgbdRendererTest, RejectsImpossibleInputs) {
-  CameraIntrinsics bad;
+  common::CameraIntrinsics bad;
   bad.near = 0.0;
   EXPECT_THROW(RgbdRenderer{bad}, std::invalid_argument);
-  bad = CameraIntrinsics{};
+  bad = common::CameraIntrinsics{};
   bad.width = 0;
   EXPECT_THROW(RgbdRenderer{bad}, std::invalid_argument);
-  RgbdRenderer renderer{CameraIntrinsics{}};
+  RgbdRenderer renderer{common::CameraIntrinsics{}};
   renderer.SetScene({Sphere(0.1f, 4, 4)});
-  EXPECT_THROW(renderer.Render(world::Pose{}, {}), std::invalid_argument);
+  EXPECT_THROW(renderer.Render(common::Pose{}, {}), std::invalid_argument);
   RenderMesh broken = Quad({0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1});
   broken.triangles.emplace_back(0, 1, 4);
   EXPECT_THROW(renderer.SetScene({broken}), std::invalid_argument);

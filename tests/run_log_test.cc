@@ -62,11 +62,11 @@ TEST(RunLog, RobotRunWritesAnInteractionLogThatMatchesTheRunAndReplays) {
   // The header: the scenario's camera and the arm.
   const robot::SimCamera& camera = *scenario.robot_action->robot.camera;
   EXPECT_EQ(log.header.num_arm_joints, 7);
-  EXPECT_EQ(log.header.intrinsics.width, 160);
-  EXPECT_EQ(log.header.intrinsics.fx, camera.intrinsics.fx);
-  EXPECT_EQ(log.header.intrinsics.cy, camera.intrinsics.cy);
-  EXPECT_EQ(log.header.X_WC.R, camera.X_WC.R);
-  EXPECT_EQ(log.header.X_WC.p, camera.X_WC.p);
+  EXPECT_EQ(log.header.camera.intrinsics.width, 160);
+  EXPECT_EQ(log.header.camera.intrinsics.fx, camera.intrinsics.fx);
+  EXPECT_EQ(log.header.camera.intrinsics.cy, camera.intrinsics.cy);
+  EXPECT_EQ(log.header.camera.X_WC.R, camera.X_WC.R);
+  EXPECT_EQ(log.header.camera.X_WC.p, camera.X_WC.p);
   EXPECT_NE(log.header.metadata.find("drawer_grasp"), std::string::npos);
 
   // One RGB-D record per PNG frame pair, the same pixels.
@@ -82,7 +82,7 @@ TEST(RunLog, RobotRunWritesAnInteractionLogThatMatchesTheRunAndReplays) {
     int width = 0, height = 0;
     const std::vector<std::uint16_t> mm =
         ReadDepthPngMillimetres((run / "frames" / name).string(), &width, &height);
-    const sensors::RgbdRecord& frame = log.rgbd_frames[k];
+    const common::RgbdFrame& frame = log.rgbd_frames[k];
     ASSERT_EQ(width, frame.width);
     ASSERT_EQ(height, frame.height);
     int compared = 0;
@@ -117,20 +117,20 @@ TEST(RunLog, RobotRunWritesAnInteractionLogThatMatchesTheRunAndReplays) {
 
   // The replay gives back what the run recorded, at the recorded times.
   robot::ReplayBackend replay(run / "interaction.log");
-  const std::optional<robot::CameraCalibration> calibration = replay.GetCameraCalibration();
+  const std::optional<common::CameraCalibration> calibration = replay.GetCameraCalibration();
   ASSERT_TRUE(calibration.has_value());
-  EXPECT_EQ(calibration->X_WC.linear(), camera.X_WC.R);
-  EXPECT_EQ(calibration->X_WC.translation(), camera.X_WC.p);
+  EXPECT_EQ(calibration->X_WC.R, camera.X_WC.R);
+  EXPECT_EQ(calibration->X_WC.p, camera.X_WC.p);
   EXPECT_EQ(calibration->intrinsics.width, 160);
-  const sensors::ArmStateRecord& middle = log.arm_states[log.arm_states.size() / 2];
+  const common::ArmState& middle = log.arm_states[log.arm_states.size() / 2];
   replay.AdvanceTo(middle.time);
-  const robot::ArmState replayed = replay.GetArmState();
+  const common::ArmState replayed = replay.GetArmState();
   EXPECT_EQ(replayed.time, middle.time);
   EXPECT_EQ(replayed.q, middle.q);
   EXPECT_EQ(replayed.qdot, middle.qdot);
-  const sensors::RgbdRecord& last_frame = log.rgbd_frames.back();
+  const common::RgbdFrame& last_frame = log.rgbd_frames.back();
   replay.AdvanceTo(last_frame.time);
-  const std::optional<robot::RgbdFrame> frame = replay.GetRgbdFrame();
+  const std::optional<common::RgbdFrame> frame = replay.GetRgbdFrame();
   ASSERT_TRUE(frame.has_value());
   EXPECT_EQ(frame->rgb, last_frame.rgb);
   EXPECT_EQ(replay.recorded_hand_pressure(), 1.0);
@@ -157,8 +157,8 @@ TEST(RecordingBackend, RecordsWhatTheCallerSawOnceAndOnlyHandChanges) {
   recorder.GetArmState();
   recorder.GetArmState();  // The same time: nothing new.
   recorder.AdvanceTo(0.01);
-  const robot::ArmState state = recorder.GetArmState();
-  const robot::Wrench wrench = recorder.GetWristWrench();
+  const common::ArmState state = recorder.GetArmState();
+  const common::Wrench wrench = recorder.GetWristWrench();
   EXPECT_FALSE(recorder.GetRgbdFrame().has_value());
   const sensors::InteractionLog& log = recorder.log();
   ASSERT_EQ(log.hand_commands.size(), 2u);

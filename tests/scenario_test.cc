@@ -21,7 +21,7 @@ TEST(Scenario, DrawerLoadsWithDefaults) {
   EXPECT_EQ(scenario.seed, 1u);
   ASSERT_EQ(scenario.object.joints.size(), 1u);
   const world::Joint& slide = scenario.object.joints[0];
-  EXPECT_EQ(slide.type, world::JointType::kPrismatic);
+  EXPECT_EQ(slide.type, common::JointType::kPrismatic);
   EXPECT_DOUBLE_EQ(slide.friction.stiction, 2.9);
   EXPECT_DOUBLE_EQ(slide.friction.kinetic, 1.0);
   EXPECT_TRUE(slide.axis_J.isApprox(Eigen::Vector3d(-1, 0, 0)));

@@ -33,7 +33,7 @@ double Fraction(const std::vector<std::uint8_t>& mask) {
 
 TEST(RobotSelfFilter, MasksTheArmAndLeavesTheRestOfTheImage) {
   Fixture f;
-  const RgbdFrame frame = *f.backend.GetRgbdFrame();
+  const common::RgbdFrame frame = *f.backend.GetRgbdFrame();
   RobotSelfFilter filter(f.arm, f.task.robot.flange_link, f.task.robot.X_FH,
                          *f.backend.GetCameraCalibration());
   const std::vector<std::uint8_t> mask = filter.Mask(f.backend.GetArmState().q, frame);
@@ -52,7 +52,7 @@ TEST(RobotSelfFilter, MasksTheArmAndLeavesTheRestOfTheImage) {
 
 TEST(RobotSelfFilter, SomethingInFrontOfTheArmIsNotTheArm) {
   Fixture f;
-  RgbdFrame frame = *f.backend.GetRgbdFrame();
+  common::RgbdFrame frame = *f.backend.GetRgbdFrame();
   RobotSelfFilter filter(f.arm, f.task.robot.flange_link, f.task.robot.X_FH,
                          *f.backend.GetCameraCalibration());
   // An occluder 15 cm from the lens covers the whole view.
@@ -62,11 +62,11 @@ TEST(RobotSelfFilter, SomethingInFrontOfTheArmIsNotTheArm) {
 
 TEST(RobotSelfFilter, RejectsStatesAndFramesThatDoNotFit) {
   Fixture f;
-  const RgbdFrame frame = *f.backend.GetRgbdFrame();
+  const common::RgbdFrame frame = *f.backend.GetRgbdFrame();
   RobotSelfFilter filter(f.arm, f.task.robot.flange_link, f.task.robot.X_FH,
                          *f.backend.GetCameraCalibration());
   EXPECT_THROW(filter.Mask(Eigen::VectorXd::Zero(3), frame), std::invalid_argument);
-  RgbdFrame small = frame;
+  common::RgbdFrame small = frame;
   small.width = 320;
   EXPECT_THROW(filter.Mask(f.backend.GetArmState().q, small), std::invalid_argument);
   EXPECT_THROW(

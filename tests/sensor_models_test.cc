@@ -13,11 +13,12 @@
 #include <stdexcept>
 #include <vector>
 
-#include "sensors/camera.h"
+#include "common/camera.h"
+#include "common/rgbd_frame.h"
 #include "sensors/depth_noise.h"
 #include "sensors/force_torque_sensor.h"
 #include "sensors/joint_encoders.h"
-#include "world/random.h"
+#include "common/random.h"
 
 namespace ipsim::sensors {
 namespace {
@@ -25,8 +26,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-CameraIntrinsics Intrinsics(int width, int height) {
-  CameraIntrinsics k;
+common::CameraIntrinsics Intrinsics(int width, int height) {
+  common::CameraIntrinsics k;
   k.width = width;
   k.height = height;
   k.fx = 525.0;
@@ -36,13 +37,13 @@ CameraIntrinsics Intrinsics(int width, int height) {
   return k;
 }
 
-std::vector<float> Flat(const CameraIntrinsics& k, double z) {
+std::vector<float> Flat(const common::CameraIntrinsics& k, double z) {
   return std::vector<float>(static_cast<size_t>(k.width) * k.height, static_cast<float>(z));
 }
 
 // The depth image of a plane through (0, 0, z0) whose normal is tilted by `angle` from the
 // optical axis about the camera's y axis: n = (sin a, 0, cos a), z(u) = z0 / (1 + tan a x(u)).
-std::vector<float> TiltedPlane(const CameraIntrinsics& k, double z0, double angle) {
+std::vector<float> TiltedPlane(const common::CameraIntrinsics& k, double z0, double angle) {
   std::vector<float> depth(static_cast<size_t>(k.width) * k.height);
   for (int v = 0; v < k.height; ++v) {
     for (int u = 0; u < k.width; ++u) {
@@ -85,7 +86,7 @@ bool SameBits(const std::vector<float>& a, const std::vector<float>& b) {
 }
 
 TEST(DepthNoiseTest, DisabledReturnsTheInputUnchanged) {
-  const CameraIntrinsics k = Intrinsics(32, 24);
+  const common::CameraIntrinsics k = Intrinsics(32, 24);
   std::vector<float> depth = TiltedPlane(k, 1.0, 0.3);
   depth[5] = kNaN;
   depth[40] = 0.2f;  // Out of range: kept as is when disabled.
@@ -114,7 +115,7 @@ TEST(DepthNoiseTest, AxialSigmaFollowsTheQuadraticModel) {
 }
 
 TEST(DepthNoiseTest, EmpiricalStdOfAFlatPlaneMatchesSigmaAndGrowsWithDepthSquared) {
-  const CameraIntrinsics k = Intrinsics(640, 480);
+  const common::CameraIntrinsics k = Intrinsics(640, 480);
   const StructuredLightDepthNoise noise;
   double measured[2];
   const double depths[2] = {1.0, 2.0};
@@ -138,7 +139,7 @@ TEST(DepthNoiseTest, DepthIsQuantizedInDisparitySteps) {
   // A single row (no vertical neighbours, so no incidence test) sweeping 1.45 m to 1.55 m in
   // tiny steps, without Gaussian noise: the output takes only the disparity levels.
   const int n = 2000;
-  CameraIntrinsics k = Intrinsics(n, 1);
+  common::CameraIntrinsics k = Intrinsics(n, 1);
   std::vector<float> depth(n);
   for (int u = 0; u < n; ++u) depth[u] = static_cast<float>(1.45 + 0.1 * u / (n - 1));
   DepthNoiseOptions options;
@@ -170,7 +171,7 @@ TEST(DepthNoiseTest, DepthIsQuantizedInDisparitySteps) {
 TEST(DepthNoiseTest, GrazingSurfacesLoseTheirReturnsFrontalOnesDoNot) {
   // A narrow field of view (64 px at fx = 525, +-3.5 degrees), so the incidence angle is about
   // the plane's tilt everywhere.
-  const CameraIntrinsics k = Intrinsics(64, 48);
+  const common::CameraIntrinsics k = Intrinsics(64, 48);
   const StructuredLightDepthNoise noise;
   const int pixels = k.width * k.height;
   const int frontal = CountReturns(noise.Apply(Flat(k, 1.5), k, 0));
@@ -183,7 +184,7 @@ TEST(DepthNoiseTest, GrazingSurfacesLoseTheirReturnsFrontalOnesDoNot) {
 
 TEST(DepthNoiseTest, PixelsAlongDepthDiscontinuitiesAreDropped) {
   // Left half at 1.0 m, right half at 1.5 m: columns 31 and 32 touch the discontinuity.
-  const CameraIntrinsics k = Intrinsics(64, 480);
+  const common::CameraIntrinsics k = Intrinsics(64, 480);
   std::vector<float> depth(static_cast<size_t>(k.width) * k.height);
   for (int v = 0; v < k.height; ++v) {
     for (int u = 0; u < k.width; ++u) depth[v * k.width + u] = u < 32 ? 1.0f : 1.5f;
@@ -217,7 +218,7 @@ TEST(DepthNoiseTest, PixelsAlongDepthDiscontinuitiesAreDropped) {
 }
 
 TEST(DepthNoiseTest, NanInputStaysNanAndLeavesItsNeighboursAlone) {
-  const CameraIntrinsics k = Intrinsics(64, 48);
+  const common::CameraIntrinsics k = Intrinsics(64, 48);
   const std::vector<float> clean = Flat(k, 1.2);
   std::vector<float> holes = clean;
   const std::vector<int> nan_pixels = {
@@ -240,7 +241,7 @@ TEST(DepthNoiseTest, NanInputStaysNanAndLeavesItsNeighboursAlone) {
 }
 
 TEST(DepthNoiseTest, ReturnsOutsideTheWorkingRangeAreDropped) {
-  const CameraIntrinsics k = Intrinsics(32, 24);
+  const common::CameraIntrinsics k = Intrinsics(32, 24);
   const StructuredLightDepthNoise noise;
   EXPECT_EQ(CountReturns(noise.Apply(Flat(k, 0.4), k, 0)), 0);
   EXPECT_EQ(CountReturns(noise.Apply(Flat(k, 4.0), k, 0)), 0);
@@ -248,7 +249,7 @@ TEST(DepthNoiseTest, ReturnsOutsideTheWorkingRangeAreDropped) {
 }
 
 TEST(DepthNoiseTest, IsDeterministicPerSeedAndFrame) {
-  const CameraIntrinsics k = Intrinsics(64, 48);
+  const common::CameraIntrinsics k = Intrinsics(64, 48);
   const std::vector<float> depth = TiltedPlane(k, 1.5, 0.5);
   DepthNoiseOptions options;
   options.seed = 11;
@@ -325,7 +326,7 @@ TEST(ForceTorqueSensorTest, BiasAndNoiseHaveTheConfiguredStatistics) {
 TEST(ForceTorqueSensorTest, ReadingsAreQuantizedToTheResolution) {
   ForceTorqueSensorOptions options = Noiseless();
   ForceTorqueSensor sensor(options);
-  world::SplitMix64 rng(3);
+  common::SplitMix64 rng(3);
   for (int k = 0; k < 500; ++k) {
     const Eigen::Vector3d f(100 * rng.Uniform01() - 50, 100 * rng.Uniform01() - 50,
                             300 * rng.Uniform01() - 150);
@@ -468,7 +469,7 @@ TEST(JointEncodersTest, WamResolutionIsMotorCountsTimesGearRatio) {
 
 TEST(JointEncodersTest, QuantizationErrorIsAtMostHalfACount) {
   const std::vector<double> cpr = {4096.0, 1000.0, 4096.0 * 42.0};
-  world::SplitMix64 rng(8);
+  common::SplitMix64 rng(8);
   double worst_in_counts = 0.0;
   for (int trial = 0; trial < 10000; ++trial) {
     Eigen::VectorXd q(3);

@@ -41,14 +41,14 @@ TEST(SimBackend, StaticHandReadsItsOwnWeight) {
   SimBackend backend(Drawer(), Wam(), RobotSettings());
   EXPECT_EQ(backend.num_arm_joints(), 7);
   backend.AdvanceTo(1.5);
-  const Wrench wrench = backend.GetWristWrench();
-  const world::Pose X_WH = backend.HandPose();
+  const common::Wrench wrench = backend.GetWristWrench();
+  const common::Pose X_WH = backend.HandPose();
   const Eigen::Vector3d weight_S =
       X_WH.R.transpose() * (backend.HandMass() * Eigen::Vector3d(0, 0, -9.81));
   EXPECT_NEAR((wrench.force_S - weight_S).norm() / weight_S.norm(), 0.0, 1e-3)
       << wrench.force_S.transpose() << " vs " << weight_S.transpose();
   // The arm holds its pose: gravity compensation covers the hand too.
-  const ArmState arm = backend.GetArmState();
+  const common::ArmState arm = backend.GetArmState();
   EXPECT_LT((arm.q - Wam().q0).cwiseAbs().maxCoeff(), 1e-3);
   EXPECT_NEAR(arm.time, 1.5, 1e-12);
 }
@@ -59,11 +59,11 @@ TEST(SimBackend, ModelledWristSensorHasABiasThatTaringRemoves) {
   robot.ft_sensor->seed = 7;
   SimBackend backend(Drawer(), robot, RobotSettings());
   backend.AdvanceTo(1.5);
-  const world::Pose X_WH = backend.HandPose();
+  const common::Pose X_WH = backend.HandPose();
   const Eigen::Vector3d weight_S =
       X_WH.R.transpose() * (backend.HandMass() * Eigen::Vector3d(0, 0, -9.81));
   // Before taring, the reading is off by the gauges' bias (about 1 N per axis).
-  const Wrench raw = backend.GetWristWrench();
+  const common::Wrench raw = backend.GetWristWrench();
   EXPECT_GT((raw.force_S - weight_S).norm(), 0.2);
   // On the count grid: force in 1/40 N.
   for (int i = 0; i < 3; ++i)
@@ -80,7 +80,7 @@ TEST(SimBackend, ModelledWristSensorHasABiasThatTaringRemoves) {
 
 TEST(SimBackend, ArmFollowsACommand) {
   SimBackend backend(Drawer(), Wam(), RobotSettings());
-  ArmCommand command;
+  common::ArmCommand command;
   command.q_desired = Wam().q0;
   command.q_desired[0] += 0.2;
   command.qdot_desired = Eigen::VectorXd::Zero(7);
@@ -90,14 +90,14 @@ TEST(SimBackend, ArmFollowsACommand) {
 }
 
 // The arm moving under a command, read every `period` from 0.1 s to 0.3 s by `backend`.
-std::vector<ArmState> MovingArmStates(SimBackend& backend, double period) {
-  ArmCommand command;
+std::vector<common::ArmState> MovingArmStates(SimBackend& backend, double period) {
+  common::ArmCommand command;
   command.q_desired = Wam().q0;
   command.q_desired[0] += 0.2;
   command.q_desired[3] -= 0.1;
   command.qdot_desired = Eigen::VectorXd::Zero(7);
   backend.CommandArm(command);
-  std::vector<ArmState> states;
+  std::vector<common::ArmState> states;
   for (int k = 0; k <= static_cast<int>(std::round(0.2 / period)); ++k) {
     backend.AdvanceTo(0.1 + period * k);
     states.push_back(backend.GetArmState());
@@ -112,8 +112,8 @@ TEST(SimBackend, EncodersPutTheArmStateOnTheCountGrid) {
   SimBackend exact_backend(Drawer(), Wam(), RobotSettings());
   SimBackend encoded_backend(Drawer(), robot, RobotSettings());
   const double period = 0.02;  // Ten encoder samples.
-  const std::vector<ArmState> exact = MovingArmStates(exact_backend, period);
-  const std::vector<ArmState> encoded = MovingArmStates(encoded_backend, period);
+  const std::vector<common::ArmState> exact = MovingArmStates(exact_backend, period);
+  const std::vector<common::ArmState> encoded = MovingArmStates(encoded_backend, period);
   ASSERT_EQ(exact.size(), encoded.size());
   double largest_off_grid = 0.0;
   for (size_t k = 0; k < exact.size(); ++k) {
@@ -154,8 +154,8 @@ TEST(SimBackend, EncodedArmStateIsDeterministic) {
   robot.encoders = sensors::JointEncoderOptions{};
   SimBackend a(Drawer(), robot, RobotSettings());
   SimBackend b(Drawer(), robot, RobotSettings());
-  const std::vector<ArmState> first = MovingArmStates(a, 0.01);
-  const std::vector<ArmState> second = MovingArmStates(b, 0.01);
+  const std::vector<common::ArmState> first = MovingArmStates(a, 0.01);
+  const std::vector<common::ArmState> second = MovingArmStates(b, 0.01);
   ASSERT_EQ(first.size(), second.size());
   for (size_t k = 0; k < first.size(); ++k) {
     EXPECT_EQ(first[k].q, second[k].q);
@@ -181,7 +181,7 @@ TEST(SimBackend, CameraSeesTheCabinetAndTheHand) {
   camera.noise.enabled = false;
   robot.camera = camera;
   SimBackend backend(Drawer(), robot, RobotSettings());
-  const std::optional<RgbdFrame> frame = backend.GetRgbdFrame();
+  const std::optional<common::RgbdFrame> frame = backend.GetRgbdFrame();
   ASSERT_TRUE(frame.has_value());
   ASSERT_EQ(frame->width, 640);
   ASSERT_EQ(frame->depth_m.size(), 640u * 480u);
@@ -213,7 +213,7 @@ TEST(ExecuteAction, HandleGraspOpensTheDrawerWithTheWholeRobot) {
   SimBackend backend(drawer, Wam(), RobotSettings());
   const Action action = HookGrasp(Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY(),
                                   Eigen::Vector3d::UnitX(), 0.01);
-  const world::HandCommand plan = PlanAction(action, GroundTruthBelief(drawer, 0), ActionTiming{});
+  const world::HandCommand plan = PlanAction(action, GroundTruthJointModel(drawer, 0), ActionTiming{});
   std::vector<double> drawer_q;
   const ExecutionResult result =
       ExecuteAction(backend, WamKinematics(), Wam().X_WA, Wam().X_FH, plan, ExecutionOptions{},
@@ -239,7 +239,7 @@ TEST(ExecuteAction, UnstableControlIsRecordedAsFailedNotACrash) {
   SimBackend backend(drawer, robot, RobotSettings());
   const Action action = HookGrasp(Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY(),
                                   Eigen::Vector3d::UnitX(), 0.01);
-  const world::HandCommand plan = PlanAction(action, GroundTruthBelief(drawer, 0), ActionTiming{});
+  const world::HandCommand plan = PlanAction(action, GroundTruthJointModel(drawer, 0), ActionTiming{});
   const ExecutionResult result =
       ExecuteAction(backend, WamKinematics(), robot.X_WA, robot.X_FH, plan, ExecutionOptions{});
   EXPECT_EQ(result.status, ExecutionResult::Status::kFailed);
@@ -253,7 +253,7 @@ TEST(ExecuteAction, UnreachableActionIsInfeasibleAndDoesNotMove) {
   // A handle 2.5 m away.
   const Action action = HookGrasp(Eigen::Vector3d(2.7, 0.0, 0.675), Eigen::Vector3d::UnitY(),
                                   Eigen::Vector3d::UnitX(), 0.01);
-  const world::HandCommand plan = PlanAction(action, GroundTruthBelief(drawer, 0), ActionTiming{});
+  const world::HandCommand plan = PlanAction(action, GroundTruthJointModel(drawer, 0), ActionTiming{});
   const ExecutionResult result =
       ExecuteAction(backend, WamKinematics(), Wam().X_WA, Wam().X_FH, plan, ExecutionOptions{});
   EXPECT_EQ(result.status, ExecutionResult::Status::kInfeasible);

@@ -47,14 +47,14 @@ TEST(UrdfImport, ReadsTheShippedCabinet) {
   EXPECT_EQ(object.links[object.RootLink()].name, "cabinet");
 
   const Joint& slide = object.joints[object.FindJoint("drawer_slide")];
-  EXPECT_EQ(slide.type, JointType::kPrismatic);
+  EXPECT_EQ(slide.type, common::JointType::kPrismatic);
   EXPECT_TRUE(slide.axis_J.isApprox(Eigen::Vector3d(-1, 0, 0)));
   ASSERT_TRUE(slide.limits.has_value());
   EXPECT_DOUBLE_EQ(slide.limits->upper, 0.35);
   EXPECT_TRUE(slide.X_PJ.p.isApprox(Eigen::Vector3d(0, 0, 0.675)));
 
   const Joint& hinge = object.joints[object.FindJoint("door_hinge")];
-  EXPECT_EQ(hinge.type, JointType::kRevolute);
+  EXPECT_EQ(hinge.type, common::JointType::kRevolute);
   EXPECT_TRUE(hinge.axis_J.isApprox(Eigen::Vector3d(0, 0, -1)));
 
   const Link& drawer = object.links[object.FindLink("drawer")];
@@ -77,7 +77,7 @@ TEST(UrdfImport, ContinuousJointIsUnlimitedRevoluteWithDynamics) {
                            <dynamics damping="0.1" friction="0.3"/></joint></robot>)");
   const ArticulatedObject object = ReadUrdf(path);
   const Joint& spin = object.joints.at(0);
-  EXPECT_EQ(spin.type, JointType::kRevolute);
+  EXPECT_EQ(spin.type, common::JointType::kRevolute);
   EXPECT_FALSE(spin.limits.has_value());
   EXPECT_TRUE(spin.axis_J.isApprox(Eigen::Vector3d::UnitZ()));
   EXPECT_DOUBLE_EQ(spin.friction.kinetic, 0.3);

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/random.h"
 #include "robot/wam_kinematics.h"
 #include "world/urdf_import.h"
 
@@ -25,8 +26,8 @@ ArmKinematics LoadWam() {
 }
 
 /// A configuration drawn uniformly within the WAM's joint limits.
-Eigen::VectorXd RandomConfiguration(SplitMix64& random) {
-  const JointLimits limits = WamJointLimits();
+Eigen::VectorXd RandomConfiguration(common::SplitMix64& random) {
+  const JointRanges limits = WamJointRanges();
   Eigen::VectorXd q(7);
   for (int i = 0; i < 7; ++i) q[i] = random.Uniform(limits.lower[i], limits.upper[i]);
   return q;
@@ -38,7 +39,7 @@ double AngleBetween(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b) {
 }
 
 /// Expects two poses equal within `tolerance` in metres, in radians and per matrix entry.
-void ExpectPosesNear(const world::Pose& X_a, const world::Pose& X_b, double tolerance,
+void ExpectPosesNear(const common::Pose& X_a, const common::Pose& X_b, double tolerance,
                      const std::string& what) {
   EXPECT_LT((X_a.p - X_b.p).norm(), tolerance) << what;
   EXPECT_LT((X_a.R - X_b.R).cwiseAbs().maxCoeff(), tolerance) << what;
@@ -47,20 +48,20 @@ void ExpectPosesNear(const world::Pose& X_a, const world::Pose& X_b, double tole
 /// Configurations that exercise the URDF: zero, every joint at its lower or upper bound, the
 /// bounds alternating, and random ones within the limits.
 std::vector<Eigen::VectorXd> TestConfigurations() {
-  const JointLimits limits = WamJointLimits();
+  const JointRanges limits = WamJointRanges();
   std::vector<Eigen::VectorXd> configurations = {Eigen::VectorXd::Zero(7), limits.lower,
                                                  limits.upper};
   Eigen::VectorXd alternating(7);
   for (int i = 0; i < 7; ++i) alternating[i] = i % 2 == 0 ? limits.lower[i] : limits.upper[i];
   configurations.push_back(alternating);
-  SplitMix64 random(20240611);
+  common::SplitMix64 random(20240611);
   for (int k = 0; k < 50; ++k) configurations.push_back(RandomConfiguration(random));
   return configurations;
 }
 
 TEST(SplitMix64Test, MatchesTheReferenceSequence) {
   // First outputs of the reference implementation (Vigna's splitmix64.c) for seed 0.
-  SplitMix64 random(0);
+  common::SplitMix64 random(0);
   EXPECT_EQ(random.Next(), 0xe220a8397b1dcdafULL);
   EXPECT_EQ(random.Next(), 0x6e789e6aa1b965f4ULL);
   for (int k = 0; k < 1000; ++k) {
@@ -76,15 +77,15 @@ TEST(WamKinematicsTest, UrdfChainHasTheWamJointsAndLimits) {
   const std::vector<std::string> names = {"j1", "j2", "j3", "j4", "j5", "j6", "j7"};
   EXPECT_EQ(arm.joint_names(), names);
   EXPECT_EQ(arm.link_names().back(), "wam_link7");
-  EXPECT_EQ(arm.joint_limits().lower, WamJointLimits().lower);
-  EXPECT_EQ(arm.joint_limits().upper, WamJointLimits().upper);
+  EXPECT_EQ(arm.joint_limits().lower, WamJointRanges().lower);
+  EXPECT_EQ(arm.joint_limits().upper, WamJointRanges().upper);
 }
 
 TEST(WamKinematicsTest, UrdfForwardKinematicsEqualsDhTable) {
   const ArmKinematics arm = LoadWam();
   for (const Eigen::VectorXd& q : TestConfigurations()) {
-    const world::Pose X_BT = arm.ForwardKinematics(q);
-    const world::Pose X_0F7 = DhForwardKinematics(WamDhTable(), q);
+    const common::Pose X_BT = arm.ForwardKinematics(q);
+    const common::Pose X_0F7 = DhForwardKinematics(WamDhTable(), q);
     ExpectPosesNear(X_BT, X_0F7, 1e-9, "q = " + ::testing::PrintToString(q.transpose().eval()));
     EXPECT_LT(AngleBetween(X_BT.R, X_0F7.R), 1e-9);
   }
@@ -95,11 +96,11 @@ TEST(WamKinematicsTest, LinkFramesAreDhFramesOnTheJointAxes) {
   const ArmKinematics arm = LoadWam();
   const auto table = WamDhTable();
   for (const Eigen::VectorXd& q : TestConfigurations()) {
-    const std::vector<world::Pose> links = arm.LinkPoses(q);
+    const std::vector<common::Pose> links = arm.LinkPoses(q);
     const auto frames = DhFramePoses(table, q);
     ASSERT_EQ(links.size(), 7u);
     for (int i = 0; i < 7; ++i) {
-      const world::Pose X_LF{Eigen::Matrix3d::Identity(), Eigen::Vector3d(table[i].a, 0, 0)};
+      const common::Pose X_LF{Eigen::Matrix3d::Identity(), Eigen::Vector3d(table[i].a, 0, 0)};
       ExpectPosesNear(links[i] * X_LF, frames[i], 1e-9, "link " + std::to_string(i + 1));
     }
   }
@@ -142,8 +143,8 @@ TEST(WamKinematicsTest, JacobianMatchesFiniteDifferences) {
       Eigen::VectorXd q_plus = q, q_minus = q;
       q_plus[i] += h;
       q_minus[i] -= h;
-      const world::Pose X_plus = arm.ForwardKinematics(q_plus);
-      const world::Pose X_minus = arm.ForwardKinematics(q_minus);
+      const common::Pose X_plus = arm.ForwardKinematics(q_plus);
+      const common::Pose X_minus = arm.ForwardKinematics(q_minus);
       const Eigen::AngleAxisd turn(Eigen::Matrix3d(X_plus.R * X_minus.R.transpose()));
       const Eigen::Vector3d w = turn.angle() * turn.axis() / (2 * h);
       const Eigen::Vector3d v = (X_plus.p - X_minus.p) / (2 * h);
@@ -156,7 +157,7 @@ TEST(WamKinematicsTest, JacobianMatchesFiniteDifferences) {
 TEST(WamInverseKinematicsTest, ReachesTargetsOfRandomConfigurations) {
   const ArmKinematics arm = LoadWam();
   const InverseKinematicsOptions options;
-  SplitMix64 random(77);
+  common::SplitMix64 random(77);
   const int kTargets = 200;
   int successes = 0;
   std::vector<int> iterations;
@@ -164,7 +165,7 @@ TEST(WamInverseKinematicsTest, ReachesTargetsOfRandomConfigurations) {
   for (int k = 0; k < kTargets; ++k) {
     const Eigen::VectorXd q_true = RandomConfiguration(random);
     const Eigen::VectorXd q_seed = RandomConfiguration(random);
-    const world::Pose X_BT_target = arm.ForwardKinematics(q_true);
+    const common::Pose X_BT_target = arm.ForwardKinematics(q_true);
     const auto start = std::chrono::steady_clock::now();
     const InverseKinematicsResult result =
         SolveInverseKinematics(arm, X_BT_target, q_seed, options);
@@ -181,7 +182,7 @@ TEST(WamInverseKinematicsTest, ReachesTargetsOfRandomConfigurations) {
     ++successes;
     EXPECT_TRUE(result.failure_reason.empty());
     // The reported errors are the real ones.
-    const world::Pose X_BT = arm.ForwardKinematics(result.q);
+    const common::Pose X_BT = arm.ForwardKinematics(result.q);
     EXPECT_NEAR((X_BT.p - X_BT_target.p).norm(), result.position_error, 1e-12);
     EXPECT_LE(result.position_error, options.position_tolerance);
     EXPECT_LE(AngleBetween(X_BT.R, X_BT_target.R), options.orientation_tolerance);
@@ -199,7 +200,7 @@ TEST(WamInverseKinematicsTest, PrefersTheSolutionNearestTheSeed) {
   // From a seed near a configuration, the returned solution is that configuration (the 7-DoF
   // arm has a continuum of others farther away).
   const ArmKinematics arm = LoadWam();
-  SplitMix64 random(5);
+  common::SplitMix64 random(5);
   for (int k = 0; k < 20; ++k) {
     Eigen::VectorXd q_true = RandomConfiguration(random);
     q_true = arm.ClampToLimits(q_true * 0.8);  // Off the bounds, so the nudge stays inside.
@@ -214,7 +215,7 @@ TEST(WamInverseKinematicsTest, PrefersTheSolutionNearestTheSeed) {
 
 TEST(WamInverseKinematicsTest, FailsHonestlyBeyondReach) {
   const ArmKinematics arm = LoadWam();
-  const world::Pose X_BT_target{Eigen::Matrix3d::Identity(), Eigen::Vector3d(2.0, 0.0, 0.3)};
+  const common::Pose X_BT_target{Eigen::Matrix3d::Identity(), Eigen::Vector3d(2.0, 0.0, 0.3)};
   const InverseKinematicsResult result =
       SolveInverseKinematics(arm, X_BT_target, Eigen::VectorXd::Zero(7));
   EXPECT_FALSE(result.success);
@@ -229,7 +230,7 @@ TEST(WamInverseKinematicsTest, FailsHonestlyInsideTheReachSphere) {
   // The flange cannot come within about 0.2 m of the shoulder (the upper arm is longer than the
   // forearm), although the point lies well inside the reach bound: the search must say so.
   const ArmKinematics arm = LoadWam();
-  const world::Pose X_BT_target{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 0.05)};
+  const common::Pose X_BT_target{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 0.05)};
   const InverseKinematicsResult result =
       SolveInverseKinematics(arm, X_BT_target, Eigen::VectorXd::Zero(7));
   EXPECT_FALSE(result.success);
@@ -245,7 +246,7 @@ TEST(WamInverseKinematicsTest, FailsHonestlyInsideTheReachSphere) {
 
 TEST(WamInverseKinematicsTest, RejectsInvalidInputs) {
   const ArmKinematics arm = LoadWam();
-  world::Pose X_BT_target = arm.ForwardKinematics(Eigen::VectorXd::Constant(7, 0.3));
+  common::Pose X_BT_target = arm.ForwardKinematics(Eigen::VectorXd::Constant(7, 0.3));
   EXPECT_THROW(SolveInverseKinematics(arm, X_BT_target, Eigen::VectorXd::Zero(6)),
                std::invalid_argument);
   EXPECT_THROW(SolveInverseKinematics(arm, X_BT_target, Eigen::VectorXd::Constant(7, std::nan(""))),
@@ -262,8 +263,8 @@ TEST(WamInverseKinematicsTest, RejectsInvalidInputs) {
 
 TEST(WamInverseKinematicsTest, SeedOutsideTheLimitsGivesASolutionInside) {
   const ArmKinematics arm = LoadWam();
-  SplitMix64 random(9);
-  const world::Pose X_BT_target = arm.ForwardKinematics(RandomConfiguration(random));
+  common::SplitMix64 random(9);
+  const common::Pose X_BT_target = arm.ForwardKinematics(RandomConfiguration(random));
   const Eigen::VectorXd q_seed = Eigen::VectorXd::Constant(7, 5.0);
   const InverseKinematicsResult result = SolveInverseKinematics(arm, X_BT_target, q_seed);
   ASSERT_TRUE(result.success) << result.failure_reason;
@@ -272,9 +273,9 @@ TEST(WamInverseKinematicsTest, SeedOutsideTheLimitsGivesASolutionInside) {
 
 TEST(WamInverseKinematicsTest, IsDeterministic) {
   const ArmKinematics arm = LoadWam();
-  SplitMix64 random(31);
+  common::SplitMix64 random(31);
   for (int k = 0; k < 10; ++k) {
-    const world::Pose X_BT_target = arm.ForwardKinematics(RandomConfiguration(random));
+    const common::Pose X_BT_target = arm.ForwardKinematics(RandomConfiguration(random));
     const Eigen::VectorXd q_seed = RandomConfiguration(random);
     const InverseKinematicsResult first = SolveInverseKinematics(arm, X_BT_target, q_seed);
     const InverseKinematicsResult second = SolveInverseKinematics(LoadWam(), X_BT_target, q_seed);

@@ -16,11 +16,10 @@ add_library(ipsim_world
   soft_hand.cc
   hand_object_simulation.cc
   simbody_hand.cc
-  random.cc
 )
 target_include_directories(ipsim_world PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_world
-  PUBLIC Eigen3::Eigen ipsim_flags
+  PUBLIC ipsim_common Eigen3::Eigen ipsim_flags
   PRIVATE ${Simbody_LIBRARIES} urdfdom::urdfdom_model)
 target_include_directories(ipsim_world SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 # Simbody 3.7's index types declare operator== both as members and as templates, which C++20's

@@ -9,35 +9,6 @@
 
 namespace ipsim::world {
 
-Pose Pose::FromXyzRpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy) {
-  // URDF: fixed-axis rotations about X (roll), then Y (pitch), then Z (yaw): R = Rz * Ry * Rx.
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                                .toRotationMatrix();
-  return {R, xyz};
-}
-
-Eigen::Vector3d Pose::rpy() const {
-  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
-  if (std::abs(std::cos(pitch)) < 1e-12) {
-    // Gimbal lock: only roll - yaw (or roll + yaw) is defined; put it all in roll.
-    return {std::atan2(-R(1, 2), R(1, 1)), pitch, 0.0};
-  }
-  return {std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))};
-}
-
-const char* ToString(JointType type) {
-  switch (type) {
-    case JointType::kPrismatic:
-      return "prismatic";
-    case JointType::kRevolute:
-      return "revolute";
-    case JointType::kRigid:
-      return "rigid";
-  }
-  return "unknown";
-}
 
 int ArticulatedObject::FindLink(const std::string& link_name) const {
   for (size_t i = 0; i < links.size(); ++i)
@@ -54,7 +25,7 @@ int ArticulatedObject::FindJoint(const std::string& joint_name) const {
 std::vector<int> ArticulatedObject::MovableJoints() const {
   std::vector<int> movable;
   for (size_t i = 0; i < joints.size(); ++i)
-    if (joints[i].type != JointType::kRigid) movable.push_back(static_cast<int>(i));
+    if (joints[i].type != common::JointType::kRigid) movable.push_back(static_cast<int>(i));
   return movable;
 }
 
@@ -118,13 +89,15 @@ std::string ValidateInertial(const Inertial& inertial, const std::string& path) 
 std::string ValidateJoint(const Joint& joint, const std::string& path) {
   if (joint.name.empty()) return path + ".name: must not be empty";
   if (!IsFinite(joint.X_PJ.p) || !IsRotation(joint.X_PJ.R)) return path + ".origin: not a pose";
-  if (joint.type == JointType::kRigid) return "";
+  if (joint.type == common::JointType::kDisconnected)
+    return path + ".type: an object's joint is rigid, prismatic or revolute";
+  if (joint.type == common::JointType::kRigid) return "";
   if (!IsFinite(joint.axis_J) || joint.axis_J.norm() < 1e-9)
     return path + ".axis: must be a non-zero vector";
   if (std::abs(joint.axis_J.norm() - 1.0) > 1e-9) return path + ".axis: must be a unit vector";
   if (!std::isfinite(joint.q0)) return path + ".q0: not finite";
   if (joint.limits) {
-    const JointLimits& limits = *joint.limits;
+    const common::JointLimits& limits = *joint.limits;
     if (!std::isfinite(limits.lower) || !std::isfinite(limits.upper))
       return path + ".limits: not finite";
     if (limits.lower > limits.upper)

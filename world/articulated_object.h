@@ -13,25 +13,10 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "common/joint.h"
+#include "common/pose.h"
+
 namespace ipsim::world {
-
-/// A rigid transform X_AB (pose of frame B in frame A), stored as rotation and translation.
-struct Pose {
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  ///< R_AB.
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();      ///< p_AoBo_A, metres.
-
-  /// X_AC = X_AB * X_BC.
-  Pose operator*(const Pose& X_BC) const { return {R * X_BC.R, R * X_BC.p + p}; }
-  /// Maps a point p_BQ given in B to p_AQ in A.
-  Eigen::Vector3d operator*(const Eigen::Vector3d& p_BQ) const { return R * p_BQ + p; }
-  /// X_BA.
-  Pose inverse() const { return {R.transpose(), -(R.transpose() * p)}; }
-
-  /// A pose from a translation and roll-pitch-yaw angles in radians (extrinsic X-Y-Z, as URDF).
-  static Pose FromXyzRpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy);
-  /// The roll-pitch-yaw angles of R (URDF convention), in radians.
-  Eigen::Vector3d rpy() const;
-};
 
 /// A box centred on its frame's origin.
 struct Box {
@@ -56,7 +41,7 @@ using Geometry = std::variant<Box, Cylinder, Mesh>;
 /// A piece of a link's shape: geometry placed at X_LG in the link frame L.
 struct Shape {
   Geometry geometry;
-  Pose X_LG;
+  common::Pose X_LG;
 };
 
 /// Mass properties of a link, about its centre of mass, in the link frame.
@@ -71,22 +56,6 @@ struct Link {
   std::string name;
   Inertial inertial;
   std::vector<Shape> shapes;  ///< Used for contact, rendering and inertia defaults.
-};
-
-/// The single-DoF joint types of the paper (its "disconnected" type exists only in a belief).
-enum class JointType { kPrismatic, kRevolute, kRigid };
-
-/// The name used in scenario files and outputs: "prismatic", "revolute" or "rigid".
-const char* ToString(JointType type);
-
-/// Joint-range limits, in metres (prismatic) or radians (revolute).
-struct JointLimits {
-  double lower = 0.0;
-  double upper = 0.0;
-  /// Stiffness of the compliant stop beyond a limit, N/m or N m/rad.
-  double stop_stiffness = 1e4;
-  /// Hunt-Crossley dissipation of the stop, s/m (or s/rad): 0 is elastic.
-  double stop_dissipation = 10.0;
 };
 
 /// Coulomb friction with stiction of a joint, in N (prismatic) or N m (revolute).
@@ -104,13 +73,13 @@ struct JointFriction {
 /// at q = 0 the child's link frame coincides with J (URDF convention).
 struct Joint {
   std::string name;
-  JointType type = JointType::kRigid;
+  common::JointType type = common::JointType::kRigid;
   std::string parent;  ///< Parent link name.
   std::string child;   ///< Child link name.
-  Pose X_PJ;
+  common::Pose X_PJ;
   /// Unit axis in J: translation direction (prismatic) or rotation axis (revolute).
   Eigen::Vector3d axis_J = Eigen::Vector3d::UnitX();
-  std::optional<JointLimits> limits;  ///< Absent: unlimited.
+  std::optional<common::JointLimits> limits;  ///< Absent: unlimited.
   double q0 = 0.0;                    ///< Initial configuration.
   JointFriction friction;
 };
@@ -121,7 +90,7 @@ struct ArticulatedObject {
   std::string name;
   std::vector<Link> links;
   std::vector<Joint> joints;
-  Pose X_WR;  ///< Pose of the root link in the world.
+  common::Pose X_WR;  ///< common::Pose of the root link in the world.
 
   /// The index of the link named `name`, or -1.
   int FindLink(const std::string& name) const;

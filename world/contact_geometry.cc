@@ -87,14 +87,14 @@ namespace {
 using Kind = ContactShape::Kind;
 
 /// The segment of a sphere (a point) or capsule, in the world.
-void Segment(const ContactShape& shape, const Pose& X_WS, Eigen::Vector3d* a, Eigen::Vector3d* b) {
+void Segment(const ContactShape& shape, const common::Pose& X_WS, Eigen::Vector3d* a, Eigen::Vector3d* b) {
   const Eigen::Vector3d axis = X_WS.R.col(2) * shape.half_length;
   *a = X_WS.p - axis;
   *b = X_WS.p + axis;
 }
 
-std::optional<ContactPoint> RoundRound(const ContactShape& a, const Pose& X_WA,
-                                       const ContactShape& b, const Pose& X_WB) {
+std::optional<ContactPoint> RoundRound(const ContactShape& a, const common::Pose& X_WA,
+                                       const ContactShape& b, const common::Pose& X_WB) {
   Eigen::Vector3d a0, a1, b0, b1;
   Segment(a, X_WA, &a0, &a1);
   Segment(b, X_WB, &b0, &b1);
@@ -113,11 +113,11 @@ std::optional<ContactPoint> RoundRound(const ContactShape& a, const Pose& X_WA,
 
 /// A sphere or capsule A against a box B. The box's signed distance is convex and so is its
 /// restriction to A's segment, so a ternary search finds the segment point that dips deepest.
-std::optional<ContactPoint> RoundBox(const ContactShape& a, const Pose& X_WA,
-                                     const ContactShape& box, const Pose& X_WB) {
+std::optional<ContactPoint> RoundBox(const ContactShape& a, const common::Pose& X_WA,
+                                     const ContactShape& box, const common::Pose& X_WB) {
   Eigen::Vector3d a0, a1;
   Segment(a, X_WA, &a0, &a1);
-  const Pose X_BW = X_WB.inverse();
+  const common::Pose X_BW = X_WB.inverse();
   const Eigen::Vector3d s0 = X_BW * a0;
   const Eigen::Vector3d s1 = X_BW * a1;
   const auto distance_at = [&](double t) {
@@ -164,8 +164,8 @@ std::optional<ContactPoint> RoundBox(const ContactShape& a, const Pose& X_WA,
 
 }  // namespace
 
-std::optional<ContactPoint> FindContact(const ContactShape& a, const Pose& X_WA,
-                                        const ContactShape& b, const Pose& X_WB) {
+std::optional<ContactPoint> FindContact(const ContactShape& a, const common::Pose& X_WA,
+                                        const ContactShape& b, const common::Pose& X_WB) {
   const bool a_box = a.kind == Kind::kBox;
   const bool b_box = b.kind == Kind::kBox;
   if (a_box && b_box) return std::nullopt;
@@ -194,7 +194,7 @@ std::vector<ContactShape> ContactShapesOf(const Link& link) {
       contact.kind = Kind::kBox;
       contact.half_extents = (bounds.max - bounds.min) / 2.0;
       contact.X_BS =
-          shape.X_LG * Pose{Eigen::Matrix3d::Identity(), (bounds.max + bounds.min) / 2.0};
+          shape.X_LG * common::Pose{Eigen::Matrix3d::Identity(), (bounds.max + bounds.min) / 2.0};
     }
     shapes.push_back(contact);
   }

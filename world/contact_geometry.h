@@ -18,7 +18,7 @@ namespace ipsim::world {
 struct ContactShape {
   enum class Kind { kSphere, kCapsule, kBox };
   Kind kind = Kind::kSphere;
-  Pose X_BS;             ///< The shape's frame S in its body; a capsule's segment lies along S's z.
+  common::Pose X_BS;             ///< The shape's frame S in its body; a capsule's segment lies along S's z.
   double radius = 0.01;  ///< Sphere and capsule radius, metres.
   double half_length = 0.0;  ///< Half the capsule's segment length, metres.
   Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  ///< Box half edges, metres.
@@ -37,8 +37,8 @@ struct ContactPoint {
 /// The contact between shape A at X_WA and shape B at X_WB (shape frames in the world), or none
 /// if they do not overlap. Box-box is not supported (returns none); model one of the two as
 /// spheres or capsules instead.
-std::optional<ContactPoint> FindContact(const ContactShape& a, const Pose& X_WA,
-                                        const ContactShape& b, const Pose& X_WB);
+std::optional<ContactPoint> FindContact(const ContactShape& a, const common::Pose& X_WA,
+                                        const ContactShape& b, const common::Pose& X_WB);
 
 /// The signed distance from p_S (in the box's frame) to a box of half extents h centred on S, and
 /// its gradient (the outward normal of the nearest face or edge), in S.

@@ -24,10 +24,10 @@ class WristDrive : public SimTK::Force::Custom::Implementation {
   /// The wrench on the palm about its origin, world frame: torque, force.
   void Wrench(const SimTK::State& state, Eigen::Vector3d* torque_W,
               Eigen::Vector3d* force_W) const {
-    Pose X_WT;
+    common::Pose X_WT;
     Eigen::Vector3d w_WT, v_WT;
     command_.At(state.getTime(), &X_WT, &w_WT, &v_WT);
-    const Pose X_WP = ToPose(palm_.getBodyTransform(state));
+    const common::Pose X_WP = ToPose(palm_.getBodyTransform(state));
     const SimTK::SpatialVec& V_WP = palm_.getBodyVelocity(state);
     const Eigen::AngleAxisd error(X_WT.R * X_WP.R.transpose());
     *force_W =
@@ -73,7 +73,7 @@ HandSimulationResult SimulateHandOnObject(const ArticulatedObject& object,
   std::vector<FrictionTransition> transitions;
   const SimbodyObject simbody_object(system, matter, forces, object, &transitions);
   const Profile& pressure = command.pressure;
-  SimbodyHand simbody_hand(forces, hand, matter.updGround(), Pose{}, /*free_palm=*/true,
+  SimbodyHand simbody_hand(forces, hand, matter.updGround(), common::Pose{}, /*free_palm=*/true,
                            [&pressure](const SimTK::State& s) { return pressure(s.getTime()); });
   simbody_hand.AddContactWith(forces, simbody_object);
   SimTK::Force::Gravity(forces, matter, ToVec3(settings.gravity_W));

@@ -13,15 +13,15 @@ inline SimTK::Vec3 ToVec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z(
 
 inline Eigen::Vector3d ToEigen(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
 
-inline SimTK::Transform ToTransform(const Pose& X) {
+inline SimTK::Transform ToTransform(const common::Pose& X) {
   SimTK::Mat33 R;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) R(i, j) = X.R(i, j);
   return SimTK::Transform(SimTK::Rotation(R, true), ToVec3(X.p));
 }
 
-inline Pose ToPose(const SimTK::Transform& X) {
-  Pose pose;
+inline common::Pose ToPose(const SimTK::Transform& X) {
+  common::Pose pose;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) pose.R(i, j) = X.R().asMat33()(i, j);
   pose.p = ToEigen(X.p());

@@ -27,7 +27,7 @@ Inertial CapsuleAlongY(double mass, double length, double radius, double sign) {
 }
 
 /// Adds the palm (free or welded to `parent`) and the finger chains.
-HandBodies AddHand(const SoftHandDescription& hand, SimTK::MobilizedBody& parent, const Pose& X_PF,
+HandBodies AddHand(const SoftHandDescription& hand, SimTK::MobilizedBody& parent, const common::Pose& X_PF,
                    bool free_palm) {
   HandBodies bodies;
   Inertial palm;
@@ -62,8 +62,8 @@ HandBodies AddHand(const SoftHandDescription& hand, SimTK::MobilizedBody& parent
     SimTK::MobilizedBody parent = bodies.palm;
     Eigen::Vector3d p_parent(chain.x, chain.sign * hand.palm_size.y() / 2.0, 0.0);
     for (int s = 0; s < hand.segments; ++s) {
-      SimTK::MobilizedBody::Pin segment(parent, ToTransform(Pose{R_HF, p_parent}), body,
-                                        ToTransform(Pose{R_HF, Eigen::Vector3d::Zero()}));
+      SimTK::MobilizedBody::Pin segment(parent, ToTransform(common::Pose{R_HF, p_parent}), body,
+                                        ToTransform(common::Pose{R_HF, Eigen::Vector3d::Zero()}));
       bodies.segments.push_back(segment);
       parent = segment;
       p_parent = Eigen::Vector3d(0.0, chain.sign * hand.segment_length, 0.0);
@@ -166,8 +166,8 @@ class SimbodyHand::Contact : public SimTK::Force::Custom::Implementation {
   template <typename Visit>
   void ForEachContact(const SimTK::State& state, Visit visit) const {
     // Shape poses once per evaluation; most pairs are then rejected by bounding spheres.
-    std::vector<Pose>& hand_poses = hand_poses_;
-    std::vector<Pose>& object_poses = object_poses_;
+    std::vector<common::Pose>& hand_poses = hand_poses_;
+    std::vector<common::Pose>& object_poses = object_poses_;
     hand_poses.resize(hand_.size());
     object_poses.resize(object_.size());
     for (size_t a = 0; a < hand_.size(); ++a)
@@ -203,7 +203,7 @@ class SimbodyHand::Contact : public SimTK::Force::Custom::Implementation {
   std::vector<std::tuple<size_t, size_t, double>> pairs_;  // Hand shape, object shape, reach.
   SoftHandDescription params_;
   // Scratch space reused across evaluations (one simulation runs on one thread).
-  mutable std::vector<Pose> hand_poses_, object_poses_;
+  mutable std::vector<common::Pose> hand_poses_, object_poses_;
 };
 
 namespace {
@@ -239,7 +239,7 @@ std::vector<SimbodyHand::BodyShape> HandShapes(const HandBodies& bodies,
     capsule.radius = hand.segment_radius;
     capsule.half_length = std::max(0.0, hand.segment_length / 2.0 - hand.segment_radius / 2.0);
     capsule.X_BS =
-        Pose{R_BS, Eigen::Vector3d(0.0, (thumb ? -1.0 : 1.0) * hand.segment_length / 2.0, 0.0)};
+        common::Pose{R_BS, Eigen::Vector3d(0.0, (thumb ? -1.0 : 1.0) * hand.segment_length / 2.0, 0.0)};
     shapes.push_back({bodies.segments[i], capsule});
   }
   return shapes;
@@ -248,7 +248,7 @@ std::vector<SimbodyHand::BodyShape> HandShapes(const HandBodies& bodies,
 }  // namespace
 
 SimbodyHand::SimbodyHand(SimTK::GeneralForceSubsystem& forces, const SoftHandDescription& hand,
-                         SimTK::MobilizedBody& parent, const Pose& X_PF, bool free_palm,
+                         SimTK::MobilizedBody& parent, const common::Pose& X_PF, bool free_palm,
                          PressureSource pressure)
     : hand_(hand) {
   if (std::string error = Validate(hand); !error.empty())

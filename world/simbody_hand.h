@@ -27,7 +27,7 @@ class SimbodyHand {
   /// The palm frame (the hand frame H) hangs from `parent` at X_PF: on a Free mobilizer if
   /// `free_palm`, else welded.
   SimbodyHand(SimTK::GeneralForceSubsystem& forces, const SoftHandDescription& hand,
-              SimTK::MobilizedBody& parent, const Pose& X_PF, bool free_palm,
+              SimTK::MobilizedBody& parent, const common::Pose& X_PF, bool free_palm,
               PressureSource pressure);
 
   /// Adds compliant contact between the hand and every link shape of `object`.

@@ -10,8 +10,8 @@ namespace {
 
 /// R_JF: a rotation of the joint frame whose `mobilizer_axis` (x for Simbody's Slider, z for its
 /// Pin) lies along the joint axis.
-Pose AlignAxis(const Eigen::Vector3d& mobilizer_axis, const Eigen::Vector3d& axis_J) {
-  Pose X_JF;
+common::Pose AlignAxis(const Eigen::Vector3d& mobilizer_axis, const Eigen::Vector3d& axis_J) {
+  common::Pose X_JF;
   X_JF.R = Eigen::Quaterniond::FromTwoVectors(mobilizer_axis, axis_J).toRotationMatrix();
   return X_JF;
 }
@@ -42,14 +42,14 @@ SimbodyObject::SimbodyObject(SimTK::MultibodySystem& system, SimTK::SimbodyMatte
       const SimTK::Body::Rigid body = ToBody(object_.links[child].inertial);
       SimTK::MobilizedBody& parent_body = link_bodies_[parent];
       switch (joint.type) {
-        case JointType::kRigid:
+        case common::JointType::kRigid:
           link_bodies_[child] = SimTK::MobilizedBody::Weld(parent_body, ToTransform(joint.X_PJ),
                                                            body, SimTK::Transform());
           break;
-        case JointType::kPrismatic:
-        case JointType::kRevolute: {
-          const bool prismatic = joint.type == JointType::kPrismatic;
-          const Pose X_JF = AlignAxis(
+        case common::JointType::kPrismatic:
+        case common::JointType::kRevolute: {
+          const bool prismatic = joint.type == common::JointType::kPrismatic;
+          const common::Pose X_JF = AlignAxis(
               prismatic ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ(), joint.axis_J);
           const SimTK::Transform X_PF = ToTransform(joint.X_PJ * X_JF);
           const SimTK::Transform X_CM = ToTransform(X_JF);

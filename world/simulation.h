@@ -58,7 +58,7 @@ enum class SimulationStatus {
 /// What happened to one movable joint.
 struct JointOutcome {
   std::string name;
-  JointType type = JointType::kPrismatic;
+  common::JointType type = common::JointType::kPrismatic;
   double final_q = 0.0;
   double final_qdot = 0.0;
   double min_q = 0.0;

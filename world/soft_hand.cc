@@ -27,7 +27,7 @@ std::string Validate(const SoftHandDescription& hand) {
   return "";
 }
 
-void HandCommand::At(double t, Pose* X_WH_t, Eigen::Vector3d* w_WH, Eigen::Vector3d* v_WH) const {
+void HandCommand::At(double t, common::Pose* X_WH_t, Eigen::Vector3d* w_WH, Eigen::Vector3d* v_WH) const {
   w_WH->setZero();
   v_WH->setZero();
   if (t <= times.front() || times.size() == 1) {
@@ -42,8 +42,8 @@ void HandCommand::At(double t, Pose* X_WH_t, Eigen::Vector3d* w_WH, Eigen::Vecto
       static_cast<size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
   const double dt = times[i + 1] - times[i];
   const double s = (t - times[i]) / dt;
-  const Pose& A = X_WH[i];
-  const Pose& B = X_WH[i + 1];
+  const common::Pose& A = X_WH[i];
+  const common::Pose& B = X_WH[i + 1];
   const Eigen::Quaterniond qa(A.R), qb(B.R);
   X_WH_t->R = qa.slerp(s, qb).toRotationMatrix();
   X_WH_t->p = A.p + s * (B.p - A.p);

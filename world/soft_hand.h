@@ -62,11 +62,11 @@ std::string Validate(const SoftHandDescription& hand);
 /// pressure in [0, 1] (piecewise linear).
 struct HandCommand {
   std::vector<double> times;  ///< Strictly increasing, seconds.
-  std::vector<Pose> X_WH;     ///< One pose per time.
+  std::vector<common::Pose> X_WH;     ///< One pose per time.
   Profile pressure;
 
   /// The commanded pose at time t, and its spatial velocity (angular w_WH, linear v_WH).
-  void At(double t, Pose* X_WH_t, Eigen::Vector3d* w_WH, Eigen::Vector3d* v_WH) const;
+  void At(double t, common::Pose* X_WH_t, Eigen::Vector3d* w_WH, Eigen::Vector3d* v_WH) const;
 };
 
 }  // namespace ipsim::world

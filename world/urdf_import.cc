@@ -10,7 +10,7 @@
 namespace ipsim::world {
 namespace {
 
-Pose ToPose(const urdf::Pose& pose) {
+common::Pose ToPose(const urdf::Pose& pose) {
   const urdf::Rotation& r = pose.rotation;
   const Eigen::Quaterniond quaternion(r.w, r.x, r.y, r.z);
   return {quaternion.normalized().toRotationMatrix(),
@@ -81,7 +81,7 @@ ArticulatedObject ReadUrdf(const std::string& path) {
     out.name = name;
     if (link->inertial) {
       const urdf::Inertial& in_inertial = *link->inertial;
-      const Pose X_LI = ToPose(in_inertial.origin);
+      const common::Pose X_LI = ToPose(in_inertial.origin);
       Eigen::Matrix3d I_I;
       I_I << in_inertial.ixx, in_inertial.ixy, in_inertial.ixz, in_inertial.ixy, in_inertial.iyy,
           in_inertial.iyz, in_inertial.ixz, in_inertial.iyz, in_inertial.izz;
@@ -114,17 +114,17 @@ ArticulatedObject ReadUrdf(const std::string& path) {
     if (out.axis_J.norm() > 0.0) out.axis_J.normalize();
     switch (joint->type) {
       case urdf::Joint::FIXED:
-        out.type = JointType::kRigid;
+        out.type = common::JointType::kRigid;
         break;
       case urdf::Joint::CONTINUOUS:
-        out.type = JointType::kRevolute;
+        out.type = common::JointType::kRevolute;
         break;
       case urdf::Joint::REVOLUTE:
       case urdf::Joint::PRISMATIC:
         out.type =
-            joint->type == urdf::Joint::REVOLUTE ? JointType::kRevolute : JointType::kPrismatic;
+            joint->type == urdf::Joint::REVOLUTE ? common::JointType::kRevolute : common::JointType::kPrismatic;
         if (!joint->limits) throw std::runtime_error(where + " needs <limit lower upper>");
-        out.limits = JointLimits{joint->limits->lower, joint->limits->upper};
+        out.limits = common::JointLimits{joint->limits->lower, joint->limits->upper};
         break;
       default:
         throw std::runtime_error(where +

@@ -8,7 +8,7 @@
 
 #include <cstdint>
 
-namespace ipsim::world {
+namespace ipsim::common {
 
 /// The SplitMix64 generator (Steele, Lea, Flood, "Fast splittable pseudorandom number
 /// generators", OOPSLA 2014): a 64-bit state advanced by a Weyl sequence and passed through a
@@ -25,6 +25,9 @@ class SplitMix64 {
   /// A uniform draw from [0, 1): the top 53 bits of Next() times 2^-53, so every value is exactly
   /// representable and 1 is never returned.
   double Uniform01();
+
+  /// A uniform draw from [lower, upper): lower + (upper - lower) Uniform01().
+  double Uniform(double lower, double upper) { return lower + (upper - lower) * Uniform01(); }
 
  private:
   std::uint64_t state_;
@@ -50,11 +53,13 @@ double StandardNormal(SplitMix64& rng);
 /// sqrt dominate. The two functions give different values for the same stream.
 double ZigguratNormal(SplitMix64& rng);
 
-/// The seed of the stream `stream_id` of the scenario seed `seed` (a frame index, a sensor id, a
+/// The seed of the sub-stream `stream_id` of the stream seeded `seed` (a frame index, a sensor id, a
 /// pixel index...). For a fixed `seed`, distinct ids give distinct seeds (the map is a
 /// composition of bijections), and the outputs of related ids (k, k+1) are decorrelated by the
 /// mixing, so streams derived this way are independent for practical purposes. Nesting
-/// (DeriveSeed(DeriveSeed(seed, sensor), frame)) gives hierarchical streams.
+/// (DeriveSeed(DeriveSeed(seed, sensor), frame)) gives hierarchical streams. A consumer's root
+/// seed comes from StreamSeed() (common/random_streams.h), never from DeriveSeed on the scenario
+/// seed directly, so that no two consumers share a stream.
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream_id);
 
-}  // namespace ipsim::world
+}  // namespace ipsim::common

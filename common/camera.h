@@ -1,14 +1,14 @@
 #pragma once
 
 /// @file
-/// Value types of a pinhole RGB-D camera: its intrinsics and one rendered (or captured) image.
-
-#include <cstdint>
-#include <vector>
+/// A static pinhole camera as every layer sees it: its intrinsics and its calibration (intrinsics
+/// and pose in the world).
 
 #include <Eigen/Core>
 
-namespace ipsim::sensors {
+#include "common/pose.h"
+
+namespace ipsim::common {
 
 /// Pinhole intrinsics of a camera in the computer-vision camera frame C (x right, y down, z
 /// forward, origin at the optical centre). Pixel (u, v) is column u, row v counted from the top
@@ -31,22 +31,12 @@ struct CameraIntrinsics {
   }
 };
 
-/// A registered colour and depth image: depth_m[i] belongs to the same pixel as rgb[3i..3i+2].
-struct RgbdImage {
-  int width = 0;
-  int height = 0;
-  /// 8-bit RGB triples, row-major with the top row first: pixel (u, v) at 3 (v width + u).
-  std::vector<uint8_t> rgb;
-  /// Depth along the camera's z axis (not along the ray), metres, row-major with the top row
-  /// first; NaN where nothing returned.
-  std::vector<float> depth_m;
-
-  /// The depth of pixel (u, v), metres (NaN: no return).
-  float depth(int u, int v) const { return depth_m[static_cast<size_t>(v) * width + u]; }
-  /// Channel c (0 red, 1 green, 2 blue) of pixel (u, v).
-  uint8_t color(int u, int v, int c) const {
-    return rgb[3 * (static_cast<size_t>(v) * width + u) + c];
-  }
+/// What a consumer of RGB-D frames needs to know about the (static) camera that took them.
+struct CameraCalibration {
+  CameraIntrinsics intrinsics;
+  /// The camera frame C in the world W: X_WC * p_C is the world position of a point p_C given
+  /// in C (x right, y down, z forward).
+  Pose X_WC;
 };
 
-}  // namespace ipsim::sensors
+}  // namespace ipsim::common

@@ -1,8 +1,8 @@
-#include "world/random.h"
+#include "common/random.h"
 
 #include <cmath>
 
-namespace ipsim::world {
+namespace ipsim::common {
 namespace {
 
 // The Weyl increment of SplitMix64: 2^64 divided by the golden ratio, rounded to odd.
@@ -106,4 +106,4 @@ std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream_id) {
   return MixBits(MixBits(seed ^ 0x2545F4914F6CDD1DULL) + kGoldenGamma * (stream_id + 1));
 }
 
-}  // namespace ipsim::world
+}  // namespace ipsim::common
