@@ -17,6 +17,7 @@ target_link_libraries(ipsim_outputs PUBLIC nlohmann_json::nlohmann_json ipsim_fl
 add_library(ipsim_app
   scenario.cc
   run.cc
+  scenario_episode.cc
   bench.cc
   estimate.cc
   estimate_joint.cc

@@ -172,7 +172,7 @@ EstimatorBenchmark BenchEstimate(int frames) {
     std::vector<double> q(object.joints.size(), 0.0);
     q[scenario.robot_action->joint_index] =
         std::min(joint.limits ? joint.limits->upper : 1.0, kSpeed * t);
-    const std::vector<common::Pose> X_WL = sensors::LinkPosesAt(object, q);
+    const std::vector<common::Pose> X_WL = world::LinkPoses(object, q);
     std::vector<common::Pose> X_WM = object_scene.MeshPoses(X_WL);
     X_WM.insert(X_WM.end(), room.X_WM.begin(), room.X_WM.end());
     common::RgbdFrame image = renderer.Render(camera.X_WC, X_WM);

@@ -1,6 +1,8 @@
 #include "app/estimate.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
@@ -8,6 +10,9 @@
 #include "app/csv.h"
 #include "app/report.h"
 #include "app/run.h"
+#include "app/scenario_episode.h"
+#include "common/random_streams.h"
+#include "robot/episode.h"
 #include "estimator/lie.h"
 #include "robot/action_executor.h"
 #include "robot/replay_backend.h"
@@ -45,57 +50,109 @@ std::unique_ptr<robot::RobotSelfFilter> MakeSelfFilter(const robot::SimRobotDesc
   return std::make_unique<robot::RobotSelfFilter>(arm, robot.flange_link, robot.X_FH, camera);
 }
 
-/// Scores a belief's first joint against the scenario's true joint. Only the command line sees
-/// both: the estimator never does.
-nlohmann::json Evaluate(const Scenario& scenario, int joint_index,
-                        const std::vector<world::JointOutcome>& outcomes,
-                        const estimator::Belief& belief) {
-  const world::Joint& joint = scenario.object.joints.at(joint_index);
-  nlohmann::json evaluation;
-  evaluation["joint"] = joint.name;
-  evaluation["true_type"] = common::ToString(joint.type);
-  // The true axis in W is known in closed form when the joint hangs from the root link, as in
-  // every shipped object; deeper joints are scored on their type only.
-  const bool parent_is_root = scenario.object.FindLink(joint.parent) == scenario.object.RootLink();
-  const common::Pose X_WJ = scenario.object.X_WR * joint.X_PJ;
-  const Eigen::Vector3d axis_W = X_WJ.R * joint.axis_J;
-  double q_true = 0.0, travel = 0.0;
-  for (const world::JointOutcome& outcome : outcomes)
-    if (outcome.name == joint.name) {
-      q_true = outcome.final_q - joint.q0;
-      travel = outcome.max_q - outcome.min_q;
+/// The belief joint that belongs to the true joint `joint_index`: among those not yet taken, the
+/// one whose moving part was first seen nearest the true child link's shapes (at rest, in W);
+/// -1 if none is left.
+int MatchBeliefJoint(const world::ArticulatedObject& object, int joint_index,
+                     const estimator::Belief& belief, const std::vector<bool>& taken) {
+  const std::vector<common::Pose> X_WL = world::LinkPosesAtRest(object);
+  const int child = object.FindLink(object.joints[joint_index].child);
+  std::vector<Eigen::Vector3d> p_W_shapes{X_WL[child].p};
+  for (const world::Shape& shape : object.links[child].shapes)
+    p_W_shapes.push_back(X_WL[child] * shape.X_LG.p);
+  int best = -1;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (size_t b = 0; b < belief.joints.size(); ++b) {
+    if (taken[b]) continue;
+    for (const Eigen::Vector3d& p_W : p_W_shapes) {
+      const double distance = (belief.joints[b].p_WChild_first - p_W).norm();
+      if (distance < best_distance) {
+        best_distance = distance;
+        best = static_cast<int>(b);
+      }
     }
+  }
+  return best;
+}
+
+/// Scores one belief joint against the true joint `joint_index`, whose axis in W is taken at
+/// the configuration `X_WL` of the links (the end of the run).
+nlohmann::json EvaluateJoint(const world::ArticulatedObject& object, int joint_index,
+                             const std::vector<common::Pose>& X_WL,
+                             const world::JointOutcome* outcome,
+                             const estimator::JointBelief* estimate) {
+  const world::Joint& joint = object.joints.at(joint_index);
+  const common::Pose X_WJ = world::JointFrameInWorld(object, X_WL, joint_index);
+  const Eigen::Vector3d axis_W = X_WJ.R * joint.axis_J;
+  const double q_true = outcome ? outcome->final_q - joint.q0 : 0.0;
+  const double travel = outcome ? outcome->max_q - outcome->min_q : 0.0;
+  nlohmann::json evaluation;
+  evaluation["true_type"] = common::ToString(joint.type);
   evaluation["q_true"] = q_true;
   evaluation["travel"] = travel;
-  if (belief.joints.empty()) {
+  if (estimate == nullptr) {
     evaluation["type"] = "rigid";
     evaluation["type_correct"] = false;
     return evaluation;
   }
-  const estimator::JointBelief& estimate = belief.joints.front();
-  evaluation["type"] = common::ToString(estimate.most_probable);
-  evaluation["type_probability"] = estimate.probabilities[static_cast<int>(estimate.most_probable)];
-  evaluation["type_correct"] =
-      estimate.most_probable == joint.type;
-  if (!parent_is_root) return evaluation;
-  if (joint.type == common::JointType::kPrismatic && estimate.prismatic_valid) {
+  evaluation["type"] = common::ToString(estimate->most_probable);
+  evaluation["type_probability"] =
+      estimate->probabilities[static_cast<int>(estimate->most_probable)];
+  evaluation["type_correct"] = estimate->most_probable == joint.type;
+  if (joint.type == common::JointType::kPrismatic && estimate->prismatic_valid) {
     evaluation["axis_error_deg"] =
-        estimator::AngleBetween(estimate.prismatic_axis_W, axis_W, true) * 180.0 / M_PI;
-    evaluation["q_estimated"] = std::abs(estimate.prismatic_q);
-    evaluation["q_error"] = std::abs(std::abs(estimate.prismatic_q) - std::abs(q_true));
+        estimator::AngleBetween(estimate->prismatic_axis_W, axis_W, true) * 180.0 / M_PI;
+    evaluation["q_estimated"] = std::abs(estimate->prismatic_q);
+    evaluation["q_error"] = std::abs(std::abs(estimate->prismatic_q) - std::abs(q_true));
   }
-  if (joint.type == common::JointType::kRevolute && estimate.revolute_valid) {
+  if (joint.type == common::JointType::kRevolute && estimate->revolute_valid) {
     evaluation["axis_error_deg"] =
-        estimator::AngleBetween(estimate.revolute_axis_W, axis_W, true) * 180.0 / M_PI;
+        estimator::AngleBetween(estimate->revolute_axis_W, axis_W, true) * 180.0 / M_PI;
     // Distance of the true hinge point from the estimated axis line.
-    const Eigen::Vector3d n = estimate.revolute_axis_W.normalized();
-    const Eigen::Vector3d d = X_WJ.p - estimate.revolute_point_W;
+    const Eigen::Vector3d n = estimate->revolute_axis_W.normalized();
+    const Eigen::Vector3d d = X_WJ.p - estimate->revolute_point_W;
     evaluation["point_error_m"] = (d - d.dot(n) * n).norm();
-    evaluation["q_estimated"] = std::abs(estimate.revolute_q);
-    evaluation["q_error"] = std::abs(std::abs(estimate.revolute_q) - std::abs(q_true));
+    evaluation["q_estimated"] = std::abs(estimate->revolute_q);
+    evaluation["q_error"] = std::abs(std::abs(estimate->revolute_q) - std::abs(q_true));
   }
   if (evaluation.contains("q_error") && travel > 0.0)
     evaluation["q_error_fraction_of_travel"] = evaluation["q_error"].get<double>() / travel;
+  return evaluation;
+}
+
+/// Scores the belief against every movable joint of the scenario's object, keyed by the joint's
+/// name. Only the command line sees both: the estimator never does.
+nlohmann::json Evaluate(const Scenario& scenario, const std::vector<world::JointOutcome>& outcomes,
+                        const estimator::Belief& belief) {
+  const world::ArticulatedObject& object = scenario.object;
+  std::vector<double> q_final;
+  for (const world::Joint& joint : object.joints) {
+    double q = joint.q0;
+    for (const world::JointOutcome& outcome : outcomes)
+      if (outcome.name == joint.name) q = outcome.final_q;
+    q_final.push_back(q);
+  }
+  const std::vector<common::Pose> X_WL = world::LinkPoses(object, q_final);
+  // The joints that moved most claim their belief joints first.
+  std::vector<int> movable = object.MovableJoints();
+  const auto travel = [&](int j) {
+    for (const world::JointOutcome& outcome : outcomes)
+      if (outcome.name == object.joints[j].name) return outcome.max_q - outcome.min_q;
+    return 0.0;
+  };
+  std::stable_sort(movable.begin(), movable.end(),
+                   [&](int a, int b) { return travel(a) > travel(b); });
+  std::vector<bool> taken(belief.joints.size(), false);
+  nlohmann::json evaluation = nlohmann::json::object();
+  for (int j : movable) {
+    const world::JointOutcome* outcome = nullptr;
+    for (const world::JointOutcome& o : outcomes)
+      if (o.name == object.joints[j].name) outcome = &o;
+    const int b = MatchBeliefJoint(object, j, belief, taken);
+    if (b >= 0) taken[b] = true;
+    evaluation[object.joints[j].name] =
+        EvaluateJoint(object, j, X_WL, outcome, b >= 0 ? &belief.joints[b] : nullptr);
+  }
   return evaluation;
 }
 
@@ -144,44 +201,58 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
   return result;
 }
 
+namespace {
+
+/// Hands the backend's frames to the estimator, the robot's own pixels masked from its measured
+/// joint angles as on the real robot.
+class EstimatorObserver : public robot::EpisodeObserver {
+ public:
+  EstimatorObserver(estimator::ArticulationEstimator& estimator,
+                    robot::RobotSelfFilter* self_filter,
+                    std::vector<estimator::FrameEstimate>& frames)
+      : estimator_(estimator), self_filter_(self_filter), frames_(frames) {}
+
+  void OnStep(double, robot::Backend& backend) override {
+    const std::optional<common::RgbdFrame> frame = backend.GetRgbdFrame();
+    if (!frame) return;
+    const std::vector<std::uint8_t> robot_pixels =
+        self_filter_ ? self_filter_->Mask(backend.GetArmState().q, *frame)
+                     : std::vector<std::uint8_t>{};
+    frames_.push_back(
+        estimator_.ProcessFrame(*frame, robot_pixels.empty() ? nullptr : &robot_pixels));
+  }
+
+ private:
+  estimator::ArticulationEstimator& estimator_;
+  robot::RobotSelfFilter* self_filter_;
+  std::vector<estimator::FrameEstimate>& frames_;
+};
+
+}  // namespace
+
 EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOptions& options) {
-  if (!scenario.robot_action)
-    throw std::invalid_argument(scenario.source_file + ": estimation needs a robot action");
-  const RobotAction& task = *scenario.robot_action;
-  if (!task.robot.camera)
+  if (!scenario.camera)
     throw std::invalid_argument(scenario.source_file + ": estimation needs world.camera");
-  robot::SimBackend backend(scenario.object, task.robot, scenario.simulation);
-  const robot::ArmKinematics kinematics = ScenarioArmKinematics(task);
-  // The action is scripted from the true joint; the estimator sees its frames only.
-  const world::HandCommand plan = PlanScriptedAction(scenario);
+  ScenarioEpisode episode(scenario);
+  robot::Backend& backend = episode.backend();
   const common::CameraCalibration camera = RequireCamera(backend, scenario.source_file);
-  estimator::ArticulationEstimator estimator(camera, options.estimator);
-  // The robot's own pixels are masked from its measured joint angles, as on the real robot.
+  estimator::EstimatorOptions estimator_options = options.estimator;
+  estimator_options.bodies.seed = common::StreamSeed(scenario.seed, common::RandomStream::kRansac);
+  estimator::ArticulationEstimator estimator(camera, estimator_options);
   const std::unique_ptr<robot::RobotSelfFilter> self_filter =
-      options.self_filter
-          ? MakeSelfFilter(task.robot, camera, backend.num_arm_joints(), scenario.source_file)
+      options.self_filter && scenario.robot_action
+          ? MakeSelfFilter(scenario.robot_action->robot, camera, backend.num_arm_joints(),
+                           scenario.source_file)
           : nullptr;
   EstimateResult result;
   result.source = scenario.source_file;
-  const double period = options.frame_rate > 0.0 ? 1.0 / options.frame_rate : 0.0;
-  double next_time = 0.0;
-  const robot::ExecutionResult execution = robot::ExecuteAction(
-      backend, kinematics, task.robot.X_WA, task.robot.X_FH, plan, task.execution, [&](double t) {
-        // The ground truth is recorded for the evaluation after the run (and ObjectOutcomes).
-        std::vector<double> ground_truth;
-        backend.SampleObject(&ground_truth);
-        if (t < next_time - 1e-9) return;
-        next_time += period;
-        if (const std::optional<common::RgbdFrame> frame = backend.GetRgbdFrame()) {
-          const std::vector<std::uint8_t> robot_pixels =
-              self_filter ? self_filter->Mask(backend.GetArmState().q, *frame)
-                          : std::vector<std::uint8_t>{};
-          result.frames.push_back(estimator.ProcessFrame(*frame, robot_pixels.empty() ? nullptr : &robot_pixels));
-        }
-      });
+  EstimatorObserver estimate(estimator, self_filter.get(), result.frames);
+  robot::EveryPeriod at_frame_rate(options.frame_rate > 0.0 ? 1.0 / options.frame_rate : 0.0,
+                                   estimate);
+  const robot::EpisodeResult run = episode.Run(backend, {&at_frame_rate});
   result.belief = estimator.CurrentBelief();
-  result.evaluation = Evaluate(scenario, task.joint_index, backend.ObjectOutcomes(), result.belief);
-  result.evaluation["action_status"] = robot::ToString(execution.status);
+  result.evaluation = Evaluate(scenario, episode.Result(run).joints, result.belief);
+  result.episode_status = robot::ToString(run.status);
   return result;
 }
 
@@ -260,6 +331,7 @@ void WriteEstimate(const EstimateResult& result, const std::string& out_dir) {
     nlohmann::json belief = ToJson(result.belief);
     belief["source"] = result.source;
     belief["frames"] = result.frames.size();
+    if (!result.episode_status.empty()) belief["episode_status"] = result.episode_status;
     if (!result.evaluation.is_null()) belief["evaluation"] = result.evaluation;
     WriteTextFile(staging / "belief.json", belief.dump(2) + "\n");
     ReportInput report;

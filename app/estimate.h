@@ -38,9 +38,13 @@ struct EstimateResult {
   std::string source;  ///< The log or scenario file.
   std::vector<estimator::FrameEstimate> frames;
   estimator::Belief belief;  ///< After the last frame.
-  /// For a scenario: {"joint", "type", "type_correct", "axis_error_deg", "point_error_m",
-  /// "q_true", "q_estimated", "q_error", "travel"}; null for a log.
+  /// For a scenario: per movable joint of the object, keyed by its name, {"true_type", "type",
+  /// "type_probability", "type_correct", "axis_error_deg", "point_error_m" (revolute),
+  /// "q_true", "q_estimated", "q_error", "q_error_fraction_of_travel", "travel"}. For a log:
+  /// null, or {"log_error"} when the log was damaged.
   nlohmann::json evaluation;
+  /// For a scenario: how its episode ended ("ok", "infeasible", "failed").
+  std::string episode_status;
 };
 
 

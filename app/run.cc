@@ -10,6 +10,7 @@
 #include "app/csv.h"
 #include "app/png_io.h"
 #include "app/report.h"
+#include "app/scenario_episode.h"
 #include "robot/recording_backend.h"
 #include "world/urdf_import.h"
 
@@ -128,77 +129,41 @@ nlohmann::json MakeSummary(const Scenario& scenario, const RunOutcome& outcome) 
 
 namespace {
 
-/// Executes the scenario's robot action on the simulated robot; the series joins what the robot
-/// measured (arm, end effector, wrist sensor) with the object's ground truth.
-///
-/// Everything the robot's consumers saw goes into `log` through a RecordingBackend, as a lab
-/// recording of the same interaction would hold it: the arm state and the wrist wrench at every
-/// set point (the rate at which the executor reads them and timeseries.csv records them;
-/// command_period, 50 Hz by default), the RGB-D frames at outputs.frame_rate and the hand
-/// commands as they change.
-void RunRobotAction(const Scenario& scenario, RunOutcome* outcome,
-                    const world::ProgressCallback& progress, sensors::InteractionLog* log) {
-  const RobotAction& task = *scenario.robot_action;
-  world::SimulationResult& result = outcome->result;
-  robot::SimBackend backend(scenario.object, task.robot, scenario.simulation);
-  robot::RecordingBackend recorder(backend, "ipsim run: scenario " + scenario.name + ", seed " +
-                                                std::to_string(scenario.seed) + ", simulated");
-  const robot::ArmKinematics kinematics = ScenarioArmKinematics(task);
-  const world::HandCommand plan = PlanScriptedAction(scenario);
-  std::vector<std::vector<double>> object_rows;
-  double next_progress = 1.0;
-  const double frame_period =
-      scenario.outputs.frame_rate > 0.0 ? 1.0 / scenario.outputs.frame_rate : 0.0;
-  double next_frame = 0.0;
-  const robot::ExecutionResult execution = robot::ExecuteAction(
-      recorder, kinematics, task.robot.X_WA, task.robot.X_FH, plan, task.execution, [&](double t) {
-        std::vector<double> row;
-        backend.SampleObject(&row);
-        const common::Pose X_WH = backend.HandPose();
-        row.insert(row.end(), {X_WH.p.x(), X_WH.p.y(), X_WH.p.z()});
-        object_rows.push_back(std::move(row));
-        if (frame_period > 0.0 && t >= next_frame - 1e-9) {
-          recorder.GetRgbdFrame();  // Recorded; the frames are written from the log.
-          next_frame += frame_period;
-        }
-        if (progress && t >= next_progress) {
-          progress(t);
-          next_progress = std::floor(t) + 1.0;
-        }
-      });
-  outcome->action_status = execution.status;
-  outcome->action_message = execution.message;
-  result.series = execution.series;
-  std::vector<std::string> columns = backend.ObjectColumns();
-  columns.insert(columns.end(), {"hand_x", "hand_y", "hand_z"});
-  result.series.columns.insert(result.series.columns.end(), columns.begin(), columns.end());
-  for (size_t r = 0; r < result.series.rows.size() && r < object_rows.size(); ++r)
-    result.series.rows[r].insert(result.series.rows[r].end(), object_rows[r].begin(),
-                                 object_rows[r].end());
-  result.joints = backend.ObjectOutcomes();
-  for (const world::JointOutcome& joint : result.joints)
-    result.events += joint.breakaways + joint.rests;
-  result.end_time = backend.Now();
-  result.steps = backend.steps();
-  result.realizations = backend.realizations();
-  if (execution.status == robot::ExecutionResult::Status::kFailed) {
-    result.status = world::SimulationStatus::kDiverged;
-    result.message = execution.message;
-  }
-  *log = recorder.TakeLog();
-}
+/// Takes the backend's RGB-D frame (which the recorder then holds).
+class FrameGrabber : public robot::EpisodeObserver {
+ public:
+  void OnStep(double, robot::Backend& backend) override { backend.GetRgbdFrame(); }
+};
 
 }  // namespace
 
 RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
                        const world::ProgressCallback& progress) {
   RunOutcome outcome;
+  // Everything the robot's consumers saw goes into the log through a RecordingBackend, as a lab
+  // recording of the same interaction would hold it: the arm state and the wrist wrench at every
+  // set point of a robot action (command_period, 50 Hz by default), the RGB-D frames at
+  // outputs.frame_rate and the hand commands as they change.
+  ScenarioEpisode episode(scenario);
+  robot::RecordingBackend recorder(episode.backend(), "ipsim run: scenario " + scenario.name +
+                                                          ", seed " +
+                                                          std::to_string(scenario.seed) +
+                                                          ", simulated");
+  FrameGrabber grabber;
+  robot::EveryPeriod frames_at_rate(
+      scenario.outputs.frame_rate > 0.0 ? 1.0 / scenario.outputs.frame_rate : 0.0, grabber);
+  std::vector<robot::EpisodeObserver*> observers;
+  if (scenario.outputs.frame_rate > 0.0 && scenario.camera) observers.push_back(&frames_at_rate);
+  const robot::EpisodeResult result = episode.Run(recorder, observers, progress);
+  outcome.result = episode.Result(result);
+  if (scenario.robot_action) {
+    outcome.action_status = result.status;
+    outcome.action_message = result.message;
+  }
+  // A log holds what a robot's sensors gave: a run without a robot action and without a camera
+  // recorded nothing worth replaying.
   std::optional<sensors::InteractionLog> log;
-  if (scenario.robot_action)
-    RunRobotAction(scenario, &outcome, progress, &log.emplace());
-  else
-    outcome.result =
-        world::Simulate(scenario.object, scenario.interactions, scenario.simulation, progress);
+  if (scenario.robot_action || scenario.camera) log = recorder.TakeLog();
   outcome.summary = MakeSummary(scenario, outcome);
   const std::vector<common::RgbdFrame> no_frames;
   const std::vector<common::RgbdFrame>& frames = log ? log->rgbd_frames : no_frames;

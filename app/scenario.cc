@@ -218,6 +218,8 @@ class ScenarioReader {
     if (root.Has("interaction"))
       for (const Cursor& item : root.Child("interaction").Items())
         scenario.interactions.push_back(ReadInteraction(item, scenario.object));
+    if (world_cursor.Has("camera"))
+      scenario.camera = ReadCamera(world_cursor.Child("camera"), scenario.seed);
     if (world_cursor.Has("robot") != root.Has("action"))
       (root.Has("action") ? root.Child("action") : world_cursor.Child("robot"))
           .Fail("a robot action needs both world.robot and action");
@@ -229,8 +231,7 @@ class ScenarioReader {
       if (robot_action.robot.ft_sensor)
         robot_action.robot.ft_sensor->seed =
             common::StreamSeed(scenario.seed, common::RandomStream::kForceTorque);
-      if (world_cursor.Has("camera"))
-        robot_action.robot.camera = ReadCamera(world_cursor.Child("camera"), scenario.seed);
+      robot_action.robot.camera = scenario.camera;
       ReadAction(root.Child("action"), scenario.object, &robot_action);
       robot_action.execution.ik.seed =
           common::StreamSeed(scenario.seed, common::RandomStream::kInverseKinematics);
@@ -242,12 +243,9 @@ class ScenarioReader {
       scenario.simulation.integrator.accuracy = 1e-3;
       scenario.simulation.integrator.max_step = 0.002;
     }
-    if (world_cursor.Has("camera") && !root.Has("action"))
-      world_cursor.Child("camera").Fail("a camera is simulated only with a robot action for now");
     if (root.Has("simulation")) ReadSimulation(root.Child("simulation"), &scenario.simulation);
     if (root.Has("outputs")) ReadOutputs(root.Child("outputs"), &scenario);
-    if (scenario.outputs.frame_rate > 0.0 &&
-        !(scenario.robot_action && scenario.robot_action->robot.camera))
+    if (scenario.outputs.frame_rate > 0.0 && !scenario.camera)
       root.Child("outputs").Child("frame_rate").Fail("needs world.camera");
     scenario.golden.dir = (base_dir_ / ".." / "golden" / scenario.name).lexically_normal();
     if (root.Has("golden")) ReadGolden(root.Child("golden"), &scenario.golden);
@@ -901,8 +899,8 @@ std::string ToResolvedYaml(const Scenario& scenario) {
   out << YAML::Key << "object" << YAML::Value;
   EmitObject(out, scenario.object);
   if (scenario.robot_action) EmitRobot(out, scenario.robot_action->robot);
-  if (scenario.robot_action && scenario.robot_action->robot.camera) {
-    const robot::SimCamera& camera = *scenario.robot_action->robot.camera;
+  if (scenario.camera) {
+    const robot::SimCamera& camera = *scenario.camera;
     out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "pose" << YAML::Value;
     EmitPose(out, camera.X_WC);

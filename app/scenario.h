@@ -57,6 +57,9 @@ struct Scenario {
   world::ArticulatedObject object;
   std::vector<world::Interaction> interactions;
   std::optional<RobotAction> robot_action;  ///< world.robot and action, when given.
+  /// world.camera: it watches the robot's action, or the scripted interactions (a person's
+  /// demonstration); a robot action's SimRobotDescription carries the same camera.
+  std::optional<robot::SimCamera> camera;
   world::SimulationSettings simulation;
   OutputSettings outputs;
   GoldenSettings golden;

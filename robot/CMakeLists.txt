@@ -2,6 +2,7 @@
 add_library(ipsim_robot
   action.cc
   action_executor.cc
+  episode.cc
   wam_kinematics.cc
   replay_backend.cc
   self_filter.cc
@@ -15,6 +16,7 @@ target_link_libraries(ipsim_robot PUBLIC ipsim_world ipsim_sensors ipsim_flags)
 add_library(ipsim_robot_sim
   joint_impedance_controller.cc
   sim_backend.cc
+  demonstration_backend.cc
 )
 target_include_directories(ipsim_robot_sim PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_robot_sim PUBLIC ipsim_robot ipsim_world ipsim_sensors ipsim_flags

@@ -80,26 +80,8 @@ world::HandCommand PlanAction(const Action& action, const common::JointModel& be
 
 common::JointModel GroundTruthJointModel(const world::ArticulatedObject& object, int joint_index) {
   const world::Joint& joint = object.joints.at(joint_index);
-  // The joint frame in the world at the initial configuration: walk from the root.
-  common::Pose X_WP = object.X_WR;
-  std::vector<int> chain;
-  for (std::string link = joint.parent; link != object.links[object.RootLink()].name;) {
-    int parent_joint = -1;
-    for (size_t j = 0; j < object.joints.size(); ++j)
-      if (object.joints[j].child == link) parent_joint = static_cast<int>(j);
-    if (parent_joint < 0) throw std::invalid_argument("joint's parent is not in the tree");
-    chain.insert(chain.begin(), parent_joint);
-    link = object.joints[parent_joint].parent;
-  }
-  for (int j : chain) {
-    const world::Joint& up = object.joints[j];
-    common::Pose X_JC;
-    if (up.type == common::JointType::kPrismatic) X_JC.p = up.axis_J * up.q0;
-    if (up.type == common::JointType::kRevolute)
-      X_JC.R = Eigen::AngleAxisd(up.q0, up.axis_J).toRotationMatrix();
-    X_WP = X_WP * up.X_PJ * X_JC;
-  }
-  const common::Pose X_WJ = X_WP * joint.X_PJ;
+  // The joint frame in the world at the initial configuration.
+  const common::Pose X_WJ = world::JointFrameInWorld(object, world::LinkPosesAtRest(object), joint_index);
   common::JointModel belief;
   belief.type = joint.type;
   belief.axis_W = X_WJ.R * joint.axis_J;

@@ -55,7 +55,7 @@ std::vector<std::uint8_t> RobotSelfFilter::Mask(const Eigen::VectorXd& q, const 
   std::vector<double> q_joints(s.arm.joints.size(), 0.0);
   for (size_t k = 0; k < s.movable.size(); ++k)
     q_joints[s.movable[k]] = q[static_cast<Eigen::Index>(k)];
-  const std::vector<common::Pose> X_WL = sensors::LinkPosesAt(s.arm, q_joints);
+  const std::vector<common::Pose> X_WL = world::LinkPoses(s.arm, q_joints);
   std::vector<common::Pose> X_WM = s.arm_scene.MeshPoses(X_WL);
   X_WM.push_back(X_WL[s.flange] * s.X_FH * s.X_HBox);
   const common::RgbdFrame robot = s.renderer->Render(s.X_WC, X_WM);

@@ -6,7 +6,7 @@
 
 #include <Simbody.h>
 
-#include "sensors/rgbd_renderer.h"
+#include "sensors/simulated_camera.h"
 #include "sensors/scene_meshes.h"
 #include "world/simbody_conversions.h"
 #include "world/simbody_hand.h"
@@ -113,15 +113,13 @@ struct SimBackend::Impl {
 
   const SimTK::State& Now() const { return integrator->getState(); }
 
-  // The camera: a renderer over the object's, the arm's and the hand's meshes.
-  std::unique_ptr<sensors::RgbdRenderer> renderer;
-  std::unique_ptr<sensors::StructuredLightDepthNoise> depth_noise;
+  // The camera over the object's, the arm's and the hand's meshes (mutable: rendering a frame
+  // changes nothing in the simulated world).
+  mutable std::unique_ptr<sensors::SimulatedCamera> camera;
   sensors::ObjectRenderScene object_scene;
   sensors::ObjectRenderScene arm_scene;
-  std::vector<common::Pose> X_BM_hand;             // Hand meshes in their bodies.
+  std::vector<common::Pose> X_BM_hand;            // Hand meshes in their bodies.
   std::vector<SimTK::MobilizedBody> hand_bodies;  // The body of each hand mesh.
-  sensors::RoomScene room;                        // Static: drawn last, at fixed poses.
-  mutable std::uint64_t frames_rendered = 0;
 
   // The wrist sensor's model, if any, and its latest readings: a tare averages the last
   // kTareReadings, taken at rest, not everything since the previous tare (which would include
@@ -147,9 +145,7 @@ struct SimBackend::Impl {
   }
 
   void SetUpCamera(const world::ArticulatedObject& scene_object) {
-    const SimCamera& camera = *robot.camera;
-    renderer = std::make_unique<sensors::RgbdRenderer>(camera.intrinsics);
-    depth_noise = std::make_unique<sensors::StructuredLightDepthNoise>(camera.noise);
+    const SimCamera& description = *robot.camera;
     object_scene = sensors::MakeObjectRenderScene(scene_object);
     sensors::Appearance metal;
     metal.texture = sensors::RenderMesh::kNone;
@@ -176,11 +172,9 @@ struct SimBackend::Impl {
           R_BS, Eigen::Vector3d(0.0, (thumb ? -1.0 : 1.0) * h.segment_length / 2.0, 0.0)});
       hand_bodies.push_back(hand->segments()[i]);
     }
-    if (camera.room) {
-      room = sensors::MakeRoomScene(*camera.room);
-      meshes.insert(meshes.end(), room.meshes.begin(), room.meshes.end());
-    }
-    renderer->SetScene(meshes);
+    camera = std::make_unique<sensors::SimulatedCamera>(
+        common::CameraCalibration{description.intrinsics, description.X_WC}, std::move(meshes),
+        description.noise, description.room);
   }
 
   std::vector<common::Pose> LinkPoses(const world::SimbodyObject& body,
@@ -336,7 +330,7 @@ void SimBackend::TareWristSensor() {
 
 std::optional<common::RgbdFrame> SimBackend::GetRgbdFrame() const {
   const Impl& s = *impl_;
-  if (!s.renderer) return std::nullopt;
+  if (!s.camera) return std::nullopt;
   std::vector<common::Pose> X_WM =
       s.object_scene.MeshPoses(s.LinkPoses(*s.object, s.object->object()));
   const std::vector<common::Pose> arm_poses =
@@ -344,17 +338,7 @@ std::optional<common::RgbdFrame> SimBackend::GetRgbdFrame() const {
   X_WM.insert(X_WM.end(), arm_poses.begin(), arm_poses.end());
   for (size_t i = 0; i < s.hand_bodies.size(); ++i)
     X_WM.push_back(world::ToPose(s.hand_bodies[i].getBodyTransform(s.Now())) * s.X_BM_hand[i]);
-  X_WM.insert(X_WM.end(), s.room.X_WM.begin(), s.room.X_WM.end());
-  common::RgbdFrame image = s.renderer->Render(s.robot.camera->X_WC, X_WM);
-  image.depth_m = s.depth_noise->Apply(std::move(image.depth_m), s.robot.camera->intrinsics,
-                                       s.frames_rendered++);
-  common::RgbdFrame frame;
-  frame.time = Now();
-  frame.width = image.width;
-  frame.height = image.height;
-  frame.rgb = std::move(image.rgb);
-  frame.depth_m = std::move(image.depth_m);
-  return frame;
+  return s.camera->Render(Now(), X_WM);
 }
 
 std::optional<common::CameraCalibration> SimBackend::GetCameraCalibration() const {

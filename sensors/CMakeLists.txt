@@ -15,6 +15,7 @@ add_library(ipsim_sensors
   joint_encoders.cc
   interaction_log.cc
   room.cc
+  simulated_camera.cc
 )
 target_include_directories(ipsim_sensors PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_sensors PUBLIC ipsim_world ipsim_flags PRIVATE PkgConfig::OSMESA)

@@ -41,19 +41,6 @@ RenderMesh CylinderMesh(double radius, double length, int sides = 24,
 std::vector<LinkRenderMesh> MeshesOfLink(const world::Link& link, const Appearance& appearance = {},
                                          int cylinder_sides = 24);
 
-/// The world pose X_WL of every link of `object` (in link order) with joint j at configuration
-/// q[j] (metres or radians; rigid joints ignore theirs): the root at X_WR and each child link
-/// frame at X_WP X_PJ X_JL(q). Throws std::invalid_argument if q has not one entry per joint, a
-/// joint names a missing link or a link is not reachable from the root.
-std::vector<common::Pose> LinkPosesAt(const world::ArticulatedObject& object,
-                                     const std::vector<double>& q);
-
-/// The world pose X_WL of every link of `object` (in link order) with every joint at q = 0: the
-/// root at X_WR and each child link frame at its joint frame J (X_WC = X_WP X_PJ). Throws
-/// std::invalid_argument if a joint names a missing link or a link is not reachable from the
-/// root.
-std::vector<common::Pose> LinkPosesAtZero(const world::ArticulatedObject& object);
-
 /// All render meshes of an articulated object, with what is needed to place them from link poses.
 struct ObjectRenderScene {
   std::vector<RenderMesh> meshes;

@@ -99,7 +99,7 @@ class RenderedCabinet {
   /// Frame k (at k / 30 s) with configuration q(t) per joint, depth noise as constructed.
   common::RgbdFrame RenderFrame(int k, const std::function<std::vector<double>(double)>& q) {
     const sensors::StructuredLightDepthNoise noise(noise_options_);
-    std::vector<common::Pose> X_WM = scene_.MeshPoses(sensors::LinkPosesAt(object_, q(k / 30.0)));
+    std::vector<common::Pose> X_WM = scene_.MeshPoses(world::LinkPoses(object_, q(k / 30.0)));
     X_WM.insert(X_WM.end(), room_.X_WM.begin(), room_.X_WM.end());
     common::RgbdFrame image = renderer_.Render(X_WC_, X_WM);
     image.depth_m = noise.Apply(std::move(image.depth_m), renderer_.intrinsics(), k);
@@ -418,8 +418,11 @@ TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
 }
 
 // The live robot scenarios: the robot opens the mechanism, the estimator watches its camera.
-void ExpectAccurate(const nlohmann::json& evaluation, double max_point_error) {
-  SCOPED_TRACE(evaluation.dump(2));
+void ExpectAccurate(const nlohmann::json& evaluations, double max_point_error) {
+  SCOPED_TRACE(evaluations.dump(2));
+  // The shipped estimate scenarios have one movable joint: their evaluation has one entry.
+  ASSERT_EQ(evaluations.size(), 1u);
+  const nlohmann::json& evaluation = evaluations.begin().value();
   EXPECT_TRUE(evaluation.at("type_correct").get<bool>());
   EXPECT_GE(evaluation.at("type_probability").get<double>(), 0.95);
   EXPECT_LE(evaluation.at("axis_error_deg").get<double>(), 2.0);

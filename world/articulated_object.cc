@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include "world/mesh_io.h"
 
@@ -241,6 +242,58 @@ Inertial InertialFromShapes(double mass, const std::vector<Shape>& shapes) {
   inertial.p_LoLcm_L = com;
   inertial.I_Lcm_L = (I + I.transpose()) / 2.0;
   return inertial;
+}
+
+std::vector<common::Pose> LinkPoses(const ArticulatedObject& object,
+                                     const std::vector<double>& q) {
+  if (q.size() != object.joints.size())
+    throw std::invalid_argument("object '" + object.name + "' has " +
+                                std::to_string(object.joints.size()) + " joints, got " +
+                                std::to_string(q.size()) + " configurations");
+  const size_t n = object.links.size();
+  std::vector<common::Pose> X_WL(n);
+  std::vector<bool> placed(n, false);
+  const int root = object.RootLink();
+  if (root < 0) throw std::invalid_argument("object '" + object.name + "' has no root link");
+  X_WL[root] = object.X_WR;
+  placed[root] = true;
+  // Joints may be declared in any order: sweep until no joint places a new link (a tree of n
+  // links needs at most n - 1 sweeps).
+  for (bool progress = true; progress;) {
+    progress = false;
+    for (size_t j = 0; j < object.joints.size(); ++j) {
+      const Joint& joint = object.joints[j];
+      const int parent = object.FindLink(joint.parent), child = object.FindLink(joint.child);
+      if (parent < 0 || child < 0)
+        throw std::invalid_argument("joint '" + joint.name + "' names a missing link");
+      if (placed[parent] && !placed[child]) {
+        common::Pose X_JL;  // The joint's motion: the child frame in the joint frame.
+        if (joint.type == common::JointType::kPrismatic) X_JL.p = q[j] * joint.axis_J;
+        if (joint.type == common::JointType::kRevolute)
+          X_JL.R = Eigen::AngleAxisd(q[j], joint.axis_J.normalized()).toRotationMatrix();
+        X_WL[child] = X_WL[parent] * joint.X_PJ * X_JL;
+        placed[child] = true;
+        progress = true;
+      }
+    }
+  }
+  for (size_t i = 0; i < n; ++i)
+    if (!placed[i])
+      throw std::invalid_argument("link '" + object.links[i].name +
+                                  "' is not connected to the root");
+  return X_WL;
+}
+
+std::vector<common::Pose> LinkPosesAtRest(const ArticulatedObject& object) {
+  std::vector<double> q0;
+  for (const Joint& joint : object.joints) q0.push_back(joint.q0);
+  return LinkPoses(object, q0);
+}
+
+common::Pose JointFrameInWorld(const ArticulatedObject& object, const std::vector<common::Pose>& X_WL,
+                               int joint_index) {
+  const Joint& joint = object.joints.at(joint_index);
+  return X_WL.at(object.FindLink(joint.parent)) * joint.X_PJ;
 }
 
 }  // namespace ipsim::world

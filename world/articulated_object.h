@@ -111,4 +111,19 @@ std::string Validate(const ArticulatedObject& object);
 /// cylinders exactly, meshes by their bounding box), for links whose inertia is not given.
 Inertial InertialFromShapes(double mass, const std::vector<Shape>& shapes);
 
+/// The world pose X_WL of every link of `object` (in link order) at the joint configurations
+/// q[j] (metres or radians; rigid joints ignore theirs): the root at X_WR and each child link
+/// frame at X_WP X_PJ X_JL(q). The one walk of the link tree, for rendering, planning and
+/// evaluation. Throws std::invalid_argument if q has not one entry per joint, a joint names a
+/// missing link or a link is not reachable from the root.
+std::vector<common::Pose> LinkPoses(const ArticulatedObject& object, const std::vector<double>& q);
+
+/// LinkPoses() with every joint at its initial configuration q0.
+std::vector<common::Pose> LinkPosesAtRest(const ArticulatedObject& object);
+
+/// X_WJ, the frame of joint `joint_index` in the world, given the link poses X_WL of LinkPoses():
+/// the joint's axis in W is X_WJ.R axis_J, and a revolute joint's axis passes through X_WJ.p.
+common::Pose JointFrameInWorld(const ArticulatedObject& object,
+                               const std::vector<common::Pose>& X_WL, int joint_index);
+
 }  // namespace ipsim::world

@@ -42,6 +42,9 @@ SimbodyObject::SimbodyObject(SimTK::MultibodySystem& system, SimTK::SimbodyMatte
       const SimTK::Body::Rigid body = ToBody(object_.links[child].inertial);
       SimTK::MobilizedBody& parent_body = link_bodies_[parent];
       switch (joint.type) {
+        case common::JointType::kDisconnected:
+          throw std::invalid_argument("joint '" + joint.name +
+                                      "': an object's joint cannot be disconnected");
         case common::JointType::kRigid:
           link_bodies_[child] = SimTK::MobilizedBody::Weld(parent_body, ToTransform(joint.X_PJ),
                                                            body, SimTK::Transform());

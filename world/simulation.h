@@ -4,6 +4,7 @@
 /// Simulating an articulated object under scripted interactions: the testbed's spine.
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -94,5 +95,43 @@ SimulationResult Simulate(const ArticulatedObject& object,
                           const std::vector<Interaction>& interactions,
                           const SimulationSettings& settings,
                           const ProgressCallback& progress = nullptr);
+
+/// An articulated object under scripted interactions, advanced step by step: the world of a
+/// demonstration that a camera watches frame by frame. Simulate() runs the same world to its end
+/// in one call; a ScriptedSimulation advanced to the same report times gives the same bits.
+class ScriptedSimulation {
+ public:
+  /// Assembles the world at rest (each joint at q0). Throws std::invalid_argument as Simulate()
+  /// does.
+  ScriptedSimulation(const ArticulatedObject& object, const std::vector<Interaction>& interactions,
+                     const SimulationSettings& settings);
+  ~ScriptedSimulation();
+  ScriptedSimulation(const ScriptedSimulation&) = delete;
+  ScriptedSimulation& operator=(const ScriptedSimulation&) = delete;
+
+  /// The simulated time, seconds.
+  double Now() const;
+
+  /// Integrates to `time` (>= Now()). Returns "" or, once the simulation has diverged, why (it
+  /// then stays where it stopped and every later call returns the same message).
+  std::string AdvanceTo(double time);
+
+  /// The columns of SampleRow(), as in SimulationResult::series.
+  std::vector<std::string> Columns() const;
+
+  /// The state now as one row of Columns(); also updates the joints' outcomes.
+  std::vector<double> SampleRow();
+
+  /// The world pose X_WL of every link of the object now (in link order).
+  std::vector<common::Pose> LinkPosesNow() const;
+
+  /// What happened so far: status, message, end time, steps, realizations, events and joint
+  /// outcomes from the rows sampled (the series is left empty: the caller samples it).
+  SimulationResult Outcome() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace ipsim::world

@@ -1,6 +1,7 @@
 #include "world/stepping.h"
 
 #include <cmath>
+#include <optional>
 
 namespace ipsim::world {
 namespace {
@@ -65,51 +66,66 @@ std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& 
   return integrator;
 }
 
+CheckedStepper::CheckedStepper(const SimTK::MultibodySystem& system, const SimTK::State& initial,
+                               const IntegratorSettings& settings)
+    : system_(system),
+      settings_(settings),
+      integrator_(MakeIntegrator(system, settings)),
+      stepper_(std::make_unique<SimTK::TimeStepper>(system, *integrator_)) {
+  stepper_->initialize(initial);
+}
+
+std::optional<CheckedStepper::Divergence> CheckedStepper::StepTo(double time) {
+  try {
+    stepper_->stepTo(time);
+  } catch (const std::exception& e) {
+    return Divergence{std::string("integrator failure: ") + e.what(), false};
+  }
+  const SimTK::State& now = integrator_->getState();
+  const std::string at = " at t = " + std::to_string(now.getTime()) + " s";
+  if (!AllFinite(now.getY())) return Divergence{"non-finite state" + at, false};
+  // A stick-slip event at the step's end changes the instance stage: realize again first.
+  system_.realize(now, SimTK::Stage::Velocity);
+  if (system_.calcKineticEnergy(now) > kDivergedKineticEnergy)
+    return Divergence{"kinetic energy blew up" + at, true};
+  if (integrator_->getNumStepsTaken() > settings_.max_steps)
+    return Divergence{"step budget of " + std::to_string(settings_.max_steps) + " spent" + at, true};
+  return std::nullopt;
+}
+
 SteppingOutcome StepAndRecord(const SimTK::MultibodySystem& system, const SimTK::State& initial,
                               const SimulationSettings& settings,
                               const std::function<void(const SimTK::State&)>& record,
                               const ProgressCallback& progress) {
   SteppingOutcome outcome;
-  const auto diverged = [&](const std::string& why) {
-    outcome.status = SimulationStatus::kDiverged;
-    outcome.message = why;
-  };
-  std::unique_ptr<SimTK::Integrator> integrator = MakeIntegrator(system, settings.integrator);
-  SimTK::TimeStepper stepper(system, *integrator);
+  std::optional<CheckedStepper> stepper;
   try {
-    stepper.initialize(initial);
-    record(integrator->getState());
-    const long reports =
-        std::lround(std::ceil(settings.duration / settings.report_interval - 1e-9));
-    for (long r = 1; r <= reports; ++r) {
-      const double t = std::min(settings.duration, r * settings.report_interval);
-      stepper.stepTo(t);
-      const SimTK::State& now = integrator->getState();
-      const std::string at = " at t = " + std::to_string(now.getTime()) + " s";
-      if (!AllFinite(now.getY())) {
-        diverged("non-finite state" + at);
-        break;
-      }
-      record(now);
-      if (progress &&
-          (std::floor(now.getTime()) > std::floor(now.getTime() - settings.report_interval) ||
-           r == reports))
-        progress(now.getTime());
-      if (system.calcKineticEnergy(now) > kDivergedKineticEnergy) {
-        diverged("kinetic energy blew up" + at);
-        break;
-      }
-      if (integrator->getNumStepsTaken() > settings.integrator.max_steps) {
-        diverged("step budget of " + std::to_string(settings.integrator.max_steps) + " spent" + at);
-        break;
-      }
-    }
+    stepper.emplace(system, initial, settings.integrator);
   } catch (const std::exception& e) {
-    diverged(std::string("integrator failure: ") + e.what());
+    outcome.status = SimulationStatus::kDiverged;
+    outcome.message = std::string("integrator failure: ") + e.what();
+    outcome.end_time = initial.getTime();
+    return outcome;
   }
-  outcome.end_time = integrator->getTime();
-  outcome.steps = integrator->getNumStepsTaken();
-  outcome.realizations = integrator->getNumRealizations();
+  record(stepper->state());
+  const long reports = std::lround(std::ceil(settings.duration / settings.report_interval - 1e-9));
+  for (long r = 1; r <= reports; ++r) {
+    const double t = std::min(settings.duration, r * settings.report_interval);
+    if (const std::optional<CheckedStepper::Divergence> divergence = stepper->StepTo(t)) {
+      // A finite state is where the run ended, and is recorded as such.
+      if (divergence->state_finite) record(stepper->state());
+      outcome.status = SimulationStatus::kDiverged;
+      outcome.message = divergence->message;
+      break;
+    }
+    record(stepper->state());
+    const double now = stepper->state().getTime();
+    if (progress && (std::floor(now) > std::floor(now - settings.report_interval) || r == reports))
+      progress(now);
+  }
+  outcome.end_time = stepper->state().getTime();
+  outcome.steps = stepper->steps();
+  outcome.realizations = stepper->realizations();
   return outcome;
 }
 

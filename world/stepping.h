@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,37 @@ struct SteppingOutcome {
   double end_time = 0.0;
   long steps = 0;
   long realizations = 0;
+};
+
+/// Integrates `system` step by step with the settings' integrator, watching for divergence: a
+/// non-finite state, a kinetic-energy blow-up, an integrator failure or a spent step budget.
+class CheckedStepper {
+ public:
+  /// Starts at `initial`.
+  CheckedStepper(const SimTK::MultibodySystem& system, const SimTK::State& initial,
+                 const IntegratorSettings& settings);
+
+  /// Why a simulation stopped being trustworthy.
+  struct Divergence {
+    std::string message;        ///< E.g. "kinetic energy blew up at t = 0.31 s".
+    bool state_finite = false;  ///< Whether the state reached may still be recorded.
+  };
+
+  /// Integrates to `time` (>= the current time). Returns the divergence met on the way, if any
+  /// (the stepper then stays where it stopped).
+  std::optional<Divergence> StepTo(double time);
+
+  /// The state reached.
+  const SimTK::State& state() const { return integrator_->getState(); }
+  /// Integrator steps and realizations so far.
+  long steps() const { return integrator_->getNumStepsTaken(); }
+  long realizations() const { return integrator_->getNumRealizations(); }
+
+ private:
+  const SimTK::MultibodySystem& system_;
+  IntegratorSettings settings_;
+  std::unique_ptr<SimTK::Integrator> integrator_;
+  std::unique_ptr<SimTK::TimeStepper> stepper_;
 };
 
 /// Integrates `system` from `initial` to settings.duration, calling `record` at t = 0 and at every
