@@ -6,7 +6,11 @@ find_package(PNG REQUIRED)
 # Output formats of a run directory: CSV, the HTML report and the golden comparison.
 add_library(ipsim_outputs
   csv.cc
+  plot_svg.cc
   report.cc
+  golden_messages.cc
+  golden_series.cc
+  golden_frames.cc
   golden.cc
   png_io.cc
 )
