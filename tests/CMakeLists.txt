@@ -39,7 +39,9 @@ ipsim_add_test_executable(robot_simbody_tests SIMBODY
 ipsim_add_test_executable(sensors_tests
   SOURCES rgbd_renderer_test.cc
   LIBS ipsim_sensors)
-ipsim_add_test_executable(interaction_log_tests SOURCES interaction_log_test.cc LIBS ipsim_robot ipsim_sensors)
+ipsim_add_test_executable(interaction_log_tests
+  SOURCES interaction_log_test.cc interaction_log_layout_test.cc
+  LIBS ipsim_robot ipsim_sensors)
 ipsim_add_test_executable(sensor_models_tests SOURCES sensor_models_test.cc random_test.cc LIBS ipsim_sensors)
 # Levels 1 and 2 of the estimator (features, rigid bodies) on frames rendered by sensors/.
 ipsim_add_test_executable(estimator_tracking_tests

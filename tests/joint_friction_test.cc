@@ -260,3 +260,218 @@ INSTANTIATE_TEST_SUITE_P(
 
 }  // namespace
 }  // namespace ipsim::world
+
+namespace ipsim::world {
+namespace {
+
+// ---- Cases the tests above leave out: load reversals below the stiction, a revolute joint that
+// sticks again, a joint on its stop, and the selector's integrator settings.
+
+/// The first row whose time is at least `t` (samples are every report interval from 0).
+size_t RowAt(const SimulationResult& result, double t) {
+  for (size_t r = 0; r < result.series.rows.size(); ++r) {
+    if (Column(result, r, "t") >= t - 1e-12) return r;
+  }
+  ADD_FAILURE() << "no sample at or after t = " << t;
+  return result.series.rows.size() - 1;
+}
+
+TEST(StickSlipPrismatic, LoadReversedBelowStictionAtRestNeverMovesIt) {
+  // +2 N for 1 s, then -2 N: both between the kinetic (1 N) and the stiction (3 N) force, so the
+  // joint never breaks away and the holding friction follows the load's sign.
+  const auto result = Simulate(Slider(),
+                               {Push("slide", Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
+                                     {0.0, 1.0, 1.0000001}, {2.0, 2.0, -2.0})},
+                               Settings(2.0));
+  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
+  EXPECT_EQ(MaxDrift(result, "q_x"), 0.0);
+  EXPECT_EQ(result.joints[0].breakaways, 0);
+  EXPECT_EQ(result.joints[0].max_abs_qdot, 0.0);
+  EXPECT_NEAR(Column(result, RowAt(result, 0.5), "friction_x"), -2.0, 1e-9);
+  EXPECT_NEAR(Column(result, RowAt(result, 1.5), "friction_x"), 2.0, 1e-9);
+}
+
+TEST(StickSlipPrismatic, ReverseLoadBelowStictionHoldsAfterComingToRest) {
+  // 5 N for 0.5 s: a = (5 - 1) / 2 = 2 m/s^2, v(0.5) = 1 m/s, q(0.5) = 0.25 m. Then -2 N: the
+  // load and the kinetic friction both brake, a = -(2 + 1) / 2 = -1.5 m/s^2, so the drawer stops
+  // at t = 0.5 + 1 / 1.5 s after another 1 / (2 * 1.5) m. At rest the reverse load (2 N) is above
+  // the kinetic force but below the stiction (3 N): it must stay stuck, not slide back.
+  const auto result = Simulate(Slider(),
+                               {Push("slide", Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
+                                     {0.0, 0.5, 0.5000001}, {5.0, 5.0, -2.0})},
+                               Settings(3.0));
+  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
+  const double stop_time = 0.5 + 1.0 / 1.5;
+  const double travel = 0.25 + 1.0 / 3.0;
+  EXPECT_NEAR(result.joints[0].max_q, travel, 0.005 * travel);
+  EXPECT_EQ(result.joints[0].breakaways, 1);
+  EXPECT_EQ(result.joints[0].rests, 1);
+  EXPECT_EQ(result.joints[0].final_qdot, 0.0);
+  const size_t settled = RowAt(result, stop_time + 0.05);
+  const size_t last = result.series.rows.size() - 1;
+  EXPECT_EQ(Column(result, settled, "q_x"), Column(result, last, "q_x"));
+  EXPECT_EQ(Column(result, last, "mode_x"), 0.0);
+  // The friction holds the reverse load exactly.
+  EXPECT_NEAR(Column(result, last, "friction_x"), 2.0, 1e-9);
+  // Just before the stop it still slid forwards against the kinetic friction.
+  EXPECT_EQ(Column(result, RowAt(result, stop_time - 0.05), "friction_x"), -kKinetic);
+}
+
+TEST(StickSlipRevolute, SticksAgainWhenTheLoadDropsBelowStiction) {
+  constexpr double kStictionTorque = 0.5;
+  constexpr double kKineticTorque = 0.2;
+  // 2 N at the 0.4 m lever (0.8 N m) breaks the hinge away at once and accelerates it at
+  // (0.8 - 0.2) / 0.05 = 12 rad/s^2 for 0.05 s: w = 0.6 rad/s, q = 0.015 rad. Then 0.25 N
+  // (0.1 N m, below the stiction): it decelerates at (0.2 - 0.1) / 0.05 = 2 rad/s^2 and stops
+  // 0.3 s later, 0.09 rad further, where 0.1 N m cannot break it away again. The force keeps its
+  // world direction, so the lever shrinks by cos q (under 0.6 % here).
+  const auto result =
+      Simulate(Door(kStictionTorque, kKineticTorque),
+               {Push("leaf", Eigen::Vector3d(kLever, 0, 0), Eigen::Vector3d::UnitY(),
+                     {0.0, 0.05, 0.0500001}, {2.0, 2.0, 0.25})},
+               Settings(1.5));
+  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
+  EXPECT_EQ(result.joints[0].breakaways, 1);
+  EXPECT_EQ(result.joints[0].rests, 1);
+  EXPECT_EQ(result.joints[0].final_qdot, 0.0);
+  EXPECT_NEAR(result.joints[0].final_q, 0.105, 0.01 * 0.105);
+  EXPECT_NEAR(result.joints[0].max_abs_qdot, 0.6, 0.01 * 0.6);
+  const size_t settled = RowAt(result, 0.45);
+  const size_t last = result.series.rows.size() - 1;
+  EXPECT_EQ(Column(result, settled, "q_hinge"), Column(result, last, "q_hinge"));
+  EXPECT_EQ(Column(result, last, "mode_hinge"), 0.0);
+  EXPECT_EQ(Column(result, last, "qdot_hinge"), 0.0);
+  // Held: the friction balances the load's torque about the hinge at the final angle.
+  const double load_torque = 0.25 * kLever * std::cos(result.joints[0].final_q);
+  EXPECT_NEAR(Column(result, last, "friction_hinge"), -load_torque, 1e-9);
+  // While sliding, before the stop, the friction was the kinetic torque.
+  EXPECT_EQ(Column(result, RowAt(result, 0.2), "friction_hinge"), -kKineticTorque);
+}
+
+TEST(JointLimits, AJointDrivenIntoItsStopSettlesWithinTheStopsComplianceAndSticks) {
+  // 5 N pushes the 2 kg slider against its upper stop at 0.1 m (1e4 N/m, Hunt-Crossley 10 s/m).
+  // It hits the stop at v = sqrt(2 * 2 m/s^2 * 0.1 m), bounces, and comes to rest stuck where the
+  // stiction (3 N) holds the difference between the load and the stop's force k d: with
+  // 2 N <= k d <= 8 N, the penetration d lies in [0.2, 0.8] mm.
+  ArticulatedObject object = Slider();
+  constexpr double kStopStiffness = 1e4;
+  object.joints[0].limits = JointLimits{0.0, 0.1, kStopStiffness, 10.0};
+  const auto result = Simulate(
+      object, {Push("slide", Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), {0.0}, {5.0})},
+      Settings(3.0));
+  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
+  const JointOutcome& joint = result.joints[0];
+  EXPECT_GE(joint.final_q, 0.1 + (5.0 - kStiction) / kStopStiffness - 1e-9);
+  EXPECT_LE(joint.final_q, 0.1 + (5.0 + kStiction) / kStopStiffness + 1e-9);
+  EXPECT_EQ(joint.final_qdot, 0.0);
+  EXPECT_GE(joint.rests, 1);
+  EXPECT_EQ(joint.breakaways, joint.rests);  // Starts stuck, breaks away, ends stuck.
+  // No blow-up: the stop only takes energy out. The impact speed bounds every later speed, and
+  // the elastic penetration of that impact, 0.5 k d^2 = (5 - 1) N (0.1 m + d), bounds the
+  // deepest one (d = 9.35 mm).
+  const double impact_speed = std::sqrt(2.0 * 2.0 * 0.1);
+  EXPECT_LE(joint.max_abs_qdot, impact_speed * 1.001);
+  const double elastic_depth = (4.0 + std::sqrt(16.0 + 4.0 * 5000.0 * 0.4)) / (2.0 * 5000.0);
+  EXPECT_LE(joint.max_q, 0.1 + elastic_depth);
+  EXPECT_GE(joint.min_q, 0.0);
+  // Stuck at the end: the friction holds the load minus the stop's force.
+  const size_t last = result.series.rows.size() - 1;
+  EXPECT_EQ(Column(result, last, "mode_x"), 0.0);
+  const double stop_force = kStopStiffness * (joint.final_q - 0.1);
+  EXPECT_NEAR(Column(result, last, "friction_x"), -(5.0 - stop_force), 1e-6);
+  EXPECT_LE(std::abs(Column(result, last, "friction_x")), kStiction);
+}
+
+// The selector simulates sampled models with CPodes at accuracy 1e-2 (world/
+// hand_object_simulation.h, `ipsim bench simulate`): the stick-slip physics must hold there too.
+SimulationSettings SelectorSettings(double duration, double report_interval = 0.01) {
+  SimulationSettings settings = Settings(duration, report_interval);
+  settings.integrator.type = IntegratorType::kCpodes;
+  settings.integrator.accuracy = 1e-2;
+  return settings;
+}
+
+TEST(StickSlipAtSelectorSettings, PrismaticBreaksAwayAtStiction) {
+  for (double sign : {1.0, -1.0}) {
+    SCOPED_TRACE(sign);
+    const auto result = Simulate(Slider(),
+                                 {Push("slide", Eigen::Vector3d::Zero(),
+                                       sign * Eigen::Vector3d::UnitX(), {0.0, 6.0}, {0.0, 6.0})},
+                                 SelectorSettings(4.0));
+    ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
+    ASSERT_TRUE(result.joints[0].breakaway_time.has_value());
+    EXPECT_NEAR(*result.joints[0].breakaway_time, kStiction, 0.02 * kStiction);
+    EXPECT_GT(sign * result.joints[0].final_q, 0.01);
+    // Held exactly before the breakaway.
+    EXPECT_EQ(Column(result, RowAt(result, 2.9), "q_x"), 0.0);
+  }
+}
+
+TEST(StickSlipAtSelectorSettings, PrismaticSlidesWithKineticFriction) {
+  constexpr double kForce = 5.0;
+  const auto result = Simulate(
+      Slider(), {Push("slide", Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), {0.0}, {kForce})},
+      SelectorSettings(1.0, 0.1));
+  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
+  const double expected = (kForce - kKinetic) / 2.0;
+  const double from_velocity = (Column(result, 10, "qdot_x") - Column(result, 5, "qdot_x")) / 0.5;
+  EXPECT_NEAR(from_velocity, expected, 0.01 * expected);
+  const double from_distance = 2.0 * Column(result, 10, "q_x") / (1.0 * 1.0);
+  EXPECT_NEAR(from_distance, expected, 0.01 * expected);
+  EXPECT_EQ(Column(result, 10, "friction_x"), -kKinetic);
+}
+
+TEST(StickSlipAtSelectorSettings, PrismaticComesToRestAndSticksAgain) {
+  // As ComesToRestAndSticksAgain: 5 N for 0.5 s, then nothing. CPodes at 1e-2 does not know of
+  // the load's step at 0.5 s and steps across it, losing about 1 % of the push's impulse
+  // (measured: 0.9426 m/s at t = 0.6 s where the exact answer is 0.95 m/s). The friction's own
+  // physics is checked from the state after the step: a kinetic deceleration of 1 N / 2 kg, a stop
+  // where that deceleration predicts, and sticking there.
+  const auto result = Simulate(Slider(),
+                               {Push("slide", Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
+                                     {0.0, 0.5, 0.5000001}, {5.0, 5.0, 0.0})},
+                               SelectorSettings(4.0));
+  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
+  const size_t after_step = RowAt(result, 0.6);
+  const double v = Column(result, after_step, "qdot_x");
+  EXPECT_NEAR(v, 0.95, 0.02 * 0.95);
+  const double deceleration = (v - Column(result, RowAt(result, 1.4), "qdot_x")) / 0.8;
+  EXPECT_NEAR(deceleration, kKinetic / 2.0, 0.001 * kKinetic / 2.0);
+  const double predicted_stop = Column(result, after_step, "q_x") + v * v / (2.0 * kKinetic / 2.0);
+  EXPECT_NEAR(result.joints[0].final_q, predicted_stop, 0.001 * predicted_stop);
+  EXPECT_EQ(result.joints[0].final_qdot, 0.0);
+  EXPECT_EQ(result.joints[0].breakaways, 1);
+  EXPECT_EQ(result.joints[0].rests, 1);
+  EXPECT_EQ(Column(result, 300, "q_x"), Column(result, 400, "q_x"));
+  EXPECT_EQ(Column(result, 400, "mode_x"), 0.0);
+}
+
+TEST(StickSlipAtSelectorSettings, RevoluteBreaksAwayAtStiction) {
+  constexpr double kStictionTorque = 0.5;
+  const auto result = Simulate(Door(kStictionTorque, 0.2),
+                               {Push("leaf", Eigen::Vector3d(kLever, 0, 0),
+                                     Eigen::Vector3d::UnitY(), {0.0, 10.0}, {0.0, 10.0})},
+                               SelectorSettings(2.0));
+  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
+  ASSERT_TRUE(result.joints[0].breakaway_time.has_value());
+  EXPECT_NEAR(*result.joints[0].breakaway_time * kLever, kStictionTorque, 0.02 * kStictionTorque);
+  EXPECT_GT(result.joints[0].final_q, 0.0);
+}
+
+TEST(StickSlipAtSelectorSettings, RevoluteSlidesWithKineticFriction) {
+  constexpr double kKineticTorque = 0.2;
+  constexpr double kForce = 3.0;
+  const auto result = Simulate(
+      Door(0.5, kKineticTorque),
+      {Push("leaf", Eigen::Vector3d(kLever, 0, 0), Eigen::Vector3d::UnitY(), {0.0}, {kForce})},
+      SelectorSettings(0.02, 0.01));
+  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
+  const double expected = (kForce * kLever - kKineticTorque) / kDoorInertia;
+  const double measured =
+      (Column(result, 2, "qdot_hinge") - Column(result, 1, "qdot_hinge")) / 0.01;
+  EXPECT_NEAR(measured, expected, 0.01 * expected);
+  EXPECT_EQ(Column(result, 2, "friction_hinge"), -kKineticTorque);
+}
+
+}  // namespace
+}  // namespace ipsim::world

@@ -3,11 +3,16 @@
 // Helpers shared by the app-level tests: paths of the source tree, the built ipsim binary, and
 // scratch folders.
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <iterator>
+#include <optional>
 #include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
 
 namespace ipsim::testing {
 
@@ -25,12 +30,65 @@ inline std::filesystem::path ScratchDir(const std::string& name) {
   return dir;
 }
 
-/// The whole content of a file ("" if it cannot be read).
+/// The whole content of a file that must exist. A missing or unreadable file (or a path that is
+/// not a regular file) fails the running test, naming the path, and reads as "": a comparison of
+/// two outputs that were never written must not pass.
 inline std::string ReadFile(const std::filesystem::path& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) {
+    ADD_FAILURE() << path.string() << ": no such file (expected the test's input or output)";
+    return "";
+  }
   std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+  if (!in) {
+    ADD_FAILURE() << path.string() << ": cannot be opened";
+    return "";
+  }
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// Every regular file under `root`, as paths relative to it ("frames/rgb_0000.png"), sorted. A
+/// missing `root` fails the running test and lists nothing.
+inline std::vector<std::string> ListFilesRecursively(const std::filesystem::path& root) {
+  std::vector<std::string> files;
+  std::error_code error;
+  if (!std::filesystem::is_directory(root, error)) {
+    ADD_FAILURE() << root.string() << ": no such directory";
+    return files;
+  }
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
+    if (entry.is_regular_file()) {
+      files.push_back(std::filesystem::relative(entry.path(), root).generic_string());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+/// Compares two directory trees byte for byte: the same set of files (relative paths) and, file
+/// by file in sorted order, the same content. Returns nothing if identical, else a readable line
+/// naming the first difference (a file only one side has, or the first differing file and byte).
+inline std::optional<std::string> FirstTreeDifference(const std::filesystem::path& a,
+                                                      const std::filesystem::path& b) {
+  const std::vector<std::string> files_a = ListFilesRecursively(a);
+  const std::vector<std::string> files_b = ListFilesRecursively(b);
+  std::vector<std::string> only_a, only_b;
+  std::set_difference(files_a.begin(), files_a.end(), files_b.begin(), files_b.end(),
+                      std::back_inserter(only_a));
+  std::set_difference(files_b.begin(), files_b.end(), files_a.begin(), files_a.end(),
+                      std::back_inserter(only_b));
+  if (!only_a.empty()) return only_a.front() + " is in " + a.string() + " only";
+  if (!only_b.empty()) return only_b.front() + " is in " + b.string() + " only";
+  for (const std::string& file : files_a) {
+    const std::string text_a = ReadFile(a / file);
+    const std::string text_b = ReadFile(b / file);
+    if (text_a == text_b) continue;
+    const auto mismatch = std::mismatch(text_a.begin(), text_a.end(), text_b.begin(), text_b.end());
+    return file + " differs first at byte " + std::to_string(mismatch.first - text_a.begin()) +
+           " (" + std::to_string(text_a.size()) + " vs " + std::to_string(text_b.size()) +
+           " bytes)";
+  }
+  return std::nullopt;
 }
 
 /// Writes `text` to `path`.
