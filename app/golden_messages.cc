@@ -19,7 +19,6 @@ std::string FormatShortest(double value) {
   return std::string(buffer, result.ptr);
 }
 
-// Two significant digits: enough to judge how far out of tolerance a value is.
 std::string FormatMagnitude(double value) {
   char buffer[64];
   const std::to_chars_result result =
@@ -32,8 +31,6 @@ std::string Truncate(std::string text) {
   return text;
 }
 
-// How far `actual` is from `golden` in units of the allowed difference: <= 1 passes. NaN matches
-// only NaN; equal infinities match.
 double ToleranceRatio(double actual, double golden, const Tolerance& tol) {
   const bool actual_nan = std::isnan(actual);
   const bool golden_nan = std::isnan(golden);
@@ -50,7 +47,6 @@ bool WithinTolerance(double actual, double golden, const Tolerance& tol) {
   return ToleranceRatio(actual, golden, tol) <= 1.0;
 }
 
-// "0.1234 vs golden 0.12 (|diff| 3.4e-03 > tol 1.2e-07)".
 std::string DescribeNumericMismatch(double actual, double golden, const Tolerance& tol) {
   std::string text = FormatShortest(actual) + " vs golden " + FormatShortest(golden);
   if (!std::isnan(actual) && !std::isnan(golden)) {

@@ -348,7 +348,7 @@ TEST(StickSlipRevolute, SticksAgainWhenTheLoadDropsBelowStiction) {
   EXPECT_EQ(Column(result, RowAt(result, 0.2), "friction_hinge"), -kKineticTorque);
 }
 
-TEST(JointLimits, AJointDrivenIntoItsStopSettlesWithinTheStopsComplianceAndSticks) {
+TEST(JointLimits, APrismaticJointDrivenIntoItsStopSettlesWithinTheStopsComplianceAndSticks) {
   // 5 N pushes the 2 kg slider against its upper stop at 0.1 m (1e4 N/m, Hunt-Crossley 10 s/m).
   // It hits the stop at v = sqrt(2 * 2 m/s^2 * 0.1 m), bounces, and comes to rest stuck where the
   // stiction (3 N) holds the difference between the load and the stop's force k d: with
@@ -380,6 +380,42 @@ TEST(JointLimits, AJointDrivenIntoItsStopSettlesWithinTheStopsComplianceAndStick
   const double stop_force = kStopStiffness * (joint.final_q - 0.1);
   EXPECT_NEAR(Column(result, last, "friction_x"), -(5.0 - stop_force), 1e-6);
   EXPECT_LE(std::abs(Column(result, last, "friction_x")), kStiction);
+}
+
+TEST(JointLimits, ARevoluteJointDrivenIntoItsStopSettlesWithinTheStopsComplianceAndSticks) {
+  // 2 N at the door's 0.4 m lever (0.8 cos q N m, the force keeps its world direction) against
+  // the hinge's stiction of 0.5 N m turns the leaf into its stop at 0.3 rad (100 N m/rad). It must
+  // come to rest there, stuck where the stiction holds the load minus the stop's torque.
+  constexpr double kStictionTorque = 0.5;
+  constexpr double kKineticTorque = 0.2;
+  constexpr double kStopStiffness = 100.0;
+  constexpr double kUpper = 0.3;
+  ArticulatedObject object = Door(kStictionTorque, kKineticTorque);
+  object.joints[0].limits = JointLimits{0.0, kUpper, kStopStiffness, 1.0};
+  const auto result = Simulate(
+      object, {Push("leaf", Eigen::Vector3d(kLever, 0, 0), Eigen::Vector3d::UnitY(), {0.0}, {2.0})},
+      Settings(3.0));
+  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
+  const JointOutcome& joint = result.joints[0];
+  const auto load_torque = [](double q) { return 2.0 * kLever * std::cos(q); };
+  const double stop_torque = kStopStiffness * (joint.final_q - kUpper);
+  EXPECT_GT(joint.final_q, kUpper);
+  EXPECT_LE(std::abs(load_torque(joint.final_q) - stop_torque), kStictionTorque + 1e-9);
+  EXPECT_EQ(joint.final_qdot, 0.0);
+  EXPECT_GE(joint.rests, 1);
+  EXPECT_EQ(joint.breakaways, joint.rests);
+  // No blow-up. The work done up to the stop, 0.8 sin(0.3) - 0.2 * 0.3 = 0.176 J, bounds the
+  // kinetic energy (speed <= 2.66 rad/s) and, with the load's work inside the stop, the elastic
+  // penetration: 50 d^2 = 0.176 + 0.6 d gives d = 0.066 rad.
+  const double work = 2.0 * kLever * std::sin(kUpper) - kKineticTorque * kUpper;
+  EXPECT_LE(joint.max_abs_qdot, std::sqrt(2.0 * work / kDoorInertia) * 1.001);
+  const double elastic_depth = (0.6 + std::sqrt(0.36 + 4.0 * 50.0 * work)) / (2.0 * 50.0);
+  EXPECT_LE(joint.max_q, kUpper + elastic_depth);
+  EXPECT_GE(joint.min_q, 0.0);
+  const size_t last = result.series.rows.size() - 1;
+  EXPECT_EQ(Column(result, last, "mode_hinge"), 0.0);
+  EXPECT_NEAR(Column(result, last, "friction_hinge"), -(load_torque(joint.final_q) - stop_torque),
+              1e-6);
 }
 
 // The selector simulates sampled models with CPodes at accuracy 1e-2 (world/
