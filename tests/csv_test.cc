@@ -1,4 +1,5 @@
 #include "app/csv.h"
+#include "test_support.h"
 
 #include <bit>
 #include <cmath>
@@ -22,7 +23,7 @@ class CsvTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
+    dir_ = ipsim::testing::TempRoot() /
            (std::string("ipsim_csv_test_") + info->test_suite_name() + "_" + info->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);

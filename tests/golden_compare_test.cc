@@ -11,6 +11,7 @@
 
 #include "app/csv.h"
 #include "app/png_io.h"
+#include "test_support.h"
 
 namespace ipsim::app {
 namespace {
@@ -286,7 +287,7 @@ class CompareRunWithGoldenTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() / (std::string("ipsim_golden_test_") + info->name());
+    root_ = ipsim::testing::TempRoot() / (std::string("ipsim_golden_test_") + info->name());
     fs::remove_all(root_);
     run_ = root_ / "run";
     golden_ = root_ / "golden";
@@ -459,7 +460,7 @@ struct FramesFixture {
   FramesFixture() {
     // One folder per test: CTest runs the tests of this file side by side.
     const fs::path root =
-        fs::temp_directory_path() /
+        ipsim::testing::TempRoot() /
         ("ipsim_test_golden_frames_" +
          std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(root);

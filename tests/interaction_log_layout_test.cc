@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "sensors/interaction_log.h"
+#include "test_support.h"
 
 namespace ipsim::sensors {
 namespace {
@@ -206,7 +207,7 @@ RgbdRecord FixtureFrame(DepthEncoding encoding) {
 HandCommandRecord FixtureHandCommand() { return {0.75, 0.875}; }
 
 fs::path FixturePath(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "ipsim_interaction_log_layout_test";
+  const fs::path dir = ipsim::testing::TempRoot() / "ipsim_interaction_log_layout_test";
   fs::create_directories(dir);
   return dir / name;
 }

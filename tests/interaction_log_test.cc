@@ -15,6 +15,7 @@
 
 #include "robot/replay_backend.h"
 #include "sensors/interaction_log.h"
+#include "test_support.h"
 
 namespace ipsim::sensors {
 namespace {
@@ -24,7 +25,7 @@ namespace fs = std::filesystem;
 /// A fresh path under the temporary folder, unique to the running test.
 fs::path TempLog(const std::string& suffix = "") {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::temp_directory_path() / "ipsim_interaction_log_test";
+  const fs::path dir = ipsim::testing::TempRoot() / "ipsim_interaction_log_test";
   fs::create_directories(dir);
   const fs::path path =
       dir / (std::string(info->test_suite_name()) + "." + info->name() + suffix + ".log");
@@ -455,7 +456,7 @@ using sensors::WrenchRecord;
 
 fs::path TempLog() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::temp_directory_path() / "ipsim_interaction_log_test";
+  const fs::path dir = ipsim::testing::TempRoot() / "ipsim_interaction_log_test";
   fs::create_directories(dir);
   return dir / (std::string(info->test_suite_name()) + "." + info->name() + ".log");
 }

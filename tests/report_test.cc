@@ -1,4 +1,5 @@
 #include "app/report.h"
+#include "test_support.h"
 
 #include <cmath>
 #include <filesystem>
@@ -61,7 +62,7 @@ class ReportTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
+    dir_ = ipsim::testing::TempRoot() /
            (std::string("ipsim_report_test_") + info->test_suite_name() + "_" + info->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
@@ -278,7 +279,7 @@ TEST_F(ReportTest, UnwritablePathIsAnError) {
 }
 
 TEST(ReportXyFigure, PlotsAgainstItsOwnAbscissaWithItsLabels) {
-  const fs::path dir = fs::temp_directory_path() / "ipsim_report_xy";
+  const fs::path dir = ipsim::testing::TempRoot() / "ipsim_report_xy";
   fs::create_directories(dir);
   ReportInput input;
   input.title = "estimate";

@@ -22,9 +22,18 @@ inline std::string ScenarioDir() { return std::string(IPSIM_SOURCE_ROOT) + "/sce
 /// The ipsim executable of this build.
 inline std::string IpsimBinary() { return std::string(IPSIM_BINARY_DIR) + "/app/ipsim"; }
 
-/// A fresh, empty folder for one test.
+/// The folder for this build's temporary test files, <build>/test_tmp. Each build tree has its
+/// own: fixed names under /tmp were shared by every checkout on the machine, so that one
+/// checkout's tests removed or overwrote the files of another's running at the same time.
+inline std::filesystem::path TempRoot() {
+  const auto root = std::filesystem::path(IPSIM_BINARY_DIR) / "test_tmp";
+  std::filesystem::create_directories(root);
+  return root;
+}
+
+/// A fresh, empty folder for one test, under TempRoot().
 inline std::filesystem::path ScratchDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("ipsim_test_" + name);
+  const auto dir = TempRoot() / ("ipsim_test_" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

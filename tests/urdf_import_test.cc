@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "test_support.h"
 #include "world/urdf_import.h"
 
 namespace ipsim::world {
@@ -14,7 +15,7 @@ const std::string kScenarios = std::string(IPSIM_SOURCE_ROOT) + "/scenarios";
 
 /// Writes `text` to a fresh file in the test's temporary folder and returns its path.
 std::string WriteTemporary(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / "ipsim_urdf_test";
+  const auto dir = ipsim::testing::TempRoot() / "ipsim_urdf_test";
   std::filesystem::create_directories(dir);
   const auto path = dir / name;
   std::ofstream(path) << text;
