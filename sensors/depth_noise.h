@@ -60,9 +60,17 @@ struct DepthNoiseOptions {
 /// discontinuity with edge_drop_probability, add Gaussian axial noise, quantize in disparity,
 /// drop outside the range. Geometry (normals, discontinuities) is judged on the noise-free input,
 /// which is what decides decodability on the real sensor. Every pixel draws from its own stream
-/// DeriveSeed(DeriveSeed(seed, frame), pixel index), so the result of one pixel does not depend
-/// on which other pixels returned, and a frame is reproducible on its own. A NaN input pixel
-/// (no return) stays NaN and is neither a discontinuity nor a normal sample for its neighbours.
+/// DeriveSeed(DeriveSeed(seed, frame), pixel index), its first draw (Uniform01) deciding the edge
+/// drop and its second (ZigguratNormal) being the Gaussian, so the result of one pixel depends
+/// only on the seed, the frame, its index and its 3 x 3 neighbourhood's depths, and a frame is
+/// reproducible on its own. A NaN or infinite input pixel (no return) becomes NaN and is neither
+/// a discontinuity nor a normal sample for its neighbours.
+///
+/// Cost: a few milliseconds per VGA frame on one core. A pixel so far outside the working range
+/// that no Gaussian draw can bring it back (more than 15 sigma) is dropped without drawing, and
+/// the geometry is only judged for pixels whose noisy depth is in range; both give the results
+/// of the full evaluation, bit for bit. Apply() keeps its working memory per thread, so frames
+/// of one size allocate nothing after the first.
 class StructuredLightDepthNoise {
  public:
   /// Throws std::invalid_argument if an option is out of its domain (negative sigma, baseline or
@@ -73,8 +81,8 @@ class StructuredLightDepthNoise {
   /// camera z axis) taken with `intrinsics` (width, height, fx, fy, cx, cy are used; the
   /// renderer's near/far clip planes are not). Frame `frame_index` selects the random stream.
   /// The image is taken by value and overwritten in place, so a caller that moves its frame in
-  /// allocates nothing per frame (a VGA image is 1.2 MB). The Gaussian draws are
-  /// world::ZigguratNormal. Throws std::invalid_argument if depth_m.size() != width * height.
+  /// allocates nothing per frame (a VGA image is 1.2 MB). Throws std::invalid_argument if
+  /// depth_m.size() != width * height.
   std::vector<float> Apply(std::vector<float> depth_m, const CameraIntrinsics& intrinsics,
                            std::uint64_t frame_index) const;
 

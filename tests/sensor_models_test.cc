@@ -267,6 +267,105 @@ TEST(DepthNoiseTest, IsDeterministicPerSeedAndFrame) {
   EXPECT_GT(differing(frame3, StructuredLightDepthNoise(options).Apply(depth, k, 3)), pixels / 3);
 }
 
+TEST(DepthNoiseTest, APixelDependsOnlyOnItsNeighbourhood) {
+  // Changing depths (a return lost, a step, a far pixel moved) leaves every pixel outside their
+  // 3 x 3 neighbourhoods unchanged, bit for bit: each pixel has its own stream, and its rules
+  // read only its 8-neighbours.
+  const CameraIntrinsics k = Intrinsics(64, 48);
+  const std::vector<float> depth = TiltedPlane(k, 1.5, 0.5);
+  std::vector<float> changed = depth;
+  const std::vector<std::array<int, 2>> changes = {{{3, 5}}, {{40, 20}}, {{63, 47}}, {{10, 0}}};
+  changed[5 * 64 + 3] = kNaN;
+  changed[20 * 64 + 40] += 0.3f;
+  changed[47 * 64 + 63] = 3.4f;
+  changed[0 * 64 + 10] = 0.7f;
+  const StructuredLightDepthNoise noise;
+  const std::vector<float> a = noise.Apply(depth, k, 2);
+  const std::vector<float> b = noise.Apply(changed, k, 2);
+  int compared = 0;
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      bool near_change = false;
+      for (const auto& [cu, cv] : changes) {
+        near_change |= std::abs(u - cu) <= 1 && std::abs(v - cv) <= 1;
+      }
+      if (near_change) continue;
+      ++compared;
+      const size_t i = static_cast<size_t>(v) * k.width + u;
+      EXPECT_EQ(std::memcmp(&a[i], &b[i], sizeof(float)), 0) << u << ", " << v;
+    }
+  }
+  EXPECT_GT(compared, 3000);
+}
+
+TEST(DepthNoiseTest, EachPixelDrawsFromItsOwnDocumentedStream) {
+  // A frontal plane without edges or grazing pixels: every pixel reports
+  // QuantizeDepth(z + sqrt(sigma^2 - step^2 / 12) n), n the second draw (ZigguratNormal) of the
+  // stream DeriveSeed(DeriveSeed(seed, frame), pixel index), whose first draw is the edge one.
+  const CameraIntrinsics k = Intrinsics(37, 29);  // Odd: also the pixels after pairs.
+  const double z = 1.7;
+  DepthNoiseOptions options;
+  options.seed = 123;
+  const StructuredLightDepthNoise noise(options);
+  const std::uint64_t frame = 8;
+  const std::vector<float> out = noise.Apply(Flat(k, z), k, frame);
+  const double sigma = noise.AxialSigma(z);
+  const double step = noise.QuantizationStep(z, k.fx);
+  const double deviation = std::sqrt(sigma * sigma - step * step / 12.0);
+  int returns = 0;
+  for (size_t i = 0; i < out.size(); ++i) {
+    world::SplitMix64 rng(world::DeriveSeed(world::DeriveSeed(options.seed, frame), i));
+    rng.Uniform01();
+    const double z_noisy = z + deviation * world::ZigguratNormal(rng);
+    const double expected = noise.QuantizeDepth(z_noisy, k.fx);
+    ASSERT_TRUE(std::isfinite(out[i])) << i;
+    EXPECT_NEAR(out[i], expected, 1e-6 * z) << i;
+    returns += std::isfinite(out[i]);
+  }
+  EXPECT_EQ(returns, k.width * k.height);
+}
+
+TEST(DepthNoiseTest, DepthsJustOutsideTheRangeReturnWhenTheNoiseBringsThemIn) {
+  // Pixels beyond the range by more than the noise can reach are dropped without drawing; just
+  // beyond it (one sigma past either end) a part still comes back inside, as the model says
+  // (at 3.5 m the quantization step, 39 mm, is twice sigma, so the part is large there).
+  const CameraIntrinsics k = Intrinsics(64, 48);
+  const StructuredLightDepthNoise noise;
+  const double z = 3.5 + noise.AxialSigma(3.5);
+  const int returns = CountReturns(noise.Apply(Flat(k, z), k, 1));
+  EXPECT_GT(returns, 0.05 * k.width * k.height);
+  EXPECT_LT(returns, 0.95 * k.width * k.height);
+  const double near = 0.5 - noise.AxialSigma(0.5);
+  const int near_returns = CountReturns(noise.Apply(Flat(k, near), k, 1));
+  EXPECT_GT(near_returns, 0.05 * k.width * k.height);
+  EXPECT_LT(near_returns, 0.4 * k.width * k.height);
+}
+
+TEST(DepthNoiseTest, InfiniteDepthsAreNoReturnsLikeNan) {
+  const CameraIntrinsics k = Intrinsics(16, 12);
+  std::vector<float> with_nan = Flat(k, 1.2), with_inf = Flat(k, 1.2);
+  for (int i : {0, 17, 18, 100, 191}) {
+    with_nan[i] = kNaN;
+    with_inf[i] = (i % 2 ? -1.0f : 1.0f) * std::numeric_limits<float>::infinity();
+  }
+  const StructuredLightDepthNoise noise;
+  EXPECT_TRUE(SameBits(noise.Apply(with_nan, k, 5), noise.Apply(with_inf, k, 5)));
+}
+
+TEST(ZigguratNormalsAsSecondDrawsTest, MatchesTheScalarCallsBitForBit) {
+  const std::uint64_t seed = 77;
+  const size_t n = 20000;  // About 200 draws leave the ziggurat's fast path.
+  std::vector<std::uint64_t> seeds(n);
+  std::vector<double> normals(n);
+  world::ZigguratNormalsAsSecondDraws(seed, 1000, n, seeds.data(), normals.data());
+  for (size_t k = 0; k < n; ++k) {
+    ASSERT_EQ(seeds[k], world::DeriveSeed(seed, 1000 + k)) << k;
+    world::SplitMix64 rng(seeds[k]);
+    rng.Next();
+    ASSERT_EQ(normals[k], world::ZigguratNormal(rng)) << k;
+  }
+}
+
 // --- Force-torque sensor ---------------------------------------------------------------------
 
 ForceTorqueSensorOptions Noiseless() {

@@ -7,6 +7,8 @@ namespace {
 
 // The Weyl increment of SplitMix64: 2^64 divided by the golden ratio, rounded to odd.
 constexpr std::uint64_t kGoldenGamma = 0x9E3779B97F4A7C15ULL;
+// What DeriveSeed xors into the seed before mixing it.
+constexpr std::uint64_t kDeriveSeedSalt = 0x2545F4914F6CDD1DULL;
 
 }  // namespace
 
@@ -82,12 +84,11 @@ double NormalTail(SplitMix64& rng, double r, bool negative) {
   }
 }
 
-}  // namespace
-
-double ZigguratNormal(SplitMix64& rng) {
+// The rest of a ziggurat draw whose first try, the 64 bits `bits` of one Next(), missed the fast
+// path (about 1% of the draws): the tail or the wedge of that try's layer, and further tries.
+double ZigguratNormalSlowPath(std::uint64_t bits, SplitMix64& rng) {
   const ZigguratTables& z = Ziggurat();
   while (true) {
-    const std::uint64_t bits = rng.Next();
     const double u = 2.0 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1.0;
     const int i = static_cast<int>(bits & (kZigguratLayers - 1));
     if (std::abs(u) < z.ratio[i]) return u * z.x[i];
@@ -97,13 +98,40 @@ double ZigguratNormal(SplitMix64& rng) {
     const double f0 = std::exp(-0.5 * (z.x[i] * z.x[i] - x * x));
     const double f1 = std::exp(-0.5 * (z.x[i + 1] * z.x[i + 1] - x * x));
     if (f1 + rng.Uniform01() * (f0 - f1) < 1.0) return x;
+    bits = rng.Next();
+  }
+}
+
+}  // namespace
+
+double ZigguratNormal(SplitMix64& rng) { return ZigguratNormalSlowPath(rng.Next(), rng); }
+
+void ZigguratNormalsAsSecondDraws(std::uint64_t seed, std::uint64_t first_stream_id, std::size_t n,
+                                  std::uint64_t* stream_seed, double* normal) {
+  const ZigguratTables& z = Ziggurat();
+  // DeriveSeed with its first (per-seed) mix hoisted, and SplitMix64's Next() written out on the
+  // stream's state: the same operations, so the same bits.
+  const std::uint64_t mixed_seed = MixBits(seed ^ kDeriveSeedSalt);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint64_t derived = MixBits(mixed_seed + kGoldenGamma * (first_stream_id + k + 1));
+    stream_seed[k] = derived;
+    const std::uint64_t state = derived + 2 * kGoldenGamma;  // Past the first draw.
+    const std::uint64_t bits = MixBits(state);
+    const double u = 2.0 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1.0;
+    const int i = static_cast<int>(bits & (kZigguratLayers - 1));
+    if (std::abs(u) < z.ratio[i]) {
+      normal[k] = u * z.x[i];
+    } else {
+      SplitMix64 rng(state);
+      normal[k] = ZigguratNormalSlowPath(bits, rng);
+    }
   }
 }
 
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream_id) {
   // Mixing the seed first keeps nearby seeds apart; multiplying the id by an odd constant is a
   // bijection, so for one seed distinct ids reach the final (bijective) mix as distinct values.
-  return MixBits(MixBits(seed ^ 0x2545F4914F6CDD1DULL) + kGoldenGamma * (stream_id + 1));
+  return MixBits(MixBits(seed ^ kDeriveSeedSalt) + kGoldenGamma * (stream_id + 1));
 }
 
 }  // namespace ipsim::world

@@ -6,6 +6,7 @@
 /// (whose distributions differ between implementations), and the derivation of independent
 /// stream seeds from a scenario seed and a stable stream id.
 
+#include <cstddef>
 #include <cstdint>
 
 namespace ipsim::world {
@@ -49,6 +50,16 @@ double StandardNormal(SplitMix64& rng);
 /// the tail beyond 3.44) call exp or log: for per-pixel noise, where StandardNormal's log and
 /// sqrt dominate. The two functions give different values for the same stream.
 double ZigguratNormal(SplitMix64& rng);
+
+/// The seeds of `n` consecutive derived streams and the normal that each gives as its second
+/// draw: for k in [0, n), stream_seed[k] = DeriveSeed(seed, first_stream_id + k), and normal[k]
+/// is, bit for bit, what `SplitMix64 rng(stream_seed[k]); rng.Next(); ZigguratNormal(rng)`
+/// returns. For per-pixel streams (a row of an image, a stream per pixel) whose first draw only
+/// some pixels need (they take it as SplitMix64(stream_seed[k]).Uniform01()), where a call or
+/// three per stream would cost more than the draws: DeriveSeed's mixing of `seed` is done once
+/// and the ziggurat's fast path runs inline.
+void ZigguratNormalsAsSecondDraws(std::uint64_t seed, std::uint64_t first_stream_id, std::size_t n,
+                                  std::uint64_t* stream_seed, double* normal);
 
 /// The seed of the stream `stream_id` of the scenario seed `seed` (a frame index, a sensor id, a
 /// pixel index...). For a fixed `seed`, distinct ids give distinct seeds (the map is a
