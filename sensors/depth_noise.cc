@@ -121,7 +121,7 @@ void ReportNoisyDepths(const NoiseAndQuantization& q, const float* depth, const 
     // branches: the rounding is random, and so is the range test near the ends of the range.
     // (Added as a double, or by a select, the rounding's comparison compiles to a branch.)
     const double disparity = q.steps_per_inverse_depth / z_noisy;
-    const double in_table = (z_noisy > 0.0) & (disparity < q.steps_limit) ? disparity : 0.0;
+    const double in_table = ((z_noisy > 0.0) & (disparity < q.steps_limit)) ? disparity : 0.0;
     const auto whole = static_cast<std::int32_t>(in_table);
     out[u] = q.depth_of_steps[whole + static_cast<std::int32_t>(in_table - whole >= 0.5)];
   }
