@@ -177,12 +177,12 @@ Bytes FixtureFile(std::uint8_t encoding) {
 }
 
 // The records of the fixture as the library's types (what the reader must return).
-WrenchRecord FixtureWrench() {
+common::Wrench FixtureWrench() {
   return {0.25, Eigen::Vector3d(1.5, -2.0, 9.75), Eigen::Vector3d(0.01, -0.0, 1e-300)};
 }
 
-ArmStateRecord FixtureArmState() {
-  ArmStateRecord a;
+common::ArmState FixtureArmState() {
+  common::ArmState a;
   a.time = 0.25;
   a.q = Eigen::Vector2d(0.6, -1.6);
   a.qdot = Eigen::Vector2d(0.125, -0.5);
@@ -190,8 +190,8 @@ ArmStateRecord FixtureArmState() {
   return a;
 }
 
-RgbdRecord FixtureFrame(DepthEncoding encoding) {
-  RgbdRecord f;
+common::RgbdFrame FixtureFrame(DepthEncoding encoding) {
+  common::RgbdFrame f;
   f.time = kFrameTime;
   f.width = kWidth;
   f.height = kHeight;
@@ -300,20 +300,20 @@ TEST_P(LogLayout, ReaderReturnsExactlyTheFixturesValues) {
   EXPECT_EQ(log.header.metadata, kMetadata);
 
   ASSERT_EQ(log.wrenches.size(), 1u);
-  const WrenchRecord wrench = FixtureWrench();
+  const common::Wrench wrench = FixtureWrench();
   EXPECT_EQ(Bits(log.wrenches[0].time), Bits(wrench.time));
   ExpectBitEqual(log.wrenches[0].force_S, wrench.force_S);
   ExpectBitEqual(log.wrenches[0].torque_S, wrench.torque_S);  // -0.0 included.
 
   ASSERT_EQ(log.arm_states.size(), 1u);
-  const ArmStateRecord arm = FixtureArmState();
+  const common::ArmState arm = FixtureArmState();
   EXPECT_EQ(Bits(log.arm_states[0].time), Bits(arm.time));
   ExpectBitEqual(log.arm_states[0].q, arm.q);
   ExpectBitEqual(log.arm_states[0].qdot, arm.qdot);
   ExpectBitEqual(log.arm_states[0].torque, arm.torque);
 
   ASSERT_EQ(log.rgbd_frames.size(), 1u);
-  const RgbdRecord& frame = log.rgbd_frames[0];
+  const common::RgbdFrame& frame = log.rgbd_frames[0];
   EXPECT_EQ(Bits(frame.time), Bits(kFrameTime));
   EXPECT_EQ(frame.width, kWidth);
   EXPECT_EQ(frame.height, kHeight);

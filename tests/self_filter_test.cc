@@ -59,10 +59,10 @@ std::vector<std::uint8_t> TrueRobotSilhouette(const Fixture& f, const Eigen::Vec
   SimRobotDescription robot = f.task.robot;
   robot.q0 = q;
   robot.camera->noise.enabled = false;
-  const RgbdFrame with_robot =
+  const common::RgbdFrame with_robot =
       *SimBackend(f.scenario.object, robot, f.scenario.simulation).GetRgbdFrame();
   robot.X_WA.p.z() -= 100.0;
-  const RgbdFrame without_robot =
+  const common::RgbdFrame without_robot =
       *SimBackend(f.scenario.object, robot, f.scenario.simulation).GetRgbdFrame();
   std::vector<std::uint8_t> silhouette(with_robot.depth_m.size(), 0);
   for (size_t i = 0; i < silhouette.size(); ++i) {
@@ -108,7 +108,7 @@ TEST(RobotSelfFilter, MaskCoversTheArmsTrueSilhouetteAndLittleElse) {
     // The filter sees what the estimator sees: the frame with its depth noise.
     SimRobotDescription robot = f.task.robot;
     robot.q0 = q;
-    const RgbdFrame frame =
+    const common::RgbdFrame frame =
         *SimBackend(f.scenario.object, robot, f.scenario.simulation).GetRgbdFrame();
     const std::vector<std::uint8_t> mask = filter.Mask(q, frame);
     ASSERT_EQ(mask.size(), truth.size());
