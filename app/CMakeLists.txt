@@ -16,6 +16,8 @@ target_link_libraries(ipsim_outputs PUBLIC nlohmann_json::nlohmann_json ipsim_fl
 # Scenario files, runs, golden updates and benchmarks: everything the command line does.
 add_library(ipsim_app
   scenario.cc
+  yaml_archive.cc
+  schema_docs.cc
   run.cc
   bench.cc
   estimate.cc
@@ -23,7 +25,7 @@ add_library(ipsim_app
 )
 target_include_directories(ipsim_app PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_app PUBLIC ipsim_world ipsim_robot ipsim_robot_sim ipsim_sensors ipsim_outputs
-                                ipsim_estimator PRIVATE yaml-cpp)
+                                ipsim_estimator yaml-cpp)
 target_compile_definitions(ipsim_app PRIVATE IPSIM_SOURCE_ROOT="${IPSIM_SOURCE_ROOT}")
 
 add_executable(ipsim main.cc)

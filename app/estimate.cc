@@ -180,7 +180,7 @@ EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOpti
   const world::HandCommand plan = PlanScriptedAction(scenario);
   const robot::CameraCalibration camera = RequireCamera(backend, scenario.source_file);
   estimator::ArticulationEstimator estimator(ToPinhole(camera.intrinsics), camera.X_WC,
-                                             options.estimator);
+                                             scenario.estimator);
   // The robot's own pixels are masked from its measured joint angles, as on the real robot.
   const std::unique_ptr<robot::RobotSelfFilter> self_filter =
       options.self_filter

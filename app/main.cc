@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -15,6 +17,7 @@
 #include "app/estimate_joint.h"
 #include "app/run.h"
 #include "app/scenario.h"
+#include "app/schema_docs.h"
 #include "sensors/interaction_log.h"
 #include "sensors/render_benchmark.h"
 
@@ -37,6 +40,20 @@ std::vector<std::string> ShippedScenarios() {
       files.push_back(entry.path().string());
   std::sort(files.begin(), files.end());
   return files;
+}
+
+/// `ipsim schema-docs [--write FILE]`.
+int SchemaDocsCommand(const std::string& file) {
+  if (file.empty()) {
+    std::cout << SchemaDocsMarkdown();
+    return kExitOk;
+  }
+  std::stringstream text;
+  text << std::ifstream(file).rdbuf();
+  const std::string updated = WithSchemaDocs(text.str());
+  std::ofstream(file) << updated;
+  std::cout << "wrote the schema tables into " << file << "\n";
+  return kExitOk;
 }
 
 int Run(const std::string& scenario_file, const std::string& out_dir, bool progress) {
@@ -288,6 +305,12 @@ int main(int argc, char** argv) {
                              "Position noise per coordinate in m (default: from the track)");
   estimate_joint->add_option("--period", joint_options.period, "Seconds between samples");
 
+  std::string schema_docs_file;
+  CLI::App* schema_docs = app.add_subcommand(
+      "schema-docs", "Print the scenario key tables generated from the schema (Markdown)");
+  schema_docs->add_option("--write", schema_docs_file,
+                          "Replace the generated part of this file (docs/scenario-format.md)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run)
@@ -300,6 +323,7 @@ int main(int argc, char** argv) {
     if (*bench_estimate) return BenchEstimateCommand(json, estimate_frames);
     if (*estimate)
       return EstimateCommand(estimate_input, estimate_out, estimate_rate, estimate_robot);
+    if (*schema_docs) return SchemaDocsCommand(schema_docs_file);
     if (*estimate_joint) {
       if (estimate_joint->count("--sigma")) joint_options.position_sigma = joint_sigma;
       return RunEstimateJoint(joint_track, joint_options, std::cout, std::cerr);

@@ -11,6 +11,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "app/yaml_archive.h"
 #include "world/urdf_import.h"
 
 namespace ipsim::app {
@@ -36,151 +37,8 @@ std::string Num(double value) {
   return out.str();
 }
 
-/// A node of the scenario document with the key path that leads to it, so that every error can
-/// name file:line:column and the key.
-class Cursor {
- public:
-  Cursor(YAML::Node node, std::string path, const std::string* file)
-      : node_(std::move(node)), path_(std::move(path)), file_(file) {}
-
-  const std::string& path() const { return path_; }
-  const YAML::Node& node() const { return node_; }
-
-  [[noreturn]] void Fail(const std::string& message) const {
-    const YAML::Mark mark = node_.Mark();
-    throw ScenarioError(*file_, mark.line + 1, mark.column + 1, path_, message);
-  }
-
-  /// Requires a mapping whose keys are all in `allowed`; an unknown key is an error at the key.
-  void ExpectMap(const std::set<std::string>& allowed) const {
-    if (!node_.IsMap()) Fail("expected a mapping");
-    for (const auto& entry : node_) {
-      const std::string key = entry.first.as<std::string>();
-      if (allowed.count(key) == 0) {
-        std::string known;
-        for (const std::string& name : allowed) known += (known.empty() ? "" : ", ") + name;
-        const YAML::Mark mark = entry.first.Mark();
-        throw ScenarioError(*file_, mark.line + 1, mark.column + 1, Join(key),
-                            "unknown key (known: " + known + ")");
-      }
-    }
-  }
-
-  bool Has(const std::string& key) const { return node_.IsMap() && node_[key]; }
-
-  Cursor Child(const std::string& key) const {
-    if (!Has(key)) Fail("missing required key '" + key + "'");
-    return Cursor(node_[key], Join(key), file_);
-  }
-
-  std::vector<Cursor> Items() const {
-    if (!node_.IsSequence()) Fail("expected a sequence");
-    std::vector<Cursor> items;
-    for (size_t i = 0; i < node_.size(); ++i)
-      items.emplace_back(node_[i], path_ + "[" + std::to_string(i) + "]", file_);
-    return items;
-  }
-
-  std::vector<std::pair<std::string, Cursor>> Entries() const {
-    if (!node_.IsMap()) Fail("expected a mapping");
-    std::vector<std::pair<std::string, Cursor>> entries;
-    for (const auto& entry : node_) {
-      const std::string key = entry.first.as<std::string>();
-      entries.emplace_back(key, Cursor(entry.second, Join(key), file_));
-    }
-    return entries;
-  }
-
-  double Double() const {
-    if (!node_.IsScalar()) Fail("expected a number");
-    double value = 0.0;
-    if (!YAML::convert<double>::decode(node_, value) || !std::isfinite(value))
-      Fail("expected a finite number, got '" + node_.Scalar() + "'");
-    return value;
-  }
-
-  std::int64_t Integer() const {
-    if (!node_.IsScalar()) Fail("expected an integer");
-    std::int64_t value = 0;
-    if (!YAML::convert<std::int64_t>::decode(node_, value))
-      Fail("expected an integer, got '" + node_.Scalar() + "'");
-    return value;
-  }
-
-  std::string String() const {
-    if (!node_.IsScalar()) Fail("expected a string");
-    return node_.Scalar();
-  }
-
-  bool Bool() const {
-    bool value = false;
-    if (!node_.IsScalar() || !YAML::convert<bool>::decode(node_, value))
-      Fail("expected true or false");
-    return value;
-  }
-
-  std::vector<double> Doubles() const {
-    std::vector<double> values;
-    for (const Cursor& item : Items()) values.push_back(item.Double());
-    return values;
-  }
-
-  Eigen::Vector3d Vec3() const {
-    const std::vector<double> values = Doubles();
-    if (values.size() != 3) Fail("expected 3 numbers, got " + std::to_string(values.size()));
-    return {values[0], values[1], values[2]};
-  }
-
-  double Positive() const {
-    const double value = Double();
-    if (!(value > 0.0)) Fail("must be positive (" + Num(value) + ")");
-    return value;
-  }
-
-  double NonNegative() const {
-    const double value = Double();
-    if (value < 0.0) Fail("must not be negative (" + Num(value) + ")");
-    return value;
-  }
-
- private:
-  std::string Join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  YAML::Node node_;
-  std::string path_;
-  const std::string* file_;
-};
-
 double DoubleOr(const Cursor& map, const std::string& key, double fallback) {
   return map.Has(key) ? map.Child(key).Double() : fallback;
-}
-
-/// `{xyz: [m], rpy: [rad]}` or `{xyz, rpy_deg: [deg]}`.
-/// `{xyz: [m], rpy: [rad]}`, `{xyz, rpy_deg: [deg]}` or `{xyz, rotation: [[3], [3], [3]]}` (a
-/// rotation matrix, rows; resolved scenarios use it where roll-pitch-yaw would not give back the
-/// same bits).
-Pose ReadPose(const Cursor& cursor) {
-  cursor.ExpectMap({"xyz", "rpy", "rpy_deg", "rotation"});
-  if (cursor.Has("rpy") + cursor.Has("rpy_deg") + cursor.Has("rotation") > 1)
-    cursor.Fail("give one of rpy, rpy_deg or rotation");
-  const Eigen::Vector3d xyz =
-      cursor.Has("xyz") ? cursor.Child("xyz").Vec3() : Eigen::Vector3d::Zero();
-  if (cursor.Has("rotation")) {
-    const Cursor rotation = cursor.Child("rotation");
-    const std::vector<Cursor> rows = rotation.Items();
-    if (rows.size() != 3) rotation.Fail("expected 3 rows of 3 numbers");
-    Pose X;
-    X.p = xyz;
-    for (int r = 0; r < 3; ++r) X.R.row(r) = rows[r].Vec3().transpose();
-    if ((X.R.transpose() * X.R - Eigen::Matrix3d::Identity()).norm() > 1e-9 ||
-        X.R.determinant() < 0.0)
-      rotation.Fail("not a rotation matrix (orthonormal, determinant +1)");
-    return X;
-  }
-  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
-  if (cursor.Has("rpy")) rpy = cursor.Child("rpy").Vec3();
-  if (cursor.Has("rpy_deg")) rpy = cursor.Child("rpy_deg").Vec3() * (M_PI / 180.0);
-  return Pose::FromXyzRpy(xyz, rpy);
 }
 
 Eigen::Vector3d ReadUnitVector(const Cursor& cursor) {
@@ -198,21 +56,15 @@ class ScenarioReader {
     const Cursor root(root_node, "", &file_);
     if (!root_node.IsMap()) root.Fail("a scenario must be a mapping");
     root.ExpectMap({"name", "description", "seed", "world", "interaction", "action", "simulation",
-                    "outputs", "golden"});
+                    "estimator", "outputs", "golden"});
     Scenario scenario;
     scenario.name = root.Child("name").String();
     if (scenario.name.empty() || scenario.name.find_first_of("/\\ \t") != std::string::npos)
       root.Child("name").Fail("must be a non-empty name without spaces or slashes");
     if (root.Has("description")) scenario.description = root.Child("description").String();
-    if (root.Has("seed")) {
-      const std::int64_t seed = root.Child("seed").Integer();
-      if (seed < 0) root.Child("seed").Fail("must not be negative");
-      scenario.seed = static_cast<std::uint64_t>(seed);
-    }
+    if (root.Has("seed")) scenario.seed = root.Child("seed").Unsigned();
     const Cursor world_cursor = root.Child("world");
     world_cursor.ExpectMap({"gravity", "object", "robot", "camera"});
-    if (world_cursor.Has("gravity"))
-      scenario.simulation.gravity_W = world_cursor.Child("gravity").Vec3();
     scenario.object = ReadObject(world_cursor.Child("object"));
     if (root.Has("interaction"))
       for (const Cursor& item : root.Child("interaction").Items())
@@ -226,8 +78,12 @@ class ScenarioReader {
       RobotAction robot_action;
       robot_action.robot = ReadRobot(world_cursor.Child("robot"));
       if (robot_action.robot.ft_sensor) robot_action.robot.ft_sensor->seed = scenario.seed;
-      if (world_cursor.Has("camera"))
-        robot_action.robot.camera = ReadCamera(world_cursor.Child("camera"), scenario.seed);
+      if (world_cursor.Has("camera")) {
+        robot::SimCamera camera;
+        ReadConfig(world_cursor.Child("camera"), base_dir_, &camera);
+        camera.noise.seed = scenario.seed;
+        robot_action.robot.camera = camera;
+      }
       ReadAction(root.Child("action"), scenario.object, &robot_action);
       scenario.robot_action = robot_action;
       // The whole robot restarts the integrator at every 2 ms control tick (the held torques
@@ -239,13 +95,34 @@ class ScenarioReader {
     }
     if (world_cursor.Has("camera") && !root.Has("action"))
       world_cursor.Child("camera").Fail("a camera is simulated only with a robot action for now");
-    if (root.Has("simulation")) ReadSimulation(root.Child("simulation"), &scenario.simulation);
-    if (root.Has("outputs")) ReadOutputs(root.Child("outputs"), &scenario);
+    if (root.Has("simulation"))
+      ReadConfig(root.Child("simulation"), base_dir_, &scenario.simulation);
+    // The old places of simulation.gravity and simulation.report_interval, still read so that
+    // older scenario files load; resolved scenarios write the new ones.
+    if (world_cursor.Has("gravity")) {
+      const Cursor gravity = world_cursor.Child("gravity");
+      if (root.Has("simulation") && root.Child("simulation").Has("gravity"))
+        gravity.Fail("give gravity once, as simulation.gravity");
+      scenario.simulation.gravity_W = gravity.Vec3();
+    }
+    if (root.Has("outputs")) {
+      const Cursor outputs = root.Child("outputs");
+      YamlReadArchive archive(outputs, base_dir_);
+      archive.Allow({"interval"});
+      scenario.outputs.Serialize(&archive);
+      archive.Finish();
+      if (outputs.Has("interval")) {
+        if (root.Has("simulation") && root.Child("simulation").Has("report_interval"))
+          outputs.Child("interval").Fail("give the interval once, as simulation.report_interval");
+        scenario.simulation.report_interval = outputs.Child("interval").Positive();
+      }
+    }
     if (scenario.outputs.frame_rate > 0.0 &&
         !(scenario.robot_action && scenario.robot_action->robot.camera))
       root.Child("outputs").Child("frame_rate").Fail("needs world.camera");
+    if (root.Has("estimator")) ReadConfig(root.Child("estimator"), base_dir_, &scenario.estimator);
     scenario.golden.dir = (base_dir_ / ".." / "golden" / scenario.name).lexically_normal();
-    if (root.Has("golden")) ReadGolden(root.Child("golden"), &scenario.golden);
+    if (root.Has("golden")) ReadConfig(root.Child("golden"), base_dir_, &scenario.golden);
     return scenario;
   }
 
@@ -339,9 +216,14 @@ class ScenarioReader {
   }
 
   world::Shape ReadShape(const Cursor& cursor) const {
-    cursor.ExpectMap({"box", "cylinder", "mesh", "origin"});
+    cursor.ExpectMap({"box", "cylinder", "mesh", "origin", "appearance"});
     world::Shape shape;
     if (cursor.Has("origin")) shape.X_LG = ReadPose(cursor.Child("origin"));
+    if (cursor.Has("appearance")) {
+      world::ShapeAppearance appearance;
+      ReadConfig(cursor.Child("appearance"), base_dir_, &appearance);
+      shape.appearance = appearance;
+    }
     const int kinds = cursor.Has("box") + cursor.Has("cylinder") + cursor.Has("mesh");
     if (kinds != 1) cursor.Fail("a shape is exactly one of box, cylinder or mesh");
     if (cursor.Has("box")) {
@@ -487,87 +369,38 @@ class ScenarioReader {
     type.Fail("unknown interaction type '" + type.String() + "' (force, spring)");
   }
 
-  static void ReadSimulation(const Cursor& cursor, world::SimulationSettings* settings) {
-    cursor.ExpectMap({"duration", "integrator"});
-    if (cursor.Has("duration")) settings->duration = cursor.Child("duration").Positive();
-    if (!cursor.Has("integrator")) return;
-    const Cursor integrator = cursor.Child("integrator");
-    integrator.ExpectMap({"type", "accuracy", "max_step", "max_steps"});
-    world::IntegratorSettings& out = settings->integrator;
-    if (integrator.Has("type")) {
-      const Cursor type = integrator.Child("type");
-      if (!world::ParseIntegratorType(type.String(), &out.type))
-        type.Fail("unknown integrator '" + type.String() +
-                  "' (cpodes, rk-merson, rk3, rk-feldberg, semi-explicit-euler2, verlet)");
-    }
-    if (integrator.Has("accuracy")) {
-      out.accuracy = integrator.Child("accuracy").Positive();
-      if (out.accuracy >= 1.0) integrator.Child("accuracy").Fail("must be below 1");
-    }
-    if (integrator.Has("max_step")) out.max_step = integrator.Child("max_step").Positive();
-    if (integrator.Has("max_steps")) {
-      out.max_steps = integrator.Child("max_steps").Integer();
-      if (out.max_steps <= 0) integrator.Child("max_steps").Fail("must be positive");
-    }
-  }
-
   robot::SimRobotDescription ReadRobot(const Cursor& cursor) const {
-    cursor.ExpectMap({"arm_urdf", "flange_link", "base_pose", "q0", "hand_mount", "hand",
-                      "pressure_time_constant", "ft_sensor_model", "encoder_model"});
     robot::SimRobotDescription robot;
-    robot.arm_urdf = ExistingFile(cursor.Child("arm_urdf"));
-    if (cursor.Has("flange_link")) robot.flange_link = cursor.Child("flange_link").String();
-    if (cursor.Has("base_pose")) robot.X_WA = ReadPose(cursor.Child("base_pose"));
-    const std::vector<double> q0 = cursor.Child("q0").Doubles();
-    robot.q0 = Eigen::Map<const Eigen::VectorXd>(q0.data(), static_cast<Eigen::Index>(q0.size()));
+    ReadConfig(cursor, base_dir_, &robot);
+    const Cursor arm_urdf = cursor.Child("arm_urdf");
+    if (!fs::is_regular_file(robot.arm_urdf))
+      arm_urdf.Fail("file '" + robot.arm_urdf + "' does not exist");
     try {
       const world::ArticulatedObject arm = world::ReadUrdf(robot.arm_urdf);
       if (arm.FindLink(robot.flange_link) < 0)
         cursor.Child("flange_link").Fail("no link '" + robot.flange_link + "' in the arm");
-      if (arm.MovableJoints().size() != q0.size())
-        cursor.Child("q0").Fail("needs " + std::to_string(arm.MovableJoints().size()) +
-                                " joint angles");
+      const size_t joints = arm.MovableJoints().size();
+      if (static_cast<size_t>(robot.q0.size()) != joints)
+        cursor.Child("q0").Fail("needs " + std::to_string(joints) + " joint angles");
+      if (robot.encoders && robot.encoders->counts_per_revolution.size() != joints) {
+        const Cursor encoders = cursor.Child("encoders");
+        (encoders.Has("counts_per_revolution") ? encoders.Child("counts_per_revolution") : encoders)
+            .Fail("needs " + std::to_string(joints) + " resolutions, one per arm joint");
+      }
     } catch (const ScenarioError&) {
       throw;
     } catch (const std::exception& e) {
-      cursor.Child("arm_urdf").Fail(e.what());
-    }
-    if (cursor.Has("hand_mount")) robot.X_FH = ReadPose(cursor.Child("hand_mount"));
-    if (cursor.Has("hand")) {
-      const Cursor hand = cursor.Child("hand");
-      hand.ExpectMap({"fingers", "segments", "segment_length", "full_pressure_torque",
-                      "joint_stiffness", "contact_friction"});
-      world::SoftHandDescription& out = robot.hand;
-      if (hand.Has("fingers")) out.fingers = static_cast<int>(hand.Child("fingers").Integer());
-      if (hand.Has("segments")) out.segments = static_cast<int>(hand.Child("segments").Integer());
-      if (hand.Has("segment_length")) out.segment_length = hand.Child("segment_length").Positive();
-      if (hand.Has("full_pressure_torque"))
-        out.full_pressure_torque = hand.Child("full_pressure_torque").NonNegative();
-      if (hand.Has("joint_stiffness"))
-        out.joint_stiffness = hand.Child("joint_stiffness").Positive();
-      if (hand.Has("contact_friction"))
-        out.contact_friction = hand.Child("contact_friction").NonNegative();
-      if (std::string error = world::Validate(out); !error.empty()) hand.Fail(error);
-    }
-    if (cursor.Has("pressure_time_constant"))
-      robot.pressure_time_constant = cursor.Child("pressure_time_constant").NonNegative();
-    if (cursor.Has("ft_sensor_model") && cursor.Child("ft_sensor_model").Bool())
-      robot.ft_sensor = sensors::ForceTorqueSensorOptions{};
-    if (cursor.Has("encoder_model") && cursor.Child("encoder_model").Bool()) {
-      // The WAM's resolutions are per joint: another arm needs its own, which the scenario
-      // format does not take yet.
-      if (robot.q0.size() !=
-          static_cast<Eigen::Index>(sensors::WamJointCountsPerRevolution().size()))
-        cursor.Child("encoder_model").Fail("the encoder model knows the 7-joint WAM only");
-      robot.encoders = sensors::JointEncoderOptions{};
+      arm_urdf.Fail(e.what());
     }
     return robot;
   }
 
-  static void ReadAction(const Cursor& cursor, const world::ArticulatedObject& object,
-                         RobotAction* out) {
-    cursor.ExpectMap(
-        {"joint", "observed_range", "grasp", "timing", "transfer_time", "command_period"});
+  void ReadAction(const Cursor& cursor, const world::ArticulatedObject& object,
+                  RobotAction* out) const {
+    YamlReadArchive archive(cursor, base_dir_);
+    archive.Allow({"joint", "observed_range", "grasp"});
+    out->Serialize(&archive);
+    archive.Finish();
     const Cursor joint = cursor.Child("joint");
     out->joint_index = object.FindJoint(joint.String());
     if (out->joint_index < 0 || object.joints[out->joint_index].type == world::JointType::kRigid)
@@ -597,66 +430,6 @@ class ScenarioReader {
     } else {
       grasp.Child("type").Fail("unknown grasp type '" + type + "' (hook, frame)");
     }
-    if (cursor.Has("timing")) {
-      const Cursor timing = cursor.Child("timing");
-      timing.ExpectMap({"pre_grasp_distance", "reach", "close", "move", "hold", "pressure"});
-      robot::ActionTiming& t = out->timing;
-      if (timing.Has("pre_grasp_distance"))
-        t.pre_grasp_distance = timing.Child("pre_grasp_distance").NonNegative();
-      if (timing.Has("reach")) t.reach = timing.Child("reach").NonNegative();
-      if (timing.Has("close")) t.close = timing.Child("close").Positive();
-      if (timing.Has("move")) t.move = timing.Child("move").Positive();
-      if (timing.Has("hold")) t.hold = timing.Child("hold").NonNegative();
-      if (timing.Has("pressure")) {
-        t.pressure = timing.Child("pressure").NonNegative();
-        if (t.pressure > 1.0) timing.Child("pressure").Fail("must lie in [0, 1]");
-      }
-    }
-    if (cursor.Has("transfer_time"))
-      out->execution.transfer_time = cursor.Child("transfer_time").Positive();
-    if (cursor.Has("command_period"))
-      out->execution.command_period = cursor.Child("command_period").Positive();
-  }
-
-  static robot::SimCamera ReadCamera(const Cursor& cursor, std::uint64_t seed) {
-    cursor.ExpectMap({"pose", "intrinsics", "noise", "room"});
-    robot::SimCamera camera;
-    camera.X_WC = ReadPose(cursor.Child("pose"));
-    if (cursor.Has("intrinsics")) {
-      const Cursor intrinsics = cursor.Child("intrinsics");
-      intrinsics.ExpectMap({"width", "height", "fx", "fy", "cx", "cy"});
-      sensors::CameraIntrinsics& k = camera.intrinsics;
-      if (intrinsics.Has("width")) k.width = static_cast<int>(intrinsics.Child("width").Integer());
-      if (intrinsics.Has("height"))
-        k.height = static_cast<int>(intrinsics.Child("height").Integer());
-      if (k.width <= 0 || k.height <= 0 || k.width > 8192 || k.height > 8192)
-        intrinsics.Fail("width and height must lie in [1, 8192]");
-      if (intrinsics.Has("fx")) k.fx = intrinsics.Child("fx").Positive();
-      if (intrinsics.Has("fy")) k.fy = intrinsics.Child("fy").Positive();
-      if (intrinsics.Has("cx")) k.cx = intrinsics.Child("cx").Double();
-      if (intrinsics.Has("cy")) k.cy = intrinsics.Child("cy").Double();
-    }
-    camera.noise.enabled = cursor.Has("noise") ? cursor.Child("noise").Bool() : true;
-    camera.noise.seed = seed;
-    if (cursor.Has("room") && !cursor.Child("room").Bool()) camera.room.reset();
-    return camera;
-  }
-
-  static void ReadOutputs(const Cursor& cursor, Scenario* scenario) {
-    cursor.ExpectMap({"interval", "timeseries", "report", "frame_rate"});
-    if (cursor.Has("frame_rate"))
-      scenario->outputs.frame_rate = cursor.Child("frame_rate").NonNegative();
-    if (cursor.Has("interval"))
-      scenario->simulation.report_interval = cursor.Child("interval").Positive();
-    if (cursor.Has("timeseries")) scenario->outputs.timeseries = cursor.Child("timeseries").Bool();
-    if (cursor.Has("report")) scenario->outputs.report = cursor.Child("report").Bool();
-  }
-
-  void ReadGolden(const Cursor& cursor, GoldenSettings* golden) const {
-    cursor.ExpectMap({"dir", "atol", "rtol"});
-    if (cursor.Has("dir")) golden->dir = Resolve(cursor.Child("dir"));
-    if (cursor.Has("atol")) golden->tolerance.atol = cursor.Child("atol").NonNegative();
-    if (cursor.Has("rtol")) golden->tolerance.rtol = cursor.Child("rtol").NonNegative();
   }
 
   std::string file_;
@@ -665,30 +438,10 @@ class ScenarioReader {
 
 // ---- Writing the resolved scenario --------------------------------------------------------
 
-void EmitVec3(YAML::Emitter& out, const Eigen::Vector3d& v) {
-  out << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z() << YAML::EndSeq;
-}
-
-void EmitPose(YAML::Emitter& out, const Pose& X) {
-  out << YAML::Flow << YAML::BeginMap << YAML::Key << "xyz" << YAML::Value;
-  EmitVec3(out, X.p);
-  const Eigen::Vector3d rpy = X.rpy();
-  if (Pose::FromXyzRpy(X.p, rpy).R == X.R) {
-    out << YAML::Key << "rpy" << YAML::Value;
-    EmitVec3(out, rpy);
-  } else {
-    // Roll-pitch-yaw would not give back the same bits: loading must repeat the run exactly.
-    out << YAML::Key << "rotation" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (int r = 0; r < 3; ++r) EmitVec3(out, X.R.row(r).transpose());
-    out << YAML::EndSeq;
-  }
-  out << YAML::EndMap;
-}
+void EmitVec3(YAML::Emitter& out, const Eigen::Vector3d& v) { EmitNumbers(out, v.data(), 3); }
 
 void EmitDoubles(YAML::Emitter& out, const std::vector<double>& values) {
-  out << YAML::Flow << YAML::BeginSeq;
-  for (double value : values) out << value;
-  out << YAML::EndSeq;
+  EmitNumbers(out, values.data(), values.size());
 }
 
 void EmitObject(YAML::Emitter& out, const world::ArticulatedObject& object) {
@@ -728,6 +481,10 @@ void EmitObject(YAML::Emitter& out, const world::ArticulatedObject& object) {
       }
       out << YAML::Key << "origin" << YAML::Value;
       EmitPose(out, shape.X_LG);
+      if (shape.appearance) {
+        out << YAML::Key << "appearance" << YAML::Value << YAML::Flow;
+        EmitConfig(out, *shape.appearance);
+      }
       out << YAML::EndMap;
     }
     out << YAML::EndSeq << YAML::EndMap;
@@ -796,31 +553,6 @@ void EmitInteraction(YAML::Emitter& out, const world::Interaction& interaction) 
   out << YAML::EndMap;
 }
 
-void EmitRobot(YAML::Emitter& out, const robot::SimRobotDescription& robot) {
-  out << YAML::Key << "robot" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "arm_urdf" << YAML::Value << robot.arm_urdf;
-  out << YAML::Key << "flange_link" << YAML::Value << robot.flange_link;
-  out << YAML::Key << "base_pose" << YAML::Value;
-  EmitPose(out, robot.X_WA);
-  out << YAML::Key << "q0" << YAML::Value;
-  EmitDoubles(out, std::vector<double>(robot.q0.data(), robot.q0.data() + robot.q0.size()));
-  out << YAML::Key << "hand_mount" << YAML::Value;
-  EmitPose(out, robot.X_FH);
-  const world::SoftHandDescription& hand = robot.hand;
-  out << YAML::Key << "hand" << YAML::Value << YAML::Flow << YAML::BeginMap;
-  out << YAML::Key << "fingers" << YAML::Value << hand.fingers;
-  out << YAML::Key << "segments" << YAML::Value << hand.segments;
-  out << YAML::Key << "segment_length" << YAML::Value << hand.segment_length;
-  out << YAML::Key << "full_pressure_torque" << YAML::Value << hand.full_pressure_torque;
-  out << YAML::Key << "joint_stiffness" << YAML::Value << hand.joint_stiffness;
-  out << YAML::Key << "contact_friction" << YAML::Value << hand.contact_friction;
-  out << YAML::EndMap;
-  out << YAML::Key << "pressure_time_constant" << YAML::Value << robot.pressure_time_constant;
-  out << YAML::Key << "ft_sensor_model" << YAML::Value << robot.ft_sensor.has_value();
-  out << YAML::Key << "encoder_model" << YAML::Value << robot.encoders.has_value();
-  out << YAML::EndMap;
-}
-
 void EmitAction(YAML::Emitter& out, const RobotAction& action,
                 const world::ArticulatedObject& object) {
   out << YAML::Key << "action" << YAML::Value << YAML::BeginMap;
@@ -836,17 +568,9 @@ void EmitAction(YAML::Emitter& out, const RobotAction& action,
   out << YAML::Key << "approach" << YAML::Value;
   EmitVec3(out, action.action.approach_W);
   out << YAML::EndMap;
-  const robot::ActionTiming& t = action.timing;
-  out << YAML::Key << "timing" << YAML::Value << YAML::Flow << YAML::BeginMap;
-  out << YAML::Key << "pre_grasp_distance" << YAML::Value << t.pre_grasp_distance;
-  out << YAML::Key << "reach" << YAML::Value << t.reach;
-  out << YAML::Key << "close" << YAML::Value << t.close;
-  out << YAML::Key << "move" << YAML::Value << t.move;
-  out << YAML::Key << "hold" << YAML::Value << t.hold;
-  out << YAML::Key << "pressure" << YAML::Value << t.pressure;
-  out << YAML::EndMap;
-  out << YAML::Key << "transfer_time" << YAML::Value << action.execution.transfer_time;
-  out << YAML::Key << "command_period" << YAML::Value << action.execution.command_period;
+  RobotAction copy = action;  // Serialize is non-const; the writer only reads.
+  YamlWriteArchive archive(&out);
+  copy.Serialize(&archive);
   out << YAML::EndMap;
 }
 
@@ -891,25 +615,15 @@ std::string ToResolvedYaml(const Scenario& scenario) {
     out << YAML::Key << "description" << YAML::Value << scenario.description;
   out << YAML::Key << "seed" << YAML::Value << scenario.seed;
   out << YAML::Key << "world" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "gravity" << YAML::Value;
-  EmitVec3(out, scenario.simulation.gravity_W);
   out << YAML::Key << "object" << YAML::Value;
   EmitObject(out, scenario.object);
-  if (scenario.robot_action) EmitRobot(out, scenario.robot_action->robot);
-  if (scenario.robot_action && scenario.robot_action->robot.camera) {
-    const robot::SimCamera& camera = *scenario.robot_action->robot.camera;
-    out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "pose" << YAML::Value;
-    EmitPose(out, camera.X_WC);
-    const sensors::CameraIntrinsics& k = camera.intrinsics;
-    out << YAML::Key << "intrinsics" << YAML::Value << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "width" << YAML::Value << k.width << YAML::Key << "height" << YAML::Value
-        << k.height << YAML::Key << "fx" << YAML::Value << k.fx << YAML::Key << "fy" << YAML::Value
-        << k.fy << YAML::Key << "cx" << YAML::Value << k.cx << YAML::Key << "cy" << YAML::Value
-        << k.cy << YAML::EndMap;
-    out << YAML::Key << "noise" << YAML::Value << camera.noise.enabled;
-    out << YAML::Key << "room" << YAML::Value << camera.room.has_value();
-    out << YAML::EndMap;
+  if (scenario.robot_action) {
+    out << YAML::Key << "robot" << YAML::Value;
+    EmitConfig(out, scenario.robot_action->robot);
+    if (scenario.robot_action->robot.camera) {
+      out << YAML::Key << "camera" << YAML::Value;
+      EmitConfig(out, *scenario.robot_action->robot.camera);
+    }
   }
   out << YAML::EndMap;
   if (scenario.robot_action) EmitAction(out, *scenario.robot_action, scenario.object);
@@ -917,26 +631,14 @@ std::string ToResolvedYaml(const Scenario& scenario) {
   for (const world::Interaction& interaction : scenario.interactions)
     EmitInteraction(out, interaction);
   out << YAML::EndSeq;
-  const world::SimulationSettings& simulation = scenario.simulation;
-  out << YAML::Key << "simulation" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "duration" << YAML::Value << simulation.duration;
-  out << YAML::Key << "integrator" << YAML::Value << YAML::Flow << YAML::BeginMap;
-  out << YAML::Key << "type" << YAML::Value << world::ToString(simulation.integrator.type);
-  out << YAML::Key << "accuracy" << YAML::Value << simulation.integrator.accuracy;
-  out << YAML::Key << "max_step" << YAML::Value << simulation.integrator.max_step;
-  out << YAML::Key << "max_steps" << YAML::Value << simulation.integrator.max_steps;
-  out << YAML::EndMap << YAML::EndMap;
-  out << YAML::Key << "outputs" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "interval" << YAML::Value << simulation.report_interval;
-  out << YAML::Key << "timeseries" << YAML::Value << scenario.outputs.timeseries;
-  out << YAML::Key << "report" << YAML::Value << scenario.outputs.report;
-  out << YAML::Key << "frame_rate" << YAML::Value << scenario.outputs.frame_rate;
-  out << YAML::EndMap;
-  out << YAML::Key << "golden" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "dir" << YAML::Value << scenario.golden.dir;
-  out << YAML::Key << "atol" << YAML::Value << scenario.golden.tolerance.atol;
-  out << YAML::Key << "rtol" << YAML::Value << scenario.golden.tolerance.rtol;
-  out << YAML::EndMap;
+  out << YAML::Key << "simulation" << YAML::Value;
+  EmitConfig(out, scenario.simulation);
+  out << YAML::Key << "estimator" << YAML::Value;
+  EmitConfig(out, scenario.estimator);
+  out << YAML::Key << "outputs" << YAML::Value;
+  EmitConfig(out, scenario.outputs);
+  out << YAML::Key << "golden" << YAML::Value;
+  EmitConfig(out, scenario.golden);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

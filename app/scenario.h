@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "app/golden.h"
+#include "common/name_value.h"
+#include "estimator/estimator.h"
 #include "robot/action.h"
 #include "robot/action_executor.h"
 #include "robot/sim_backend.h"
@@ -24,6 +26,16 @@ namespace ipsim::app {
 struct GoldenSettings {
   std::string dir;  ///< Absolute path of the golden folder.
   Tolerance tolerance;
+
+  /// Declares every field once; the tolerance's fields sit next to `dir`.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(
+        common::Field("dir", &dir)
+            .Path()
+            .Doc("Folder of approved summary.json and timeseries.csv; default ../golden/<name>."));
+    tolerance.Serialize(a);
+  }
 };
 
 /// Which files a run writes besides scenario.resolved.yaml and summary.json.
@@ -33,6 +45,20 @@ struct OutputSettings {
   /// RGB-D frames per second written to frames/ (colour and 16-bit depth PNGs) when the world
   /// has a camera; 0 writes none.
   double frame_rate = 0.0;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("timeseries", &timeseries).Doc("Write timeseries.csv."));
+    a->Visit(Field("report", &report).Doc("Write report.html."));
+    a->Visit(
+        Field("frame_rate", &frame_rate)
+            .Unit("1/s")
+            .NonNegative()
+            .Doc(
+                "RGB-D frames per second written to frames/ (needs world.camera); 0 writes none."));
+  }
 };
 
 /// A scripted robot action: the simulated robot executes it on the object (instead of scripted
@@ -46,6 +72,16 @@ struct RobotAction {
   robot::Action action;
   robot::ActionTiming timing;
   robot::ExecutionOptions execution;
+
+  /// Declares the keys of `action` that have a schema: `timing` and the execution options, whose
+  /// fields sit directly in `action`. `joint`, `observed_range` and `grasp` are read by hand:
+  /// they name the object's joints and the grasp has several forms.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit(
+        common::Field("timing", &timing).Doc("Durations and pressure of the action's phases."));
+    execution.Serialize(a);
+  }
 };
 
 /// A fully resolved scenario: every default filled in, every file read.
@@ -58,6 +94,8 @@ struct Scenario {
   std::vector<world::Interaction> interactions;
   std::optional<RobotAction> robot_action;  ///< world.robot and action, when given.
   world::SimulationSettings simulation;
+  /// The estimator's options (`ipsim estimate` on this scenario).
+  estimator::EstimatorOptions estimator;
   OutputSettings outputs;
   GoldenSettings golden;
 };

@@ -38,11 +38,51 @@ struct EstimatorOptions {
   /// Revolute hypotheses with a larger radius count as prismatic (metres): furniture hinges sit
   /// within about a metre of where they are pulled.
   double max_revolute_radius = 2.0;
+
   /// A body supported by fewer features than this is tracked but not handed to the joint level.
   int min_body_features = 6;
   /// Fewest features, tracked since the same first frame, from whose centroid the motion a body
   /// made before it was segmented is recovered.
   int min_first_pose_features = 4;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("features", &features).Doc("Level 1: feature tracking."));
+    a->Visit(Field("bodies", &bodies).Doc("Level 2: rigid-body tracking."));
+    a->Visit(Field("joints", &joints).Doc("Level 3: joint models per body pair."));
+    a->Visit(Field("feed_back_joint_prediction", &feed_back_joint_prediction)
+                 .Doc("Feed the joint level's prediction back as the bodies' motion model."));
+    a->Visit(Field("prediction_rotation_sigma", &prediction_rotation_sigma)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Rotation standard deviation of that fed-back prediction."));
+    a->Visit(Field("prediction_translation_sigma", &prediction_translation_sigma)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Translation standard deviation of that fed-back prediction."));
+    a->Visit(Field("min_position_sigma", &min_position_sigma)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Floor of the position noise handed to the joint level."));
+    a->Visit(Field("min_rotation_sigma", &min_rotation_sigma)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Floor of the rotation noise handed to the joint level."));
+    a->Visit(Field("max_revolute_radius", &max_revolute_radius)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Revolute hypotheses with a larger radius count as prismatic."));
+    a->Visit(Field("min_body_features", &min_body_features)
+                 .AtLeast(1)
+                 .Doc("Bodies with fewer supporting features are not handed to the joint level."));
+    a->Visit(Field("min_first_pose_features", &min_first_pose_features)
+                 .AtLeast(1)
+                 .Doc("Fewest features from the same first frame that recover a body's motion "
+                      "before it was "
+                      "segmented."));
+  }
 };
 
 /// What the estimator knows after one frame.

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "common/name_value.h"
 #include "estimator/rgbd_view.h"
 
 namespace ipsim::estimator {
@@ -75,6 +76,77 @@ struct FeatureTrackerOptions {
   /// median, metres: a window straddling a depth discontinuity has no single depth.
   double depth_consistency_m = 0.03;
   double depth_min_consistent_fraction = 0.8;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("max_features", &max_features).AtLeast(1).Doc("Most features tracked at once."));
+    a->Visit(Field("redetect_fraction", &redetect_fraction)
+                 .InRange(0.0, 1.0)
+                 .Doc("Re-detection runs when fewer than this fraction of max_features survive."));
+    a->Visit(Field("quality_level", &quality_level)
+                 .Positive()
+                 .Doc("Shi-Tomasi: a corner's eigenvalue relative to the frame's largest."));
+    a->Visit(Field("min_corner_eigenvalue", &min_corner_eigenvalue)
+                 .NonNegative()
+                 .Doc("Shi-Tomasi: smallest absolute eigenvalue (grey levels in [0, 1])."));
+    a->Visit(Field("detect_only_with_depth", &detect_only_with_depth)
+                 .Doc("Detect new corners only where the depth gives them a 3-D position."));
+    a->Visit(Field("bucket_columns", &bucket_columns).AtLeast(1).Doc("Detection buckets across."));
+    a->Visit(Field("bucket_rows", &bucket_rows).AtLeast(1).Doc("Detection buckets down."));
+    a->Visit(Field("bucket_capacity_factor", &bucket_capacity_factor)
+                 .Positive()
+                 .Doc("A bucket holds at most this many times its even share of max_features."));
+    a->Visit(Field("min_distance_px", &min_distance_px)
+                 .Unit("px")
+                 .NonNegative()
+                 .Doc("Smallest distance between two features."));
+    a->Visit(Field("block_size", &block_size)
+                 .Unit("px")
+                 .AtLeast(1)
+                 .Doc("Shi-Tomasi averaging block (odd)."));
+    a->Visit(Field("lk_window_px", &lk_window_px)
+                 .Unit("px")
+                 .AtLeast(3)
+                 .Doc("Lucas-Kanade window edge (odd)."));
+    a->Visit(Field("pyramid_levels", &pyramid_levels)
+                 .NonNegative()
+                 .Doc("Pyramid levels above the full-resolution image."));
+    a->Visit(Field("lk_max_iterations", &lk_max_iterations)
+                 .AtLeast(1)
+                 .Doc("Lucas-Kanade iterations per level."));
+    a->Visit(Field("lk_epsilon_px", &lk_epsilon_px)
+                 .Unit("px")
+                 .Positive()
+                 .Doc("Lucas-Kanade stops below this step."));
+    a->Visit(
+        Field("lk_min_eigenvalue", &lk_min_eigenvalue)
+            .NonNegative()
+            .Doc("Lucas-Kanade gives up on windows with less texture (OpenCV's minEigThreshold)."));
+    a->Visit(Field("forward_backward_threshold_px", &forward_backward_threshold_px)
+                 .Unit("px")
+                 .Positive()
+                 .Doc("Forward-backward tracking error above which a feature is dropped."));
+    a->Visit(Field("border_px", &border_px)
+                 .Unit("px")
+                 .NonNegative()
+                 .Doc("Features closer to the image border are dropped."));
+    a->Visit(Field("depth_window_radius_px", &depth_window_radius_px)
+                 .Unit("px")
+                 .InRange(0, 7)
+                 .Doc("A feature's depth is the median of the valid depths within this radius."));
+    a->Visit(Field("depth_min_valid_fraction", &depth_min_valid_fraction)
+                 .InRange(0.0, 1.0)
+                 .Doc("Fraction of the window that must hold valid depth."));
+    a->Visit(Field("depth_consistency_m", &depth_consistency_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Valid depths within this of the median count as consistent."));
+    a->Visit(Field("depth_min_consistent_fraction", &depth_min_consistent_fraction)
+                 .InRange(0.0, 1.0)
+                 .Doc("Fraction of the valid depths that must be consistent."));
+  }
 };
 
 /// Tracks Shi–Tomasi corners over the colour frames with pyramidal Lucas–Kanade and a

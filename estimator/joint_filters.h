@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "common/name_value.h"
 #include "estimator/joint_measurement.h"
 
 namespace ipsim::estimator {
@@ -101,6 +102,78 @@ struct ArticulationFitOptions {
   /// A fresh closed-form initialization competes with the warm start on every this many
   /// updates (and on each of the first few).
   int reinitialize_every = 4;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("speed_sigma", &speed_sigma)
+                 .Unit("m/s^0.5")
+                 .Positive()
+                 .Doc("Random walk of the configuration along the axis or the arc."));
+    a->Visit(Field("angular_speed_sigma", &angular_speed_sigma)
+                 .Unit("rad/s^0.5")
+                 .Positive()
+                 .Doc("Cap on a revolute configuration's random walk."));
+    a->Visit(Field("axis_prior_sigma", &axis_prior_sigma)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Prior standard deviation of the axis tangent."));
+    a->Visit(Field("offset_prior_sigma", &offset_prior_sigma)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Prior standard deviation of the revolute centre offset."));
+    a->Visit(Field("origin_prior_sigma", &origin_prior_sigma)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Prior standard deviation of the reference position."));
+    a->Visit(Field("rotation_prior_sigma", &rotation_prior_sigma)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Prior standard deviation of the reference rotation."));
+    a->Visit(Field("prismatic_q_prior_sigma", &prismatic_q_prior_sigma)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Prior standard deviation of every prismatic keyframe configuration."));
+    a->Visit(Field("revolute_q_prior_sigma", &revolute_q_prior_sigma)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Prior standard deviation of every revolute keyframe configuration."));
+    a->Visit(Field("initial_radius", &initial_radius)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Radius a revolute fit assumes while the track shows no curvature."));
+    a->Visit(Field("max_keyframes", &max_keyframes)
+                 .AtLeast(2)
+                 .Doc("Most keyframes; beyond, adjacent ones are merged pairwise."));
+    a->Visit(Field("keyframe_spacing", &keyframe_spacing)
+                 .NonNegative()
+                 .Doc("Standard deviations from the latest keyframe below which a measurement "
+                      "merges into it."));
+    a->Visit(
+        Field("iterations", &iterations).AtLeast(1).Doc("Gauss-Newton iterations per update."));
+    a->Visit(Field("identified_axis_std", &identified_axis_std)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("The axis counts as identified below this tangent standard deviation."));
+    a->Visit(
+        Field("identified_motion_sigmas", &identified_motion_sigmas)
+            .NonNegative()
+            .Doc("...and once the configurations span this many measurement standard deviations."));
+    a->Visit(Field("curvature_ratio", &curvature_ratio)
+                 .Positive()
+                 .Doc("In-plane over out-of-plane spread that frees a revolute fit's radius."));
+    a->Visit(Field("curvature_rotation_sigmas", &curvature_rotation_sigmas)
+                 .Positive()
+                 .Doc("Rotation standard deviations turned that free a revolute fit's radius."));
+    a->Visit(Field("rate_window", &rate_window)
+                 .Unit("s")
+                 .Positive()
+                 .Doc("Recent keyframes that PredictQ fits its line to."));
+    a->Visit(Field("reinitialize_every", &reinitialize_every)
+                 .AtLeast(1)
+                 .Doc("A fresh closed-form initialization competes every this many updates."));
+  }
 };
 
 /// Windowed Gauss-Newton fit of a prismatic or revolute joint between A and B with a random-walk

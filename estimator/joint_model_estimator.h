@@ -43,6 +43,36 @@ struct JointModelOptions {
   /// well as the joint itself, leaving only a fraction of a nat per frame between them.
   double free_speed_sigma = 0.15;
   double free_angular_speed_sigma = 0.6;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("prior", &prior)
+                 .NonNegative()
+                 .Doc("Prior probabilities of rigid, prismatic, revolute, disconnected (normalized "
+                      "on use)."));
+    a->Check(
+        "prior", [this] { return prior[0] + prior[1] + prior[2] + prior[3] > 0.0; },
+        "needs a positive entry");
+    a->Visit(Field("min_position_sigma", &min_position_sigma)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Lower bound on the position measurement noise."));
+    a->Visit(Field("min_rotation_sigma", &min_rotation_sigma)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Lower bound on the rotation measurement noise."));
+    a->Visit(Field("fit", &fit).Doc("The prismatic and revolute fits."));
+    a->Visit(Field("free_speed_sigma", &free_speed_sigma)
+                 .Unit("m/s^0.5")
+                 .Positive()
+                 .Doc("Random walk of a disconnected body's position."));
+    a->Visit(Field("free_angular_speed_sigma", &free_angular_speed_sigma)
+                 .Unit("rad/s^0.5")
+                 .Positive()
+                 .Doc("Random walk of a disconnected body's orientation."));
+  }
 };
 
 /// The prismatic hypothesis: p_AB(q) = p0 + axis q with constant orientation R0.

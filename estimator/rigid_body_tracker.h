@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "common/name_value.h"
 #include "estimator/feature_tracker.h"
 #include "estimator/lie.h"
 
@@ -98,6 +99,101 @@ struct RigidBodyTrackerOptions {
   /// Standard deviations of a new body's prior, added to what its features say (rad, m).
   double initial_sigma_rotation = 0.05;
   double initial_sigma_translation = 0.01;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("ransac_iterations", &ransac_iterations)
+                 .AtLeast(1)
+                 .Doc("RANSAC hypotheses per search for a new body."));
+    a->Visit(Field("ransac_inlier_threshold_m", &ransac_inlier_threshold_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("A displacement within this agrees with a hypothesis."));
+    a->Visit(Field("ransac_min_spread_m2", &ransac_min_spread_m2)
+                 .Unit("m^2")
+                 .NonNegative()
+                 .Doc("Smallest spread of a hypothesis' three points."));
+    a->Visit(Field("seed", &seed).Doc("Seed of RANSAC; frame k samples from DeriveSeed(seed, k)."));
+    a->Visit(Field("inlier_threshold_m", &inlier_threshold_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("A feature supports its body while within this of where the body puts it."));
+    a->Visit(Field("outlier_frames_to_leave", &outlier_frames_to_leave)
+                 .AtLeast(1)
+                 .Doc("Frames in a row outside the threshold before a feature leaves its body."));
+    a->Visit(Field("min_features_new_body", &min_features_new_body)
+                 .AtLeast(3)
+                 .Doc("Fewest coherently moving features for a new body."));
+    a->Visit(Field("min_motion_to_segment_m", &min_motion_to_segment_m)
+                 .Unit("m")
+                 .NonNegative()
+                 .Doc("Motion relative to their body before features can found a new one."));
+    a->Visit(Field("history_frames", &history_frames)
+                 .AtLeast(2)
+                 .Doc("Frames of history that judge which body explains a feature."));
+    a->Visit(Field("frames_to_assign", &frames_to_assign)
+                 .AtLeast(1)
+                 .Doc("Frames with depth before a new feature joins a body."));
+    a->Visit(Field("min_features_update", &min_features_update)
+                 .AtLeast(1)
+                 .Doc("Fewest measurements for an update (otherwise the body only predicts)."));
+    a->Visit(Field("update_iterations", &update_iterations)
+                 .AtLeast(1)
+                 .Doc("Gauss-Newton iterations of each stage of the iterated EKF update."));
+    a->Visit(Field("measurement_gate_sigma", &measurement_gate_sigma)
+                 .Positive()
+                 .Doc("The gated stage keeps measurements within this many standard deviations."));
+    a->Visit(Field("process_sigma_rotation", &process_sigma_rotation)
+                 .Unit("rad/s^0.5")
+                 .NonNegative()
+                 .Doc("Random change of the body's angular velocity over one second."));
+    a->Visit(Field("process_sigma_translation", &process_sigma_translation)
+                 .Unit("m/s^0.5")
+                 .NonNegative()
+                 .Doc("Random change of the body's linear velocity over one second."));
+    a->Visit(Field("measurement_sigma_px", &measurement_sigma_px)
+                 .Unit("px")
+                 .Positive()
+                 .Doc("Lateral measurement noise of a feature, in pixels."));
+    a->Visit(Field("measurement_sigma_depth_m", &measurement_sigma_depth_m)
+                 .Unit("m")
+                 .NonNegative()
+                 .Doc("Constant part of the axial measurement noise."));
+    a->Visit(Field("measurement_sigma_depth_per_m2", &measurement_sigma_depth_per_m2)
+                 .Unit("1/m")
+                 .NonNegative()
+                 .Doc("Quadratic part of the axial measurement noise."));
+    a->Visit(Field("measurement_sigma_floor_m", &measurement_sigma_floor_m)
+                 .Unit("m")
+                 .NonNegative()
+                 .Doc("Noise added on every axis for the unmodelled."));
+    a->Visit(Field("focal_length_px", &focal_length_px)
+                 .Unit("px")
+                 .Positive()
+                 .Doc("Focal length used for the lateral measurement noise."));
+    a->Visit(Field("velocity_smoothing", &velocity_smoothing)
+                 .InRange(0.0, 1.0)
+                 .Doc("Weight of the newest finite-difference twist, in (0, 1]."));
+    a->Check(
+        "velocity_smoothing", [this] { return velocity_smoothing > 0.0; }, "must be above 0");
+    a->Visit(Field("feature_refinement_frames", &feature_refinement_frames)
+                 .AtLeast(1)
+                 .Doc("Inlier observations averaged into a feature's position in its body."));
+    a->Visit(Field("refinement_threshold_m", &refinement_threshold_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Only observations within this refine a feature's place."));
+    a->Visit(Field("initial_sigma_rotation", &initial_sigma_rotation)
+                 .Unit("rad")
+                 .NonNegative()
+                 .Doc("Rotation standard deviation of a new body's prior."));
+    a->Visit(Field("initial_sigma_translation", &initial_sigma_translation)
+                 .Unit("m")
+                 .NonNegative()
+                 .Doc("Translation standard deviation of a new body's prior."));
+  }
 };
 
 /// Tracks rigid bodies from the 3-D point features of a FeatureTracker.

@@ -46,6 +46,27 @@ struct ActionTiming {
   double pressure = 1.0;  ///< Actuation pressure when closed, [0, 1].
   int move_knots = 12;    ///< Waypoints of the move (an arc for revolute joints).
 
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("pre_grasp_distance", &pre_grasp_distance)
+                 .Unit("m")
+                 .NonNegative()
+                 .Doc("Distance back along the approach where the reach starts."));
+    a->Visit(Field("reach", &reach)
+                 .Unit("s")
+                 .NonNegative()
+                 .Doc("From pre-grasp to grasp; 0 starts at the grasp pose."));
+    a->Visit(Field("close", &close).Unit("s").Positive().Doc("Pressure ramp to `pressure`."));
+    a->Visit(Field("move", &move).Unit("s").Positive().Doc("Motion along the DoF."));
+    a->Visit(Field("hold", &hold).Unit("s").NonNegative().Doc("At the end, hand still closed."));
+    a->Visit(Field("pressure", &pressure).InRange(0.0, 1.0).Doc("Actuation pressure when closed."));
+    a->Visit(Field("move_knots", &move_knots)
+                 .AtLeast(1)
+                 .Doc("Waypoints of the move (an arc for revolute joints)."));
+  }
+
   /// Total duration of the plan, seconds.
   double Duration() const { return reach + close + move + hold; }
 };

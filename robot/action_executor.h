@@ -22,6 +22,25 @@ struct ExecutionOptions {
   /// needs a reconfiguration of the arm and is infeasible as a motion.
   double max_joint_jump = 0.3;  ///< rad.
   InverseKinematicsOptions ik;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("transfer_time", &transfer_time)
+                 .Unit("s")
+                 .Positive()
+                 .Doc("Joint-space motion from the current configuration to the plan's start."));
+    a->Visit(Field("command_period", &command_period)
+                 .Unit("s")
+                 .Positive()
+                 .Doc("Between IK set points (the controller itself runs at 500 Hz)."));
+    a->Visit(Field("max_joint_jump", &max_joint_jump)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Largest joint change between two set points of a continuous path."));
+    a->Visit(Field("ik", &ik).Doc("Inverse kinematics of every set point."));
+  }
 };
 
 /// The outcome of ExecuteAction().

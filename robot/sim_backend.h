@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/name_value.h"
 #include "robot/backend.h"
 #include "robot/joint_impedance_controller.h"
 #include "sensors/camera.h"
@@ -29,6 +30,24 @@ struct SimCamera {
   sensors::DepthNoiseOptions noise;  ///< Structured-light depth noise; `enabled = false` for none.
   /// The room around the scene (floor and walls) the camera sees; none if absent.
   std::optional<sensors::RoomDescription> room = sensors::RoomDescription{};
+
+  /// Declares every field once, for the scenario reader and writer and the docs. The noise's
+  /// seed is not a field: scenarios derive it from their own.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("pose", &X_WC)
+                 .Required()
+                 .Doc("X_WC; the camera frame has x right, y down, z forward."));
+    a->Visit(Field("intrinsics", &intrinsics).Doc("Pinhole intrinsics and clip range."));
+    a->Visit(Field("noise", &noise)
+                 .Doc("Structured-light depth noise (sensors/depth_noise.h); `{enabled: false}` "
+                      "for none."));
+    a->Visit(Field("room", &room)
+                 .Doc("A textured floor and three walls around the scene (sensors/room.h), so that "
+                      "the static "
+                      "environment shows features beyond the object; null for none."));
+  }
 };
 
 /// What the simulated robot is made of.
@@ -58,6 +77,38 @@ struct SimRobotDescription {
   std::optional<sensors::JointEncoderOptions> encoders;
   /// A camera that sees the object, the arm and the hand; none if absent.
   std::optional<SimCamera> camera;
+
+  /// Declares the fields a scenario's `world.robot` sets, once. Not fields: `gains` (always
+  /// chosen from the arm's inertia), `camera` (a key of its own, `world.camera`) and the F/T
+  /// sensor's seed (the scenario's).
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(
+        Field("arm_urdf", &arm_urdf).Required().Path().Doc("The arm, e.g. `robots/wam7.urdf`."));
+    a->Visit(Field("flange_link", &flange_link).Doc("The link the hand is mounted on."));
+    a->Visit(Field("base_pose", &X_WA).Doc("X_WA, the arm's base in the world."));
+    a->Visit(
+        Field("q0", &q0).Unit("rad").Required().Doc("Initial joint angles, one per arm joint."));
+    a->Visit(
+        Field("hand_mount", &X_FH).Doc("X_FH: the hand frame (= F/T sensor frame) on the flange."));
+    a->Visit(Field("hand", &hand).Doc("The soft hand (world/soft_hand.h)."));
+    a->Visit(Field("pressure_time_constant", &pressure_time_constant)
+                 .Unit("s")
+                 .NonNegative()
+                 .Doc("First-order response of the hand's pneumatic pressure."));
+    a->Visit(Field("ft_sensor", &ft_sensor)
+                 .Doc("The wrist wrench through the ATI Gamma model "
+                      "(sensors/force_torque_sensor.h), seeded "
+                      "from `seed`; null gives the ideal wrench."));
+    a->Visit(Field("encoders", &encoders)
+                 .Doc("The arm's joint state through encoders (sensors/joint_encoders.h): angles "
+                      "on the count "
+                      "grid, speeds as finite differences; null gives the exact state. Control "
+                      "runs on the "
+                      "exact state either way, but planning and the recorded `arm_q_*` use the "
+                      "reading."));
+  }
 };
 
 /// A Backend simulated in Simbody. The estimator and selector see only the Backend interface;

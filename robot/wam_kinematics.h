@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "common/name_value.h"
 #include "world/articulated_object.h"
 
 namespace ipsim::robot {
@@ -146,6 +147,49 @@ struct InverseKinematicsOptions {
   /// value within `stall_iterations` iterations (a local minimum, usually at a joint limit).
   double stall_ratio = 0.99;
   int stall_iterations = 15;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("position_tolerance", &position_tolerance)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Position error at which a solution succeeds."));
+    a->Visit(Field("orientation_tolerance", &orientation_tolerance)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Orientation error at which a solution succeeds."));
+    a->Visit(Field("max_iterations", &max_iterations).AtLeast(1).Doc("Iterations per attempt."));
+    a->Visit(Field("max_restarts", &max_restarts)
+                 .NonNegative()
+                 .Doc("Attempts from random configurations after the one from the seed."));
+    a->Visit(Field("solutions_to_compare", &solutions_to_compare)
+                 .AtLeast(1)
+                 .Doc("Successes after which the one closest to the seed is returned."));
+    a->Visit(Field("seed", &seed).Doc("Seed of the random restart configurations."));
+    a->Visit(Field("damping_floor", &damping_floor)
+                 .NonNegative()
+                 .Doc("Levenberg-Marquardt damping added to the error-dependent damping."));
+    a->Visit(Field("max_position_step", &max_position_step)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Cap on the corrected position error per iteration."));
+    a->Visit(Field("max_orientation_step", &max_orientation_step)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Cap on the corrected orientation error per iteration."));
+    a->Visit(Field("max_joint_step", &max_joint_step)
+                 .Unit("rad or m")
+                 .Positive()
+                 .Doc("Cap on the largest joint step per iteration."));
+    a->Visit(Field("stall_ratio", &stall_ratio)
+                 .InRange(0.0, 1.0)
+                 .Doc("An attempt stalls when its error stays above this fraction of its best."));
+    a->Visit(Field("stall_iterations", &stall_iterations)
+                 .AtLeast(1)
+                 .Doc("Iterations without progress after which an attempt is abandoned."));
+  }
 };
 
 /// The outcome of SolveInverseKinematics. q is always finite and within the joint limits, and

@@ -43,7 +43,7 @@ world:
   camera:                              # an Asus-Xtion-like RGB-D camera
     pose: {xyz: [-0.25, 0.75, 1.3], rotation: [[-0.5633368246415097, -0.4446140822365632, 0.6963978316162103], [-0.8262273428075476, 0.30314596516129305, -0.4748167033746888], [0.0, -0.8428646639190462, -0.5381255971579807]]}   # front left, above, looking at the door
     intrinsics: {width: 640, height: 480, fx: 525, fy: 525, cx: 319.5, cy: 239.5}
-    noise: true
+    noise: {enabled: true}           # structured-light depth noise, defaults of sensors/depth_noise.h
 action:
   joint: door_hinge
   observed_range: [0.0, 1.0]           # rad, as far as the demonstration opened it

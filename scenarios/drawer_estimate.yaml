@@ -49,7 +49,7 @@ world:
   camera:                              # an Asus-Xtion-like RGB-D camera
     pose: {xyz: [0.1, 0.75, 1.25], rotation: [[-0.6616216370868463, -0.3939727856304223, 0.6379986312846814], [-0.7498378553650926, 0.3476230461444902, -0.5629399687806012], [0.0, -0.8508487891346095, -0.5254106375285611]]}   # front left, above, looking at the drawer
     intrinsics: {width: 640, height: 480, fx: 525, fy: 525, cx: 319.5, cy: 239.5}
-    noise: true
+    noise: {enabled: true}           # structured-light depth noise, defaults of sensors/depth_noise.h
 action:
   joint: drawer_slide
   grasp:

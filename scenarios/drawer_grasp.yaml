@@ -46,7 +46,7 @@ world:
   camera:                              # an Asus-Xtion-like RGB-D camera behind the robot
     pose: {xyz: [-0.6, 0.0, 0.9], rotation: [[0, -0.17364817766693033, 0.98480775301220802], [-1, 0, 0], [0, -0.98480775301220802, -0.17364817766693033]]}   # 10 deg down
     intrinsics: {width: 640, height: 480, fx: 525, fy: 525, cx: 319.5, cy: 239.5}
-    noise: true
+    noise: {enabled: true}           # structured-light depth noise, defaults of sensors/depth_noise.h
 action:
   joint: drawer_slide
   grasp:

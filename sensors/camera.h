@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "common/name_value.h"
+
 namespace ipsim::sensors {
 
 /// Pinhole intrinsics of a camera in the computer-vision camera frame C (x right, y down, z
@@ -28,6 +30,22 @@ struct CameraIntrinsics {
   /// Requires p_C.z() > 0.
   Eigen::Vector2d Project(const Eigen::Vector3d& p_C) const {
     return {fx * p_C.x() / p_C.z() + cx, fy * p_C.y() / p_C.z() + cy};
+  }
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("width", &width).Unit("px").InRange(1, 8192).Doc("Image columns."));
+    a->Visit(Field("height", &height).Unit("px").InRange(1, 8192).Doc("Image rows."));
+    a->Visit(Field("fx", &fx).Unit("px").Positive().Doc("Focal length along x."));
+    a->Visit(Field("fy", &fy).Unit("px").Positive().Doc("Focal length along y."));
+    a->Visit(Field("cx", &cx).Unit("px").Doc("Principal point column."));
+    a->Visit(Field("cy", &cy).Unit("px").Doc("Principal point row."));
+    a->Visit(Field("near", &near).Unit("m").Positive().Doc("Closest depth that returns."));
+    a->Visit(Field("far", &far).Unit("m").Positive().Doc("Farthest depth that returns."));
+    a->Check(
+        "near", [this] { return near < far; }, "must lie below far");
   }
 };
 

@@ -79,16 +79,8 @@ class RowWindow {
 
 StructuredLightDepthNoise::StructuredLightDepthNoise(const DepthNoiseOptions& options)
     : options_(options) {
-  Require(options.sigma_a_m >= 0.0 && options.sigma_b_per_m >= 0.0,
-          "sigma_a_m and sigma_b_per_m must be >= 0");
-  Require(options.baseline_m > 0.0, "baseline_m must be > 0");
-  Require(options.disparity_step_px > 0.0, "disparity_step_px must be > 0");
-  Require(options.min_range_m >= 0.0 && options.min_range_m < options.max_range_m,
-          "need 0 <= min_range_m < max_range_m");
-  Require(options.max_incidence_angle_rad > 0.0, "max_incidence_angle_rad must be > 0");
-  Require(options.edge_threshold_m > 0.0, "edge_threshold_m must be > 0");
-  Require(options.edge_drop_probability >= 0.0 && options.edge_drop_probability <= 1.0,
-          "edge_drop_probability must be in [0, 1]");
+  const std::string error = common::ValidateFields(options);
+  Require(error.empty(), error);
 }
 
 double StructuredLightDepthNoise::AxialSigma(double z_m) const {

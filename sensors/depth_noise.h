@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/name_value.h"
 #include "sensors/camera.h"
 
 namespace ipsim::sensors {
@@ -52,6 +53,56 @@ struct DepthNoiseOptions {
   /// Probability that a pixel within one pixel of a discontinuity (on either side) is dropped:
   /// the correlation window straddling the edge fails to match (shadowing and mixed pixels).
   double edge_drop_probability = 0.5;
+
+  /// Declares every field but `seed` once (scenarios derive the seed from their own).
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("enabled", &enabled).Doc("False renders exact depth (ground-truth runs)."));
+    a->Visit(Field("sigma_a", &sigma_a_m)
+                 .Unit("m")
+                 .NonNegative()
+                 .Doc("Constant term of the axial sigma(z) = sigma_a + sigma_b (z - sigma_z0)^2 "
+                      "(Nguyen et al. "
+                      "2012)."));
+    a->Visit(Field("sigma_b", &sigma_b_per_m)
+                 .Unit("1/m")
+                 .NonNegative()
+                 .Doc("Quadratic coefficient of the axial sigma."));
+    a->Visit(Field("sigma_z0", &sigma_z0_m)
+                 .Unit("m")
+                 .Finite()
+                 .Doc("Depth of the smallest axial sigma."));
+    a->Visit(Field("baseline", &baseline_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Projector-camera baseline (7.5 cm on Kinect v1)."));
+    a->Visit(Field("disparity_step", &disparity_step_px)
+                 .Unit("px")
+                 .Positive()
+                 .Doc("Disparity resolution (1/8 pixel on the PrimeSense chip)."));
+    a->Visit(Field("min_range", &min_range_m)
+                 .Unit("m")
+                 .NonNegative()
+                 .Doc("Returns nearer than this are dropped."));
+    a->Visit(Field("max_range", &max_range_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Returns farther than this are dropped."));
+    a->Check(
+        "min_range", [this] { return min_range_m < max_range_m; }, "must lie below max_range");
+    a->Visit(Field("max_incidence_angle", &max_incidence_angle_rad)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Pixels seen at a larger angle between normal and ray are dropped."));
+    a->Visit(Field("edge_threshold", &edge_threshold_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("A depth step to a neighbour above this is a discontinuity."));
+    a->Visit(Field("edge_drop_probability", &edge_drop_probability)
+                 .InRange(0.0, 1.0)
+                 .Doc("Probability that a pixel next to a discontinuity is dropped."));
+  }
 };
 
 /// The depth-noise model of a structured-light camera, applied to a rendered depth image.

@@ -31,18 +31,8 @@ bool ForceTorqueReading::AnySaturated() const {
 }
 
 ForceTorqueSensor::ForceTorqueSensor(const ForceTorqueSensorOptions& options) : options_(options) {
-  Require(
-      (options.force_range_N.array() > 0.0).all() && (options.torque_range_Nm.array() > 0.0).all(),
-      "ranges must be > 0");
-  Require(options.force_resolution_N > 0.0 && options.torque_resolution_Nm > 0.0,
-          "resolutions must be > 0");
-  Require(options.force_noise_std_N >= 0.0 && options.torque_noise_std_Nm >= 0.0 &&
-              options.bias_force_std_N >= 0.0 && options.bias_torque_std_Nm >= 0.0,
-          "standard deviations must be >= 0");
-  Require(options.bias_force_N.allFinite() && options.bias_torque_Nm.allFinite(),
-          "biases must be finite");
-  Require(std::isfinite(options.sample_rate_hz) && options.sample_rate_hz > 0.0,
-          "sample_rate_hz must be > 0");
+  const std::string error = common::ValidateFields(options);
+  Require(error.empty(), error);
   world::SplitMix64 rng(world::DeriveSeed(options.seed, kBiasStream));
   bias_force_N_ = options.bias_force_N;
   bias_torque_Nm_ = options.bias_torque_Nm;

@@ -11,11 +11,13 @@
 
 #include <Eigen/Core>
 
+#include "common/name_value.h"
+
 namespace ipsim::sensors {
 
-/// Parameters of ForceTorqueSensor. The defaults are an ATI Gamma with the SI-130-10 calibration
-/// (ATI Industrial Automation, F/T sensor data sheet "Gamma"): sensing ranges Fx, Fy +-130 N,
-/// Fz +-400 N, Tx, Ty, Tz +-10 N m; resolution 1/40 N and 1/800 N m.
+/// Parameters of ForceTorqueSensor; their bounds are those of Serialize(). The defaults are an ATI
+/// Gamma with the SI-130-10 calibration (ATI Industrial Automation, F/T sensor data sheet "Gamma"):
+/// sensing ranges Fx, Fy +-130 N, Fz +-400 N, Tx, Ty, Tz +-10 N m; resolution 1/40 N and 1/800 N m.
 struct ForceTorqueSensorOptions {
   Eigen::Vector3d force_range_N{130.0, 130.0, 400.0};  ///< Saturation at +-range, per axis.
   Eigen::Vector3d torque_range_Nm{10.0, 10.0, 10.0};   ///< Saturation at +-range, per axis.
@@ -44,6 +46,57 @@ struct ForceTorqueSensorOptions {
   /// DeriveSeed(DeriveSeed(seed, 1), k), so a sample's noise does not depend on how often or in
   /// which order the sensor is queried.
   std::uint64_t seed = 0;
+
+  /// Declares every field but `seed` once (scenarios derive the seed from their own).
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("force_range", &force_range_N)
+                 .Unit("N")
+                 .Positive()
+                 .Doc("Saturation at +-range of the force channels Fx, Fy, Fz."));
+    a->Visit(Field("torque_range", &torque_range_Nm)
+                 .Unit("N m")
+                 .Positive()
+                 .Doc("Saturation at +-range of the torque channels Tx, Ty, Tz."));
+    a->Visit(Field("force_resolution", &force_resolution_N)
+                 .Unit("N")
+                 .Positive()
+                 .Doc("One count of a force channel."));
+    a->Visit(Field("torque_resolution", &torque_resolution_Nm)
+                 .Unit("N m")
+                 .Positive()
+                 .Doc("One count of a torque channel."));
+    a->Visit(Field("force_noise_std", &force_noise_std_N)
+                 .Unit("N")
+                 .NonNegative()
+                 .Doc("Standard deviation of the white noise of a force sample (two counts)."));
+    a->Visit(Field("torque_noise_std", &torque_noise_std_Nm)
+                 .Unit("N m")
+                 .NonNegative()
+                 .Doc("Standard deviation of the white noise of a torque sample (two counts)."));
+    a->Visit(Field("bias_force", &bias_force_N)
+                 .Unit("N")
+                 .Finite()
+                 .Doc("Mean zero offset of the force gauges, per axis."));
+    a->Visit(Field("bias_torque", &bias_torque_Nm)
+                 .Unit("N m")
+                 .Finite()
+                 .Doc("Mean zero offset of the torque gauges, per axis."));
+    a->Visit(Field("bias_force_std", &bias_force_std_N)
+                 .Unit("N")
+                 .NonNegative()
+                 .Doc("Standard deviation of the force offset drawn once per run (drift between "
+                      "power-ups)."));
+    a->Visit(Field("bias_torque_std", &bias_torque_std_Nm)
+                 .Unit("N m")
+                 .NonNegative()
+                 .Doc("Standard deviation of the torque offset drawn once per run."));
+    a->Visit(Field("sample_rate", &sample_rate_hz)
+                 .Unit("Hz")
+                 .Positive()
+                 .Doc("Samples per second; readings are held in between."));
+  }
 };
 
 /// One sample of the sensor, in the sensor frame.

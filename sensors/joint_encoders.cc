@@ -54,14 +54,8 @@ Eigen::VectorXd QuantizeJointPositions(const Eigen::VectorXd& q,
 }
 
 JointEncoders::JointEncoders(const JointEncoderOptions& options) : options_(options) {
-  for (double c : options.counts_per_revolution) {
-    if (!(c > 0.0 && std::isfinite(c))) {
-      throw std::invalid_argument("JointEncoderOptions: counts_per_revolution must be > 0");
-    }
-  }
-  if (!(options.sample_rate_hz > 0.0 && std::isfinite(options.sample_rate_hz))) {
-    throw std::invalid_argument("JointEncoderOptions: sample_rate_hz must be > 0");
-  }
+  if (const std::string error = common::ValidateFields(options); !error.empty())
+    throw std::invalid_argument("JointEncoderOptions: " + error);
 }
 
 std::int64_t JointEncoders::SampleIndex(double time) const {

@@ -9,6 +9,8 @@
 
 #include <Eigen/Core>
 
+#include "common/name_value.h"
+
 namespace ipsim::sensors {
 
 /// Joint-side encoder resolution of the 7-DoF Barrett WAM, counts per joint revolution: the
@@ -27,6 +29,21 @@ struct JointEncoderOptions {
   std::vector<double> counts_per_revolution = WamJointCountsPerRevolution();
   /// Samples per second (the WAM's pucks are read at its 500 Hz control rate).
   double sample_rate_hz = 500.0;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("counts_per_revolution", &counts_per_revolution)
+                 .Positive()
+                 .Doc("Joint-side counts per revolution, one per arm joint (default: the WAM's "
+                      "4096 motor counts "
+                      "times each joint's gear ratio)."));
+    a->Visit(Field("sample_rate", &sample_rate_hz)
+                 .Unit("Hz")
+                 .Positive()
+                 .Doc("Samples per second; readings are held in between."));
+  }
 };
 
 /// One sample of all encoders.

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "common/name_value.h"
 #include "sensors/render_mesh.h"
 #include "world/articulated_object.h"
 
@@ -20,6 +21,20 @@ struct RoomDescription {
   Eigen::Vector2d size_xy{5.0, 5.0};    ///< Floor extent along x and y, m.
   double wall_height = 2.5;             ///< m.
   double thickness = 0.02;              ///< Of the floor and the walls, m.
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("floor_z", &floor_z).Unit("m").Doc("Height of the floor's top face."));
+    a->Visit(Field("center_xy", &center_xy).Unit("m").Doc("The room's centre on the floor."));
+    a->Visit(Field("size_xy", &size_xy).Unit("m").Positive().Doc("Floor extent along x and y."));
+    a->Visit(Field("wall_height", &wall_height).Unit("m").Positive().Doc("Height of the walls."));
+    a->Visit(Field("thickness", &thickness)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Thickness of the floor and the walls."));
+  }
 };
 
 /// The room's render meshes with their world poses: the floor, the wall at +x (behind the object

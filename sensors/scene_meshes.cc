@@ -20,6 +20,30 @@ RenderMesh WithAppearance(const Appearance& appearance) {
   return mesh;
 }
 
+RenderMesh::Texture ToTexture(world::TextureKind kind) {
+  switch (kind) {
+    case world::TextureKind::kNone:
+      return RenderMesh::kNone;
+    case world::TextureKind::kWoodGrain:
+      return RenderMesh::kWoodGrain;
+    case world::TextureKind::kLabel:
+      return RenderMesh::kLabel;
+    case world::TextureKind::kChecker:
+      return RenderMesh::kChecker;
+  }
+  return RenderMesh::kNone;
+}
+
+/// How `shape` looks: its own appearance if it has one, else the link's.
+Appearance LookOf(const world::Shape& shape, const Appearance& link_look) {
+  if (!shape.appearance) return link_look;
+  Appearance look;
+  look.texture = ToTexture(shape.appearance->texture);
+  look.color = shape.appearance->color.cast<float>();
+  look.texture_tile_m = static_cast<float>(shape.appearance->texture_tile);
+  return look;
+}
+
 /// Appends the quad a, b, c, d (in order around it) with texture coordinates as two triangles.
 void AddQuad(RenderMesh& mesh, const Eigen::Vector3f (&corners)[4],
              const Eigen::Vector2f (&uv)[4]) {
@@ -102,10 +126,11 @@ RenderMesh CylinderMesh(double radius, double length, int sides, const Appearanc
   return mesh;
 }
 
-std::vector<LinkRenderMesh> MeshesOfLink(const world::Link& link, const Appearance& appearance,
+std::vector<LinkRenderMesh> MeshesOfLink(const world::Link& link, const Appearance& link_appearance,
                                          int cylinder_sides) {
   std::vector<LinkRenderMesh> meshes;
   for (const world::Shape& shape : link.shapes) {
+    const Appearance appearance = LookOf(shape, link_appearance);
     RenderMesh mesh = std::visit(
         [&](const auto& geometry) {
           using T = std::decay_t<decltype(geometry)>;

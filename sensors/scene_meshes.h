@@ -36,8 +36,10 @@ RenderMesh BoxMesh(const Eigen::Vector3d& size, const Appearance& appearance = {
 RenderMesh CylinderMesh(double radius, double length, int sides = 24,
                         const Appearance& appearance = {});
 
-/// The render meshes of every shape of `link`, each with its pose in the link frame. Mesh files
-/// are read with world::ReadMesh (scale applied) and box-projected; throws what ReadMesh throws.
+/// The render meshes of every shape of `link`, each with its pose in the link frame; a shape
+/// with an appearance of its own (world::Shape::appearance) looks like that, the others like
+/// `appearance`. Mesh files are read with world::ReadMesh (scale applied) and box-projected;
+/// throws what ReadMesh throws.
 std::vector<LinkRenderMesh> MeshesOfLink(const world::Link& link, const Appearance& appearance = {},
                                          int cylinder_sides = 24);
 

@@ -80,18 +80,18 @@ TEST(Scenario, EncoderModelIsOffByDefaultAndResolvesWhenOn) {
   const std::string file = ScenarioDir() + "/drawer_grasp.yaml";
   const Scenario plain = LoadScenario(file);
   EXPECT_FALSE(plain.robot_action->robot.encoders.has_value());
-  EXPECT_NE(ToResolvedYaml(plain).find("encoder_model: false"), std::string::npos);
+  EXPECT_NE(ToResolvedYaml(plain).find("encoders: ~"), std::string::npos);
 
   std::string text = ReadFile(file);
   const std::string key = "    hand_mount:";
   ASSERT_NE(text.find(key), std::string::npos);
-  text.insert(text.find(key), "    encoder_model: true\n");
+  text.insert(text.find(key), "    encoders: {}\n");
   const Scenario encoded = ParseScenario(text, file);
   ASSERT_TRUE(encoded.robot_action->robot.encoders.has_value());
   EXPECT_EQ(encoded.robot_action->robot.encoders->counts_per_revolution,
             sensors::WamJointCountsPerRevolution());
   const std::string resolved = ToResolvedYaml(encoded);
-  EXPECT_NE(resolved.find("encoder_model: true"), std::string::npos);
+  EXPECT_NE(resolved.find("counts_per_revolution:"), std::string::npos);
   EXPECT_TRUE(ParseScenario(resolved, file).robot_action->robot.encoders.has_value());
 }
 

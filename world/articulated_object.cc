@@ -96,6 +96,9 @@ std::string ValidateShape(const Shape& shape, const std::string& path) {
     if (!IsFinite(mesh->scale) || mesh->scale.minCoeff() <= 0.0)
       return path + ".mesh.scale: every factor must be positive";
   }
+  if (shape.appearance)
+    if (std::string error = common::ValidateFields(*shape.appearance); !error.empty())
+      return path + ".appearance." + error;
   return "";
 }
 
@@ -148,6 +151,13 @@ std::string ValidateJoint(const Joint& joint, const std::string& path) {
 }
 
 }  // namespace
+
+std::vector<std::pair<std::string, TextureKind>> TextureKindNames() {
+  return {{"none", TextureKind::kNone},
+          {"wood_grain", TextureKind::kWoodGrain},
+          {"label", TextureKind::kLabel},
+          {"checker", TextureKind::kChecker}};
+}
 
 std::string Validate(const ArticulatedObject& object) {
   if (object.links.empty()) return "links: an object needs at least one link";

@@ -13,6 +13,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "common/name_value.h"
+
 namespace ipsim::world {
 
 /// A rigid transform X_AB (pose of frame B in frame A), stored as rotation and translation.
@@ -53,10 +55,50 @@ struct Mesh {
 /// One of the geometric primitives a link's shape is made of.
 using Geometry = std::variant<Box, Cylinder, Mesh>;
 
+/// The procedural textures a rendered surface may carry. The world only names them: sensors/
+/// generates them (sensors::RenderMesh::Texture, sensors/procedural_texture.h).
+enum class TextureKind {
+  kNone,       ///< Plain colour, texture-free (no corner features at all).
+  kWoodGrain,  ///< Growth rings with knots.
+  kLabel,      ///< A printed label: header band, text-like blocks, a barcode.
+  kChecker,    ///< An 8 x 8 black-and-white checkerboard.
+};
+
+/// The names used in scenario files: "none", "wood_grain", "label", "checker".
+std::vector<std::pair<std::string, TextureKind>> TextureKindNames();
+
+/// How a shape looks to the RGB-D camera; the physics ignores it.
+struct ShapeAppearance {
+  TextureKind texture = TextureKind::kWoodGrain;  ///< The procedural texture.
+  /// Base colour, linear RGB in [0, 1]; the texture's texels multiply it.
+  Eigen::Vector3d color = Eigen::Vector3d::Ones();
+  double texture_tile = 0.25;  ///< Metres per texture repeat.
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(
+        Field("texture", &texture)
+            .Choices(TextureKindNames(), "texture")
+            .Doc("The procedural texture: none (texture-free), wood_grain, label or checker."));
+    a->Visit(Field("color", &color)
+                 .InRange(0.0, 1.0)
+                 .Doc("Base colour, linear RGB; the texture's texels multiply it."));
+    a->Visit(Field("texture_tile", &texture_tile)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Length of one texture repeat on the surface."));
+  }
+};
+
 /// A piece of a link's shape: geometry placed at X_LG in the link frame L.
 struct Shape {
   Geometry geometry;
   Pose X_LG;
+  /// How the shape looks; absent, it looks as whoever renders the link chooses (objects: white
+  /// wood grain with 0.25 m tiles; the robot's arm: its own metal).
+  std::optional<ShapeAppearance> appearance = std::nullopt;
 };
 
 /// Mass properties of a link, about its centre of mass, in the link frame.

@@ -30,6 +30,15 @@ const char* ToString(IntegratorType type) {
   return "unknown";
 }
 
+std::vector<std::pair<std::string, IntegratorType>> IntegratorTypeNames() {
+  std::vector<std::pair<std::string, IntegratorType>> names;
+  for (IntegratorType type : {IntegratorType::kCpodes, IntegratorType::kRungeKuttaMerson,
+                              IntegratorType::kRungeKutta3, IntegratorType::kRungeKuttaFeldberg,
+                              IntegratorType::kSemiExplicitEuler2, IntegratorType::kVerlet})
+    names.emplace_back(ToString(type), type);
+  return names;
+}
+
 bool ParseIntegratorType(const std::string& name, IntegratorType* type) {
   for (IntegratorType candidate :
        {IntegratorType::kCpodes, IntegratorType::kRungeKuttaMerson, IntegratorType::kRungeKutta3,

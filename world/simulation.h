@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "common/name_value.h"
 #include "world/articulated_object.h"
 #include "world/scripted_interaction.h"
 #include "world/time_series.h"
@@ -33,12 +34,32 @@ const char* ToString(IntegratorType type);
 /// Parses a name of ToString(IntegratorType); false if unknown.
 bool ParseIntegratorType(const std::string& name, IntegratorType* type);
 
+/// Every integrator with its ToString() name, in declaration order.
+std::vector<std::pair<std::string, IntegratorType>> IntegratorTypeNames();
+
 /// How to integrate.
 struct IntegratorSettings {
   IntegratorType type = IntegratorType::kRungeKuttaMerson;
   double accuracy = 1e-6;       ///< Relative local error target.
   double max_step = 0.01;       ///< Seconds.
   long max_steps = 20'000'000;  ///< A run that needs more is recorded as diverged.
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("type", &type)
+                 .Choices(IntegratorTypeNames(), "integrator")
+                 .Doc("Simbody integrator: cpodes (stiff), rk-merson, rk3, rk-feldberg, "
+                      "semi-explicit-euler2, "
+                      "verlet."));
+    a->Visit(
+        Field("accuracy", &accuracy).Positive().Below(1.0).Doc("Relative local error target."));
+    a->Visit(Field("max_step", &max_step).Unit("s").Positive().Doc("Largest step."));
+    a->Visit(Field("max_steps", &max_steps)
+                 .AtLeast(1)
+                 .Doc("A run needing more steps is recorded as diverged."));
+  }
 };
 
 /// What to simulate for how long and how to record it.
@@ -47,6 +68,19 @@ struct SimulationSettings {
   double report_interval = 0.01;  ///< Seconds between recorded samples.
   Eigen::Vector3d gravity_W = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< m/s^2.
   IntegratorSettings integrator;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("duration", &duration).Unit("s").Positive().Doc("Simulated time."));
+    a->Visit(Field("report_interval", &report_interval)
+                 .Unit("s")
+                 .Positive()
+                 .Doc("One timeseries.csv row per interval (the reporting rate)."));
+    a->Visit(Field("gravity", &gravity_W).Unit("m/s^2").Doc("Gravity in the world frame."));
+    a->Visit(Field("integrator", &integrator).Doc("How to integrate."));
+  }
 };
 
 /// Why a simulation ended.

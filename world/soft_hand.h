@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "common/name_value.h"
 #include "world/articulated_object.h"
 #include "world/scripted_interaction.h"
 
@@ -52,9 +53,91 @@ struct SoftHandDescription {
   double drive_damping = 60.0;               ///< N s/m.
   double drive_rotational_stiffness = 40.0;  ///< N m/rad.
   double drive_rotational_damping = 1.0;     ///< N m s/rad.
+
+  /// Declares every field once, for the scenario reader and writer, the docs and Validate().
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("palm_size", &palm_size)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Palm edges along x_H (across the fingers), y_H (along them) and z_H "
+                      "(thickness)."));
+    a->Visit(Field("palm_mass", &palm_mass).Unit("kg").Positive().Doc("Mass of the palm."));
+    a->Visit(Field("fingers", &fingers)
+                 .AtLeast(1)
+                 .Doc("Fingers on the palm's +y edge, spaced along x; one thumb opposes them."));
+    a->Visit(Field("finger_spacing", &finger_spacing)
+                 .Unit("m")
+                 .NonNegative()
+                 .Doc("Distance between neighbouring fingers."));
+    a->Visit(Field("segments", &segments).AtLeast(1).Doc("Capsule segments per finger and thumb."));
+    a->Visit(Field("segment_length", &segment_length)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Length of one segment (PneuFlex actuators are about 9 cm long)."));
+    a->Visit(Field("segment_radius", &segment_radius)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Radius of a segment's capsule (about 2 cm wide actuators)."));
+    a->Visit(Field("segment_mass", &segment_mass).Unit("kg").Positive().Doc("Mass of a segment."));
+    a->Visit(Field("joint_stiffness", &joint_stiffness)
+                 .Unit("N m/rad")
+                 .Positive()
+                 .Doc("Stiffness of each pseudo-rigid joint."));
+    a->Visit(Field("joint_damping", &joint_damping)
+                 .Unit("N m s/rad")
+                 .NonNegative()
+                 .Doc("Damping of each pseudo-rigid joint."));
+    a->Visit(Field("full_pressure_torque", &full_pressure_torque)
+                 .Unit("N m")
+                 .NonNegative()
+                 .Doc("Bending torque per joint at actuation pressure 1."));
+    a->Visit(Field("joint_lower", &joint_lower)
+                 .Unit("rad")
+                 .Doc("Lower end of a pseudo-joint's range (a finger bends backwards little)."));
+    a->Visit(
+        Field("joint_upper", &joint_upper).Unit("rad").Doc("Upper end of a pseudo-joint's range."));
+    a->Check(
+        "joint_lower", [this] { return joint_lower < joint_upper; }, "must lie below joint_upper");
+    a->Visit(
+        Field("contact_stiffness", &contact_stiffness)
+            .Unit("N/m^1.5")
+            .Positive()
+            .Doc("Hertzian contact stiffness between the hand and the object (silicone on wood)."));
+    a->Visit(Field("contact_dissipation", &contact_dissipation)
+                 .Unit("s/m")
+                 .NonNegative()
+                 .Doc("Hunt-Crossley dissipation of that contact."));
+    a->Visit(Field("contact_friction", &contact_friction)
+                 .NonNegative()
+                 .Doc("Coulomb friction coefficient of that contact."));
+    a->Visit(Field("friction_transition_velocity", &friction_transition_velocity)
+                 .Unit("m/s")
+                 .Positive()
+                 .Doc("Slip speed below which the regularized friction is proportional to it."));
+    a->Visit(Field("drive_stiffness", &drive_stiffness)
+                 .Unit("N/m")
+                 .Positive()
+                 .Doc("Translational stiffness of the wrist spring that makes the palm follow its "
+                      "command."));
+    a->Visit(Field("drive_damping", &drive_damping)
+                 .Unit("N s/m")
+                 .NonNegative()
+                 .Doc("Translational damping of that spring."));
+    a->Visit(Field("drive_rotational_stiffness", &drive_rotational_stiffness)
+                 .Unit("N m/rad")
+                 .Positive()
+                 .Doc("Rotational stiffness of that spring."));
+    a->Visit(Field("drive_rotational_damping", &drive_rotational_damping)
+                 .Unit("N m s/rad")
+                 .NonNegative()
+                 .Doc("Rotational damping of that spring."));
+  }
 };
 
-/// Checks the description; returns "" or a message naming the first bad field.
+/// Checks the description against its field declarations (Serialize); returns "" or a message
+/// naming the first bad field, e.g. "segment_length: must be positive (0)".
 std::string Validate(const SoftHandDescription& hand);
 
 /// What the hand is told to do over time: the commanded hand pose X_WH (piecewise linear in
