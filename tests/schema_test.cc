@@ -77,18 +77,19 @@ T FromYaml(const std::string& text) {
   return config;
 }
 
+/// Round trips of `base` (a default unless a required field needs a value) and of `base` with
+/// every field perturbed.
 template <typename T>
-void ExpectRoundTrip(const char* name) {
+void ExpectRoundTrip(const char* name, const T& base = T{}) {
   SCOPED_TRACE(name);
-  T perturbed;
+  T perturbed = base;
   PerturbArchive perturb;
   perturbed.Serialize(&perturb);
   EXPECT_EQ(common::ValidateFields(perturbed), "");
   const std::string text = ToYaml(perturbed);
-  EXPECT_NE(text, ToYaml(T{})) << "the perturbation changed nothing";
+  EXPECT_NE(text, ToYaml(base)) << "the perturbation changed nothing";
   EXPECT_EQ(ToYaml(FromYaml<T>(text)), text);
-  // Defaults round-trip, too.
-  EXPECT_EQ(ToYaml(FromYaml<T>(ToYaml(T{}))), ToYaml(T{}));
+  EXPECT_EQ(ToYaml(FromYaml<T>(ToYaml(base))), ToYaml(base));
 }
 
 TEST(Schema, EveryStructRoundTripsThroughTheWriterAndReader) {
@@ -102,7 +103,10 @@ TEST(Schema, EveryStructRoundTripsThroughTheWriterAndReader) {
   ExpectRoundTrip<sensors::CameraIntrinsics>("CameraIntrinsics");
   ExpectRoundTrip<sensors::RoomDescription>("RoomDescription");
   ExpectRoundTrip<robot::SimCamera>("SimCamera");
-  ExpectRoundTrip<robot::SimRobotDescription>("SimRobotDescription");
+  robot::SimRobotDescription robot;
+  robot.arm_urdf = "/tmp/arm.urdf";  // Required, and a file name.
+  robot.q0 = Eigen::VectorXd::LinSpaced(7, -0.3, 0.3);
+  ExpectRoundTrip("SimRobotDescription", robot);
   ExpectRoundTrip<robot::ActionTiming>("ActionTiming");
   ExpectRoundTrip<robot::InverseKinematicsOptions>("InverseKinematicsOptions");
   ExpectRoundTrip<robot::ExecutionOptions>("ExecutionOptions");
@@ -114,7 +118,9 @@ TEST(Schema, EveryStructRoundTripsThroughTheWriterAndReader) {
   ExpectRoundTrip<estimator::EstimatorOptions>("EstimatorOptions");
   ExpectRoundTrip<OutputSettings>("OutputSettings");
   ExpectRoundTrip<Tolerance>("Tolerance");
-  ExpectRoundTrip<GoldenSettings>("GoldenSettings");
+  GoldenSettings golden;
+  golden.dir = "/tmp/golden";
+  ExpectRoundTrip("GoldenSettings", golden);
 }
 
 TEST(Schema, AbsentOptionalIsWrittenAsNullAndReadBackAbsent) {
@@ -123,6 +129,7 @@ TEST(Schema, AbsentOptionalIsWrittenAsNullAndReadBackAbsent) {
   const robot::SimCamera back = FromYaml<robot::SimCamera>(ToYaml(camera));
   EXPECT_FALSE(back.room.has_value());
   robot::SimRobotDescription robot;
+  robot.arm_urdf = "/tmp/arm.urdf";
   robot.ft_sensor = sensors::ForceTorqueSensorOptions{};
   robot.ft_sensor->sample_rate_hz = 1000.0;
   const robot::SimRobotDescription robot_back = FromYaml<robot::SimRobotDescription>(ToYaml(robot));

@@ -17,17 +17,9 @@ constexpr double kDivergedKineticEnergy = 1e6;  // J
 }  // namespace
 
 std::string ValidateSettings(const SimulationSettings& settings) {
-  if (!(settings.duration > 0.0) || !std::isfinite(settings.duration))
-    return "duration: must be positive";
-  if (!(settings.report_interval > 0.0) || !std::isfinite(settings.report_interval))
-    return "report_interval: must be positive";
+  // Gravity has no bounds in the declaration, but a simulation needs it finite.
   if (!settings.gravity_W.allFinite()) return "gravity: not finite";
-  const IntegratorSettings& integrator = settings.integrator;
-  if (!(integrator.accuracy > 0.0 && integrator.accuracy < 1.0))
-    return "integrator.accuracy: must lie in (0, 1)";
-  if (!(integrator.max_step > 0.0)) return "integrator.max_step: must be positive";
-  if (integrator.max_steps <= 0) return "integrator.max_steps: must be positive";
-  return "";
+  return common::ValidateFields(settings);
 }
 
 std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& system,
