@@ -452,14 +452,15 @@ void EmitObject(YAML::Emitter& out, const world::ArticulatedObject& object) {
   for (const world::Link& link : object.links) {
     const Eigen::Matrix3d& I = link.inertial.I_Lcm_L;
     out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << link.name;
-    out << YAML::Key << "mass" << YAML::Value << link.inertial.mass;
+    out << YAML::Key << "mass" << YAML::Value << ShortestNumber(link.inertial.mass);
     out << YAML::Key << "com" << YAML::Value;
     EmitVec3(out, link.inertial.p_LoLcm_L);
     out << YAML::Key << "inertia" << YAML::Value << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "ixx" << YAML::Value << I(0, 0) << YAML::Key << "iyy" << YAML::Value
-        << I(1, 1) << YAML::Key << "izz" << YAML::Value << I(2, 2) << YAML::Key << "ixy"
-        << YAML::Value << I(0, 1) << YAML::Key << "ixz" << YAML::Value << I(0, 2) << YAML::Key
-        << "iyz" << YAML::Value << I(1, 2) << YAML::EndMap;
+    out << YAML::Key << "ixx" << YAML::Value << ShortestNumber(I(0, 0)) << YAML::Key << "iyy"
+        << YAML::Value << ShortestNumber(I(1, 1)) << YAML::Key << "izz" << YAML::Value
+        << ShortestNumber(I(2, 2)) << YAML::Key << "ixy" << YAML::Value << ShortestNumber(I(0, 1))
+        << YAML::Key << "ixz" << YAML::Value << ShortestNumber(I(0, 2)) << YAML::Key << "iyz"
+        << YAML::Value << ShortestNumber(I(1, 2)) << YAML::EndMap;
     out << YAML::Key << "shapes" << YAML::Value << YAML::BeginSeq;
     for (const world::Shape& shape : link.shapes) {
       out << YAML::BeginMap;
@@ -470,8 +471,8 @@ void EmitObject(YAML::Emitter& out, const world::ArticulatedObject& object) {
         out << YAML::EndMap;
       } else if (const auto* cylinder = std::get_if<world::Cylinder>(&shape.geometry)) {
         out << YAML::Key << "cylinder" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
-            << "radius" << YAML::Value << cylinder->radius << YAML::Key << "length" << YAML::Value
-            << cylinder->length << YAML::EndMap;
+            << "radius" << YAML::Value << ShortestNumber(cylinder->radius) << YAML::Key << "length"
+            << YAML::Value << ShortestNumber(cylinder->length) << YAML::EndMap;
       } else {
         const auto& mesh = std::get<world::Mesh>(shape.geometry);
         out << YAML::Key << "mesh" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
@@ -503,16 +504,17 @@ void EmitObject(YAML::Emitter& out, const world::ArticulatedObject& object) {
       EmitVec3(out, joint.axis_J);
       if (joint.limits) {
         out << YAML::Key << "limits" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
-            << "lower" << YAML::Value << joint.limits->lower << YAML::Key << "upper" << YAML::Value
-            << joint.limits->upper << YAML::Key << "stop_stiffness" << YAML::Value
-            << joint.limits->stop_stiffness << YAML::Key << "stop_dissipation" << YAML::Value
-            << joint.limits->stop_dissipation << YAML::EndMap;
+            << "lower" << YAML::Value << ShortestNumber(joint.limits->lower) << YAML::Key << "upper"
+            << YAML::Value << ShortestNumber(joint.limits->upper) << YAML::Key << "stop_stiffness"
+            << YAML::Value << ShortestNumber(joint.limits->stop_stiffness) << YAML::Key
+            << "stop_dissipation" << YAML::Value << ShortestNumber(joint.limits->stop_dissipation)
+            << YAML::EndMap;
       }
-      out << YAML::Key << "q0" << YAML::Value << joint.q0;
+      out << YAML::Key << "q0" << YAML::Value << ShortestNumber(joint.q0);
       out << YAML::Key << "friction" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
-          << "stiction" << YAML::Value << joint.friction.stiction << YAML::Key << "kinetic"
-          << YAML::Value << joint.friction.kinetic << YAML::Key << "damping" << YAML::Value
-          << joint.friction.damping << YAML::EndMap;
+          << "stiction" << YAML::Value << ShortestNumber(joint.friction.stiction) << YAML::Key
+          << "kinetic" << YAML::Value << ShortestNumber(joint.friction.kinetic) << YAML::Key
+          << "damping" << YAML::Value << ShortestNumber(joint.friction.damping) << YAML::EndMap;
     }
     out << YAML::EndMap;
   }
@@ -540,9 +542,9 @@ void EmitInteraction(YAML::Emitter& out, const world::Interaction& interaction) 
     out << YAML::Key << "link" << YAML::Value << spring.link;
     out << YAML::Key << "point" << YAML::Value;
     EmitVec3(out, spring.p_LoP_L);
-    out << YAML::Key << "stiffness" << YAML::Value << spring.stiffness;
-    out << YAML::Key << "damping" << YAML::Value << spring.damping;
-    out << YAML::Key << "max_force" << YAML::Value << spring.max_force;
+    out << YAML::Key << "stiffness" << YAML::Value << ShortestNumber(spring.stiffness);
+    out << YAML::Key << "damping" << YAML::Value << ShortestNumber(spring.damping);
+    out << YAML::Key << "max_force" << YAML::Value << ShortestNumber(spring.max_force);
     out << YAML::Key << "path" << YAML::Value << YAML::BeginMap << YAML::Key << "times"
         << YAML::Value;
     EmitDoubles(out, spring.times);
@@ -606,7 +608,6 @@ Scenario LoadScenario(const std::string& path) {
 
 std::string ToResolvedYaml(const Scenario& scenario) {
   YAML::Emitter out;
-  out.SetDoublePrecision(17);
   out << YAML::Comment("Resolved scenario: every default written out. Source: " +
                        scenario.source_file);
   out << YAML::BeginMap;
