@@ -12,6 +12,7 @@
 #include "app/scenario.h"
 #include "app/schema_docs.h"
 #include "app/yaml_archive.h"
+#include "sensors/force_torque_sensor.h"
 #include "sensors/scene_meshes.h"
 #include "test_support.h"
 
@@ -136,6 +137,26 @@ TEST(Schema, AbsentOptionalIsWrittenAsNullAndReadBackAbsent) {
   ASSERT_TRUE(robot_back.ft_sensor.has_value());
   EXPECT_EQ(robot_back.ft_sensor->sample_rate_hz, 1000.0);
   EXPECT_FALSE(robot_back.encoders.has_value());
+}
+
+TEST(Schema, ProgrammaticValidationUsesTheSameDeclarations) {
+  world::SoftHandDescription hand;
+  hand.segment_mass = -1.0;
+  EXPECT_EQ(world::Validate(hand), "segment_mass: must be positive (-1)");
+  hand = {};
+  hand.joint_lower = 2.0;
+  EXPECT_EQ(world::Validate(hand), "joint_lower: must lie below joint_upper");
+  sensors::ForceTorqueSensorOptions ft;
+  ft.sample_rate_hz = 0.0;
+  try {
+    sensors::ForceTorqueSensor sensor(ft);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "ForceTorqueSensorOptions: sample_rate: must be positive (0)");
+  }
+  world::SimulationSettings settings;
+  settings.integrator.accuracy = 1.0;
+  EXPECT_EQ(common::ValidateFields(settings), "integrator.accuracy: must be > 0, < 1 (1)");
 }
 
 // ---- Strict reading ----------------------------------------------------------------------
