@@ -236,7 +236,7 @@ EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOpti
   ScenarioEpisode episode(scenario);
   robot::Backend& backend = episode.backend();
   const common::CameraCalibration camera = RequireCamera(backend, scenario.source_file);
-  estimator::EstimatorOptions estimator_options = options.estimator;
+  estimator::EstimatorOptions estimator_options = scenario.estimator;
   estimator_options.bodies.seed = common::StreamSeed(scenario.seed, common::RandomStream::kRansac);
   estimator::ArticulationEstimator estimator(camera, estimator_options);
   const std::unique_ptr<robot::RobotSelfFilter> self_filter =

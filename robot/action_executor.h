@@ -25,6 +25,25 @@ struct ExecutionOptions {
   /// sub-stream DeriveSeed(ik.seed, k) (a scenario roots ik.seed at its
   /// RandomStream::kInverseKinematics).
   InverseKinematicsOptions ik;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("transfer_time", &transfer_time)
+                 .Unit("s")
+                 .Positive()
+                 .Doc("Joint-space motion from the current configuration to the plan's start."));
+    a->Visit(Field("command_period", &command_period)
+                 .Unit("s")
+                 .Positive()
+                 .Doc("Between IK set points (the controller itself runs at 500 Hz)."));
+    a->Visit(Field("max_joint_jump", &max_joint_jump)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Largest joint change between two set points of a continuous path."));
+    a->Visit(Field("ik", &ik).Doc("Inverse kinematics of every set point."));
+  }
 };
 
 /// The outcome of ExecuteAction().

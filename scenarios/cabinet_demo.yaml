@@ -15,7 +15,7 @@ world:
   camera:                            # an Asus-Xtion-like RGB-D camera, front left and above
     pose: {xyz: [0.0, 0.6, 1.25], rotation: [[-0.5339929913879817, -0.490383180646253, 0.688749461914693], [-0.8454889030309711, 0.3097156930397387, -0.4349996601566482], [0.0, -0.8146167967972294, -0.579999546875531]]}
     intrinsics: {width: 640, height: 480, fx: 525, fy: 525, cx: 319.5, cy: 239.5}
-    noise: true
+    noise: {enabled: true}
 interaction:
   - type: spring                     # the drawer's bar handle pulled 0.25 m out
     link: drawer

@@ -81,10 +81,10 @@ const std::string kMetadata = "fixture from docs/log-format.md";
 LogHeader FixtureHeader(DepthEncoding encoding) {
   LogHeader h;
   h.num_arm_joints = kJoints;
-  h.intrinsics = {kWidth, kHeight, 525.0, 526.5, 0.5, -0.25, 0.3, 9.0};
+  h.camera.intrinsics = {kWidth, kHeight, 525.0, 526.5, 0.5, -0.25, 0.3, 9.0};
   // A rotation about z by 90 degrees: R = [[0, -1, 0], [1, 0, 0], [0, 0, 1]], every entry exact.
-  h.X_WC.R << 0, -1, 0, 1, 0, 0, 0, 0, 1;
-  h.X_WC.p = {-0.6, 0.125, 0.9};
+  h.camera.X_WC.R << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  h.camera.X_WC.p = {-0.6, 0.125, 0.9};
   h.depth_encoding = encoding;
   h.metadata = kMetadata;
   return h;
@@ -281,21 +281,21 @@ TEST_P(LogLayout, ReaderReturnsExactlyTheFixturesValues) {
 
   const LogHeader expected_header = FixtureHeader(GetParam());
   EXPECT_EQ(log.header.num_arm_joints, kJoints);
-  EXPECT_EQ(log.header.intrinsics.width, kWidth);
-  EXPECT_EQ(log.header.intrinsics.height, kHeight);
-  EXPECT_EQ(Bits(log.header.intrinsics.fx), Bits(525.0));
-  EXPECT_EQ(Bits(log.header.intrinsics.fy), Bits(526.5));
-  EXPECT_EQ(Bits(log.header.intrinsics.cx), Bits(0.5));
-  EXPECT_EQ(Bits(log.header.intrinsics.cy), Bits(-0.25));
-  EXPECT_EQ(Bits(log.header.intrinsics.near), Bits(0.3));
-  EXPECT_EQ(Bits(log.header.intrinsics.far), Bits(9.0));
+  EXPECT_EQ(log.header.camera.intrinsics.width, kWidth);
+  EXPECT_EQ(log.header.camera.intrinsics.height, kHeight);
+  EXPECT_EQ(Bits(log.header.camera.intrinsics.fx), Bits(525.0));
+  EXPECT_EQ(Bits(log.header.camera.intrinsics.fy), Bits(526.5));
+  EXPECT_EQ(Bits(log.header.camera.intrinsics.cx), Bits(0.5));
+  EXPECT_EQ(Bits(log.header.camera.intrinsics.cy), Bits(-0.25));
+  EXPECT_EQ(Bits(log.header.camera.intrinsics.near), Bits(0.3));
+  EXPECT_EQ(Bits(log.header.camera.intrinsics.far), Bits(9.0));
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
-      EXPECT_EQ(Bits(log.header.X_WC.R(i, j)), Bits(expected_header.X_WC.R(i, j)))
+      EXPECT_EQ(Bits(log.header.camera.X_WC.R(i, j)), Bits(expected_header.camera.X_WC.R(i, j)))
           << "R(" << i << ", " << j << ")";
     }
   }
-  ExpectBitEqual(log.header.X_WC.p, expected_header.X_WC.p);
+  ExpectBitEqual(log.header.camera.X_WC.p, expected_header.camera.X_WC.p);
   EXPECT_EQ(log.header.depth_encoding, GetParam());
   EXPECT_EQ(log.header.metadata, kMetadata);
 
