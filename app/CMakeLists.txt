@@ -29,7 +29,7 @@ add_library(ipsim_app
   estimate_joint.cc
 )
 target_include_directories(ipsim_app PUBLIC ${IPSIM_SOURCE_ROOT})
-target_link_libraries(ipsim_app PUBLIC ipsim_world ipsim_robot ipsim_robot_sim ipsim_sensors ipsim_outputs
+target_link_libraries(ipsim_app PUBLIC ipsim_world ipsim_robot ipsim_robot_sim ipsim_self_filter ipsim_sensors ipsim_outputs
                                 ipsim_estimator yaml-cpp)
 target_compile_definitions(ipsim_app PRIVATE IPSIM_SOURCE_ROOT="${IPSIM_SOURCE_ROOT}")
 

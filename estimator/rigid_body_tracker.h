@@ -116,7 +116,7 @@ struct RigidBodyTrackerOptions {
                  .Unit("m^2")
                  .NonNegative()
                  .Doc("Smallest spread of a hypothesis' three points."));
-    a->Visit(Field("seed", &seed).Doc("Seed of RANSAC; frame k samples from DeriveSeed(seed, k)."));
+    // No `seed` key: a scenario roots it at its RandomStream::kRansac.
     a->Visit(Field("inlier_threshold_m", &inlier_threshold_m)
                  .Unit("m")
                  .Positive()

@@ -149,7 +149,7 @@ struct InverseKinematicsOptions {
     a->Visit(Field("solutions_to_compare", &solutions_to_compare)
                  .AtLeast(1)
                  .Doc("Successes after which the one closest to the seed is returned."));
-    a->Visit(Field("seed", &seed).Doc("Seed of the random restart configurations."));
+    // No `seed` key: a scenario roots it at its RandomStream::kInverseKinematics.
     a->Visit(Field("damping_floor", &damping_floor)
                  .NonNegative()
                  .Doc("Levenberg-Marquardt damping added to the error-dependent damping."));

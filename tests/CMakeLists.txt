@@ -33,6 +33,7 @@ ipsim_add_test_executable(app_tests
 add_dependencies(app_tests ipsim)
 ipsim_add_test_executable(robot_tests
   SOURCES hand_action_test.cc wam_kinematics_test.cc sim_backend_test.cc self_filter_test.cc run_log_test.cc
+          episode_test.cc
   LIBS ipsim_robot ipsim_robot_sim ipsim_app)
 ipsim_add_test_executable(robot_simbody_tests SIMBODY
   SOURCES joint_impedance_controller_test.cc

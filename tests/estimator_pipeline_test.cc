@@ -450,4 +450,25 @@ TEST(EstimatorScenario, DoorOpenedByTheRobotIsEstimated) {
 }
 
 }  // namespace
+// A person's demonstration of the two-joint cabinet, watched by the camera with no robot in the
+// scene: both joints are found with their types, and the evaluation scores each under its name.
+TEST(EstimatorScenario, BothJointsOfTheCabinetDemonstrationAreEstimated) {
+  const app::Scenario scenario = app::LoadScenario(testing::ScenarioDir() + "/cabinet_demo.yaml");
+  ASSERT_FALSE(scenario.robot_action.has_value());
+  const app::EstimateResult result = app::EstimateFromScenario(scenario, {});
+  EXPECT_EQ(result.episode_status, "ok");
+  SCOPED_TRACE(result.evaluation.dump(2));
+  ASSERT_TRUE(result.evaluation.contains("drawer_slide"));
+  ASSERT_TRUE(result.evaluation.contains("door_hinge"));
+  const nlohmann::json& drawer = result.evaluation["drawer_slide"];
+  const nlohmann::json& door = result.evaluation["door_hinge"];
+  EXPECT_TRUE(drawer.at("type_correct").get<bool>());
+  EXPECT_TRUE(door.at("type_correct").get<bool>());
+  EXPECT_LE(drawer.at("axis_error_deg").get<double>(), 4.0);
+  EXPECT_LE(door.at("axis_error_deg").get<double>(), 2.0);
+  EXPECT_LE(door.at("point_error_m").get<double>(), 0.01);
+  EXPECT_LE(drawer.at("q_error_fraction_of_travel").get<double>(), 0.05);
+  EXPECT_LE(door.at("q_error_fraction_of_travel").get<double>(), 0.05);
+}
+
 }  // namespace ipsim

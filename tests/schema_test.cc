@@ -12,6 +12,7 @@
 #include "app/scenario.h"
 #include "app/schema_docs.h"
 #include "app/yaml_archive.h"
+#include "common/random_streams.h"
 #include "sensors/force_torque_sensor.h"
 #include "sensors/scene_meshes.h"
 #include "test_support.h"
@@ -340,7 +341,9 @@ TEST(Schema, HandSensorCameraAndActionKeysArrive) {
   EXPECT_EQ(robot.ft_sensor->bias_force_std_N, 0.5);
   EXPECT_EQ(robot.ft_sensor->sample_rate_hz, 1000.0);
   EXPECT_EQ(robot.ft_sensor->force_range_N, Eigen::Vector3d(100, 100, 300));
-  EXPECT_EQ(robot.ft_sensor->seed, scenario.seed);  // The scenario's seed, as before.
+  // The sensor's own stream of the scenario's seed.
+  EXPECT_EQ(robot.ft_sensor->seed,
+            common::StreamSeed(scenario.seed, common::RandomStream::kForceTorque));
   ASSERT_TRUE(robot.encoders.has_value());
   EXPECT_EQ(robot.encoders->sample_rate_hz, 250.0);
   EXPECT_EQ(robot.encoders->counts_per_revolution, sensors::WamJointCountsPerRevolution());
@@ -349,18 +352,17 @@ TEST(Schema, HandSensorCameraAndActionKeysArrive) {
   const Scenario camera = GraspWith(action, R"(    room: null
 estimator:
   features: {max_features: 200, detect_only_with_depth: false}
-  bodies: {ransac_iterations: 100, seed: 7}
+  bodies: {ransac_iterations: 100}
   joints: {prior: [0.1, 0.3, 0.3, 0.3], fit: {max_keyframes: 30}}
   min_body_features: 5
 )" + action);
   const robot::SimCamera& cam = *camera.robot_action->robot.camera;
   EXPECT_FALSE(cam.room.has_value());
   EXPECT_TRUE(cam.noise.enabled);
-  EXPECT_EQ(cam.noise.seed, camera.seed);
+  EXPECT_EQ(cam.noise.seed, common::StreamSeed(camera.seed, common::RandomStream::kDepthNoise));
   EXPECT_EQ(camera.estimator.features.max_features, 200);
   EXPECT_FALSE(camera.estimator.features.detect_only_with_depth);
   EXPECT_EQ(camera.estimator.bodies.ransac_iterations, 100);
-  EXPECT_EQ(camera.estimator.bodies.seed, 7u);
   EXPECT_EQ(camera.estimator.joints.prior[0], 0.1);
   EXPECT_EQ(camera.estimator.joints.fit.max_keyframes, 30);
   EXPECT_EQ(camera.estimator.min_body_features, 5);
