@@ -30,6 +30,7 @@ add_subdirectory(robot)
 add_subdirectory(sensors)
 add_subdirectory(estimator)
 add_subdirectory(app)
+add_subdirectory(fuzz)
 
 if(IPSIM_BUILD_TESTS)
   enable_testing()

@@ -1,6 +1,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The sanitizer build (cmake -DIPSIM_SANITIZE=..., see ./dev sanitize) runs every test with
+# LeakSanitizer's suppressions of third-party leaks (sanitizers/lsan.supp) and with
+# UndefinedBehaviorSanitizer's stack traces; its reports are fatal (cmake/IpsimCompilerFlags.cmake).
+set(IPSIM_TEST_PROPERTIES)
+if(IPSIM_SANITIZE)
+  set(IPSIM_TEST_PROPERTIES PROPERTIES ENVIRONMENT
+      "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/sanitizers/lsan.supp:print_suppressions=0")
+endif()
+
 # One test executable per module; CTest sees every GoogleTest case on its own.
 # SIMBODY: the tests include Simbody themselves, so they build as world/ does (C++17, -UNDEBUG).
 function(ipsim_add_test_executable name)
@@ -15,7 +24,7 @@ function(ipsim_add_test_executable name)
   endif()
   target_compile_definitions(${name} PRIVATE IPSIM_SOURCE_ROOT="${IPSIM_SOURCE_ROOT}"
                                              IPSIM_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 ${IPSIM_TEST_PROPERTIES})
 endfunction()
 
 ipsim_add_test_executable(world_tests
@@ -55,3 +64,6 @@ ipsim_add_test_executable(estimator_pipeline_tests
   LIBS ipsim_app ipsim_estimator ipsim_sensors)
 # `ipsim estimate-joint` (app code).
 ipsim_add_test_executable(estimator_cli_tests SOURCES estimator_joint_cli_test.cc LIBS ipsim_app)
+# Inputs that crashed a fuzz target, and the fuzz seeds, through the fuzz targets' entry points.
+ipsim_add_test_executable(fuzz_regression_tests SOURCES fuzz_regression_test.cc
+                          LIBS ipsim_fuzz_scenario ipsim_fuzz_interaction_log)
