@@ -374,6 +374,13 @@ ArmStateRecord DecodeArmState(std::span<const std::uint8_t> payload, const LogHe
                          " joints, the header's num_arm_joints is " +
                          std::to_string(h.num_arm_joints)};
   }
+  // Checked before n is trusted for allocation: a short record claiming 2^31 joints would
+  // otherwise allocate 48 GB.
+  if (payload.size() != 12 + 24 * static_cast<std::uint64_t>(n)) {
+    throw PayloadProblem{"payload has " + std::to_string(payload.size()) + " bytes, " +
+                         std::to_string(n) + " joints take " +
+                         std::to_string(12 + 24 * static_cast<std::uint64_t>(n))};
+  }
   for (Eigen::VectorXd* v : {&a.q, &a.qdot, &a.torque}) {
     v->resize(n);
     for (std::uint32_t i = 0; i < n; ++i) (*v)(i) = r.F64();
