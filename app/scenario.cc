@@ -584,6 +584,11 @@ class ScenarioReader {
     if (type == "hook") {
       grasp.ExpectMap({"type", "bar_center", "bar_axis", "approach", "bar_radius", "height_in_hand",
                        "clearance"});
+      // The hook's frame has x along the bar across the approach: a bar along it has no frame.
+      if (ReadUnitVector(grasp.Child("bar_axis"))
+              .cross(ReadUnitVector(grasp.Child("approach")))
+              .norm() < 1e-6)
+        grasp.Child("bar_axis").Fail("must not be parallel to approach");
       out->action = robot::HookGrasp(
           grasp.Child("bar_center").Vec3(), ReadUnitVector(grasp.Child("bar_axis")),
           ReadUnitVector(grasp.Child("approach")), grasp.Child("bar_radius").Positive(),

@@ -1,0 +1,62 @@
+# The robot opens the drawer: the WAM reaches its bar handle with the soft hand, hooks the
+# fingers around it and pulls along the drawer's axis to the end of its range (paper, III-B).
+name: drawer_grasp
+seed: 11
+description: WAM + soft hand, handle grasp on the drawer, pulled along its prismatic axis.
+world:
+  gravity: [0, 0, -9.81]          # m/s^2
+  object:
+    name: drawer_cabinet
+    pose: {xyz: [1.0, 0.0, 0.0], rpy_deg: [0, 0, 0]}   # front faces -x, towards the robot
+    links:
+      - name: cabinet                # frame: bottom centre of the front face, x into the cabinet
+        mass: 20.0                   # kg
+        shapes:
+          - {box: {size: [0.45, 0.02, 0.80]}, origin: {xyz: [0.225, 0.24, 0.40]}}    # left side
+          - {box: {size: [0.45, 0.02, 0.80]}, origin: {xyz: [0.225, -0.24, 0.40]}}   # right side
+          - {box: {size: [0.45, 0.50, 0.02]}, origin: {xyz: [0.225, 0.0, 0.79]}}     # top
+          - {box: {size: [0.45, 0.50, 0.02]}, origin: {xyz: [0.225, 0.0, 0.01]}}     # bottom
+          - {box: {size: [0.02, 0.50, 0.80]}, origin: {xyz: [0.44, 0.0, 0.40]}}      # back
+          - {box: {size: [0.45, 0.46, 0.02]}, origin: {xyz: [0.225, 0.0, 0.56]}}     # shelf
+      - name: drawer                 # frame: centre of the drawer front's inner face
+        mass: 2.0
+        shapes:
+          - {box: {size: [0.02, 0.46, 0.19]}, origin: {xyz: [-0.01, 0.0, 0.0]}}      # front
+          - {box: {size: [0.40, 0.42, 0.01]}, origin: {xyz: [0.20, 0.0, -0.085]}}    # bottom
+          - {box: {size: [0.40, 0.01, 0.15]}, origin: {xyz: [0.20, 0.205, -0.02]}}   # left
+          - {box: {size: [0.40, 0.01, 0.15]}, origin: {xyz: [0.20, -0.205, -0.02]}}  # right
+          - {box: {size: [0.01, 0.42, 0.15]}, origin: {xyz: [0.395, 0.0, -0.02]}}    # back
+          - {cylinder: {radius: 0.01, length: 0.14}, origin: {xyz: [-0.06, 0.0, 0.0], rpy_deg: [90, 0, 0]}}    # bar
+          - {cylinder: {radius: 0.006, length: 0.04}, origin: {xyz: [-0.04, 0.06, 0.0], rpy_deg: [0, 90, 0]}}  # post
+          - {cylinder: {radius: 0.006, length: 0.04}, origin: {xyz: [-0.04, -0.06, 0.0], rpy_deg: [0, 90, 0]}} # post
+    joints:
+      - name: drawer_slide
+        type: prismatic
+        parent: cabinet
+        child: drawer
+        origin: {xyz: [0.0, 0.0, 0.675]}
+        axis: [-1, 0, 0]             # out of the cabinet
+        limits: {lower: 0.0, upper: 0.35}   # m
+        friction: {stiction: 2.9, kinetic: 1.0, damping: 0.0}   # N, N, N s/m
+  robot:
+    arm_urdf: robots/wam7.urdf         # Barrett WAM, 7 DoF (libbarrett DH and inertias)
+    base_pose: {xyz: [0.1, -0.2, 0.4]} # beside the cabinet's axis, below the handle
+    q0: [0.0, 0.6, 0.0, 1.6, 0.0, -0.6, 0.0]   # rad
+    hand_mount: {xyz: [0.0, 0.0, 0.063]}       # F/T sensor (33 mm) + palm (30 mm) on the flange
+  camera:                              # an Asus-Xtion-like RGB-D camera behind the robot
+    pose: {xyz: [-0.6, 0.0, 0.9], rotation: [[0, -0.17364817766693033, 0.98480775301220802], [-1, 0, 0], [0, -0.98480775301220802, -0.17364817766693033]]}   # 10 deg down
+    intrinsics: {width: 640, height: 480, fx: 525, fy: 525, cx: 319.5, cy: 239.5}
+    noise: true
+action:
+  joint: drawer_slide
+  grasp:
+    type: hook                         # fingers over and behind the bar
+    bar_center: [0.94, 0.0, 0.675]     # m, world (the drawer's bar handle at q = 0)
+    bar_axis: [1, 0, 0]
+    approach: [1, 0, 0]                # into the cabinet
+    bar_radius: 0.01
+  timing: {reach: 0.3, close: 0.3, move: 1.2, hold: 0.1, pressure: 1.0}   # s, s, s, s, [0, 1]
+  transfer_time: 1.0                   # s from the arm's start pose to the pre-grasp pose
+outputs:
+  interval: 0.02
+  frame_rate: 2                        # RGB-D frames per second written to frames/
