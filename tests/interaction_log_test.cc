@@ -60,7 +60,9 @@ RgbdRecord Frame(double time, float base) {
   f.time = time;
   f.width = 3;
   f.height = 2;
-  for (int i = 0; i < 18; ++i) f.rgb.push_back(static_cast<std::uint8_t>(i * 14 + base));
+  // Wrapped into a byte in integers: converting a float above 255 to uint8_t is undefined.
+  for (int i = 0; i < 18; ++i)
+    f.rgb.push_back(static_cast<std::uint8_t>((i * 14 + static_cast<int>(base)) % 256));
   f.depth_m = {base,
                1.0f / 3.0f,
                std::numeric_limits<float>::quiet_NaN(),
