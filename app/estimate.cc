@@ -128,6 +128,9 @@ estimator::PinholeCamera ToPinhole(const sensors::CameraIntrinsics& intrinsics) 
 
 EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& options) {
   robot::ReplayBackend backend{fs::path(path)};
+  // Damage before the first frame (records that contradict the header, a truncation) is bad
+  // input: the LogFormatError says where, rather than "no camera" for a log that had one.
+  if (backend.log().rgbd_frames.empty() && backend.log_error()) throw *backend.log_error();
   const robot::CameraCalibration camera = RequireCamera(backend, path);
   if (backend.log().rgbd_frames.empty())
     throw std::runtime_error(path + ": the log holds no RGB-D frames");

@@ -9,6 +9,7 @@
 
 #include "app/run.h"
 #include "app/scenario.h"
+#include "sensors/interaction_log.h"
 #include "test_support.h"
 
 namespace ipsim::app {
@@ -173,6 +174,70 @@ TEST(BadEstimateInput, MissingOrCorruptLogIsBadInputWithNoOutput) {
   EXPECT_EQ(RunCommand(IpsimBinary() + " estimate " + ipsim::testing::ScenarioDir() +
                        "/drawer.yaml --out " + (dir / "estimate").string() + " 2> /dev/null"),
             2);
+  EXPECT_FALSE(fs::exists(dir / "estimate"));
+}
+
+// A log whose header its records contradict (here: a header that says 4 x 2 pixels, with a valid
+// CRC, over frames of 3 x 2) is bad input, as a log with a corrupt header is: exit status 2, a
+// message naming the byte offset of the first record the header made unreadable, no output.
+TEST(BadEstimateInput, LogWithDamagedHeaderIsBadInputWithNoOutput) {
+  const fs::path dir = ScratchDir("bad_estimate_header");
+  const fs::path log = dir / "damaged_header.log";
+  {
+    sensors::LogHeader header;
+    header.num_arm_joints = 7;
+    header.intrinsics = {3, 2, 100.0, 100.0, 1.0, 0.5, 0.1, 10.0};
+    sensors::LogWriter writer(log, header);
+    for (int i = 0; i < 3; ++i) {
+      sensors::RgbdRecord frame;
+      frame.time = 0.1 * i;
+      frame.width = 3;
+      frame.height = 2;
+      frame.rgb.assign(18, 128);
+      frame.depth_m.assign(6, 1.0f);
+      writer.Append(frame);
+    }
+    writer.Close();
+  }
+  std::string bytes = ReadFile(log);
+  // The header record's chunk starts at byte 12 (docs/log-format.md): type, length, payload
+  // (num_arm_joints, then the width at payload byte 4), CRC-32 of type, length and payload.
+  const auto u32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i)
+      v |= static_cast<std::uint32_t>(std::uint8_t(bytes[at + i])) << (8 * i);
+    return v;
+  };
+  const auto put_u32 = [&](std::size_t at, std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) bytes[at + i] = static_cast<char>(v >> (8 * i));
+  };
+  const std::uint32_t length = u32(16);
+  ASSERT_EQ(u32(24), 3u);
+  put_u32(24, 4);
+  put_u32(20 + length, sensors::Crc32({reinterpret_cast<const std::uint8_t*>(&bytes[12]),
+                                       8 + std::size_t{length}}));
+  WriteFile(log, bytes);
+
+  const fs::path err = dir / "stderr.txt";
+  EXPECT_EQ(RunCommand(IpsimBinary() + " estimate " + log.string() + " --out " +
+                       (dir / "estimate").string() + " 2> " + err.string()),
+            2);
+  const std::string message = ReadFile(err);
+  EXPECT_NE(message.find(log.string() + ": byte offset " + std::to_string(12 + 12 + length)),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("the header's intrinsics say 4x2"), std::string::npos) << message;
+  EXPECT_EQ(message.find("no camera"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(dir / "estimate"));
+
+  // A flipped bit in the header (its CRC no longer matches) is bad input too.
+  bytes[24] = 5;
+  WriteFile(log, bytes);
+  EXPECT_EQ(RunCommand(IpsimBinary() + " estimate " + log.string() + " --out " +
+                       (dir / "estimate").string() + " 2> " + err.string()),
+            2);
+  EXPECT_NE(ReadFile(err).find("byte offset 12: CRC-32 mismatch"), std::string::npos)
+      << ReadFile(err);
   EXPECT_FALSE(fs::exists(dir / "estimate"));
 }
 
