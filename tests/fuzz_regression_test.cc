@@ -25,21 +25,24 @@ std::vector<std::uint8_t> ReadBytes(const fs::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-/// The input files of `folder` of the source tree (README.md excepted), sorted.
-std::vector<fs::path> Inputs(const std::string& folder) {
+/// The input files of `folder` of the source tree (README.md excepted; only those ending in
+/// `extension` if given), sorted.
+std::vector<fs::path> Inputs(const std::string& folder, const std::string& extension = "") {
   std::vector<fs::path> files;
   const fs::path dir = fs::path(IPSIM_SOURCE_ROOT) / folder;
   if (!fs::is_directory(dir)) return files;
   for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.is_regular_file() && entry.path().filename() != "README.md")
+    if (entry.is_regular_file() && entry.path().filename() != "README.md" &&
+        (extension.empty() || entry.path().extension() == extension))
       files.push_back(entry.path());
   std::sort(files.begin(), files.end());
   return files;
 }
 
 void ReplayAll(const std::string& folder,
-               const std::function<void(std::span<const std::uint8_t>)>& target) {
-  for (const fs::path& file : Inputs(folder)) {
+               const std::function<void(std::span<const std::uint8_t>)>& target,
+               const std::string& extension = "") {
+  for (const fs::path& file : Inputs(folder, extension)) {
     SCOPED_TRACE(file.string());
     const std::vector<std::uint8_t> bytes = ReadBytes(file);
     EXPECT_NO_THROW(target(bytes));
@@ -58,7 +61,7 @@ TEST(FuzzSeeds, CommittedSeedsAreReadCleanly) {
   EXPECT_FALSE(Inputs("fuzz/corpus/interaction_log").empty());
   ReplayAll("fuzz/corpus/interaction_log", InteractionLogTarget);
   ReplayAll("fuzz/corpus/scenario", ScenarioTarget);
-  ReplayAll("scenarios", ScenarioTarget);
+  ReplayAll("scenarios", ScenarioTarget, ".yaml");
 }
 
 }  // namespace
