@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -12,9 +12,9 @@
 #include "app/run.h"
 #include "app/scenario_episode.h"
 #include "common/random_streams.h"
-#include "robot/episode.h"
 #include "estimator/lie.h"
 #include "robot/action_executor.h"
+#include "robot/episode.h"
 #include "robot/replay_backend.h"
 #include "robot/self_filter.h"
 #include "robot/sim_backend.h"
@@ -195,7 +195,8 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
         // No arm state recorded yet: nothing to mask the arm from.
       }
     }
-    result.frames.push_back(estimator.ProcessFrame(*frame, robot_pixels.empty() ? nullptr : &robot_pixels));
+    result.frames.push_back(
+        estimator.ProcessFrame(*frame, robot_pixels.empty() ? nullptr : &robot_pixels));
     next_time = frame->time + period;
   }
   if (backend.log_error() && !result.evaluation.contains("log_error"))

@@ -47,7 +47,6 @@ struct EstimateResult {
   std::string episode_status;
 };
 
-
 /// Runs the estimator over the RGB-D frames of the interaction log at `path` (read through
 /// robot::ReplayBackend), with the robot's pixels masked when options.recorded_robot is set. Throws
 /// sensors::LogFormatError if the log's header is unreadable and std::runtime_error if the log has

@@ -13,8 +13,8 @@ namespace ipsim::app {
 
 namespace {
 
-using estimator::JointEstimate;
 using common::JointType;
+using estimator::JointEstimate;
 
 nlohmann::json ToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 

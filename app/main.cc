@@ -184,7 +184,12 @@ int EstimateCommand(const std::string& input, const std::string& out_dir, double
       return kExitBadInput;
     }
   } else {
-    result = EstimateFromLog(input, options);
+    try {
+      result = EstimateFromLog(input, options);
+    } catch (const std::invalid_argument& e) {  // --robot names an arm the log did not record.
+      std::cerr << e.what() << "\n";
+      return kExitBadInput;
+    }
   }
   const std::string dir = out_dir.empty() ? "runs/" + name + "-estimate" : out_dir;
   WriteEstimate(result, dir);

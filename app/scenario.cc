@@ -70,8 +70,7 @@ class ScenarioReader {
     if (root.Has("interaction"))
       for (const Cursor& item : root.Child("interaction").Items())
         scenario.interactions.push_back(ReadInteraction(item, scenario.object));
-    if (world_cursor.Has("camera"))
-    {
+    if (world_cursor.Has("camera")) {
       robot::SimCamera camera;
       ReadConfig(world_cursor.Child("camera"), base_dir_, &camera);
       camera.noise.seed = common::StreamSeed(scenario.seed, common::RandomStream::kDepthNoise);
@@ -279,7 +278,8 @@ class ScenarioReader {
     joint.parent = cursor.Child("parent").String();
     joint.child = cursor.Child("child").String();
     if (cursor.Has("origin")) joint.X_PJ = ReadPose(cursor.Child("origin"));
-    if (joint.type != common::JointType::kRigid) joint.axis_J = ReadUnitVector(cursor.Child("axis"));
+    if (joint.type != common::JointType::kRigid)
+      joint.axis_J = ReadUnitVector(cursor.Child("axis"));
     if (cursor.Has("limits")) {
       const Cursor limits = cursor.Child("limits");
       limits.ExpectMap({"lower", "upper", "stop_stiffness", "stop_dissipation"});

@@ -17,8 +17,8 @@ const char* ToString(JointType type) {
 }
 
 std::optional<JointType> ParseJointType(std::string_view name) {
-  for (JointType type : {JointType::kRigid, JointType::kPrismatic, JointType::kRevolute,
-                         JointType::kDisconnected})
+  for (JointType type :
+       {JointType::kRigid, JointType::kPrismatic, JointType::kRevolute, JointType::kDisconnected})
     if (name == ToString(type)) return type;
   return std::nullopt;
 }

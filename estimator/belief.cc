@@ -45,7 +45,8 @@ JointSample SampleJoint(const JointBelief& belief, common::SplitMix64& rng) {
   if ((sample.type == common::JointType::kPrismatic && !belief.prismatic_valid) ||
       (sample.type == common::JointType::kRevolute && !belief.revolute_valid))
     sample.type = common::JointType::kRigid;
-  if (sample.type != common::JointType::kPrismatic && sample.type != common::JointType::kRevolute) return sample;
+  if (sample.type != common::JointType::kPrismatic && sample.type != common::JointType::kRevolute)
+    return sample;
 
   world::Joint joint;
   joint.name =

@@ -13,9 +13,9 @@
 
 #include <Eigen/Core>
 
+#include "common/random.h"
 #include "estimator/joint_model_estimator.h"
 #include "world/articulated_object.h"
-#include "common/random.h"
 
 namespace ipsim::estimator {
 

@@ -96,7 +96,8 @@ void ArticulationEstimator::FeedBackPredictions(double time) {
   for (const JointBelief& joint : belief_.joints) {
     // Only a kinematic model predicts better than constant velocity; rigid and disconnected
     // hypotheses leave the body to its own motion model.
-    if (joint.most_probable != common::JointType::kPrismatic && joint.most_probable != common::JointType::kRevolute)
+    if (joint.most_probable != common::JointType::kPrismatic &&
+        joint.most_probable != common::JointType::kRevolute)
       continue;
     const auto it = pairs_.find({joint.parent_body, joint.child_body});
     const RigidBodyEstimate* parent = find_body(joint.parent_body);

@@ -13,11 +13,11 @@
 
 #include <Eigen/Geometry>
 
+#include "common/camera.h"
+#include "common/rgbd_frame.h"
 #include "estimator/belief.h"
 #include "estimator/feature_tracker.h"
 #include "estimator/joint_model_estimator.h"
-#include "common/camera.h"
-#include "common/rgbd_frame.h"
 #include "estimator/rigid_body_tracker.h"
 
 namespace ipsim::estimator {

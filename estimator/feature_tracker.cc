@@ -60,7 +60,8 @@ class FeatureGrid {
 
 class FeatureTracker::Impl {
  public:
-  Impl(common::CameraIntrinsics camera, FeatureTrackerOptions options) : camera_(camera), options_(options) {
+  Impl(common::CameraIntrinsics camera, FeatureTrackerOptions options)
+      : camera_(camera), options_(options) {
     Require(camera.width > 0 && camera.height > 0, "camera size must be positive");
     Require(camera.fx > 0 && camera.fy > 0, "focal lengths must be positive");
     Require(options.max_features >= 1, "max_features must be at least 1");

@@ -10,7 +10,6 @@
 
 namespace ipsim::estimator {
 
-
 JointModelEstimator::JointModelEstimator(JointModelOptions options)
     : options_(options),
       rigid_(0.0, 0.0),
@@ -45,7 +44,8 @@ void JointModelEstimator::Update(const JointMeasurement& measurement) {
     first_ = m;
   } else {
     // The first measurement's density is the same under every hypothesis and is left out.
-    log_evidence_[static_cast<int>(common::JointType::kRigid)] += rigid_.LogPredictive(m, use_rotation_);
+    log_evidence_[static_cast<int>(common::JointType::kRigid)] +=
+        rigid_.LogPredictive(m, use_rotation_);
     log_evidence_[static_cast<int>(common::JointType::kPrismatic)] +=
         prismatic_.LogPredictive(m, use_rotation_);
     log_evidence_[static_cast<int>(common::JointType::kRevolute)] +=
@@ -94,9 +94,9 @@ JointEstimate JointModelEstimator::Estimate() const {
   out.motion_rotation = motion_rotation_;
   out.log_evidence = log_evidence_;
   out.probabilities = Posterior(options_.prior, log_evidence_);
-  out.type =
-      static_cast<common::JointType>(std::max_element(out.probabilities.begin(), out.probabilities.end()) -
-                             out.probabilities.begin());
+  out.type = static_cast<common::JointType>(
+      std::max_element(out.probabilities.begin(), out.probabilities.end()) -
+      out.probabilities.begin());
 
   const ArticulationFitOptions& fit = options_.fit;
   if (num_measurements_ > 0) {
@@ -145,12 +145,14 @@ JointEstimate JointModelEstimator::Estimate() const {
   Eigen::MatrixXd pri_kinematic =
       Eigen::Matrix2d::Identity() * fit.axis_prior_sigma * fit.axis_prior_sigma;
   if (out.prismatic_valid) pri_kinematic = out.prismatic.axis_covariance;
-  out.parameter_entropy[static_cast<int>(common::JointType::kPrismatic)] = GaussianEntropy(pri_kinematic);
+  out.parameter_entropy[static_cast<int>(common::JointType::kPrismatic)] =
+      GaussianEntropy(pri_kinematic);
   Eigen::MatrixXd rev_kinematic = Eigen::MatrixXd::Identity(4, 4);
   rev_kinematic.topLeftCorner<2, 2>() *= fit.axis_prior_sigma * fit.axis_prior_sigma;
   rev_kinematic.bottomRightCorner<2, 2>() *= fit.offset_prior_sigma * fit.offset_prior_sigma;
   if (out.revolute_valid) rev_kinematic = out.revolute.covariance.topLeftCorner<4, 4>();
-  out.parameter_entropy[static_cast<int>(common::JointType::kRevolute)] = GaussianEntropy(rev_kinematic);
+  out.parameter_entropy[static_cast<int>(common::JointType::kRevolute)] =
+      GaussianEntropy(rev_kinematic);
   out.entropy = out.type_entropy;
   for (int i = 0; i < 4; ++i) out.entropy += out.probabilities[i] * out.parameter_entropy[i];
   return out;
@@ -159,7 +161,8 @@ JointEstimate JointModelEstimator::Estimate() const {
 std::optional<Eigen::Isometry3d> JointModelEstimator::PredictPose(double time) const {
   if (num_measurements_ == 0) return std::nullopt;
   const std::array<double, 4> p = Posterior(options_.prior, log_evidence_);
-  const common::JointType type = static_cast<common::JointType>(std::max_element(p.begin(), p.end()) - p.begin());
+  const common::JointType type =
+      static_cast<common::JointType>(std::max_element(p.begin(), p.end()) - p.begin());
   const double t = std::max(time, last_.time);
   const auto extrapolate = [&](const ArticulationFit& fit) { return fit.PoseAt(fit.PredictQ(t)); };
   Eigen::Isometry3d latest = Eigen::Isometry3d::Identity();

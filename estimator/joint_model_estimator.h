@@ -124,8 +124,8 @@ struct JointEstimate {
   /// The parts of `entropy`: H(type), and the differential entropies H(N_m) per common::JointType.
   double type_entropy = 0.0;
   std::array<double, 4> parameter_entropy = {0.0, 0.0, 0.0, 0.0};
-  /// log p(measurements | m) per common::JointType, up to a common constant (the first measurement's
-  /// likelihood, the same under every hypothesis, is left out).
+  /// log p(measurements | m) per common::JointType, up to a common constant (the first
+  /// measurement's likelihood, the same under every hypothesis, is left out).
   std::array<double, 4> log_evidence = {0.0, 0.0, 0.0, 0.0};
   int num_measurements = 0;
   double motion_translation = 0.0;  ///< Largest |p_AB - p_AB(first)| seen (m).

@@ -8,8 +8,8 @@
 
 #include <Eigen/Cholesky>
 
-#include "estimator/rigid_alignment.h"
 #include "common/random.h"
+#include "estimator/rigid_alignment.h"
 
 namespace ipsim::estimator {
 
@@ -364,7 +364,7 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
     }
     common::SplitMix64 rng(
         common::DeriveSeed(common::DeriveSeed(o.seed, static_cast<std::uint64_t>(frame_)),
-                          static_cast<std::uint64_t>(parent)));
+                           static_cast<std::uint64_t>(parent)));
     std::vector<bool> taken(candidates.size(), false);
     while (true) {
       std::vector<int> open;

@@ -81,7 +81,8 @@ world::HandCommand PlanAction(const Action& action, const common::JointModel& be
 common::JointModel GroundTruthJointModel(const world::ArticulatedObject& object, int joint_index) {
   const world::Joint& joint = object.joints.at(joint_index);
   // The joint frame in the world at the initial configuration.
-  const common::Pose X_WJ = world::JointFrameInWorld(object, world::LinkPosesAtRest(object), joint_index);
+  const common::Pose X_WJ =
+      world::JointFrameInWorld(object, world::LinkPosesAtRest(object), joint_index);
   common::JointModel belief;
   belief.type = joint.type;
   belief.axis_W = X_WJ.R * joint.axis_J;

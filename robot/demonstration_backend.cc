@@ -66,8 +66,7 @@ common::Wrench DemonstrationBackend::GetWristWrench() const {
 
 std::optional<common::RgbdFrame> DemonstrationBackend::GetRgbdFrame() const {
   if (!impl_->camera) return std::nullopt;
-  return impl_->camera->Render(Now(),
-                               impl_->scene.MeshPoses(impl_->simulation.LinkPosesNow()));
+  return impl_->camera->Render(Now(), impl_->scene.MeshPoses(impl_->simulation.LinkPosesNow()));
 }
 
 std::optional<common::CameraCalibration> DemonstrationBackend::GetCameraCalibration() const {

@@ -17,11 +17,11 @@ namespace {
 EpisodeResult RunPlan(Backend& backend, const RobotActionPlan& plan,
                       const std::vector<EpisodeObserver*>& observers) {
   if (plan.arm == nullptr) throw std::invalid_argument("RunEpisode: a robot action needs the arm");
-  const ExecutionResult execution = ExecuteAction(
-      backend, *plan.arm, plan.X_WA, plan.X_FH, plan.hand_plan, plan.execution,
-      [&](double t) {
-        for (EpisodeObserver* observer : observers) observer->OnStep(t, backend);
-      });
+  const ExecutionResult execution = ExecuteAction(backend, *plan.arm, plan.X_WA, plan.X_FH,
+                                                  plan.hand_plan, plan.execution, [&](double t) {
+                                                    for (EpisodeObserver* observer : observers)
+                                                      observer->OnStep(t, backend);
+                                                  });
   EpisodeResult result;
   result.status = execution.status;
   result.message = execution.message;

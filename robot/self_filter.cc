@@ -43,7 +43,8 @@ RobotSelfFilter::RobotSelfFilter(const world::ArticulatedObject& arm,
 
 RobotSelfFilter::~RobotSelfFilter() = default;
 
-std::vector<std::uint8_t> RobotSelfFilter::Mask(const Eigen::VectorXd& q, const common::RgbdFrame& frame) {
+std::vector<std::uint8_t> RobotSelfFilter::Mask(const Eigen::VectorXd& q,
+                                                const common::RgbdFrame& frame) {
   Impl& s = *impl_;
   if (q.size() != static_cast<Eigen::Index>(s.movable.size()))
     throw std::invalid_argument("self filter: " + std::to_string(s.movable.size()) +

@@ -6,8 +6,8 @@
 
 #include <Simbody.h>
 
-#include "sensors/simulated_camera.h"
 #include "sensors/scene_meshes.h"
+#include "sensors/simulated_camera.h"
 #include "world/simbody_conversions.h"
 #include "world/simbody_hand.h"
 #include "world/simbody_object.h"
@@ -161,7 +161,7 @@ struct SimBackend::Impl {
     const world::SoftHandDescription& h = robot.hand;
     meshes.push_back(sensors::BoxMesh(h.palm_size, silicone));
     X_BM_hand.push_back(common::Pose{Eigen::Matrix3d::Identity(),
-                                    Eigen::Vector3d(0.0, 0.0, -h.palm_size.z() / 2.0)});
+                                     Eigen::Vector3d(0.0, 0.0, -h.palm_size.z() / 2.0)});
     hand_bodies.push_back(hand->palm());
     const Eigen::Matrix3d R_BS =
         Eigen::AngleAxisd(-M_PI / 2.0, Eigen::Vector3d::UnitX()).toRotationMatrix();  // z -> y
@@ -178,7 +178,7 @@ struct SimBackend::Impl {
   }
 
   std::vector<common::Pose> LinkPoses(const world::SimbodyObject& body,
-                                     const world::ArticulatedObject& description) const {
+                                      const world::ArticulatedObject& description) const {
     std::vector<common::Pose> X_WL;
     for (size_t l = 0; l < description.links.size(); ++l)
       X_WL.push_back(world::ToPose(body.LinkBody(static_cast<int>(l)).getBodyTransform(Now())));

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "common/camera.h"
 #include "common/name_value.h"
+#include "common/rgbd_frame.h"
 #include "robot/backend.h"
 #include "robot/joint_impedance_controller.h"
-#include "common/camera.h"
-#include "common/rgbd_frame.h"
 #include "sensors/depth_noise.h"
 #include "sensors/force_torque_sensor.h"
 #include "sensors/joint_encoders.h"
@@ -55,7 +55,7 @@ struct SimCamera {
 struct SimRobotDescription {
   std::string arm_urdf;                   ///< The WAM (scenarios/robots/wam7.urdf).
   std::string flange_link = "wam_link7";  ///< The link the hand is mounted on.
-  common::Pose X_WA;                       ///< The arm's base in the world.
+  common::Pose X_WA;                      ///< The arm's base in the world.
   Eigen::VectorXd q0;                     ///< Initial joint angles (size 7), rad.
   /// Joint impedance gains; empty vectors choose gains from the arm's inertia at q0 (see
   /// DefaultGains()).

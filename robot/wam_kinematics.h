@@ -41,11 +41,12 @@ struct JointRanges {
 JointRanges WamJointRanges();
 
 /// X_0F_7: the pose of DH frame 7 in frame 0 at joint angles `q` (7 entries).
-common::Pose DhForwardKinematics(const std::array<DhParameters, 7>& table, const Eigen::VectorXd& q);
+common::Pose DhForwardKinematics(const std::array<DhParameters, 7>& table,
+                                 const Eigen::VectorXd& q);
 
 /// X_0F_i for i = 1..7, the poses of all DH frames in frame 0 at joint angles `q` (7 entries).
 std::array<common::Pose, 7> DhFramePoses(const std::array<DhParameters, 7>& table,
-                                        const Eigen::VectorXd& q);
+                                         const Eigen::VectorXd& q);
 
 /// Kinematics of a serial chain of an articulated object (a robot arm imported from URDF), from
 /// a base link B to a tip link T. Revolute and prismatic joints along the chain are its joints q,

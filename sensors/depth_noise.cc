@@ -278,7 +278,7 @@ std::vector<float> StructuredLightDepthNoise::Apply(std::vector<float> depth_m,
       // no other pixel. The Gaussians are drawn for every pixel of the run; the uniform only
       // near a discontinuity, below.
       common::ZigguratNormalsAsSecondDraws(frame_seed, static_cast<size_t>(v) * width + begin,
-                                          end - begin, stream_seed + begin, normal + begin);
+                                           end - begin, stream_seed + begin, normal + begin);
 
       // First the noise and the quantization of each pixel, then the rules on the noise-free
       // geometry for the pixels that are still in range: the rules only ever drop a pixel

@@ -57,7 +57,7 @@ ForceTorqueReading ForceTorqueSensor::Sample(const Eigen::Vector3d& force_N,
   if (!force_N.allFinite() || !torque_Nm.allFinite()) return r;  // valid = false, zero wrench.
 
   common::SplitMix64 rng(common::DeriveSeed(common::DeriveSeed(options_.seed, kNoiseStream),
-                                          static_cast<std::uint64_t>(k)));
+                                            static_cast<std::uint64_t>(k)));
   // One channel: load + offset + noise, clamped at the gauge range, rounded to counts.
   auto channel = [&rng](double load, double bias, double noise_std, double range, double resolution,
                         bool* saturated) {

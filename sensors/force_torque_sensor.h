@@ -43,8 +43,8 @@ struct ForceTorqueSensorOptions {
   double sample_rate_hz = 500.0;
 
   /// Root seed of the sensor's stream (a scenario's RandomStream::kForceTorque): the bias uses
-  /// DeriveSeed(seed, 0) and sample k uses DeriveSeed(DeriveSeed(seed, 1), k), so a sample's noise does not depend on how often or in
-  /// which order the sensor is queried.
+  /// DeriveSeed(seed, 0) and sample k uses DeriveSeed(DeriveSeed(seed, 1), k), so a sample's noise
+  /// does not depend on how often or in which order the sensor is queried.
   std::uint64_t seed = 0;
 
   /// Declares every field but `seed` once (scenarios derive the seed from their own).

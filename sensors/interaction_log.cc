@@ -242,8 +242,8 @@ std::vector<std::uint8_t> Encode(const LogHeader& h) {
   w.I32(h.num_arm_joints);
   w.I32(h.camera.intrinsics.width);
   w.I32(h.camera.intrinsics.height);
-  for (double v : {h.camera.intrinsics.fx, h.camera.intrinsics.fy, h.camera.intrinsics.cx, h.camera.intrinsics.cy,
-                   h.camera.intrinsics.near, h.camera.intrinsics.far}) {
+  for (double v : {h.camera.intrinsics.fx, h.camera.intrinsics.fy, h.camera.intrinsics.cx,
+                   h.camera.intrinsics.cy, h.camera.intrinsics.near, h.camera.intrinsics.far}) {
     w.F64(v);
   }
   for (int i = 0; i < 3; ++i) {
@@ -310,8 +310,8 @@ LogHeader DecodeHeader(std::span<const std::uint8_t> payload) {
   h.num_arm_joints = r.I32();
   h.camera.intrinsics.width = r.I32();
   h.camera.intrinsics.height = r.I32();
-  for (double* v : {&h.camera.intrinsics.fx, &h.camera.intrinsics.fy, &h.camera.intrinsics.cx, &h.camera.intrinsics.cy,
-                    &h.camera.intrinsics.near, &h.camera.intrinsics.far}) {
+  for (double* v : {&h.camera.intrinsics.fx, &h.camera.intrinsics.fy, &h.camera.intrinsics.cx,
+                    &h.camera.intrinsics.cy, &h.camera.intrinsics.near, &h.camera.intrinsics.far}) {
     *v = r.F64();
   }
   for (int i = 0; i < 3; ++i) {

@@ -56,7 +56,8 @@ struct HandCommandRecord {
 };
 
 /// Any one record of a log, as LogReader::Next() returns it.
-using LogRecord = std::variant<common::RgbdFrame, common::Wrench, common::ArmState, HandCommandRecord>;
+using LogRecord =
+    std::variant<common::RgbdFrame, common::Wrench, common::ArmState, HandCommandRecord>;
 
 /// A whole log in memory: its header and each stream in file (hence time) order.
 struct InteractionLog {

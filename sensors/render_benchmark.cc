@@ -18,7 +18,8 @@ CabinetScene LoadCabinetScene() {
     if (name == "door") looks[i].color = {1.0f, 0.9f, 0.8f};
   }
   const ObjectRenderScene scene = MakeObjectRenderScene(cabinet, looks);
-  return {scene.meshes, scene.MeshPoses(world::LinkPoses(cabinet, std::vector<double>(cabinet.joints.size(), 0.0)))};
+  return {scene.meshes, scene.MeshPoses(world::LinkPoses(
+                            cabinet, std::vector<double>(cabinet.joints.size(), 0.0)))};
 }
 
 common::Pose CabinetBenchmarkCameraPose() {

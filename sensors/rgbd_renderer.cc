@@ -381,7 +381,8 @@ const common::CameraIntrinsics& RgbdRenderer::intrinsics() const { return impl_-
 
 void RgbdRenderer::SetScene(const std::vector<RenderMesh>& meshes) { impl_->SetScene(meshes); }
 
-common::RgbdFrame RgbdRenderer::Render(const common::Pose& X_WC, const std::vector<common::Pose>& X_WM) {
+common::RgbdFrame RgbdRenderer::Render(const common::Pose& X_WC,
+                                       const std::vector<common::Pose>& X_WM) {
   return impl_->Render(X_WC, X_WM);
 }
 

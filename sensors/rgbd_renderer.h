@@ -41,16 +41,17 @@ struct RenderOptions {
 /// so another CPU may round differently).
 ///
 /// Rendering is pixel-exact with respect to the intrinsics: a surface covers pixel (u, v) when it
-/// covers the pixel's centre, the point p_C projects to common::CameraIntrinsics::Project(p_C), and depth
-/// is the camera-frame z recovered from a 24-bit depth buffer (better than 0.1 mm at 2 m with the
-/// default near and far planes). There is no antialiasing, so colour and depth cover exactly the
-/// same pixels.
+/// covers the pixel's centre, the point p_C projects to common::CameraIntrinsics::Project(p_C), and
+/// depth is the camera-frame z recovered from a 24-bit depth buffer (better than 0.1 mm at 2 m with
+/// the default near and far planes). There is no antialiasing, so colour and depth cover exactly
+/// the same pixels.
 class RgbdRenderer {
  public:
   /// Creates the OSMesa context. Throws std::invalid_argument for impossible intrinsics (size
   /// not positive, focal lengths not positive, not 0 < near < far) and std::runtime_error if
   /// OSMesa cannot create a context of that size with a depth buffer of at least 24 bits.
-  explicit RgbdRenderer(const common::CameraIntrinsics& intrinsics, const RenderOptions& options = {});
+  explicit RgbdRenderer(const common::CameraIntrinsics& intrinsics,
+                        const RenderOptions& options = {});
   ~RgbdRenderer();
   /// Moves the context; a moved-from renderer may only be destroyed or assigned to.
   RgbdRenderer(RgbdRenderer&&) noexcept;

@@ -153,7 +153,8 @@ std::vector<LinkRenderMesh> MeshesOfLink(const world::Link& link, const Appearan
   return meshes;
 }
 
-std::vector<common::Pose> ObjectRenderScene::MeshPoses(const std::vector<common::Pose>& X_WL) const {
+std::vector<common::Pose> ObjectRenderScene::MeshPoses(
+    const std::vector<common::Pose>& X_WL) const {
   std::vector<common::Pose> X_WM;
   X_WM.reserve(meshes.size());
   for (size_t i = 0; i < meshes.size(); ++i) X_WM.push_back(X_WL.at(link_of_mesh[i]) * X_LM[i]);

@@ -46,7 +46,7 @@ std::vector<LinkRenderMesh> MeshesOfLink(const world::Link& link, const Appearan
 /// All render meshes of an articulated object, with what is needed to place them from link poses.
 struct ObjectRenderScene {
   std::vector<RenderMesh> meshes;
-  std::vector<int> link_of_mesh;  ///< Index into the object's links.
+  std::vector<int> link_of_mesh;   ///< Index into the object's links.
   std::vector<common::Pose> X_LM;  ///< Pose of each mesh in its link.
 
   /// X_WM of every mesh given the world pose X_WL of every link.

@@ -34,13 +34,11 @@ common::RgbdFrame SimulatedCamera::Render(double time, const std::vector<common:
   poses.insert(poses.end(), s.room.X_WM.begin(), s.room.X_WM.end());
   common::RgbdFrame frame = s.renderer.Render(s.calibration.X_WC, poses);
   frame.time = time;
-  frame.depth_m = s.depth_noise.Apply(std::move(frame.depth_m), s.calibration.intrinsics,
-                                      s.frames_rendered++);
+  frame.depth_m =
+      s.depth_noise.Apply(std::move(frame.depth_m), s.calibration.intrinsics, s.frames_rendered++);
   return frame;
 }
 
-const common::CameraCalibration& SimulatedCamera::calibration() const {
-  return impl_->calibration;
-}
+const common::CameraCalibration& SimulatedCamera::calibration() const { return impl_->calibration; }
 
 }  // namespace ipsim::sensors

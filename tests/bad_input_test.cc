@@ -241,6 +241,35 @@ TEST(BadEstimateInput, LogWithDamagedHeaderIsBadInputWithNoOutput) {
   EXPECT_FALSE(fs::exists(dir / "estimate"));
 }
 
+// --robot names the arm that recorded a log, to mask it: an arm with another number of joints
+// than the log's arm states is bad input, like any other contradicting input.
+TEST(BadEstimateInput, RobotWithOtherJointsThanTheLogIsBadInputWithNoOutput) {
+  const fs::path dir = ScratchDir("bad_estimate_robot");
+  const fs::path log = dir / "three_joints.log";
+  {
+    sensors::LogHeader header;
+    header.num_arm_joints = 3;
+    header.camera.intrinsics = {3, 2, 100.0, 100.0, 1.0, 0.5, 0.1, 10.0};
+    sensors::LogWriter writer(log, header);
+    common::RgbdFrame frame;
+    frame.width = 3;
+    frame.height = 2;
+    frame.rgb.assign(18, 128);
+    frame.depth_m.assign(6, 1.0f);
+    writer.Append(frame);
+    writer.Close();
+  }
+  const fs::path err = dir / "stderr.txt";
+  EXPECT_EQ(RunCommand(IpsimBinary() + " estimate " + log.string() + " --robot " + ScenarioDir() +
+                       "/drawer_estimate.yaml --out " + (dir / "estimate").string() + " 2> " +
+                       err.string()),
+            2);
+  EXPECT_NE(ReadFile(err).find("the recorded arm has 3 joints, the robot given 7"),
+            std::string::npos)
+      << ReadFile(err);
+  EXPECT_FALSE(fs::exists(dir / "estimate"));
+}
+
 TEST(DivergingSimulation, IsRecordedWithItsOutputs) {
   const fs::path dir = ScratchDir("diverging");
   // 1e9 N on 2 kg: the kinetic energy blows through any physical bound within milliseconds.

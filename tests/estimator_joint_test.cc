@@ -8,10 +8,10 @@
 #include <cstdio>
 #include <vector>
 
+#include "common/random.h"
 #include "estimator/joint_model_estimator.h"
 #include "estimator/lie.h"
 #include "tests/estimator_joint_tracks.h"
-#include "common/random.h"
 
 namespace ipsim::estimator {
 namespace {

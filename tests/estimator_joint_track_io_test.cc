@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "estimator/track_io.h"
 #include "common/random.h"
+#include "estimator/track_io.h"
 
 namespace ipsim::estimator {
 namespace {

@@ -12,9 +12,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "common/random.h"
 #include "estimator/joint_measurement.h"
 #include "estimator/lie.h"
-#include "common/random.h"
 
 namespace ipsim::testing {
 

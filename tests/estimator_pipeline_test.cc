@@ -24,11 +24,11 @@
 namespace ipsim {
 namespace {
 
+using common::JointType;
 using estimator::ArticulationEstimator;
 using estimator::Belief;
 using estimator::FrameEstimate;
 using estimator::JointBelief;
-using common::JointType;
 
 /// A camera at `eye` looking at `target` (z up): the computer-vision frame C in W.
 common::Pose LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
@@ -356,7 +356,7 @@ TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
       writer.Append(common::ArmState{k / 30.0, reaching, zero, zero});
       common::RgbdFrame image = cabinet.RenderFrame(k, q);
       writer.Append(common::RgbdFrame{k / 30.0, image.width, image.height, std::move(image.rgb),
-                                        std::move(image.depth_m)});
+                                      std::move(image.depth_m)});
     }
     writer.Close();
   }

@@ -12,18 +12,16 @@
 #include <optional>
 #include <vector>
 
+#include "common/camera.h"
+#include "common/random.h"
+#include "common/rgbd_frame.h"
 #include "estimator/feature_tracker.h"
 #include "estimator/lie.h"
-#include "common/camera.h"
-#include "common/rgbd_frame.h"
 #include "estimator/rigid_alignment.h"
 #include "estimator/rigid_body_tracker.h"
-#include "common/camera.h"
-#include "common/rgbd_frame.h"
 #include "sensors/depth_noise.h"
 #include "sensors/rgbd_renderer.h"
 #include "sensors/scene_meshes.h"
-#include "common/random.h"
 
 namespace ipsim::estimator {
 namespace {

@@ -67,8 +67,8 @@ TEST(HandAction, PushOnTheWrongSideOfTheDoorSlipsOff) {
   action.approach_W = R.col(2);                               // and its hinge.
   ActionTiming timing;
   const auto result = world::SimulateHandOnObject(
-      door, world::SoftHandDescription{}, PlanAction(action, GroundTruthJointModel(door, 0), timing),
-      HandSettings(timing.Duration()));
+      door, world::SoftHandDescription{},
+      PlanAction(action, GroundTruthJointModel(door, 0), timing), HandSettings(timing.Duration()));
   ASSERT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
   EXPECT_LT(std::abs(result.joints[0].final_q), 0.01);
   EXPECT_EQ(result.series.rows.back()[result.series.FindColumn("contacts")], 0.0);

@@ -48,7 +48,8 @@ LogHeader SmallHeader() {
   LogHeader h;
   h.num_arm_joints = 3;
   h.camera.intrinsics = {3, 2, 100.0, 101.0, 1.25, 0.75, 0.2, 8.0};
-  h.camera.X_WC.R = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  h.camera.X_WC.R =
+      Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   h.camera.X_WC.p = {0.1, -2.0, 1.5};
   h.metadata = "lab run 7, WAM + RBO hand, \xC3\xA9t\xC3\xA9\n";
   h.metadata += '\0';  // Free text is bytes: not even a NUL ends it.
@@ -231,7 +232,7 @@ TEST(InteractionLogTest, TimesMustNotDecreaseWithinAStream) {
   LogWriter writer(path, SmallHeader());
   writer.Append(MakeWrench(1.0, 1.0));
   writer.Append(MakeWrench(1.0, 2.0));  // Equal times are allowed.
-  writer.Append(Arm(0.5, 0.0));     // Another stream has its own clock.
+  writer.Append(Arm(0.5, 0.0));         // Another stream has its own clock.
   try {
     writer.Append(MakeWrench(0.9, 3.0));
     FAIL() << "a wrench before the previous one was accepted";
@@ -450,11 +451,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using common::ArmState;
+using common::RgbdFrame;
+using common::Wrench;
 using sensors::HandCommandRecord;
 using sensors::InteractionLog;
 using sensors::LogReadResult;
-using common::RgbdFrame;
-using common::Wrench;
 
 fs::path TempLog() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();

@@ -215,7 +215,8 @@ TEST(RgbdRendererTest, TwoRendersAreByteIdentical) {
   RgbdRenderer second{common::CameraIntrinsics{}};  // A second context, alive beside the first.
   second.SetScene(scene.meshes);
   const common::RgbdFrame c = second.Render(X_WC, scene.X_WM);
-  const common::RgbdFrame d = first.Render(X_WC, scene.X_WM);  // After the other context was current.
+  const common::RgbdFrame d =
+      first.Render(X_WC, scene.X_WM);  // After the other context was current.
   for (const common::RgbdFrame* other : {&b, &c, &d}) {
     ASSERT_EQ(a.rgb, other->rgb);
     ASSERT_EQ(a.depth_m.size(), other->depth_m.size());

@@ -56,8 +56,8 @@ class PerturbArchive {
     } else if constexpr (std::is_floating_point_v<T>) {
       *value = Nudge(*value);
     } else if constexpr (std::is_same_v<T, common::Pose>) {
-      *value =
-          common::Pose::FromXyzRpy(Eigen::Vector3d(0.1, -0.2, 0.3), Eigen::Vector3d(0.3, 0.2, -0.1));
+      *value = common::Pose::FromXyzRpy(Eigen::Vector3d(0.1, -0.2, 0.3),
+                                        Eigen::Vector3d(0.3, 0.2, -0.1));
     } else {
       for (auto& element : *value) element = Nudge(element);
     }

@@ -14,11 +14,11 @@
 #include <vector>
 
 #include "common/camera.h"
+#include "common/random.h"
 #include "common/rgbd_frame.h"
 #include "sensors/depth_noise.h"
 #include "sensors/force_torque_sensor.h"
 #include "sensors/joint_encoders.h"
-#include "common/random.h"
 
 namespace ipsim::sensors {
 namespace {

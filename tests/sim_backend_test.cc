@@ -213,7 +213,8 @@ TEST(ExecuteAction, HandleGraspOpensTheDrawerWithTheWholeRobot) {
   SimBackend backend(drawer, Wam(), RobotSettings());
   const Action action = HookGrasp(Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY(),
                                   Eigen::Vector3d::UnitX(), 0.01);
-  const world::HandCommand plan = PlanAction(action, GroundTruthJointModel(drawer, 0), ActionTiming{});
+  const world::HandCommand plan =
+      PlanAction(action, GroundTruthJointModel(drawer, 0), ActionTiming{});
   std::vector<double> drawer_q;
   const ExecutionResult result =
       ExecuteAction(backend, WamKinematics(), Wam().X_WA, Wam().X_FH, plan, ExecutionOptions{},
@@ -239,7 +240,8 @@ TEST(ExecuteAction, UnstableControlIsRecordedAsFailedNotACrash) {
   SimBackend backend(drawer, robot, RobotSettings());
   const Action action = HookGrasp(Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY(),
                                   Eigen::Vector3d::UnitX(), 0.01);
-  const world::HandCommand plan = PlanAction(action, GroundTruthJointModel(drawer, 0), ActionTiming{});
+  const world::HandCommand plan =
+      PlanAction(action, GroundTruthJointModel(drawer, 0), ActionTiming{});
   const ExecutionResult result =
       ExecuteAction(backend, WamKinematics(), robot.X_WA, robot.X_FH, plan, ExecutionOptions{});
   EXPECT_EQ(result.status, ExecutionResult::Status::kFailed);
@@ -253,7 +255,8 @@ TEST(ExecuteAction, UnreachableActionIsInfeasibleAndDoesNotMove) {
   // A handle 2.5 m away.
   const Action action = HookGrasp(Eigen::Vector3d(2.7, 0.0, 0.675), Eigen::Vector3d::UnitY(),
                                   Eigen::Vector3d::UnitX(), 0.01);
-  const world::HandCommand plan = PlanAction(action, GroundTruthJointModel(drawer, 0), ActionTiming{});
+  const world::HandCommand plan =
+      PlanAction(action, GroundTruthJointModel(drawer, 0), ActionTiming{});
   const ExecutionResult result =
       ExecuteAction(backend, WamKinematics(), Wam().X_WA, Wam().X_FH, plan, ExecutionOptions{});
   EXPECT_EQ(result.status, ExecutionResult::Status::kInfeasible);

@@ -10,7 +10,6 @@
 
 namespace ipsim::world {
 
-
 int ArticulatedObject::FindLink(const std::string& link_name) const {
   for (size_t i = 0; i < links.size(); ++i)
     if (links[i].name == link_name) return static_cast<int>(i);
@@ -254,8 +253,7 @@ Inertial InertialFromShapes(double mass, const std::vector<Shape>& shapes) {
   return inertial;
 }
 
-std::vector<common::Pose> LinkPoses(const ArticulatedObject& object,
-                                     const std::vector<double>& q) {
+std::vector<common::Pose> LinkPoses(const ArticulatedObject& object, const std::vector<double>& q) {
   if (q.size() != object.joints.size())
     throw std::invalid_argument("object '" + object.name + "' has " +
                                 std::to_string(object.joints.size()) + " joints, got " +
@@ -300,8 +298,8 @@ std::vector<common::Pose> LinkPosesAtRest(const ArticulatedObject& object) {
   return LinkPoses(object, q0);
 }
 
-common::Pose JointFrameInWorld(const ArticulatedObject& object, const std::vector<common::Pose>& X_WL,
-                               int joint_index) {
+common::Pose JointFrameInWorld(const ArticulatedObject& object,
+                               const std::vector<common::Pose>& X_WL, int joint_index) {
   const Joint& joint = object.joints.at(joint_index);
   return X_WL.at(object.FindLink(joint.parent)) * joint.X_PJ;
 }

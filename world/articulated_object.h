@@ -121,7 +121,7 @@ struct Joint {
   /// Unit axis in J: translation direction (prismatic) or rotation axis (revolute).
   Eigen::Vector3d axis_J = Eigen::Vector3d::UnitX();
   std::optional<common::JointLimits> limits;  ///< Absent: unlimited.
-  double q0 = 0.0;                    ///< Initial configuration.
+  double q0 = 0.0;                            ///< Initial configuration.
   JointFriction friction;
 };
 

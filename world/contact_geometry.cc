@@ -87,7 +87,8 @@ namespace {
 using Kind = ContactShape::Kind;
 
 /// The segment of a sphere (a point) or capsule, in the world.
-void Segment(const ContactShape& shape, const common::Pose& X_WS, Eigen::Vector3d* a, Eigen::Vector3d* b) {
+void Segment(const ContactShape& shape, const common::Pose& X_WS, Eigen::Vector3d* a,
+             Eigen::Vector3d* b) {
   const Eigen::Vector3d axis = X_WS.R.col(2) * shape.half_length;
   *a = X_WS.p - axis;
   *b = X_WS.p + axis;

@@ -18,7 +18,7 @@ namespace ipsim::world {
 struct ContactShape {
   enum class Kind { kSphere, kCapsule, kBox };
   Kind kind = Kind::kSphere;
-  common::Pose X_BS;             ///< The shape's frame S in its body; a capsule's segment lies along S's z.
+  common::Pose X_BS;     ///< The shape's frame S in its body; a capsule's segment lies along S's z.
   double radius = 0.01;  ///< Sphere and capsule radius, metres.
   double half_length = 0.0;  ///< Half the capsule's segment length, metres.
   Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  ///< Box half edges, metres.

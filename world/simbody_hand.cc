@@ -27,8 +27,8 @@ Inertial CapsuleAlongY(double mass, double length, double radius, double sign) {
 }
 
 /// Adds the palm (free or welded to `parent`) and the finger chains.
-HandBodies AddHand(const SoftHandDescription& hand, SimTK::MobilizedBody& parent, const common::Pose& X_PF,
-                   bool free_palm) {
+HandBodies AddHand(const SoftHandDescription& hand, SimTK::MobilizedBody& parent,
+                   const common::Pose& X_PF, bool free_palm) {
   HandBodies bodies;
   Inertial palm;
   palm.mass = hand.palm_mass;
@@ -238,8 +238,8 @@ std::vector<SimbodyHand::BodyShape> HandShapes(const HandBodies& bodies,
     capsule.kind = ContactShape::Kind::kCapsule;
     capsule.radius = hand.segment_radius;
     capsule.half_length = std::max(0.0, hand.segment_length / 2.0 - hand.segment_radius / 2.0);
-    capsule.X_BS =
-        common::Pose{R_BS, Eigen::Vector3d(0.0, (thumb ? -1.0 : 1.0) * hand.segment_length / 2.0, 0.0)};
+    capsule.X_BS = common::Pose{
+        R_BS, Eigen::Vector3d(0.0, (thumb ? -1.0 : 1.0) * hand.segment_length / 2.0, 0.0)};
     shapes.push_back({bodies.segments[i], capsule});
   }
   return shapes;

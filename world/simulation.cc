@@ -160,8 +160,8 @@ ScriptedSimulation::ScriptedSimulation(const ArticulatedObject& object,
   // The integrator's initialization realizes the initial state, as Simulate() does before it
   // records its first row.
   try {
-    impl_->stepper = std::make_unique<CheckedStepper>(impl_->system, impl_->initial,
-                                                      impl_->settings.integrator);
+    impl_->stepper =
+        std::make_unique<CheckedStepper>(impl_->system, impl_->initial, impl_->settings.integrator);
   } catch (const std::exception& e) {
     impl_->divergence = std::string("integrator failure: ") + e.what();
   }
@@ -190,7 +190,8 @@ std::vector<common::Pose> ScriptedSimulation::LinkPosesNow() const {
   s.system.realize(s.Now(), SimTK::Stage::Position);
   std::vector<common::Pose> X_WL;
   for (size_t l = 0; l < s.simbody_object->object().links.size(); ++l)
-    X_WL.push_back(ToPose(s.simbody_object->LinkBody(static_cast<int>(l)).getBodyTransform(s.Now())));
+    X_WL.push_back(
+        ToPose(s.simbody_object->LinkBody(static_cast<int>(l)).getBodyTransform(s.Now())));
   return X_WL;
 }
 

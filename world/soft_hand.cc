@@ -9,7 +9,8 @@ namespace ipsim::world {
 
 std::string Validate(const SoftHandDescription& hand) { return common::ValidateFields(hand); }
 
-void HandCommand::At(double t, common::Pose* X_WH_t, Eigen::Vector3d* w_WH, Eigen::Vector3d* v_WH) const {
+void HandCommand::At(double t, common::Pose* X_WH_t, Eigen::Vector3d* w_WH,
+                     Eigen::Vector3d* v_WH) const {
   w_WH->setZero();
   v_WH->setZero();
   if (t <= times.front() || times.size() == 1) {

@@ -144,8 +144,8 @@ std::string Validate(const SoftHandDescription& hand);
 /// position, spherical-linear in rotation between knots, held outside them) and the actuation
 /// pressure in [0, 1] (piecewise linear).
 struct HandCommand {
-  std::vector<double> times;  ///< Strictly increasing, seconds.
-  std::vector<common::Pose> X_WH;     ///< One pose per time.
+  std::vector<double> times;       ///< Strictly increasing, seconds.
+  std::vector<common::Pose> X_WH;  ///< One pose per time.
   Profile pressure;
 
   /// The commanded pose at time t, and its spatial velocity (angular w_WH, linear v_WH).

@@ -81,7 +81,8 @@ std::optional<CheckedStepper::Divergence> CheckedStepper::StepTo(double time) {
   if (system_.calcKineticEnergy(now) > kDivergedKineticEnergy)
     return Divergence{"kinetic energy blew up" + at, true};
   if (integrator_->getNumStepsTaken() > settings_.max_steps)
-    return Divergence{"step budget of " + std::to_string(settings_.max_steps) + " spent" + at, true};
+    return Divergence{"step budget of " + std::to_string(settings_.max_steps) + " spent" + at,
+                      true};
   return std::nullopt;
 }
 

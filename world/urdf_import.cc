@@ -121,8 +121,8 @@ ArticulatedObject ReadUrdf(const std::string& path) {
         break;
       case urdf::Joint::REVOLUTE:
       case urdf::Joint::PRISMATIC:
-        out.type =
-            joint->type == urdf::Joint::REVOLUTE ? common::JointType::kRevolute : common::JointType::kPrismatic;
+        out.type = joint->type == urdf::Joint::REVOLUTE ? common::JointType::kRevolute
+                                                        : common::JointType::kPrismatic;
         if (!joint->limits) throw std::runtime_error(where + " needs <limit lower upper>");
         out.limits = common::JointLimits{joint->limits->lower, joint->limits->upper};
         break;
