@@ -51,15 +51,15 @@ std::unique_ptr<robot::RobotSelfFilter> MakeSelfFilter(const robot::SimRobotDesc
 }
 
 /// The belief joint that belongs to the true joint `joint_index`: among those not yet taken, the
-/// one whose moving part was first seen nearest the true child link's shapes (at rest, in W);
-/// -1 if none is left.
+/// one whose moving part was first seen nearest the true child link's shapes, placed by the
+/// link poses at rest X_WL_rest; -1 if none is left.
 int MatchBeliefJoint(const world::ArticulatedObject& object, int joint_index,
-                     const estimator::Belief& belief, const std::vector<bool>& taken) {
-  const std::vector<common::Pose> X_WL = world::LinkPosesAtRest(object);
+                     const std::vector<common::Pose>& X_WL_rest, const estimator::Belief& belief,
+                     const std::vector<bool>& taken) {
   const int child = object.FindLink(object.joints[joint_index].child);
-  std::vector<Eigen::Vector3d> p_W_shapes{X_WL[child].p};
+  std::vector<Eigen::Vector3d> p_W_shapes{X_WL_rest[child].p};
   for (const world::Shape& shape : object.links[child].shapes)
-    p_W_shapes.push_back(X_WL[child] * shape.X_LG.p);
+    p_W_shapes.push_back(X_WL_rest[child] * shape.X_LG.p);
   int best = -1;
   double best_distance = std::numeric_limits<double>::infinity();
   for (size_t b = 0; b < belief.joints.size(); ++b) {
@@ -125,30 +125,28 @@ nlohmann::json EvaluateJoint(const world::ArticulatedObject& object, int joint_i
 nlohmann::json Evaluate(const Scenario& scenario, const std::vector<world::JointOutcome>& outcomes,
                         const estimator::Belief& belief) {
   const world::ArticulatedObject& object = scenario.object;
+  // Each joint's outcome (none for a rigid joint), and the configuration the run ended in.
+  std::vector<const world::JointOutcome*> outcome_of(object.joints.size(), nullptr);
   std::vector<double> q_final;
-  for (const world::Joint& joint : object.joints) {
-    double q = joint.q0;
+  for (size_t j = 0; j < object.joints.size(); ++j) {
     for (const world::JointOutcome& outcome : outcomes)
-      if (outcome.name == joint.name) q = outcome.final_q;
-    q_final.push_back(q);
+      if (outcome.name == object.joints[j].name) outcome_of[j] = &outcome;
+    q_final.push_back(outcome_of[j] ? outcome_of[j]->final_q : object.joints[j].q0);
   }
   const std::vector<common::Pose> X_WL = world::LinkPoses(object, q_final);
+  const std::vector<common::Pose> X_WL_rest = world::LinkPosesAtRest(object);
   // The joints that moved most claim their belief joints first.
   std::vector<int> movable = object.MovableJoints();
   const auto travel = [&](int j) {
-    for (const world::JointOutcome& outcome : outcomes)
-      if (outcome.name == object.joints[j].name) return outcome.max_q - outcome.min_q;
-    return 0.0;
+    return outcome_of[j] ? outcome_of[j]->max_q - outcome_of[j]->min_q : 0.0;
   };
   std::stable_sort(movable.begin(), movable.end(),
                    [&](int a, int b) { return travel(a) > travel(b); });
   std::vector<bool> taken(belief.joints.size(), false);
   nlohmann::json evaluation = nlohmann::json::object();
   for (int j : movable) {
-    const world::JointOutcome* outcome = nullptr;
-    for (const world::JointOutcome& o : outcomes)
-      if (o.name == object.joints[j].name) outcome = &o;
-    const int b = MatchBeliefJoint(object, j, belief, taken);
+    const world::JointOutcome* outcome = outcome_of[j];
+    const int b = MatchBeliefJoint(object, j, X_WL_rest, belief, taken);
     if (b >= 0) taken[b] = true;
     evaluation[object.joints[j].name] =
         EvaluateJoint(object, j, X_WL, outcome, b >= 0 ? &belief.joints[b] : nullptr);

@@ -37,7 +37,7 @@ DemonstrationBackend::~DemonstrationBackend() = default;
 double DemonstrationBackend::Now() const { return impl_->simulation.Now(); }
 
 void DemonstrationBackend::AdvanceTo(double time) {
-  if (time < Now()) throw std::invalid_argument("AdvanceTo: time runs forwards only");
+  // ScriptedSimulation::AdvanceTo rejects a time in the past.
   if (const std::string divergence = impl_->simulation.AdvanceTo(time); !divergence.empty())
     throw BackendError("simulation diverged: " + divergence);
 }

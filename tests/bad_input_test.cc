@@ -177,28 +177,32 @@ TEST(BadEstimateInput, MissingOrCorruptLogIsBadInputWithNoOutput) {
   EXPECT_FALSE(fs::exists(dir / "estimate"));
 }
 
+/// Writes a log of `frames` uniform grey 3 x 2 RGB-D frames, 0.1 s apart, from an arm of
+/// `num_arm_joints` joints.
+void WriteGreyLog(const fs::path& path, int num_arm_joints, int frames) {
+  sensors::LogHeader header;
+  header.num_arm_joints = num_arm_joints;
+  header.camera.intrinsics = {3, 2, 100.0, 100.0, 1.0, 0.5, 0.1, 10.0};
+  sensors::LogWriter writer(path, header);
+  for (int i = 0; i < frames; ++i) {
+    common::RgbdFrame frame;
+    frame.time = 0.1 * i;
+    frame.width = 3;
+    frame.height = 2;
+    frame.rgb.assign(18, 128);
+    frame.depth_m.assign(6, 1.0f);
+    writer.Append(frame);
+  }
+  writer.Close();
+}
+
 // A log whose header its records contradict (here: a header that says 4 x 2 pixels, with a valid
 // CRC, over frames of 3 x 2) is bad input, as a log with a corrupt header is: exit status 2, a
 // message naming the byte offset of the first record the header made unreadable, no output.
 TEST(BadEstimateInput, LogWithDamagedHeaderIsBadInputWithNoOutput) {
   const fs::path dir = ScratchDir("bad_estimate_header");
   const fs::path log = dir / "damaged_header.log";
-  {
-    sensors::LogHeader header;
-    header.num_arm_joints = 7;
-    header.camera.intrinsics = {3, 2, 100.0, 100.0, 1.0, 0.5, 0.1, 10.0};
-    sensors::LogWriter writer(log, header);
-    for (int i = 0; i < 3; ++i) {
-      common::RgbdFrame frame;
-      frame.time = 0.1 * i;
-      frame.width = 3;
-      frame.height = 2;
-      frame.rgb.assign(18, 128);
-      frame.depth_m.assign(6, 1.0f);
-      writer.Append(frame);
-    }
-    writer.Close();
-  }
+  WriteGreyLog(log, /*num_arm_joints=*/7, /*frames=*/3);
   std::string bytes = ReadFile(log);
   // The header record's chunk starts at byte 12 (docs/log-format.md): type, length, payload
   // (num_arm_joints, then the width at payload byte 4), CRC-32 of type, length and payload.
@@ -246,19 +250,7 @@ TEST(BadEstimateInput, LogWithDamagedHeaderIsBadInputWithNoOutput) {
 TEST(BadEstimateInput, RobotWithOtherJointsThanTheLogIsBadInputWithNoOutput) {
   const fs::path dir = ScratchDir("bad_estimate_robot");
   const fs::path log = dir / "three_joints.log";
-  {
-    sensors::LogHeader header;
-    header.num_arm_joints = 3;
-    header.camera.intrinsics = {3, 2, 100.0, 100.0, 1.0, 0.5, 0.1, 10.0};
-    sensors::LogWriter writer(log, header);
-    common::RgbdFrame frame;
-    frame.width = 3;
-    frame.height = 2;
-    frame.rgb.assign(18, 128);
-    frame.depth_m.assign(6, 1.0f);
-    writer.Append(frame);
-    writer.Close();
-  }
+  WriteGreyLog(log, /*num_arm_joints=*/3, /*frames=*/1);
   const fs::path err = dir / "stderr.txt";
   EXPECT_EQ(RunCommand(IpsimBinary() + " estimate " + log.string() + " --robot " + ScenarioDir() +
                        "/drawer_estimate.yaml --out " + (dir / "estimate").string() + " 2> " +
