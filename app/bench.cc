@@ -138,9 +138,10 @@ nlohmann::json ToJson(const std::vector<ActionBenchmark>& results) {
 RobotSceneRenderBenchmark BenchRenderRobotScene(int frames) {
   const Scenario scenario = LoadScenario(ShippedScenarioDir() + "/drawer_grasp.yaml");
   const auto fps = [&](bool noise) {
-    robot::SimRobotDescription robot = scenario.robot_action->robot;
-    robot.camera->noise.enabled = noise;
-    const robot::SimBackend backend(scenario.object, robot, scenario.simulation);
+    robot::SimCamera camera = *scenario.camera;
+    camera.noise.enabled = noise;
+    const robot::SimBackend backend(scenario.object, scenario.robot_action->robot,
+                                    scenario.simulation, camera);
     backend.GetRgbdFrame();  // llvmpipe compiles its shaders on the first draw.
     const auto start = std::chrono::steady_clock::now();
     for (int k = 0; k < frames; ++k) backend.GetRgbdFrame();
@@ -153,7 +154,7 @@ RobotSceneRenderBenchmark BenchRenderRobotScene(int frames) {
 EstimatorBenchmark BenchEstimate(int frames) {
   const Scenario scenario = LoadScenario(ShippedScenarioDir() + "/drawer_estimate.yaml");
   const world::ArticulatedObject& object = scenario.object;
-  const robot::SimCamera& camera = *scenario.robot_action->robot.camera;
+  const robot::SimCamera& camera = *scenario.camera;
   const world::Joint& joint = object.joints.at(scenario.robot_action->joint_index);
 
   const sensors::ObjectRenderScene object_scene = sensors::MakeObjectRenderScene(object);

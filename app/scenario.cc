@@ -65,7 +65,7 @@ class ScenarioReader {
     if (root.Has("description")) scenario.description = root.Child("description").String();
     if (root.Has("seed")) scenario.seed = root.Child("seed").Unsigned();
     const Cursor world_cursor = root.Child("world");
-    world_cursor.ExpectMap({"gravity", "object", "robot", "camera"});
+    world_cursor.ExpectMap({"object", "robot", "camera"});
     scenario.object = ReadObject(world_cursor.Child("object"));
     if (root.Has("interaction"))
       for (const Cursor& item : root.Child("interaction").Items())
@@ -87,7 +87,6 @@ class ScenarioReader {
       if (robot_action.robot.ft_sensor)
         robot_action.robot.ft_sensor->seed =
             common::StreamSeed(scenario.seed, common::RandomStream::kForceTorque);
-      robot_action.robot.camera = scenario.camera;
       ReadAction(root.Child("action"), scenario.object, &robot_action);
       robot_action.execution.ik.seed =
           common::StreamSeed(scenario.seed, common::RandomStream::kInverseKinematics);
@@ -101,26 +100,7 @@ class ScenarioReader {
     }
     if (root.Has("simulation"))
       ReadConfig(root.Child("simulation"), base_dir_, &scenario.simulation);
-    // The old places of simulation.gravity and simulation.report_interval, still read so that
-    // older scenario files load; resolved scenarios write the new ones.
-    if (world_cursor.Has("gravity")) {
-      const Cursor gravity = world_cursor.Child("gravity");
-      if (root.Has("simulation") && root.Child("simulation").Has("gravity"))
-        gravity.Fail("give gravity once, as simulation.gravity");
-      scenario.simulation.gravity_W = gravity.Vec3();
-    }
-    if (root.Has("outputs")) {
-      const Cursor outputs = root.Child("outputs");
-      YamlReadArchive archive(outputs, base_dir_);
-      archive.Allow({"interval"});
-      scenario.outputs.Serialize(&archive);
-      archive.Finish();
-      if (outputs.Has("interval")) {
-        if (root.Has("simulation") && root.Child("simulation").Has("report_interval"))
-          outputs.Child("interval").Fail("give the interval once, as simulation.report_interval");
-        scenario.simulation.report_interval = outputs.Child("interval").Positive();
-      }
-    }
+    if (root.Has("outputs")) ReadConfig(root.Child("outputs"), base_dir_, &scenario.outputs);
     if (scenario.outputs.frame_rate > 0.0 && !scenario.camera)
       root.Child("outputs").Child("frame_rate").Fail("needs world.camera");
     if (root.Has("estimator")) ReadConfig(root.Child("estimator"), base_dir_, &scenario.estimator);

@@ -63,7 +63,7 @@ struct ScenarioEpisode::Impl {
   explicit Impl(const Scenario& s) : scenario(s) {
     if (s.robot_action) {
       const RobotAction& task = *s.robot_action;
-      robot = std::make_unique<robot::SimBackend>(s.object, task.robot, s.simulation);
+      robot = std::make_unique<robot::SimBackend>(s.object, task.robot, s.simulation, s.camera);
       kinematics.emplace(ScenarioArmKinematics(task));
       plan = robot::RobotActionPlan{&*kinematics, task.robot.X_WA, task.robot.X_FH,
                                     PlanScriptedAction(s), task.execution};

@@ -21,5 +21,5 @@ add_library(ipsim_estimator
   estimator.cc
 )
 target_include_directories(ipsim_estimator PUBLIC ${IPSIM_SOURCE_ROOT})
-target_link_libraries(ipsim_estimator PUBLIC ipsim_world ipsim_flags PRIVATE ${IPSIM_OPENCV_LIBRARIES})
+target_link_libraries(ipsim_estimator PUBLIC ipsim_world_model ipsim_flags PRIVATE ${IPSIM_OPENCV_LIBRARIES})
 target_include_directories(ipsim_estimator SYSTEM PRIVATE ${IPSIM_OPENCV_INCLUDE_DIR})

@@ -1,8 +1,9 @@
 #pragma once
 
 /// @file
-/// The simulated robot: the WAM with joint impedance control, the soft hand on its wrist through
-/// the F/T sensor, and the articulated object, in one Simbody system.
+/// The simulated robot behind the Backend interface: the WAM with joint impedance control, the
+/// soft hand on its wrist through the F/T sensor, and the articulated object, simulated by
+/// world::RobotSimulation and seen by the simulated sensors.
 
 #include <memory>
 #include <optional>
@@ -13,12 +14,12 @@
 #include "common/name_value.h"
 #include "common/rgbd_frame.h"
 #include "robot/backend.h"
-#include "robot/joint_impedance_controller.h"
 #include "sensors/depth_noise.h"
 #include "sensors/force_torque_sensor.h"
 #include "sensors/joint_encoders.h"
 #include "sensors/room.h"
 #include "world/articulated_object.h"
+#include "world/joint_impedance_gains.h"
 #include "world/simulation.h"
 #include "world/soft_hand.h"
 
@@ -57,9 +58,9 @@ struct SimRobotDescription {
   std::string flange_link = "wam_link7";  ///< The link the hand is mounted on.
   common::Pose X_WA;                      ///< The arm's base in the world.
   Eigen::VectorXd q0;                     ///< Initial joint angles (size 7), rad.
-  /// Joint impedance gains; empty vectors choose gains from the arm's inertia at q0 (see
-  /// DefaultGains()).
-  JointImpedanceGains gains;
+  /// Joint impedance gains; empty vectors choose gains from the arm's inertia at q0: each joint
+  /// critically damped at 30 rad/s within the 500 Hz hold's stability (world::DefaultArmGains()).
+  world::JointImpedanceGains gains;
   world::SoftHandDescription hand;
   /// The hand frame H (= sensor frame S) relative to the flange frame F.
   common::Pose X_FH;
@@ -76,11 +77,9 @@ struct SimRobotDescription {
   /// (zero on the first sample), as the WAM's own controller sees them. Control itself stays on
   /// the exact state, since the simulated impedance loop stands for the robot's own 500 Hz loop.
   std::optional<sensors::JointEncoderOptions> encoders;
-  /// A camera that sees the object, the arm and the hand; none if absent.
-  std::optional<SimCamera> camera;
 
   /// Declares the fields a scenario's `world.robot` sets, once. Not fields: `gains` (always
-  /// chosen from the arm's inertia), `camera` (a key of its own, `world.camera`) and the F/T
+  /// chosen from the arm's inertia) and the F/T
   /// sensor's seed (the scenario's).
   template <typename Archive>
   void Serialize(Archive* a) {
@@ -112,14 +111,17 @@ struct SimRobotDescription {
   }
 };
 
-/// A Backend simulated in Simbody. The estimator and selector see only the Backend interface;
+/// A Backend over world::RobotSimulation, with the simulated camera, wrist sensor and encoders
+/// of sensors/. The estimator and selector see only the Backend interface;
 /// the ground-truth accessors below are for outputs and tests.
 class SimBackend : public Backend {
  public:
-  /// Builds the world. Throws std::invalid_argument for an invalid object, robot or settings, or
-  /// std::runtime_error for a missing URDF.
+  /// Builds the world, with `camera` (if any) watching the object, the arm and the hand. Throws
+  /// std::invalid_argument for an invalid object, robot or settings, or std::runtime_error for a
+  /// missing URDF.
   SimBackend(const world::ArticulatedObject& object, const SimRobotDescription& robot,
-             const world::SimulationSettings& settings);
+             const world::SimulationSettings& settings,
+             const std::optional<SimCamera>& camera = std::nullopt);
   ~SimBackend() override;
 
   int num_arm_joints() const override;
@@ -130,10 +132,10 @@ class SimBackend : public Backend {
   void CommandHand(double pressure) override;
   common::Wrench GetWristWrench() const override;
   void TareWristSensor() override;
-  /// Renders the scene now (object, arm and hand) if the robot has a camera; the depth noise of
+  /// Renders the scene now (object, arm and hand) if there is a camera; the depth noise of
   /// frame k is drawn from its own stream, so frames are reproducible.
   std::optional<common::RgbdFrame> GetRgbdFrame() const override;
-  /// The camera's intrinsics and pose as the description gives them (a simulated camera is
+  /// The camera's intrinsics and pose as given (a simulated camera is
   /// perfectly calibrated); none without a camera.
   std::optional<common::CameraCalibration> GetCameraCalibration() const override;
 
@@ -152,15 +154,10 @@ class SimBackend : public Backend {
   /// Ground truth: the hand's mass (palm and fingers), kg.
   double HandMass() const;
   /// The gains in use.
-  const JointImpedanceGains& gains() const;
+  const world::JointImpedanceGains& gains() const;
   /// Integrator steps and realizations so far.
   long steps() const;
   long realizations() const;
-
-  /// Gains for the arm from its mass matrix M at q0: each joint critically damped at a natural
-  /// frequency `omega` (rad/s), with stiffness and damping capped so that the 500 Hz zero-order
-  /// hold stays stable (D period / (M^-1)_ii^-1 <= 0.5).
-  static JointImpedanceGains DefaultGains(const Eigen::MatrixXd& M, double omega, double period);
 
   struct Impl;
 

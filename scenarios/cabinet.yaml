@@ -28,6 +28,5 @@ interaction:
       times: [0.0, 1.5, 1.8, 2.4, 2.5]
       values: [0.0, 0.0, 1.3, 1.3, 0.0]
 simulation:
+  report_interval: 0.01              # s between samples of timeseries.csv
   duration: 4.0
-outputs:
-  interval: 0.01                     # s between samples of timeseries.csv

@@ -36,7 +36,7 @@ interaction:
                [0.7547, -0.0946, 0.38], [0.6771, -0.0232, 0.38], [0.6196, 0.0652, 0.38],
                [0.6196, 0.0652, 0.38]]
 simulation:
+  report_interval: 0.01              # s between samples of timeseries.csv
   duration: 4.5
 outputs:
-  interval: 0.01                     # s between samples of timeseries.csv
   frame_rate: 5                      # RGB-D frames per second written to frames/

@@ -50,6 +50,5 @@ interaction:
         - [0.5904, 0.1444, 0.4]
         - [0.5904, 0.1444, 0.4]
 simulation:
+  report_interval: 0.01              # s between samples of timeseries.csv
   duration: 3.5
-outputs:
-  interval: 0.01                     # s between samples of timeseries.csv

@@ -55,6 +55,7 @@ action:
     bar_radius: 0.01
   timing: {reach: 0.3, close: 0.3, move: 1.5, hold: 0.1, pressure: 1.0}
   transfer_time: 1.0
+simulation:
+  report_interval: 0.02
 outputs:
-  interval: 0.02
   frame_rate: 2                        # RGB-D frames per second written to frames/

@@ -48,5 +48,5 @@ action:
     bar_radius: 0.01
   timing: {reach: 0.3, close: 0.3, move: 1.5, hold: 0.1, pressure: 1.0}
   transfer_time: 1.0
-outputs:
-  interval: 0.02
+simulation:
+  report_interval: 0.02

@@ -5,7 +5,6 @@ name: drawer
 seed: 1
 description: Drawer (prismatic, 2 kg) pulled 0.3 m at its bar handle through a 400 N/m spring.
 world:
-  gravity: [0, 0, -9.81]          # m/s^2
   object:
     name: drawer_cabinet
     pose: {xyz: [1.0, 0.0, 0.0], rpy_deg: [0, 0, 0]}   # front faces -x, towards the robot
@@ -49,10 +48,11 @@ interaction:
       times: [0.0, 0.3, 2.3, 3.0]
       points: [[0.94, 0.0, 0.675], [0.94, 0.0, 0.675], [0.64, 0.0, 0.675], [0.64, 0.0, 0.675]]
 simulation:
+  gravity: [0, 0, -9.81]             # m/s^2
+  report_interval: 0.01              # s between samples of timeseries.csv
   duration: 3.0                      # s
   integrator: {type: rk-merson, accuracy: 1.0e-6, max_step: 0.01}
 outputs:
-  interval: 0.01                     # s between samples of timeseries.csv
   timeseries: true
   report: true
 golden:

@@ -4,7 +4,6 @@ name: drawer_grasp
 seed: 11
 description: WAM + soft hand, handle grasp on the drawer, pulled along its prismatic axis.
 world:
-  gravity: [0, 0, -9.81]          # m/s^2
   object:
     name: drawer_cabinet
     pose: {xyz: [1.0, 0.0, 0.0], rpy_deg: [0, 0, 0]}   # front faces -x, towards the robot
@@ -57,6 +56,8 @@ action:
     bar_radius: 0.01
   timing: {reach: 0.3, close: 0.3, move: 1.2, hold: 0.1, pressure: 1.0}   # s, s, s, s, [0, 1]
   transfer_time: 1.0                   # s from the arm's start pose to the pre-grasp pose
+simulation:
+  gravity: [0, 0, -9.81]             # m/s^2
+  report_interval: 0.02
 outputs:
-  interval: 0.02
   frame_rate: 2                        # RGB-D frames per second written to frames/

@@ -25,7 +25,7 @@ add_library(ipsim_sensors
   simulated_camera.cc
 )
 target_include_directories(ipsim_sensors PUBLIC ${IPSIM_SOURCE_ROOT})
-target_link_libraries(ipsim_sensors PUBLIC ipsim_world ipsim_sensor_models ipsim_flags
+target_link_libraries(ipsim_sensors PUBLIC ipsim_world_model ipsim_sensor_models ipsim_flags
                                      PRIVATE PkgConfig::OSMESA)
 # The benchmark renders the shipped cabinet of the source tree.
 target_compile_definitions(ipsim_sensors PRIVATE IPSIM_SOURCE_ROOT="${IPSIM_SOURCE_ROOT}")

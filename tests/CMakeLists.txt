@@ -41,18 +41,24 @@ ipsim_add_test_executable(app_tests
 # The app tests run the ipsim command line too.
 add_dependencies(app_tests ipsim)
 ipsim_add_test_executable(robot_tests
-  SOURCES hand_action_test.cc wam_kinematics_test.cc sim_backend_test.cc self_filter_test.cc run_log_test.cc
+  SOURCES hand_action_test.cc sim_backend_test.cc self_filter_test.cc run_log_test.cc
           episode_test.cc
   LIBS ipsim_robot ipsim_robot_sim ipsim_app)
-ipsim_add_test_executable(robot_simbody_tests SIMBODY
+# World-internal parts tested through their Simbody interfaces.
+ipsim_add_test_executable(world_simbody_tests SIMBODY
   SOURCES joint_impedance_controller_test.cc
-  LIBS ipsim_robot_sim)
+  LIBS ipsim_world)
+# The robot core on its own (what a lab backend links): kinematics, the log, replay.
+ipsim_add_test_executable(robot_core_tests
+  SOURCES wam_kinematics_test.cc interaction_log_test.cc interaction_log_layout_test.cc
+  LIBS ipsim_robot)
+# ... and that it really links neither Simbody nor OSMesa.
+add_test(NAME RobotCoreLinksNeitherSimbodyNorOsmesa
+         COMMAND ${CMAKE_COMMAND} -DEXECUTABLE=$<TARGET_FILE:robot_core_tests>
+                 -DFORBIDDEN=SimTK|OSMesa -P ${CMAKE_CURRENT_SOURCE_DIR}/check_not_linked.cmake)
 ipsim_add_test_executable(sensors_tests
   SOURCES rgbd_renderer_test.cc
   LIBS ipsim_sensors)
-ipsim_add_test_executable(interaction_log_tests
-  SOURCES interaction_log_test.cc interaction_log_layout_test.cc
-  LIBS ipsim_robot ipsim_sensors)
 ipsim_add_test_executable(sensor_models_tests SOURCES sensor_models_test.cc random_test.cc LIBS ipsim_sensors)
 # Levels 1 and 2 of the estimator (features, rigid bodies) on frames rendered by sensors/.
 ipsim_add_test_executable(estimator_tracking_tests

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.h"
 #include "world/articulated_object.h"
 #include "world/mesh_io.h"
 
@@ -122,6 +123,49 @@ TEST(MeshIo, ReadsTheShippedHandle) {
   const MeshBounds bounds = ReadMeshBounds(file, Eigen::Vector3d(2, 1, 1));
   EXPECT_TRUE(bounds.min.isApprox(Eigen::Vector3d(-0.02, -0.01, -0.06), 1e-12));
   EXPECT_TRUE(bounds.max.isApprox(Eigen::Vector3d(0.02, 0.01, 0.06), 1e-12));
+}
+
+// A unit square split into two triangles, as OFF, ASCII STL and PLY: each reader gives the same
+// two triangles (STL repeats vertices per facet, so only the bounds and count are compared).
+TEST(MeshIo, ReadsOffStlAndPlyAlike) {
+  const auto dir = ipsim::testing::ScratchDir("mesh_io_formats");
+  ipsim::testing::WriteFile(dir / "square.off",
+                            "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
+  ipsim::testing::WriteFile(dir / "square.stl",
+                            "solid square\n"
+                            "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+                            "vertex 1 1 0\nendloop\nendfacet\n"
+                            "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 1 0\n"
+                            "vertex 0 1 0\nendloop\nendfacet\nendsolid square\n");
+  ipsim::testing::WriteFile(dir / "square.ply",
+                            "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+                            "property float y\nproperty float z\nelement face 1\n"
+                            "property list uchar int vertex_indices\nend_header\n"
+                            "0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
+  for (const char* name : {"square.off", "square.stl", "square.ply"}) {
+    SCOPED_TRACE(name);
+    const TriangleMesh mesh = ReadMesh((dir / name).string(), Eigen::Vector3d(2, 3, 1));
+    EXPECT_EQ(mesh.triangles.size(), 2u);
+    const MeshBounds bounds = ReadMeshBounds((dir / name).string(), Eigen::Vector3d(2, 3, 1));
+    EXPECT_TRUE(bounds.min.isApprox(Eigen::Vector3d::Zero()));
+    EXPECT_TRUE(bounds.max.isApprox(Eigen::Vector3d(2, 3, 0)));
+  }
+}
+
+TEST(MeshIo, UnreadableMeshIsAnErrorNamingTheFile) {
+  const auto dir = ipsim::testing::ScratchDir("mesh_io_unreadable");
+  ipsim::testing::WriteFile(dir / "broken.off", "OFF\n4 1 0\n0 0 0\n1 0\n");
+  ipsim::testing::WriteFile(dir / "shape.xyz", "0 0 0\n");
+  for (const char* name : {"broken.off", "shape.xyz"}) {
+    SCOPED_TRACE(name);
+    const std::string file = (dir / name).string();
+    try {
+      ReadMesh(file, Eigen::Vector3d::Ones());
+      FAIL() << "no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(MeshIo, MissingMeshNamesTheFile) {

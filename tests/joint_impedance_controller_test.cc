@@ -1,4 +1,4 @@
-#include "robot/joint_impedance_controller.h"
+#include "world/joint_impedance_controller.h"
 
 #include <chrono>
 #include <cmath>
@@ -16,10 +16,8 @@
 #include "world/simulation.h"
 #include "world/stepping.h"
 
-namespace ipsim::robot {
+namespace ipsim::world {
 namespace {
-
-using world::IntegratorType;
 
 constexpr double kPeriod = 0.002;  // s, the WAM's control period.
 const Eigen::Vector3d kGravity_W(0.0, 0.0, -9.81);
@@ -35,19 +33,18 @@ struct RodLink {
 
 /// A serial arm of revolute joints whose links are rods along their frame's `extent_L`; each
 /// joint sits at the far end of its parent's rod. The base is welded 1 m above the ground.
-world::ArticulatedObject SerialArm(const std::vector<RodLink>& rods,
-                                   const Eigen::Vector3d& extent_L) {
-  world::ArticulatedObject arm;
+ArticulatedObject SerialArm(const std::vector<RodLink>& rods, const Eigen::Vector3d& extent_L) {
+  ArticulatedObject arm;
   arm.name = "arm";
   arm.X_WR.p = Eigen::Vector3d(0.0, 0.0, 1.0);
-  world::Link base;
+  Link base;
   base.name = "base";
   base.inertial.mass = 5.0;
   arm.links.push_back(base);
   double parent_length = 0.0;
   for (size_t i = 0; i < rods.size(); ++i) {
     const RodLink& rod = rods[i];
-    world::Link link;
+    Link link;
     link.name = "link" + std::to_string(i + 1);
     link.inertial.mass = rod.mass;
     link.inertial.p_LoLcm_L = 0.5 * rod.length * extent_L;
@@ -57,7 +54,7 @@ world::ArticulatedObject SerialArm(const std::vector<RodLink>& rods,
     link.inertial.I_Lcm_L =
         across * Eigen::Matrix3d::Identity() + (along - across) * extent_L * extent_L.transpose();
     arm.links.push_back(link);
-    world::Joint joint;
+    Joint joint;
     joint.name = "joint" + std::to_string(i + 1);
     joint.type = common::JointType::kRevolute;
     joint.parent = arm.links[i].name;
@@ -74,7 +71,7 @@ world::ArticulatedObject SerialArm(const std::vector<RodLink>& rods,
 
 /// A planar three-link arm in the x-z plane (pitch joints about y), links horizontal-ish so that
 /// gravity loads every joint: the shoulder carries about 25 N m.
-world::ArticulatedObject ThreeLinkArm() {
+ArticulatedObject ThreeLinkArm() {
   const Eigen::Vector3d y = Eigen::Vector3d::UnitY();
   return SerialArm({{2.5, 0.45, y, 0.3}, {2.0, 0.35, y, -0.6}, {1.2, 0.3, y, 0.5}},
                    Eigen::Vector3d::UnitX());
@@ -82,7 +79,7 @@ world::ArticulatedObject ThreeLinkArm() {
 
 /// A WAM-like seven-joint chain (alternating yaw and pitch joints along a vertical chain), WAM-like
 /// link masses with a 1.3 kg hand on the last link, bent so that gravity loads the pitch joints.
-world::ArticulatedObject SevenJointArm() {
+ArticulatedObject SevenJointArm() {
   const Eigen::Vector3d y = Eigen::Vector3d::UnitY();
   const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
   return SerialArm({{10.0, 0.35, z, 0.1},
@@ -97,11 +94,11 @@ world::ArticulatedObject SevenJointArm() {
 
 std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& system,
                                                   IntegratorType type, double accuracy) {
-  world::IntegratorSettings settings;
+  IntegratorSettings settings;
   settings.type = type;
   settings.accuracy = accuracy;
   settings.max_step = 0.01;
-  return world::MakeIntegrator(system, settings);
+  return MakeIntegrator(system, settings);
 }
 
 /// A realistic control bandwidth for the WAM's shoulder, rad/s.
@@ -151,10 +148,10 @@ std::vector<Eigen::VectorXd> PredictedStepResponse(const Eigen::MatrixXd& M,
 /// An arm under gravity with an impedance controller on all its joints, stepped by a TimeStepper.
 class ControlledArm {
  public:
-  ControlledArm(const world::ArticulatedObject& object, const JointImpedanceGains& gains,
+  ControlledArm(const ArticulatedObject& object, const JointImpedanceGains& gains,
                 IntegratorType integrator_type, double accuracy = 1e-6)
       : matter_(system_), forces_(system_) {
-    arm_ = std::make_unique<world::SimbodyObject>(system_, matter_, forces_, object, nullptr);
+    arm_ = std::make_unique<SimbodyObject>(system_, matter_, forces_, object, nullptr);
     SimTK::Force::Gravity(forces_, matter_,
                           SimTK::Vec3(kGravity_W.x(), kGravity_W.y(), kGravity_W.z()));
     controller_ = std::make_unique<JointImpedanceController>(
@@ -168,7 +165,7 @@ class ControlledArm {
   }
 
   /// The mass matrix of the arm at `q` (at q0 if empty), for choosing gains.
-  static Eigen::MatrixXd MassMatrixAt(const world::ArticulatedObject& object,
+  static Eigen::MatrixXd MassMatrixAt(const ArticulatedObject& object,
                                       const Eigen::VectorXd& q = Eigen::VectorXd()) {
     const int n = static_cast<int>(object.MovableJoints().size());
     JointImpedanceGains gains;
@@ -195,7 +192,7 @@ class ControlledArm {
   SimTK::MultibodySystem system_;
   SimTK::SimbodyMatterSubsystem matter_;
   SimTK::GeneralForceSubsystem forces_;
-  std::unique_ptr<world::SimbodyObject> arm_;
+  std::unique_ptr<SimbodyObject> arm_;
   std::unique_ptr<JointImpedanceController> controller_;
   SimTK::State state_;
   std::unique_ptr<SimTK::Integrator> integrator_;
@@ -208,7 +205,7 @@ double TickTime(long long k) { return static_cast<double>(k) * kPeriod; }
 class IntegratorTest : public ::testing::TestWithParam<IntegratorType> {};
 
 std::string IntegratorName(const ::testing::TestParamInfo<IntegratorType>& info) {
-  std::string name = world::ToString(info.param);
+  std::string name = ToString(info.param);
   for (char& c : name)
     if (c == '-') c = '_';
   return name;
@@ -216,7 +213,7 @@ std::string IntegratorName(const ::testing::TestParamInfo<IntegratorType>& info)
 
 // (a) With gravity compensation and the target at the initial pose, the arm stays put.
 TEST_P(IntegratorTest, GravityCompensatedArmHoldsItsPose) {
-  const world::ArticulatedObject object = ThreeLinkArm();
+  const ArticulatedObject object = ThreeLinkArm();
   const Eigen::MatrixXd M = ControlledArm::MassMatrixAt(object);
   ControlledArm arm(object, GainsAtBandwidth(M, kBandwidth, true), GetParam());
   const Eigen::VectorXd q0 = arm.q();
@@ -228,12 +225,12 @@ TEST_P(IntegratorTest, GravityCompensatedArmHoldsItsPose) {
     drift = std::max(drift, (arm.q() - q0).cwiseAbs().maxCoeff());
   }
   EXPECT_LT(drift, 1e-3);
-  std::cout << world::ToString(GetParam()) << ": hold drift over 2 s " << drift << " rad\n";
+  std::cout << ToString(GetParam()) << ": hold drift over 2 s " << drift << " rad\n";
 }
 
 // (a) Without compensation the arm sags until the spring carries gravity: K (q_d - q) = g(q).
 TEST_P(IntegratorTest, UncompensatedArmSagsByTheStaticDeflection) {
-  const world::ArticulatedObject object = ThreeLinkArm();
+  const ArticulatedObject object = ThreeLinkArm();
   const Eigen::MatrixXd M = ControlledArm::MassMatrixAt(object);
   // Stiff, so that the sag stays small and g(q0)/K predicts it well; underdamped, so that the
   // damping loop stays within the sampling limit.
@@ -256,7 +253,7 @@ TEST_P(IntegratorTest, UncompensatedArmSagsByTheStaticDeflection) {
     // ... and g(q0)/K predicts it to first order (g changes by a few percent over the sag).
     EXPECT_NEAR(sag[i], predicted_linear[i], 0.05 * std::abs(predicted_linear[i]));
   }
-  std::cout << world::ToString(GetParam()) << ": sag " << sag.transpose() << " rad, g(q0)/K "
+  std::cout << ToString(GetParam()) << ": sag " << sag.transpose() << " rad, g(q0)/K "
             << predicted_linear.transpose() << " rad\n";
 }
 
@@ -264,7 +261,7 @@ TEST_P(IntegratorTest, UncompensatedArmSagsByTheStaticDeflection) {
 // linearized arm under the same hold. These gains damp each joint critically while the others are
 // held; coupled through M, the arm still overshoots a little on some joints.
 TEST_P(IntegratorTest, StepInTargetConvergesAsTheGainsPredict) {
-  const world::ArticulatedObject object = ThreeLinkArm();
+  const ArticulatedObject object = ThreeLinkArm();
   const Eigen::MatrixXd M0 = ControlledArm::MassMatrixAt(object);
   const JointImpedanceGains gains = GainsAtBandwidth(M0, kBandwidth, true);
   ControlledArm arm(object, gains, GetParam());
@@ -301,16 +298,16 @@ TEST_P(IntegratorTest, StepInTargetConvergesAsTheGainsPredict) {
   EXPECT_LT(deviation, 0.05 * step.cwiseAbs().maxCoeff());
   for (int i = 0; i < 3; ++i)
     EXPECT_LT(overshoot[i], predicted_overshoot[i] + 0.01 * std::abs(step[i])) << "joint " << i;
-  std::cout << world::ToString(GetParam()) << ": overshoot " << overshoot.transpose()
-            << " rad (predicted " << predicted_overshoot.transpose() << "), deviation " << deviation
-            << " rad, steps " << arm.integrator().getNumStepsTaken() << "\n";
+  std::cout << ToString(GetParam()) << ": overshoot " << overshoot.transpose() << " rad (predicted "
+            << predicted_overshoot.transpose() << "), deviation " << deviation << " rad, steps "
+            << arm.integrator().getNumStepsTaken() << "\n";
 }
 
 // The sampling limit of the damping loop: at 40 rad/s, critically damped gains drive the damping
 // loop of this coupled arm past the stability limit of the 2 ms hold (the arm ends in a limit
 // cycle at the tick rate); at 15 rad/s it settles.
 TEST(JointImpedanceControllerTest, DampingBeyondTheSamplingLimitNeverSettles) {
-  const world::ArticulatedObject object = ThreeLinkArm();
+  const ArticulatedObject object = ThreeLinkArm();
   const Eigen::VectorXd target = (Eigen::VectorXd(3) << 0.8, -0.1, 1.0).finished();
   const Eigen::MatrixXd M = ControlledArm::MassMatrixAt(object, target);
   for (double bandwidth : {40.0, kBandwidth}) {
@@ -334,7 +331,7 @@ TEST(JointImpedanceControllerTest, DampingBeyondTheSamplingLimitNeverSettles) {
 
 // (d) The commanded torque never exceeds its limit, and a saturated arm still gets there.
 TEST_P(IntegratorTest, TorqueSaturationIsRespected) {
-  const world::ArticulatedObject object = ThreeLinkArm();
+  const ArticulatedObject object = ThreeLinkArm();
   const Eigen::MatrixXd M = ControlledArm::MassMatrixAt(object);
   JointImpedanceGains gains = GainsAtBandwidth(M, kBandwidth, true);
   // Above the largest gravity load (29, 9.3 and 1.8 N m, arm horizontal) but below what the step
@@ -358,7 +355,7 @@ TEST_P(IntegratorTest, TorqueSaturationIsRespected) {
 // (e) The integrators agree on the controlled motion (each integrates the same piecewise-smooth
 // dynamics to its accuracy).
 TEST_P(IntegratorTest, AgreesWithRungeKuttaMerson) {
-  const world::ArticulatedObject object = ThreeLinkArm();
+  const ArticulatedObject object = ThreeLinkArm();
   const Eigen::MatrixXd M = ControlledArm::MassMatrixAt(object);
   const JointImpedanceGains gains = GainsAtBandwidth(M, kBandwidth, true);
   ControlledArm arm(object, gains, GetParam(), 1e-8);
@@ -385,7 +382,7 @@ INSTANTIATE_TEST_SUITE_P(AllIntegrators, IntegratorTest,
 
 // (c) The torque is held between ticks: it changes only at multiples of the period.
 TEST(JointImpedanceControllerTest, TorqueIsPiecewiseConstantOverControlPeriods) {
-  const world::ArticulatedObject object = ThreeLinkArm();
+  const ArticulatedObject object = ThreeLinkArm();
   const Eigen::MatrixXd M = ControlledArm::MassMatrixAt(object);
   ControlledArm arm(object, GainsAtBandwidth(M, kBandwidth, true), IntegratorType::kCpodes);
   arm.controller().SetTarget(arm.advanced(), arm.q() + Eigen::VectorXd::Constant(3, 0.2),
@@ -415,7 +412,7 @@ TEST(JointImpedanceControllerTest, TorqueIsPiecewiseConstantOverControlPeriods) 
 
 // (c) Each tick holds the control law evaluated on the state at the tick.
 TEST(JointImpedanceControllerTest, HeldTorqueIsTheLawAtTheTick) {
-  const world::ArticulatedObject object = ThreeLinkArm();
+  const ArticulatedObject object = ThreeLinkArm();
   const Eigen::MatrixXd M = ControlledArm::MassMatrixAt(object);
   const JointImpedanceGains gains = GainsAtBandwidth(M, kBandwidth, true);
   ControlledArm arm(object, gains, IntegratorType::kRungeKuttaMerson);
@@ -439,7 +436,7 @@ TEST(JointImpedanceControllerTest, HeldTorqueIsTheLawAtTheTick) {
 
 // A target set between stepTo() calls, off a tick, takes effect at the next tick and not before.
 TEST(JointImpedanceControllerTest, NewTargetTakesEffectAtTheNextTick) {
-  const world::ArticulatedObject object = ThreeLinkArm();
+  const ArticulatedObject object = ThreeLinkArm();
   const Eigen::MatrixXd M = ControlledArm::MassMatrixAt(object);
   ControlledArm arm(object, GainsAtBandwidth(M, kBandwidth, true), IntegratorType::kCpodes);
   const JointImpedanceController& controller = arm.controller();
@@ -462,11 +459,11 @@ TEST(JointImpedanceControllerTest, NewTargetTakesEffectAtTheNextTick) {
 }
 
 TEST(JointImpedanceControllerTest, RejectsBadJointsGainsAndTargets) {
-  const world::ArticulatedObject object = ThreeLinkArm();
+  const ArticulatedObject object = ThreeLinkArm();
   SimTK::MultibodySystem system;
   SimTK::SimbodyMatterSubsystem matter(system);
   SimTK::GeneralForceSubsystem forces(system);
-  const world::SimbodyObject arm(system, matter, forces, object, nullptr);
+  const SimbodyObject arm(system, matter, forces, object, nullptr);
   const JointImpedanceGains good = GainsAtBandwidth(Eigen::MatrixXd::Identity(3, 3), 10.0, true);
   const auto make = [&](std::vector<int> joints, const JointImpedanceGains& gains) {
     JointImpedanceController(system, matter, forces, arm, std::move(joints), gains, kGravity_W);
@@ -505,14 +502,14 @@ TEST(JointImpedanceControllerTest, RejectsBadJointsGainsAndTargets) {
 
 // The cost of a WAM-sized arm under control: wall time per simulated second, held and stepping.
 TEST(JointImpedanceControllerTest, SevenJointArmHoldsAndTracks) {
-  const world::ArticulatedObject object = SevenJointArm();
+  const ArticulatedObject object = SevenJointArm();
   const Eigen::MatrixXd M = ControlledArm::MassMatrixAt(object);
   // The two yaw joints at the shoulder (about the same vertical axis while the pitch between them
   // is small) couple strongly; 10 rad/s keeps the damping loop within the sampling limit.
   const JointImpedanceGains gains = GainsAtBandwidth(M, 10.0, true);
   ASSERT_LT(DampingLoopGain(M, gains.damping), 1.0);
   for (IntegratorType type : {IntegratorType::kRungeKuttaMerson, IntegratorType::kCpodes}) {
-    SCOPED_TRACE(world::ToString(type));
+    SCOPED_TRACE(ToString(type));
     ControlledArm arm(object, gains, type);
     const Eigen::VectorXd q0 = arm.q();
     const auto start = std::chrono::steady_clock::now();
@@ -528,11 +525,11 @@ TEST(JointImpedanceControllerTest, SevenJointArmHoldsAndTracks) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     EXPECT_LT(drift, 1e-3);
     EXPECT_LT((arm.q() - target).cwiseAbs().maxCoeff(), 1e-3);
-    std::cout << "7-joint arm, " << world::ToString(type) << ": " << seconds / 4.0
+    std::cout << "7-joint arm, " << ToString(type) << ": " << seconds / 4.0
               << " s wall per simulated s, " << arm.integrator().getNumStepsTaken()
               << " steps, hold drift " << drift << " rad\n";
   }
 }
 
 }  // namespace
-}  // namespace ipsim::robot
+}  // namespace ipsim::world

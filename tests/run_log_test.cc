@@ -60,7 +60,7 @@ TEST(RunLog, RobotRunWritesAnInteractionLogThatMatchesTheRunAndReplays) {
   const sensors::InteractionLog& log = read.log;
 
   // The header: the scenario's camera and the arm.
-  const robot::SimCamera& camera = *scenario.robot_action->robot.camera;
+  const robot::SimCamera& camera = *scenario.camera;
   EXPECT_EQ(log.header.num_arm_joints, 7);
   EXPECT_EQ(log.header.camera.intrinsics.width, 160);
   EXPECT_EQ(log.header.camera.intrinsics.fx, camera.intrinsics.fx);
@@ -145,9 +145,7 @@ TEST(RunLog, ScriptedRunsWriteNoLog) {
 
 TEST(RecordingBackend, RecordsWhatTheCallerSawOnceAndOnlyHandChanges) {
   const Scenario scenario = LoadScenario(ScenarioDir() + "/drawer_grasp.yaml");
-  robot::SimRobotDescription description = scenario.robot_action->robot;
-  description.camera.reset();
-  robot::SimBackend backend(scenario.object, description, scenario.simulation);
+  robot::SimBackend backend(scenario.object, scenario.robot_action->robot, scenario.simulation);
   EXPECT_FALSE(backend.GetCameraCalibration().has_value());
   robot::RecordingBackend recorder(backend, "test");
   EXPECT_FALSE(recorder.GetCameraCalibration().has_value());

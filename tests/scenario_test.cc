@@ -100,7 +100,6 @@ TEST(Scenario, SpringInteractionAndIntegratorKeysParse) {
   const std::string text = R"(
 name: tiny
 world:
-  gravity: [0, 0, 0]
   object:
     links:
       - {name: base, mass: 1.0}
@@ -110,8 +109,9 @@ world:
          limits: {lower: -1, upper: 1}, q0: 0.2}
 interaction:
   - {type: spring, link: slider, stiffness: 100, path: {times: [0, 1], points: [[0.2, 0, 0], [0.5, 0, 0]]}}
-simulation: {duration: 0.5, integrator: {type: cpodes, accuracy: 1.0e-5}}
-outputs: {interval: 0.1, report: false}
+simulation: {duration: 0.5, gravity: [0, 0, 0], report_interval: 0.1,
+             integrator: {type: cpodes, accuracy: 1.0e-5}}
+outputs: {report: false}
 golden: {dir: elsewhere, atol: 0.001}
 )";
   WriteFile(dir / "tiny.yaml", text);

@@ -356,7 +356,7 @@ estimator:
   joints: {prior: [0.1, 0.3, 0.3, 0.3], fit: {max_keyframes: 30}}
   min_body_features: 5
 )" + action);
-  const robot::SimCamera& cam = *camera.robot_action->robot.camera;
+  const robot::SimCamera& cam = *camera.camera;
   EXPECT_FALSE(cam.room.has_value());
   EXPECT_TRUE(cam.noise.enabled);
   EXPECT_EQ(cam.noise.seed, common::StreamSeed(camera.seed, common::RandomStream::kDepthNoise));
@@ -381,7 +381,7 @@ estimator:
   text.insert(text.find(timing),
               "  max_joint_jump: 0.2\n  ik: {max_restarts: 10}\n  command_period: 0.01\n");
   const Scenario changed = ParseScenario(text, file);
-  const robot::SimCamera& c = *changed.robot_action->robot.camera;
+  const robot::SimCamera& c = *changed.camera;
   EXPECT_EQ(c.intrinsics.width, 320);
   EXPECT_EQ(c.intrinsics.near, 0.2);
   EXPECT_EQ(c.intrinsics.far, 6.0);
@@ -440,19 +440,30 @@ TEST(Schema, ShapeAppearanceReachesTheRenderMeshesAndItsAbsenceKeepsTodaysLook) 
   EXPECT_EQ(ToResolvedYaml(ParseScenario(resolved, file)), resolved);
 }
 
-TEST(Schema, OldPlacesOfGravityAndIntervalStillReadButNotTogetherWithTheNewOnes) {
+TEST(Schema, GravityAndReportIntervalHaveOnePlace) {
   const std::string file = ScenarioDir() + "/drawer.yaml";
   const Scenario scenario = LoadScenario(file);
   EXPECT_EQ(scenario.simulation.report_interval, 0.01);
-  std::string text = ReadFile(file);
-  const std::string duration = "  duration: 3.0";
-  ASSERT_NE(text.find(duration), std::string::npos);
-  text.insert(text.find(duration), "  gravity: [0, 0, -1.62]\n");
+  const std::string text = ReadFile(file);
+  const std::string world = "world:\n";
+  ASSERT_NE(text.find(world), std::string::npos);
+  std::string with_gravity = text;
+  with_gravity.insert(with_gravity.find(world) + world.size(), "  gravity: [0, 0, -1.62]\n");
   try {
-    ParseScenario(text, file);
-    FAIL() << "gravity given twice";
+    ParseScenario(with_gravity, file);
+    FAIL() << "world.gravity read";
   } catch (const ScenarioError& e) {
     EXPECT_EQ(e.key_path(), "world.gravity") << e.what();
+  }
+  const std::string outputs = "outputs:\n";
+  ASSERT_NE(text.find(outputs), std::string::npos);
+  std::string with_interval = text;
+  with_interval.insert(with_interval.find(outputs) + outputs.size(), "  interval: 0.1\n");
+  try {
+    ParseScenario(with_interval, file);
+    FAIL() << "outputs.interval read";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.key_path(), "outputs.interval") << e.what();
   }
 }
 

@@ -18,7 +18,7 @@ struct Fixture {
   app::Scenario scenario =
       app::LoadScenario(ipsim::testing::ScenarioDir() + "/drawer_estimate.yaml");
   const app::RobotAction& task = *scenario.robot_action;
-  SimBackend backend{scenario.object, task.robot, scenario.simulation};
+  SimBackend backend{scenario.object, task.robot, scenario.simulation, scenario.camera};
   world::ArticulatedObject arm = [&] {
     world::ArticulatedObject arm = world::ReadUrdf(task.robot.arm_urdf);
     arm.X_WR = task.robot.X_WA;
@@ -58,12 +58,13 @@ TEST(RobotSelfFilter, MasksTheArmAndLeavesTheRestOfTheImage) {
 std::vector<std::uint8_t> TrueRobotSilhouette(const Fixture& f, const Eigen::VectorXd& q) {
   SimRobotDescription robot = f.task.robot;
   robot.q0 = q;
-  robot.camera->noise.enabled = false;
+  SimCamera camera = *f.scenario.camera;
+  camera.noise.enabled = false;
   const common::RgbdFrame with_robot =
-      *SimBackend(f.scenario.object, robot, f.scenario.simulation).GetRgbdFrame();
+      *SimBackend(f.scenario.object, robot, f.scenario.simulation, camera).GetRgbdFrame();
   robot.X_WA.p.z() -= 100.0;
   const common::RgbdFrame without_robot =
-      *SimBackend(f.scenario.object, robot, f.scenario.simulation).GetRgbdFrame();
+      *SimBackend(f.scenario.object, robot, f.scenario.simulation, camera).GetRgbdFrame();
   std::vector<std::uint8_t> silhouette(with_robot.depth_m.size(), 0);
   for (size_t i = 0; i < silhouette.size(); ++i) {
     const float a = with_robot.depth_m[i];
@@ -109,7 +110,8 @@ TEST(RobotSelfFilter, MaskCoversTheArmsTrueSilhouetteAndLittleElse) {
     SimRobotDescription robot = f.task.robot;
     robot.q0 = q;
     const common::RgbdFrame frame =
-        *SimBackend(f.scenario.object, robot, f.scenario.simulation).GetRgbdFrame();
+        *SimBackend(f.scenario.object, robot, f.scenario.simulation, f.scenario.camera)
+             .GetRgbdFrame();
     const std::vector<std::uint8_t> mask = filter.Mask(q, frame);
     ASSERT_EQ(mask.size(), truth.size());
     size_t truth_pixels = 0, covered = 0, masked = 0;

@@ -179,8 +179,7 @@ TEST(SimBackend, CameraSeesTheCabinetAndTheHand) {
   camera.X_WC.R.col(2) = Eigen::Vector3d::UnitX();
   camera.X_WC.p = Eigen::Vector3d(-0.6, 0.0, 0.675);
   camera.noise.enabled = false;
-  robot.camera = camera;
-  SimBackend backend(Drawer(), robot, RobotSettings());
+  SimBackend backend(Drawer(), robot, RobotSettings(), camera);
   const std::optional<common::RgbdFrame> frame = backend.GetRgbdFrame();
   ASSERT_TRUE(frame.has_value());
   ASSERT_EQ(frame->width, 640);

@@ -1,26 +1,41 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED CONFIG)
+find_package(CGAL REQUIRED)
 
-# The articulated-object description, its URDF import and its Simbody simulation. Simbody headers
-# stay inside the .cc files so that users of the world only pay for Eigen.
-add_library(ipsim_world
+# The world's description: articulated objects, their URDF import and mesh files, the soft
+# hand, scripted interactions and the arm's controller gains. No Simbody: what the robot core,
+# the sensors and the estimator link.
+add_library(ipsim_world_model
   articulated_object.cc
   mesh_io.cc
   urdf_import.cc
-  joint_friction.cc
-  simbody_object.cc
-  scripted_interaction.cc
-  simulation.cc
-  stepping.cc
   contact_geometry.cc
   soft_hand.cc
+  scripted_interaction.cc
+  joint_impedance_gains.cc
+)
+target_include_directories(ipsim_world_model PUBLIC ${IPSIM_SOURCE_ROOT})
+target_link_libraries(ipsim_world_model
+  PUBLIC ipsim_common Eigen3::Eigen ipsim_flags
+  PRIVATE urdfdom::urdfdom_model CGAL::CGAL)
+
+# The world's Simbody simulation: the object under scripted interactions, the hand on its own,
+# and the robot (arm, controller, hand) with the object. Simbody headers stay inside the .cc
+# files and the world-internal headers, so that users of the world only pay for Eigen.
+add_library(ipsim_world
+  joint_friction.cc
+  simbody_object.cc
+  simulation.cc
+  stepping.cc
   hand_object_simulation.cc
   simbody_hand.cc
+  joint_impedance_controller.cc
+  robot_simulation.cc
 )
 target_include_directories(ipsim_world PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_world
-  PUBLIC ipsim_common Eigen3::Eigen ipsim_flags
-  PRIVATE ${Simbody_LIBRARIES} urdfdom::urdfdom_model)
+  PUBLIC ipsim_world_model ipsim_flags
+  PRIVATE ${Simbody_LIBRARIES})
 target_include_directories(ipsim_world SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 # Simbody 3.7's index types declare operator== both as members and as templates, which C++20's
 # rewritten comparisons make ambiguous; the translation units that include Simbody are C++17.

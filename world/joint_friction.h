@@ -3,7 +3,7 @@
 /// @file
 /// Coulomb friction with true stiction for a one-DoF Simbody mobilizer. Simbody's own friction
 /// elements are regularized (a joint at rest creeps under any load), so this one switches between
-/// an exact stick phase and a kinetic slip phase with events.
+/// an exact stick phase and a kinetic slip phase with events. World-internal; exposes Simbody.
 
 #include <memory>
 #include <vector>

@@ -2,34 +2,42 @@
 
 #include <filesystem>
 #include <stdexcept>
+#include <vector>
 
-#include <Simbody.h>
+#include <CGAL/IO/polygon_soup_io.h>
+#include <CGAL/Simple_cartesian.h>
 
 namespace ipsim::world {
 
 TriangleMesh ReadMesh(const std::string& file, const Eigen::Vector3d& scale) {
   if (!std::filesystem::is_regular_file(file))
     throw std::runtime_error("mesh file '" + file + "' does not exist");
-  SimTK::PolygonalMesh polygons;
+  using Point = CGAL::Simple_cartesian<double>::Point_3;
+  std::vector<Point> points;
+  std::vector<std::vector<std::size_t>> polygons;
+  bool read = false;
   try {
-    polygons.loadFile(file);
+    read = CGAL::IO::read_polygon_soup(file, points, polygons, CGAL::parameters::verbose(false));
   } catch (const std::exception& e) {
     throw std::runtime_error("mesh file '" + file + "' cannot be read: " + e.what());
   }
-  if (polygons.getNumFaces() == 0)
-    throw std::runtime_error("mesh file '" + file + "' has no faces");
+  if (!read)
+    throw std::runtime_error("mesh file '" + file +
+                             "' cannot be read (OBJ, OFF, PLY or STL, by its extension)");
   TriangleMesh mesh;
-  mesh.vertices.reserve(polygons.getNumVertices());
-  for (int v = 0; v < polygons.getNumVertices(); ++v) {
-    const SimTK::Vec3& p = polygons.getVertexPosition(v);
-    mesh.vertices.emplace_back(p[0] * scale.x(), p[1] * scale.y(), p[2] * scale.z());
+  mesh.vertices.reserve(points.size());
+  for (const Point& p : points)
+    mesh.vertices.emplace_back(p.x() * scale.x(), p.y() * scale.y(), p.z() * scale.z());
+  for (const std::vector<std::size_t>& polygon : polygons) {
+    for (std::size_t index : polygon)
+      if (index >= points.size())
+        throw std::runtime_error("mesh file '" + file + "' has a face with vertex " +
+                                 std::to_string(index) + " of " + std::to_string(points.size()));
+    for (std::size_t k = 1; k + 1 < polygon.size(); ++k)
+      mesh.triangles.emplace_back(static_cast<int>(polygon[0]), static_cast<int>(polygon[k]),
+                                  static_cast<int>(polygon[k + 1]));
   }
-  for (int f = 0; f < polygons.getNumFaces(); ++f) {
-    const int n = polygons.getNumVerticesForFace(f);
-    for (int k = 1; k + 1 < n; ++k)
-      mesh.triangles.emplace_back(polygons.getFaceVertex(f, 0), polygons.getFaceVertex(f, k),
-                                  polygons.getFaceVertex(f, k + 1));
-  }
+  if (mesh.triangles.empty()) throw std::runtime_error("mesh file '" + file + "' has no faces");
   return mesh;
 }
 

@@ -22,7 +22,7 @@ struct TriangleMesh {
   std::vector<Eigen::Vector3i> triangles;  ///< Polygons with more sides are fanned.
 };
 
-/// Reads a Wavefront OBJ, STL or VTK polydata (.vtp) file and scales its vertices. Throws
+/// Reads a Wavefront OBJ, OFF, PLY or STL file (by its extension) and scales its vertices. Throws
 /// std::runtime_error naming the file if it is missing, unreadable or has no faces.
 TriangleMesh ReadMesh(const std::string& file, const Eigen::Vector3d& scale);
 

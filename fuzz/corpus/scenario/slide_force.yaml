@@ -1,7 +1,6 @@
 name: slide
 seed: 7
 world:
-  gravity: [0, 0, -9.81]
   object:
     links:
       - name: base
@@ -26,7 +25,9 @@ interaction:
     direction: [1, 0, 0]
     profile: {times: [0, 1], values: [0, 5]}
 simulation:
+  gravity: [0, 0, -9.81]
+  report_interval: 0.01
   duration: 0.5
   integrator: {type: rk-merson, accuracy: 1e-4, max_step: 0.01, max_steps: 100000}
-outputs: {interval: 0.01, timeseries: true, report: false}
+outputs: {timeseries: true, report: false}
 golden: {dir: ../golden/slide, atol: 1e-6, rtol: 1e-4}

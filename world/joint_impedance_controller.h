@@ -4,14 +4,17 @@
 /// Joint-space impedance control with gravity compensation for a simulated arm, sampled and held
 /// at a fixed control period as the real WAM's 500 Hz controller is.
 ///
-/// Simbody types appear only as forward declarations, so that the gains (and code that merely
-/// passes a controller around) need neither Simbody's headers nor C++17.
+/// World-internal: its interface takes Simbody's State and subsystems. The gains are in
+/// world/joint_impedance_gains.h; code outside world/ drives the controller through
+/// world::RobotSimulation.
 
 #include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "world/joint_impedance_gains.h"
 
 namespace SimTK {
 class State;
@@ -21,24 +24,8 @@ class GeneralForceSubsystem;
 }  // namespace SimTK
 
 namespace ipsim::world {
+
 class SimbodyObject;
-}  // namespace ipsim::world
-
-namespace ipsim::robot {
-
-/// Gains of a JointImpedanceController, one entry per controlled joint, in the order of the
-/// controller's joint list.
-struct JointImpedanceGains {
-  Eigen::VectorXd stiffness;     ///< K, N m/rad (N/m for a prismatic joint), >= 0.
-  Eigen::VectorXd damping;       ///< D, N m s/rad (N s/m), >= 0.
-  Eigen::VectorXd torque_limit;  ///< |tau| <= limit, N m (N), > 0; may be infinite.
-  double period = 0.002;         ///< Control period, seconds (500 Hz as on the WAM).
-  bool gravity_compensation = true;
-};
-
-/// Checks `gains` for `num_joints` controlled joints; returns an empty string if they are usable,
-/// or a message naming the first problem (e.g. "damping[2]: negative (-1.000000)").
-std::string Validate(const JointImpedanceGains& gains, int num_joints);
 
 /// A joint-space impedance controller with gravity compensation acting on some movable joints of
 /// an arm that world::SimbodyObject added to a Simbody system. At every control tick (t = k *
@@ -89,7 +76,7 @@ class JointImpedanceController {
   /// period, is at the start). Throws std::invalid_argument for a joint that does not move, a
   /// repeated joint or unusable gains (see Validate()).
   JointImpedanceController(SimTK::MultibodySystem& system, SimTK::SimbodyMatterSubsystem& matter,
-                           SimTK::GeneralForceSubsystem& forces, const world::SimbodyObject& arm,
+                           SimTK::GeneralForceSubsystem& forces, const SimbodyObject& arm,
                            std::vector<int> joint_indices, Gains gains,
                            const Eigen::Vector3d& gravity_W);
 
@@ -146,4 +133,4 @@ class JointImpedanceController {
   std::shared_ptr<Shared> shared_;
 };
 
-}  // namespace ipsim::robot
+}  // namespace ipsim::world

@@ -1,4 +1,4 @@
-#include "robot/joint_impedance_controller.h"
+#include "world/joint_impedance_controller.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,28 +9,7 @@
 
 #include "world/simbody_object.h"
 
-namespace ipsim::robot {
-
-std::string Validate(const JointImpedanceGains& gains, int num_joints) {
-  const auto check = [num_joints](const Eigen::VectorXd& v, const char* name, bool zero_ok,
-                                  bool infinite_ok) -> std::string {
-    if (v.size() != num_joints)
-      return std::string(name) + ": has " + std::to_string(v.size()) + " entries, expected " +
-             std::to_string(num_joints);
-    for (int i = 0; i < v.size(); ++i) {
-      const std::string where = std::string(name) + "[" + std::to_string(i) + "]: ";
-      if (std::isnan(v[i]) || (std::isinf(v[i]) && !infinite_ok)) return where + "not finite";
-      if (v[i] < 0.0 || (v[i] == 0.0 && !zero_ok))
-        return where + (zero_ok ? "negative (" : "not positive (") + std::to_string(v[i]) + ")";
-    }
-    return "";
-  };
-  if (std::string e = check(gains.stiffness, "stiffness", true, false); !e.empty()) return e;
-  if (std::string e = check(gains.damping, "damping", true, false); !e.empty()) return e;
-  if (std::string e = check(gains.torque_limit, "torque_limit", false, true); !e.empty()) return e;
-  if (!(gains.period > 0.0) || !std::isfinite(gains.period)) return "period: must be positive";
-  return "";
-}
+namespace ipsim::world {
 
 namespace {
 
@@ -184,11 +163,11 @@ class ControlTick : public SimTK::PeriodicEventHandler {
 JointImpedanceController::JointImpedanceController(SimTK::MultibodySystem& system,
                                                    SimTK::SimbodyMatterSubsystem& matter,
                                                    SimTK::GeneralForceSubsystem& forces,
-                                                   const world::SimbodyObject& arm,
+                                                   const SimbodyObject& arm,
                                                    std::vector<int> joint_indices, Gains gains,
                                                    const Eigen::Vector3d& gravity_W)
     : shared_(std::make_shared<Shared>()) {
-  const world::ArticulatedObject& object = arm.object();
+  const ArticulatedObject& object = arm.object();
   const std::vector<int> movable = object.MovableJoints();
   const std::string where = "joint impedance controller of '" + object.name + "': ";
   for (size_t i = 0; i < joint_indices.size(); ++i) {
@@ -210,7 +189,7 @@ JointImpedanceController::JointImpedanceController(SimTK::MultibodySystem& syste
   shared.forces = &forces;
   shared.default_q_desired.resize(static_cast<int>(joint_indices.size()));
   for (size_t i = 0; i < joint_indices.size(); ++i) {
-    const world::Joint& joint = object.joints[joint_indices[i]];
+    const Joint& joint = object.joints[joint_indices[i]];
     shared.mobods.push_back(arm.LinkBody(object.FindLink(joint.child)));
     shared.default_q_desired[static_cast<int>(i)] = joint.q0;
   }
@@ -295,4 +274,4 @@ Eigen::MatrixXd JointImpedanceController::MassMatrix(const SimTK::State& state) 
   return out;
 }
 
-}  // namespace ipsim::robot
+}  // namespace ipsim::world

@@ -1,0 +1,10 @@
+# Fails when the shared libraries EXECUTABLE loads (ldd) match the regular expression FORBIDDEN.
+execute_process(COMMAND ldd ${EXECUTABLE} OUTPUT_VARIABLE libraries RESULT_VARIABLE status)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "ldd ${EXECUTABLE} failed (${status})")
+endif()
+string(REGEX MATCHALL "[^\n]*(${FORBIDDEN})[^\n]*" forbidden "${libraries}")
+if(forbidden)
+  message(FATAL_ERROR "${EXECUTABLE} loads libraries it must not (${FORBIDDEN}):\n${forbidden}")
+endif()
+message(STATUS "${EXECUTABLE}: none of ${FORBIDDEN} among its libraries")
