@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "sensors/interaction_log.h"
+#include "tests/tiny_log_header.h"
 
 namespace {
 
@@ -15,12 +16,7 @@ using namespace ipsim::sensors;
 namespace common = ipsim::common;
 
 LogHeader Header(DepthEncoding encoding) {
-  LogHeader h;
-  h.num_arm_joints = 3;
-  h.camera.intrinsics = {3, 2, 100.0, 101.0, 1.25, 0.75, 0.2, 8.0};
-  h.camera.X_WC.R =
-      Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
-  h.camera.X_WC.p = {0.1, -2.0, 1.5};
+  LogHeader h = ipsim::testing::TinyLogHeader();
   h.depth_encoding = encoding;
   h.metadata = "fuzz seed";
   return h;

@@ -16,6 +16,7 @@
 #include "robot/replay_backend.h"
 #include "sensors/interaction_log.h"
 #include "test_support.h"
+#include "tiny_log_header.h"
 
 namespace ipsim::sensors {
 namespace {
@@ -45,12 +46,7 @@ void WriteBytes(const fs::path& path, const std::vector<char>& bytes) {
 
 /// A tiny 3 x 2 camera so that frames stay small enough to cut a log at every byte.
 LogHeader SmallHeader() {
-  LogHeader h;
-  h.num_arm_joints = 3;
-  h.camera.intrinsics = {3, 2, 100.0, 101.0, 1.25, 0.75, 0.2, 8.0};
-  h.camera.X_WC.R =
-      Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
-  h.camera.X_WC.p = {0.1, -2.0, 1.5};
+  LogHeader h = ipsim::testing::TinyLogHeader();
   h.metadata = "lab run 7, WAM + RBO hand, \xC3\xA9t\xC3\xA9\n";
   h.metadata += '\0';  // Free text is bytes: not even a NUL ends it.
   h.metadata += "tail";

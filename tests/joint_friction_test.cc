@@ -109,35 +109,6 @@ TEST(StickSlipPrismatic, HoldsBelowStiction) {
   EXPECT_NEAR(Column(result, result.series.rows.size() - 1, "friction_x"), -0.98 * kStiction, 1e-9);
 }
 
-TEST(StickSlipPrismatic, BreaksAwayAtStiction) {
-  // The load ramps at 1 N/s, so the breakaway time is the breakaway force.
-  for (double sign : {1.0, -1.0}) {
-    const auto result = Simulate(Slider(),
-                                 {Push("slide", Eigen::Vector3d::Zero(),
-                                       sign * Eigen::Vector3d::UnitX(), {0.0, 6.0}, {0.0, 6.0})},
-                                 Settings(4.0));
-    ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
-    ASSERT_TRUE(result.joints[0].breakaway_time.has_value());
-    EXPECT_NEAR(*result.joints[0].breakaway_time, kStiction, 0.02 * kStiction);
-    EXPECT_GT(sign * result.joints[0].final_q, 0.01) << "slides the way it is pushed";
-  }
-}
-
-TEST(StickSlipPrismatic, SlidesWithKineticFriction) {
-  constexpr double kForce = 5.0;
-  const auto result = Simulate(
-      Slider(), {Push("slide", Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), {0.0}, {kForce})},
-      Settings(1.0, 0.1));
-  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
-  const double expected = (kForce - kKinetic) / 2.0;
-  // From the velocity gained between two samples and from the distance travelled.
-  const double from_velocity = (Column(result, 10, "qdot_x") - Column(result, 5, "qdot_x")) / 0.5;
-  EXPECT_NEAR(from_velocity, expected, 0.01 * expected);
-  const double from_distance = 2.0 * Column(result, 10, "q_x") / (1.0 * 1.0);
-  EXPECT_NEAR(from_distance, expected, 0.01 * expected);
-  EXPECT_NEAR(Column(result, 10, "friction_x"), -kKinetic, 1e-12);
-}
-
 TEST(StickSlipPrismatic, ComesToRestAndSticksAgain) {
   // 5 N for 0.5 s, then nothing: v(0.5) = 1 m/s, then it decelerates at 0.5 m/s^2 and stops at
   // t = 2.5 s, where it must stay.
@@ -173,35 +144,6 @@ TEST(StickSlipRevolute, HoldsBelowStiction) {
                Settings(5.0));
   ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
   EXPECT_LT(MaxDrift(result, "q_hinge"), 1e-4);
-}
-
-TEST(StickSlipRevolute, BreaksAwayAtStiction) {
-  constexpr double kStictionTorque = 0.5;
-  // Torque ramps at 0.4 N m/s: breakaway at 1.25 s.
-  const auto result = Simulate(Door(kStictionTorque, 0.2),
-                               {Push("leaf", Eigen::Vector3d(kLever, 0, 0),
-                                     Eigen::Vector3d::UnitY(), {0.0, 10.0}, {0.0, 10.0})},
-                               Settings(2.0));
-  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
-  ASSERT_TRUE(result.joints[0].breakaway_time.has_value());
-  const double torque_at_breakaway = *result.joints[0].breakaway_time * kLever;
-  EXPECT_NEAR(torque_at_breakaway, kStictionTorque, 0.02 * kStictionTorque);
-  EXPECT_GT(result.joints[0].final_q, 0.0);
-}
-
-TEST(StickSlipRevolute, SlidesWithKineticFriction) {
-  constexpr double kKineticTorque = 0.2;
-  constexpr double kForce = 3.0;
-  // Early on the door has turned by under 0.1 mrad, so the fixed-direction force's lever is 0.4 m.
-  const auto result = Simulate(
-      Door(0.5, kKineticTorque),
-      {Push("leaf", Eigen::Vector3d(kLever, 0, 0), Eigen::Vector3d::UnitY(), {0.0}, {kForce})},
-      Settings(0.02, 0.01));
-  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
-  const double expected = (kForce * kLever - kKineticTorque) / kDoorInertia;
-  const double measured =
-      (Column(result, 2, "qdot_hinge") - Column(result, 1, "qdot_hinge")) / 0.01;
-  EXPECT_NEAR(measured, expected, 0.01 * expected);
 }
 
 TEST(StickSlip, FrictionlessJointMovesUnderAnyLoad) {
@@ -430,36 +372,6 @@ SimulationSettings SelectorSettings(double duration, double report_interval = 0.
   return settings;
 }
 
-TEST(StickSlipAtSelectorSettings, PrismaticBreaksAwayAtStiction) {
-  for (double sign : {1.0, -1.0}) {
-    SCOPED_TRACE(sign);
-    const auto result = Simulate(Slider(),
-                                 {Push("slide", Eigen::Vector3d::Zero(),
-                                       sign * Eigen::Vector3d::UnitX(), {0.0, 6.0}, {0.0, 6.0})},
-                                 SelectorSettings(4.0));
-    ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
-    ASSERT_TRUE(result.joints[0].breakaway_time.has_value());
-    EXPECT_NEAR(*result.joints[0].breakaway_time, kStiction, 0.02 * kStiction);
-    EXPECT_GT(sign * result.joints[0].final_q, 0.01);
-    // Held exactly before the breakaway.
-    EXPECT_EQ(Column(result, RowAt(result, 2.9), "q_x"), 0.0);
-  }
-}
-
-TEST(StickSlipAtSelectorSettings, PrismaticSlidesWithKineticFriction) {
-  constexpr double kForce = 5.0;
-  const auto result = Simulate(
-      Slider(), {Push("slide", Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), {0.0}, {kForce})},
-      SelectorSettings(1.0, 0.1));
-  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
-  const double expected = (kForce - kKinetic) / 2.0;
-  const double from_velocity = (Column(result, 10, "qdot_x") - Column(result, 5, "qdot_x")) / 0.5;
-  EXPECT_NEAR(from_velocity, expected, 0.01 * expected);
-  const double from_distance = 2.0 * Column(result, 10, "q_x") / (1.0 * 1.0);
-  EXPECT_NEAR(from_distance, expected, 0.01 * expected);
-  EXPECT_EQ(Column(result, 10, "friction_x"), -kKinetic);
-}
-
 TEST(StickSlipAtSelectorSettings, PrismaticComesToRestAndSticksAgain) {
   // As ComesToRestAndSticksAgain: 5 N for 0.5 s, then nothing. CPodes at 1e-2 does not know of
   // the load's step at 0.5 s and steps across it, losing about 1 % of the push's impulse
@@ -485,25 +397,71 @@ TEST(StickSlipAtSelectorSettings, PrismaticComesToRestAndSticksAgain) {
   EXPECT_EQ(Column(result, 400, "mode_x"), 0.0);
 }
 
-TEST(StickSlipAtSelectorSettings, RevoluteBreaksAwayAtStiction) {
+// Breakaway and kinetic friction, prismatic and revolute, at the scenarios' default integrator
+// settings (Runge-Kutta-Merson, 1e-6) and at the selector's (CPodes, 1e-2).
+class StickSlipAtSettings : public ::testing::TestWithParam<bool> {
+ protected:
+  SimulationSettings At(double duration, double report_interval = 0.01) const {
+    return GetParam() ? SelectorSettings(duration, report_interval)
+                      : Settings(duration, report_interval);
+  }
+};
+
+TEST_P(StickSlipAtSettings, PrismaticBreaksAwayAtStiction) {
+  // The load ramps at 1 N/s, so the breakaway time is the breakaway force.
+  for (double sign : {1.0, -1.0}) {
+    SCOPED_TRACE(sign);
+    const auto result = Simulate(Slider(),
+                                 {Push("slide", Eigen::Vector3d::Zero(),
+                                       sign * Eigen::Vector3d::UnitX(), {0.0, 6.0}, {0.0, 6.0})},
+                                 At(4.0));
+    ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
+    ASSERT_TRUE(result.joints[0].breakaway_time.has_value());
+    EXPECT_NEAR(*result.joints[0].breakaway_time, kStiction, 0.02 * kStiction);
+    EXPECT_GT(sign * result.joints[0].final_q, 0.01) << "slides the way it is pushed";
+    // Held exactly before the breakaway.
+    EXPECT_EQ(Column(result, RowAt(result, 2.9), "q_x"), 0.0);
+  }
+}
+
+TEST_P(StickSlipAtSettings, PrismaticSlidesWithKineticFriction) {
+  constexpr double kForce = 5.0;
+  const auto result = Simulate(
+      Slider(), {Push("slide", Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), {0.0}, {kForce})},
+      At(1.0, 0.1));
+  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
+  const double expected = (kForce - kKinetic) / 2.0;
+  // From the velocity gained between two samples and from the distance travelled.
+  const double from_velocity = (Column(result, 10, "qdot_x") - Column(result, 5, "qdot_x")) / 0.5;
+  EXPECT_NEAR(from_velocity, expected, 0.01 * expected);
+  const double from_distance = 2.0 * Column(result, 10, "q_x") / (1.0 * 1.0);
+  EXPECT_NEAR(from_distance, expected, 0.01 * expected);
+  EXPECT_EQ(Column(result, 10, "friction_x"), -kKinetic);
+}
+
+TEST_P(StickSlipAtSettings, RevoluteBreaksAwayAtStiction) {
   constexpr double kStictionTorque = 0.5;
+  // Torque ramps at 0.4 N m/s: breakaway at 1.25 s.
   const auto result = Simulate(Door(kStictionTorque, 0.2),
                                {Push("leaf", Eigen::Vector3d(kLever, 0, 0),
                                      Eigen::Vector3d::UnitY(), {0.0, 10.0}, {0.0, 10.0})},
-                               SelectorSettings(2.0));
+                               At(2.0));
   ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
   ASSERT_TRUE(result.joints[0].breakaway_time.has_value());
   EXPECT_NEAR(*result.joints[0].breakaway_time * kLever, kStictionTorque, 0.02 * kStictionTorque);
   EXPECT_GT(result.joints[0].final_q, 0.0);
+  // Held before the breakaway (to round-off: the hinge angle is read back from a rotation).
+  EXPECT_NEAR(Column(result, RowAt(result, 1.2), "q_hinge"), 0.0, 1e-12);
 }
 
-TEST(StickSlipAtSelectorSettings, RevoluteSlidesWithKineticFriction) {
+TEST_P(StickSlipAtSettings, RevoluteSlidesWithKineticFriction) {
   constexpr double kKineticTorque = 0.2;
   constexpr double kForce = 3.0;
+  // Early on the door has turned by under 0.1 mrad, so the fixed-direction force's lever is 0.4 m.
   const auto result = Simulate(
       Door(0.5, kKineticTorque),
       {Push("leaf", Eigen::Vector3d(kLever, 0, 0), Eigen::Vector3d::UnitY(), {0.0}, {kForce})},
-      SelectorSettings(0.02, 0.01));
+      At(0.02, 0.01));
   ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
   const double expected = (kForce * kLever - kKineticTorque) / kDoorInertia;
   const double measured =
@@ -511,6 +469,12 @@ TEST(StickSlipAtSelectorSettings, RevoluteSlidesWithKineticFriction) {
   EXPECT_NEAR(measured, expected, 0.01 * expected);
   EXPECT_EQ(Column(result, 2, "friction_hinge"), -kKineticTorque);
 }
+
+INSTANTIATE_TEST_SUITE_P(DefaultAndSelector, StickSlipAtSettings, ::testing::Bool(),
+                         [](const auto& info) {
+                           return std::string(info.param ? "SelectorCpodes1em2"
+                                                         : "ScenarioDefault");
+                         });
 
 }  // namespace
 }  // namespace ipsim::world
