@@ -25,6 +25,7 @@ add_library(ipsim_app
   run.cc
   scenario_episode.cc
   bench.cc
+  bench_simulate.cc
   estimate.cc
   estimate_joint.cc
 )

@@ -27,25 +27,6 @@ std::vector<WorldBenchmark> BenchWorld(const std::vector<std::string>& scenario_
 /// {"benchmark": "world", "scenarios": {name: {"ms_per_sim_second": ..., ...}}}.
 nlohmann::json ToJson(const std::vector<WorldBenchmark>& results);
 
-/// Wall time of simulating complete actions (close hand + move phase) in the selector's reduced
-/// world (soft hand and object), on this thread.
-struct ActionBenchmark {
-  std::string object;  ///< "drawer" or "door".
-  int actions = 0;
-  double median_ms_per_action = 0.0;
-  double simulated_seconds_per_action = 0.0;
-  double median_steps = 0.0;
-  double median_realizations = 0.0;
-  double median_opening = 0.0;  ///< Median joint motion achieved (m or rad).
-};
-
-/// Simulates `actions_per_object` handle grasps (deterministically varied in height and along the
-/// handle) on the shipped drawer and door.
-std::vector<ActionBenchmark> BenchSimulate(int actions_per_object);
-
-/// {"benchmark": "simulate", "median_ms_per_action": ..., "actions": ..., "objects": {...}}.
-nlohmann::json ToJson(const std::vector<ActionBenchmark>& results);
-
 /// Frame rate of the simulated robot's camera (colour + depth, 640 x 480, one thread).
 struct RobotSceneRenderBenchmark {
   double fps = 0.0;                ///< With the structured-light depth noise.

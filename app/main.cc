@@ -13,11 +13,13 @@
 #include <CLI/CLI.hpp>
 
 #include "app/bench.h"
+#include "app/bench_simulate.h"
 #include "app/estimate.h"
 #include "app/estimate_joint.h"
 #include "app/run.h"
 #include "app/scenario.h"
 #include "app/schema_docs.h"
+#include "common/parallel_for.h"
 #include "sensors/interaction_log.h"
 #include "sensors/render_benchmark.h"
 
@@ -114,18 +116,27 @@ int BenchWorldCommand(bool json, int repetitions) {
   return kExitOk;
 }
 
-int BenchSimulateCommand(bool json, int actions) {
-  const std::vector<ActionBenchmark> results = BenchSimulate(actions);
+int BenchSimulateCommand(bool json, int nominal, int sampled, bool reference, int threads) {
+  const SimulateBenchmark bench = BenchSimulate(nominal, sampled, reference, threads);
   if (json) {
-    std::cout << ToJson(results).dump() << "\n";
+    std::cout << ToJson(bench).dump() << "\n";
     return kExitOk;
   }
-  for (const ActionBenchmark& bench : results)
-    std::cout << bench.object << ": " << bench.median_ms_per_action << " ms per action (median of "
-              << bench.actions << ", " << bench.simulated_seconds_per_action
-              << " s simulated each, " << bench.median_steps << " steps, "
-              << bench.median_realizations << " realizations, median opening "
-              << bench.median_opening << ")\n";
+  std::cout << "selector settings " << bench.integrator << ", reference " << bench.reference
+            << "\n";
+  for (const ActionBenchmark& object : bench.objects) {
+    std::cout << object.object << ": " << object.actions << " actions (" << object.nominal_hooks
+              << " nominal hooks), ms per action median " << object.median_ms_per_action
+              << ", mean " << object.mean_ms_per_action << ", max " << object.max_ms_per_action
+              << "; median realizations " << object.median_realizations << "; outcomes";
+    for (const auto& [status, count] : object.outcomes) std::cout << " " << status << " " << count;
+    if (object.reference_agreement >= 0.0)
+      std::cout << "; reference agreement " << object.reference_agreement << " ("
+                << object.hold_mismatches << " hold mismatches)";
+    std::cout << "\n";
+  }
+  std::cout << "speedup on 2 threads " << bench.speedup_2_threads
+            << (bench.threads_identical ? " (identical outcomes)" : " (OUTCOMES DIFFER)") << "\n";
   return kExitOk;
 }
 
@@ -263,11 +274,24 @@ int main(int argc, char** argv) {
   bench_world->add_option("--repetitions", repetitions, "Runs per scenario (median reported)")
       ->check(CLI::PositiveNumber);
 
-  int actions = 20;
+  int nominal_hooks = 20;
+  int sampled_actions = 40;
+  bool no_reference = false;
+  int bench_threads = ipsim::common::DefaultThreadCount();
   CLI::App* bench_simulate = bench->add_subcommand(
-      "simulate", "Wall time per simulated action (close + move) in the hand-object world");
+      "simulate",
+      "Wall time of the selector's simulate(a, o) (close + move in the hand-object world) on "
+      "nominal hook grasps and sampler-like actions, against a tight reference");
   bench_simulate->add_flag("--json", json, "Print one JSON object");
-  bench_simulate->add_option("--actions", actions, "Actions per object (median reported)")
+  bench_simulate->add_option("--nominal", nominal_hooks, "Nominal hook grasps per object")
+      ->check(CLI::NonNegativeNumber);
+  bench_simulate->add_option("--sampled", sampled_actions, "Sampler-like actions per object")
+      ->check(CLI::NonNegativeNumber);
+  bench_simulate->add_flag("--no-reference", no_reference,
+                           "Skip the reference integration (accuracy 1e-6) and its agreement");
+  bench_simulate
+      ->add_option("--threads", bench_threads,
+                   "Threads for the reference integration (default: the cores)")
       ->check(CLI::PositiveNumber);
 
   int frames = 200;
@@ -323,7 +347,9 @@ int main(int argc, char** argv) {
     if (*update) return Golden(true, golden_files);
     if (*check) return Golden(false, golden_files);
     if (*bench_world) return BenchWorldCommand(json, repetitions);
-    if (*bench_simulate) return BenchSimulateCommand(json, actions);
+    if (*bench_simulate)
+      return BenchSimulateCommand(json, nominal_hooks, sampled_actions, !no_reference,
+                                  bench_threads);
     if (*bench_render) return BenchRenderCommand(json, frames);
     if (*bench_estimate) return BenchEstimateCommand(json, estimate_frames);
     if (*estimate)

@@ -1,4 +1,5 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
 
 # The bottom layer: the value types every layer shares and the random-stream family. Eigen and
 # the standard library only.
@@ -9,4 +10,4 @@ add_library(ipsim_common
   format.cc
 )
 target_include_directories(ipsim_common PUBLIC ${IPSIM_SOURCE_ROOT})
-target_link_libraries(ipsim_common PUBLIC Eigen3::Eigen ipsim_flags)
+target_link_libraries(ipsim_common PUBLIC Eigen3::Eigen Threads::Threads ipsim_flags)

@@ -78,6 +78,16 @@ world::HandCommand PlanAction(const Action& action, const common::JointModel& be
   return command;
 }
 
+world::ActionRollout PlanRollout(const Action& action, const common::JointModel& belief,
+                                 int joint_index, const ActionTiming& timing) {
+  world::ActionRollout rollout;
+  rollout.command = PlanAction(action, belief, timing);
+  rollout.closed_time = timing.reach + timing.close;
+  rollout.goal_joint = joint_index;
+  rollout.q_goal = MoveTarget(belief);
+  return rollout;
+}
+
 common::JointModel GroundTruthJointModel(const world::ArticulatedObject& object, int joint_index) {
   const world::Joint& joint = object.joints.at(joint_index);
   // The joint frame in the world at the initial configuration.

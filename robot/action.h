@@ -12,6 +12,7 @@
 
 #include "common/joint.h"
 #include "world/articulated_object.h"
+#include "world/hand_object_simulation.h"
 #include "world/soft_hand.h"
 
 namespace ipsim::robot {
@@ -79,6 +80,12 @@ double MoveTarget(const common::JointModel& joint);
 /// grasp frame from q to MoveTarget(belief), and holds.
 world::HandCommand PlanAction(const Action& action, const common::JointModel& belief,
                               const ActionTiming& timing);
+
+/// PlanAction() as the selector's reduced world asks for it: the command, when the hand has
+/// closed, and the move's goal, MoveTarget(belief), for the object's joint `joint_index` (the one
+/// `belief` describes).
+world::ActionRollout PlanRollout(const Action& action, const common::JointModel& belief,
+                                 int joint_index, const ActionTiming& timing);
 
 /// The believed joint of `object`'s joint `joint_index` when the whole range is known (scripted
 /// runs and tests): axis and point in the world at the object's initial configuration.

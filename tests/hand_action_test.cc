@@ -125,5 +125,140 @@ TEST(HandAction, EdgeGraspSlipsOffAHeavyDrawer) {
   EXPECT_EQ(last[result.series.FindColumn("contacts")], 0.0);
 }
 
+// ---- SimulateAction: the selector's question, answered early where the answer is known.
+
+/// The settings the selector simulates with, reporting (and deciding) every 50 ms.
+world::SimulationSettings SelectorSettings() {
+  world::SimulationSettings settings = HandSettings(ActionTiming{}.Duration());
+  settings.report_interval = 0.05;
+  return settings;
+}
+
+world::ActionRollout HookRollout(const world::ArticulatedObject& object,
+                                 const Eigen::Vector3d& p_W_bar, const Eigen::Vector3d& bar_axis_W,
+                                 double height_in_hand = 0.065) {
+  return PlanRollout(HookGrasp(p_W_bar, bar_axis_W, Eigen::Vector3d::UnitX(), 0.01, height_in_hand),
+                     GroundTruthJointModel(object, 0), 0, ActionTiming{});
+}
+
+/// SimulateAction with and without early decisions: the same status and Δq within
+/// max(1 mm, 5 % of the travel) (revolute: 0.01 rad or 5 %), the early one no later.
+void ExpectEarlyDecisionMatchesFullRun(const world::ArticulatedObject& object,
+                                       const world::ActionRollout& rollout,
+                                       world::ActionStatus expected) {
+  world::ActionDecisionOptions full;
+  full.decide_early = false;
+  const world::ActionOutcome early =
+      world::SimulateAction(object, world::SoftHandDescription{}, rollout, SelectorSettings());
+  const world::ActionOutcome whole = world::SimulateAction(object, world::SoftHandDescription{},
+                                                           rollout, SelectorSettings(), full);
+  EXPECT_EQ(whole.status, expected) << world::ToString(whole.status) << " " << whole.message;
+  EXPECT_EQ(early.status, whole.status) << world::ToString(early.status);
+  const double travel = std::abs(rollout.q_goal - object.joints[0].q0);
+  const double floor = object.joints[0].type == common::JointType::kRevolute ? 0.01 : 0.001;
+  EXPECT_NEAR(early.goal_delta_q, whole.goal_delta_q, std::max(floor, 0.05 * travel));
+  EXPECT_LE(early.end_time, whole.end_time);
+  EXPECT_FALSE(whole.decided_early);
+  EXPECT_DOUBLE_EQ(whole.end_time, SelectorSettings().duration);
+}
+
+TEST(SimulateAction, HookGraspMovesTheDrawerToItsLimitAndStopsThere) {
+  const world::ArticulatedObject drawer = ShippedObject("drawer");
+  const world::ActionRollout rollout =
+      HookRollout(drawer, Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY());
+  EXPECT_EQ(rollout.q_goal, 0.35);  // The far end of the range.
+  const world::ActionOutcome outcome =
+      world::SimulateAction(drawer, world::SoftHandDescription{}, rollout, SelectorSettings());
+  ASSERT_EQ(outcome.status, world::ActionStatus::kMoved) << outcome.message;
+  EXPECT_GE(outcome.goal_delta_q, 0.3);
+  ASSERT_EQ(outcome.delta_q.size(), 1u);
+  EXPECT_EQ(outcome.delta_q[0], outcome.goal_delta_q);
+  ExpectEarlyDecisionMatchesFullRun(drawer, rollout, world::ActionStatus::kMoved);
+}
+
+TEST(SimulateAction, HookGraspMovesTheDoor) {
+  const world::ArticulatedObject door = ShippedObject("door");
+  const world::ActionRollout rollout =
+      HookRollout(door, Eigen::Vector3d(0.95, -0.17, 0.4), Eigen::Vector3d::UnitZ());
+  const world::ActionOutcome outcome =
+      world::SimulateAction(door, world::SoftHandDescription{}, rollout, SelectorSettings());
+  ASSERT_EQ(outcome.status, world::ActionStatus::kMoved) << outcome.message;
+  EXPECT_GE(outcome.goal_delta_q, 0.5);
+  ExpectEarlyDecisionMatchesFullRun(door, rollout, world::ActionStatus::kMoved);
+}
+
+TEST(SimulateAction, AGraspBesideTheHandleMissesAndIsDecidedWhenTheHandHasClosed) {
+  // 30 cm to the side of the drawer, in the air.
+  const world::ArticulatedObject drawer = ShippedObject("drawer");
+  const world::ActionRollout rollout =
+      HookRollout(drawer, Eigen::Vector3d(0.94, 0.55, 0.675), Eigen::Vector3d::UnitY());
+  const world::ActionOutcome outcome =
+      world::SimulateAction(drawer, world::SoftHandDescription{}, rollout, SelectorSettings());
+  EXPECT_EQ(outcome.status, world::ActionStatus::kMissed) << outcome.message;
+  EXPECT_TRUE(outcome.decided_early);
+  EXPECT_NEAR(outcome.end_time, rollout.closed_time, SelectorSettings().report_interval + 1e-9);
+  EXPECT_EQ(outcome.goal_delta_q, 0.0);
+  ExpectEarlyDecisionMatchesFullRun(drawer, rollout, world::ActionStatus::kMissed);
+}
+
+TEST(SimulateAction, APushOnTheWrongSideOfTheDoorSlipsOffAndIsDecidedOnceAllIsAtRest) {
+  const world::ArticulatedObject door = ShippedObject("door");
+  Action action;
+  action.X_WG.R.col(0) = Eigen::Vector3d::UnitZ();
+  action.X_WG.R.col(2) = Eigen::Vector3d::UnitX();
+  action.X_WG.R.col(1) = action.X_WG.R.col(2).cross(action.X_WG.R.col(0));
+  action.X_WG.p = Eigen::Vector3d(0.98 - 0.002, -0.02, 0.4);
+  action.approach_W = Eigen::Vector3d::UnitX();
+  const world::ActionRollout rollout =
+      PlanRollout(action, GroundTruthJointModel(door, 0), 0, ActionTiming{});
+  const world::ActionOutcome outcome =
+      world::SimulateAction(door, world::SoftHandDescription{}, rollout, SelectorSettings());
+  EXPECT_EQ(outcome.status, world::ActionStatus::kSlippedOff) << outcome.message;
+  EXPECT_TRUE(outcome.decided_early);
+  EXPECT_LT(outcome.end_time, SelectorSettings().duration);
+  EXPECT_LT(std::abs(outcome.goal_delta_q), 0.01);
+  ExpectEarlyDecisionMatchesFullRun(door, rollout, world::ActionStatus::kSlippedOff);
+}
+
+TEST(SimulateAction, HeavyDrawerEdgeGraspSlipsOff) {
+  const world::ArticulatedObject drawer = OpenTopDrawer(40.0, 20.0);
+  const world::ActionRollout rollout =
+      PlanRollout(EdgeGrasp(), GroundTruthJointModel(drawer, 0), 0, ActionTiming{});
+  ExpectEarlyDecisionMatchesFullRun(drawer, rollout, world::ActionStatus::kSlippedOff);
+}
+
+TEST(SimulateAction, RejectsAGoalThatIsNotAMovableJoint) {
+  const world::ArticulatedObject drawer = ShippedObject("drawer");
+  world::ActionRollout rollout =
+      HookRollout(drawer, Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY());
+  rollout.goal_joint = 3;
+  EXPECT_THROW(
+      world::SimulateAction(drawer, world::SoftHandDescription{}, rollout, SelectorSettings()),
+      std::invalid_argument);
+}
+
+TEST(SimulateActions, OutcomesAreTheSameOnOneAndTwoThreads) {
+  const world::ArticulatedObject drawer = ShippedObject("drawer");
+  std::vector<world::ActionRollout> rollouts;
+  for (double y : {-0.05, 0.0, 0.55})
+    rollouts.push_back(
+        HookRollout(drawer, Eigen::Vector3d(0.94, y, 0.675), Eigen::Vector3d::UnitY()));
+  const auto one = world::SimulateActions(drawer, world::SoftHandDescription{}, rollouts,
+                                          SelectorSettings(), {}, 1);
+  const auto two = world::SimulateActions(drawer, world::SoftHandDescription{}, rollouts,
+                                          SelectorSettings(), {}, 2);
+  ASSERT_EQ(one.size(), 3u);
+  ASSERT_EQ(two.size(), 3u);
+  for (size_t i = 0; i < one.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(one[i].status, two[i].status);
+    EXPECT_EQ(one[i].goal_delta_q, two[i].goal_delta_q);  // Bit for bit.
+    EXPECT_EQ(one[i].end_time, two[i].end_time);
+    EXPECT_EQ(one[i].realizations, two[i].realizations);
+  }
+  EXPECT_EQ(one[2].status, world::ActionStatus::kMissed);
+  EXPECT_EQ(one[1].status, world::ActionStatus::kMoved);
+}
+
 }  // namespace
 }  // namespace ipsim::robot

@@ -3,6 +3,8 @@
 /// @file
 /// The reduced world the selector simulates actions in: the soft hand, driven at the wrist, and
 /// the articulated object. The arm's kinematic feasibility is checked separately, as in the paper.
+/// SimulateHandOnObject() records a whole run; SimulateAction() answers the selector's question
+/// (how far does this action move the joint?) and stops as soon as the answer is known.
 
 #include <string>
 #include <vector>
@@ -37,5 +39,74 @@ HandSimulationResult SimulateHandOnObject(const ArticulatedObject& object,
                                           const SoftHandDescription& hand,
                                           const HandCommand& command,
                                           const SimulationSettings& settings);
+
+/// How a simulated action ended.
+enum class ActionStatus {
+  kMoved,       ///< The hand still held the object at the end and the goal joint moved.
+  kStuck,       ///< The hand still held the object at the end but the goal joint barely moved.
+  kSlippedOff,  ///< The hand touched the object after closing but had lost it by the end.
+  kMissed,      ///< No contact once the hand had closed.
+  kInfeasible,  ///< Not simulated: the robot cannot execute the action (set by the caller).
+  kDiverged,    ///< The simulation diverged (see ActionOutcome::message).
+};
+
+/// "moved", "stuck", "slipped_off", "missed", "infeasible", "diverged".
+const char* ToString(ActionStatus status);
+
+/// One action for SimulateAction(): the hand's command and what the move is meant to do.
+struct ActionRollout {
+  HandCommand command;
+  /// When the hand has closed (the end of the pressure ramp), seconds: contact is decided here.
+  double closed_time = 0.0;
+  /// The joint the move drives (index into ArticulatedObject::joints, a movable joint) and the
+  /// configuration it drives it towards; Δq counts positive towards it.
+  int goal_joint = 0;
+  double q_goal = 0.0;
+};
+
+/// When SimulateAction() may stop before the command ends, and what counts as motion.
+struct ActionDecisionOptions {
+  /// Stop once the outcome is known: no contact when the hand has closed (missed); contact lost
+  /// and every joint at rest (slipped off); the goal joint at rest at the limit it is driven to,
+  /// the hand holding (moved). False runs every action to the end of its command.
+  bool decide_early = true;
+  /// A joint slower than this is at rest (a sticking joint is exactly at rest), rad/s or m/s.
+  double rest_speed = 1e-3;
+  /// The goal joint is at its limit within this fraction of its range.
+  double limit_fraction = 0.01;
+  /// The goal joint moved if Δq is at least this fraction of |q_goal - q0|.
+  double moved_fraction = 0.02;
+};
+
+/// What SimulateAction() found.
+struct ActionOutcome {
+  ActionStatus status = ActionStatus::kMoved;
+  std::string message;  ///< Why it diverged; empty otherwise.
+  /// The goal joint's signed Δq towards q_goal at the end (m or rad).
+  double goal_delta_q = 0.0;
+  /// Every movable joint's q(end) - q0, in declaration order (the goal joint's with the sign
+  /// towards q_goal).
+  std::vector<double> delta_q;
+  double end_time = 0.0;       ///< When the simulation stopped, seconds.
+  bool decided_early = false;  ///< Whether it stopped before the command's end.
+  long steps = 0;
+  long realizations = 0;
+  long events = 0;  ///< Stick-slip transitions of the object's joints.
+};
+
+/// Simulates `rollout` on `object` (a model, e.g. sampled from a belief; taken by value) with
+/// `hand`, every `settings.report_interval` checking whether the outcome is decided (`options`).
+/// Divergence is an outcome, never thrown; invalid inputs throw std::invalid_argument.
+ActionOutcome SimulateAction(ArticulatedObject object, const SoftHandDescription& hand,
+                             const ActionRollout& rollout, const SimulationSettings& settings,
+                             const ActionDecisionOptions& options = {});
+
+/// SimulateAction() for every rollout on up to `threads` threads, outcomes in rollout order and
+/// independent of the thread count.
+std::vector<ActionOutcome> SimulateActions(const ArticulatedObject& object,
+                                           const SoftHandDescription& hand,
+                                           const std::vector<ActionRollout>& rollouts,
+                                           const SimulationSettings& settings,
+                                           const ActionDecisionOptions& options, int threads);
 
 }  // namespace ipsim::world

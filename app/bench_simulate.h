@@ -1,0 +1,61 @@
+#pragma once
+
+/// @file
+/// `ipsim bench simulate`: what the selector's simulate(a, o) costs on actions drawn as its
+/// samplers draw them, and how far its answers are from a tight reference integration.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "world/hand_object_simulation.h"
+
+namespace ipsim::app {
+
+/// How one object's actions were simulated at the selector's settings.
+struct ActionBenchmark {
+  std::string object;     ///< "drawer" or "door".
+  int actions = 0;        ///< Nominal hook grasps plus sampled actions.
+  int nominal_hooks = 0;  ///< Of which the nominal hook grasps.
+  double median_ms_per_action = 0.0;
+  double mean_ms_per_action = 0.0;
+  double max_ms_per_action = 0.0;
+  double simulated_seconds_per_action = 0.0;  ///< The command's duration.
+  double mean_simulated_seconds = 0.0;        ///< After early decisions.
+  double median_steps = 0.0;
+  double median_realizations = 0.0;
+  std::map<std::string, int> outcomes;  ///< Count per world::ActionStatus name.
+  /// Fraction of actions whose status equals the reference's and whose Δq is within
+  /// max(1 mm, 5 % of the travel) (revolute: max(0.01 rad, 5 %)) of it; -1 without a reference.
+  double reference_agreement = -1.0;
+  /// Actions held to the end (moved, stuck) in one and not in the other (slipped off, missed).
+  int hold_mismatches = 0;
+  double median_goal_delta_q = 0.0;  ///< m or rad.
+};
+
+/// The whole benchmark.
+struct SimulateBenchmark {
+  std::vector<ActionBenchmark> objects;
+  /// Wall time of every object's batch on one thread over the same batches on two threads.
+  double speedup_2_threads = 0.0;
+  /// Whether the two-thread outcomes equal the one-thread outcomes bit for bit.
+  bool threads_identical = false;
+  std::string integrator;  ///< The selector's settings, e.g. "cpodes 0.01".
+  std::string reference;   ///< The reference's, e.g. "cpodes 1e-06", or "none".
+};
+
+/// Simulates, per shipped object (drawer, door), `nominal_hooks` hook grasps of its handle (a grid
+/// over the height in the hand and the position along the handle) and `sampled` actions drawn
+/// with a fixed seed as a random sampler draws them: grasp points around and off the handle with
+/// tilted approach directions and rolls, edge grasps of the front's edge, and points elsewhere on
+/// the front. Each action is timed on one thread at the selector's settings; then the batches run
+/// on two threads; with `reference`, each action is simulated again to its end at accuracy 1e-6
+/// on `threads` threads.
+SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, int threads);
+
+/// {"benchmark": "simulate", "median_ms_per_action": ..., "objects": {name: {...}}, ...}.
+nlohmann::json ToJson(const SimulateBenchmark& bench);
+
+}  // namespace ipsim::app
