@@ -138,7 +138,11 @@ std::string Describe(const world::IntegratorSettings& integrator) {
 
 }  // namespace
 
-SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, int threads) {
+SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, int threads,
+                                const std::function<void(const std::string&)>& progress) {
+  const auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
   robot::ActionTiming timing;
   timing.reach = 0.0;  // The selector's reduced world starts at the grasp pose.
   timing.hold = 0.0;
@@ -188,7 +192,13 @@ SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, 
       delta_q.push_back(outcome.goal_delta_q);
       simulated.push_back(outcome.end_time);
       ++result.outcomes[world::ToString(outcome.status)];
+      if (wall_ms.back() > 1000.0)
+        say(std::string(target.name) + ": action " + std::to_string(outcomes.size() - 1) +
+            " took " + std::to_string(wall_ms.back()) + " ms (" + world::ToString(outcome.status) +
+            ", " + std::to_string(outcome.realizations) + " realizations)");
     }
+    say(std::string(target.name) + ": " + std::to_string(outcomes.size()) +
+        " actions simulated at the selector's settings");
     one_thread_seconds += std::accumulate(wall_ms.begin(), wall_ms.end(), 0.0) / 1000.0;
     const auto start = std::chrono::steady_clock::now();
     const std::vector<world::ActionOutcome> on_two =
@@ -209,6 +219,8 @@ SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, 
     result.median_goal_delta_q = Median(delta_q);
 
     if (reference) {
+      say(std::string(target.name) + ": reference integration on " + std::to_string(threads) +
+          " threads");
       const std::vector<world::ActionOutcome> truth = world::SimulateActions(
           object, hand, rollouts, reference_settings, run_to_the_end, threads);
       const bool revolute = object.joints[0].type == common::JointType::kRevolute;

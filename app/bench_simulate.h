@@ -4,6 +4,7 @@
 /// `ipsim bench simulate`: what the selector's simulate(a, o) costs on actions drawn as its
 /// samplers draw them, and how far its answers are from a tight reference integration.
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -53,7 +54,9 @@ struct SimulateBenchmark {
 /// the front. Each action is timed on one thread at the selector's settings; then the batches run
 /// on two threads; with `reference`, each action is simulated again to its end at accuracy 1e-6
 /// on `threads` threads.
-SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, int threads);
+/// `progress`, if set, receives a line per object and per slow action (over a second).
+SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, int threads,
+                                const std::function<void(const std::string&)>& progress = {});
 
 /// {"benchmark": "simulate", "median_ms_per_action": ..., "objects": {name: {...}}, ...}.
 nlohmann::json ToJson(const SimulateBenchmark& bench);

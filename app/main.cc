@@ -116,8 +116,12 @@ int BenchWorldCommand(bool json, int repetitions) {
   return kExitOk;
 }
 
-int BenchSimulateCommand(bool json, int nominal, int sampled, bool reference, int threads) {
-  const SimulateBenchmark bench = BenchSimulate(nominal, sampled, reference, threads);
+int BenchSimulateCommand(bool json, int nominal, int sampled, bool reference, int threads,
+                         bool show_progress) {
+  std::function<void(const std::string&)> progress;
+  if (isatty(STDERR_FILENO) || show_progress)
+    progress = [](const std::string& line) { std::cerr << "bench simulate: " << line << "\n"; };
+  const SimulateBenchmark bench = BenchSimulate(nominal, sampled, reference, threads, progress);
   if (json) {
     std::cout << ToJson(bench).dump() << "\n";
     return kExitOk;
@@ -293,6 +297,9 @@ int main(int argc, char** argv) {
       ->add_option("--threads", bench_threads,
                    "Threads for the reference integration (default: the cores)")
       ->check(CLI::PositiveNumber);
+  bool bench_progress = false;
+  bench_simulate->add_flag("--progress", bench_progress,
+                           "Progress on stderr even when it is not a terminal");
 
   int frames = 200;
   CLI::App* bench_render =
@@ -349,7 +356,7 @@ int main(int argc, char** argv) {
     if (*bench_world) return BenchWorldCommand(json, repetitions);
     if (*bench_simulate)
       return BenchSimulateCommand(json, nominal_hooks, sampled_actions, !no_reference,
-                                  bench_threads);
+                                  bench_threads, bench_progress);
     if (*bench_render) return BenchRenderCommand(json, frames);
     if (*bench_estimate) return BenchEstimateCommand(json, estimate_frames);
     if (*estimate)

@@ -115,6 +115,55 @@ TEST(FindContact, BoxBoxIsNotSupported) {
   EXPECT_FALSE(FindContact(Box({0.1, 0.1, 0.1}), At(0, 0, 0), Box({0.1, 0.1, 0.1}), At(0.1, 0, 0)));
 }
 
+/// scenarios/meshes/bar_handle.obj: a 0.02 x 0.02 x 0.12 m box as 12 triangles.
+ContactShape BarMesh() {
+  ContactShape s;
+  s.kind = Kind::kMesh;
+  s.mesh = std::make_shared<const ContactMesh>(
+      ReadMesh(std::string(IPSIM_SOURCE_ROOT) + "/scenarios/meshes/bar_handle.obj",
+               Eigen::Vector3d::Ones()));
+  return s;
+}
+
+TEST(FindContact, RoundShapesOnAMeshMatchTheSameShapesOnTheBoxItMeshes) {
+  const ContactShape mesh = BarMesh();
+  const ContactShape box = Box({0.01, 0.01, 0.06});
+  EXPECT_NEAR(mesh.BoundingRadius(), box.BoundingRadius(), 1e-12);
+  const Pose X_WB = At(0.3, -0.2, 0.5, {0.2, -0.4, 0.7});
+  // A sphere on a face, one on an edge, one whose centre is inside, a capsule across the bar,
+  // and one that misses it.
+  const struct {
+    ContactShape round;
+    Pose X_BA;
+  } cases[] = {{Sphere(0.01), At(0.018, 0.0, 0.02)},
+               {Sphere(0.01), At(0.016, 0.016, 0.0)},
+               {Sphere(0.01), At(0.007, 0.0, -0.03)},
+               {Capsule(0.009, 0.03), At(0.0, 0.017, 0.01, {0, M_PI / 2, 0})},
+               {Capsule(0.009, 0.03), At(0.0, 0.03, 0.01, {0, M_PI / 2, 0})}};
+  for (size_t i = 0; i < std::size(cases); ++i) {
+    SCOPED_TRACE(i);
+    const Pose X_WA = X_WB * cases[i].X_BA;
+    const auto on_mesh = FindContact(cases[i].round, X_WA, mesh, X_WB);
+    const auto on_box = FindContact(cases[i].round, X_WA, box, X_WB);
+    ASSERT_EQ(on_mesh.has_value(), on_box.has_value());
+    if (!on_box) continue;
+    EXPECT_NEAR(on_mesh->depth, on_box->depth, 1e-9);
+    EXPECT_TRUE(on_mesh->n_W.isApprox(on_box->n_W, 1e-6)) << on_mesh->n_W.transpose();
+    // The same depth through the overlap; along a capsule lying flat on a face every point is as
+    // deep, so only a sphere's contact point is unique.
+    EXPECT_NEAR(on_mesh->n_W.dot(on_mesh->p_W), on_box->n_W.dot(on_box->p_W), 1e-9);
+    if (cases[i].round.kind == Kind::kSphere) {
+      EXPECT_TRUE(on_mesh->p_W.isApprox(on_box->p_W, 1e-9));
+    }
+    // Symmetric: the mesh as shape A flips the normal.
+    const auto flipped = FindContact(mesh, X_WB, cases[i].round, X_WA);
+    ASSERT_TRUE(flipped);
+    EXPECT_TRUE(flipped->n_W.isApprox(-on_mesh->n_W, 1e-12));
+  }
+  EXPECT_FALSE(FindContact(box, X_WB, mesh, X_WB));  // Box-mesh is not supported.
+  EXPECT_FALSE(ContactSupported(box, mesh));
+}
+
 TEST(ContactShapesOf, CylindersBecomeCapsulesOfTheSameLength) {
   Link link;
   link.shapes.push_back(Shape{Cylinder{0.01, 0.14}, Pose{}});

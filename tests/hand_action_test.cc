@@ -8,6 +8,7 @@
 #include "robot/action.h"
 #include "test_support.h"
 #include "world/hand_object_simulation.h"
+#include "world/mesh_io.h"
 
 namespace ipsim::robot {
 namespace {
@@ -258,6 +259,62 @@ TEST(SimulateActions, OutcomesAreTheSameOnOneAndTwoThreads) {
   }
   EXPECT_EQ(one[2].status, world::ActionStatus::kMissed);
   EXPECT_EQ(one[1].status, world::ActionStatus::kMoved);
+}
+
+// ---- Contact on meshes: the gap behind a handle is what a hook grasp needs.
+
+// A drawer stiff enough that fingers pinching a solid block by friction cannot break it loose,
+// while fingers hooked behind a bar can (measured: the block's pinch opens the drawer up to about
+// 10 N of stiction and slips off from 15 N; the hook opens it at 45 N still).
+constexpr double kHookOnlyStiction = 20.0;
+
+/// The shipped drawer with its bar handle (the bar and its two posts, the link's cylinders)
+/// replaced by `handle`, and with the given stiction.
+world::ArticulatedObject DrawerWithHandle(const world::Shape& handle, double stiction) {
+  world::ArticulatedObject drawer = ShippedObject("drawer");
+  world::Link& link = drawer.links[drawer.FindLink("drawer")];
+  std::erase_if(link.shapes, [](const world::Shape& shape) {
+    return std::holds_alternative<world::Cylinder>(shape.geometry);
+  });
+  link.shapes.push_back(handle);
+  drawer.joints[0].friction.stiction = stiction;
+  drawer.joints[0].friction.kinetic = stiction / 2.0;
+  return drawer;
+}
+
+/// scenarios/meshes/staple_handle.obj: the bar and its posts as one mesh, in the drawer's frame.
+world::Shape StapleHandleMesh() {
+  world::Mesh mesh;
+  mesh.file = ipsim::testing::ScenarioDir() + "/meshes/staple_handle.obj";
+  return world::Shape{mesh, common::Pose{}};
+}
+
+/// The same handle as the box that bounds it: no gap between the bar and the front.
+world::Shape StapleHandleBoundingBox() {
+  const world::Mesh mesh = std::get<world::Mesh>(StapleHandleMesh().geometry);
+  const world::MeshBounds bounds = world::ReadMeshBounds(mesh.file, mesh.scale);
+  return world::Shape{world::Box{bounds.max - bounds.min},
+                      common::Pose{Eigen::Matrix3d::Identity(), (bounds.max + bounds.min) / 2.0}};
+}
+
+world::ActionOutcome HookTheStapleHandle(const world::ArticulatedObject& drawer) {
+  const world::ActionRollout rollout =
+      HookRollout(drawer, Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY());
+  return world::SimulateAction(drawer, world::SoftHandDescription{}, rollout, SelectorSettings());
+}
+
+TEST(HandAction, CapsuleFingersHookAMeshHandleAndOpenTheDrawer) {
+  const world::ActionOutcome outcome =
+      HookTheStapleHandle(DrawerWithHandle(StapleHandleMesh(), kHookOnlyStiction));
+  EXPECT_EQ(outcome.status, world::ActionStatus::kMoved) << outcome.message;
+  EXPECT_GE(outcome.goal_delta_q, 0.2);
+}
+
+TEST(HandAction, TheSameHandleAsItsBoundingBoxCannotBeHooked) {
+  const world::ActionOutcome outcome =
+      HookTheStapleHandle(DrawerWithHandle(StapleHandleBoundingBox(), kHookOnlyStiction));
+  EXPECT_NE(outcome.status, world::ActionStatus::kMoved) << outcome.message;
+  EXPECT_LT(outcome.goal_delta_q, 0.02);
 }
 
 }  // namespace

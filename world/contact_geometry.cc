@@ -2,10 +2,61 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
-#include "world/mesh_io.h"
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Simple_cartesian.h>
 
 namespace ipsim::world {
+
+namespace {
+
+using Kernel = CGAL::Simple_cartesian<double>;
+using CgalTriangles = std::vector<Kernel::Triangle_3>;
+using Primitive = CGAL::AABB_triangle_primitive<Kernel, CgalTriangles::const_iterator>;
+using AabbTree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+
+}  // namespace
+
+struct ContactMesh::Tree {
+  CgalTriangles triangles;
+  AabbTree tree;
+};
+
+ContactMesh::ContactMesh(TriangleMesh mesh)
+    : mesh_(std::move(mesh)), tree_(std::make_unique<Tree>()) {
+  if (mesh_.triangles.empty()) throw std::invalid_argument("contact mesh: no triangles");
+  const auto point = [this](int index) {
+    if (index < 0 || index >= static_cast<int>(mesh_.vertices.size()))
+      throw std::invalid_argument("contact mesh: vertex index " + std::to_string(index) +
+                                  " out of range");
+    const Eigen::Vector3d& v = mesh_.vertices[index];
+    return Kernel::Point_3(v.x(), v.y(), v.z());
+  };
+  for (const Eigen::Vector3i& t : mesh_.triangles) {
+    tree_->triangles.emplace_back(point(t[0]), point(t[1]), point(t[2]));
+    const Eigen::Vector3d& a = mesh_.vertices[t[0]];
+    const Eigen::Vector3d n = (mesh_.vertices[t[1]] - a).cross(mesh_.vertices[t[2]] - a);
+    normals_.push_back(n.norm() > 0.0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero());
+  }
+  for (const Eigen::Vector3d& v : mesh_.vertices)
+    bounding_radius_ = std::max(bounding_radius_, v.norm());
+  tree_->tree.insert(tree_->triangles.cbegin(), tree_->triangles.cend());
+  tree_->tree.accelerate_distance_queries();
+}
+
+ContactMesh::~ContactMesh() = default;
+
+void ContactMesh::ClosestPoint(const Eigen::Vector3d& p_M, Eigen::Vector3d* closest_M,
+                               Eigen::Vector3d* normal_M) const {
+  const auto [closest, triangle] =
+      tree_->tree.closest_point_and_primitive(Kernel::Point_3(p_M.x(), p_M.y(), p_M.z()));
+  *closest_M = Eigen::Vector3d(closest.x(), closest.y(), closest.z());
+  *normal_M = normals_[static_cast<size_t>(triangle - tree_->triangles.cbegin())];
+}
 
 double ContactShape::BoundingRadius() const {
   switch (kind) {
@@ -15,6 +66,8 @@ double ContactShape::BoundingRadius() const {
       return half_length + radius;
     case Kind::kBox:
       return half_extents.norm();
+    case Kind::kMesh:
+      return mesh ? mesh->bounding_radius() : 0.0;
   }
   return 0.0;
 }
@@ -163,12 +216,63 @@ std::optional<ContactPoint> RoundBox(const ContactShape& a, const common::Pose& 
   return ContactPoint{surface_W - n_W * (0.5 * depth), n_W, depth};
 }
 
+/// A sphere or capsule A against a mesh B: alternating projection between A's segment and the
+/// mesh from the segment's middle, then the signed distance there (negative behind the nearest
+/// triangle).
+std::optional<ContactPoint> RoundMesh(const ContactShape& a, const common::Pose& X_WA,
+                                      const ContactShape& b, const common::Pose& X_WB) {
+  Eigen::Vector3d a0, a1;
+  Segment(a, X_WA, &a0, &a1);
+  const common::Pose X_BW = X_WB.inverse();
+  const Eigen::Vector3d s0 = X_BW * a0;
+  const Eigen::Vector3d s1 = X_BW * a1;
+  const Eigen::Vector3d d = s1 - s0;
+  const double length2 = d.squaredNorm();
+  double t = 0.5;
+  Eigen::Vector3d p = s0 + t * d, closest, normal;
+  b.mesh->ClosestPoint(p, &closest, &normal);
+  for (int i = 0; i < 8 && length2 > 0.0; ++i) {
+    const double next = std::clamp((closest - s0).dot(d) / length2, 0.0, 1.0);
+    if (std::abs(next - t) * std::sqrt(length2) < 1e-7) break;
+    t = next;
+    p = s0 + t * d;
+    b.mesh->ClosestPoint(p, &closest, &normal);
+  }
+  const Eigen::Vector3d offset = p - closest;
+  const double distance = offset.norm();
+  const bool inside = offset.dot(normal) < 0.0;
+  const double signed_distance = inside ? -distance : distance;
+  const double depth = a.radius - signed_distance;
+  if (depth <= 0.0) return std::nullopt;
+  Eigen::Vector3d n_B = normal;
+  if (distance > 1e-12) n_B = (inside ? -offset : offset) / distance;
+  const Eigen::Vector3d n_W = X_WB.R * n_B;
+  return ContactPoint{X_WB * closest - n_W * (0.5 * depth), n_W, depth};
+}
+
 }  // namespace
+
+bool ContactSupported(const ContactShape& a, const ContactShape& b) {
+  const auto round = [](const ContactShape& s) {
+    return s.kind == Kind::kSphere || s.kind == Kind::kCapsule;
+  };
+  return round(a) || round(b);
+}
 
 std::optional<ContactPoint> FindContact(const ContactShape& a, const common::Pose& X_WA,
                                         const ContactShape& b, const common::Pose& X_WB) {
+  const bool a_mesh = a.kind == Kind::kMesh;
+  const bool b_mesh = b.kind == Kind::kMesh;
   const bool a_box = a.kind == Kind::kBox;
   const bool b_box = b.kind == Kind::kBox;
+  if (a_mesh || b_mesh) {
+    if (a_mesh && b_mesh) return std::nullopt;
+    if (a_box || b_box) return std::nullopt;
+    if (b_mesh) return RoundMesh(a, X_WA, b, X_WB);
+    std::optional<ContactPoint> contact = RoundMesh(b, X_WB, a, X_WA);
+    if (contact) contact->n_W = -contact->n_W;
+    return contact;
+  }
   if (a_box && b_box) return std::nullopt;
   if (!a_box && !b_box) return RoundRound(a, X_WA, b, X_WB);
   if (b_box) return RoundBox(a, X_WA, b, X_WB);
@@ -191,11 +295,8 @@ std::vector<ContactShape> ContactShapesOf(const Link& link) {
       contact.half_length = std::max(0.0, cylinder->length / 2.0 - cylinder->radius);
     } else {
       const auto& mesh = std::get<Mesh>(shape.geometry);
-      const MeshBounds bounds = ReadMeshBounds(mesh.file, mesh.scale);
-      contact.kind = Kind::kBox;
-      contact.half_extents = (bounds.max - bounds.min) / 2.0;
-      contact.X_BS =
-          shape.X_LG * common::Pose{Eigen::Matrix3d::Identity(), (bounds.max + bounds.min) / 2.0};
+      contact.kind = Kind::kMesh;
+      contact.mesh = std::make_shared<const ContactMesh>(ReadMesh(mesh.file, mesh.scale));
     }
     shapes.push_back(contact);
   }

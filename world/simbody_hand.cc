@@ -126,8 +126,7 @@ class SimbodyHand::Contact : public SimTK::Force::Custom::Implementation {
       : hand_(std::move(hand)), object_(std::move(object)), params_(params) {
     for (size_t a = 0; a < hand_.size(); ++a)
       for (size_t b = 0; b < object_.size(); ++b)
-        if (!(hand_[a].shape.kind == ContactShape::Kind::kBox &&
-              object_[b].shape.kind == ContactShape::Kind::kBox))
+        if (ContactSupported(hand_[a].shape, object_[b].shape))
           pairs_.emplace_back(a, b,
                               hand_[a].shape.BoundingRadius() + object_[b].shape.BoundingRadius());
   }
