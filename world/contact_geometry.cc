@@ -147,6 +147,38 @@ void Segment(const ContactShape& shape, const common::Pose& X_WS, Eigen::Vector3
   *b = X_WS.p + axis;
 }
 
+/// Where a capsule A (axis s0-s1, radius r) touches B, in the frame the axis is given in:
+/// `deepest` is the exact contact at the deepest point of the axis (its depth is the contact's),
+/// and the contact point and normal are the depth-weighted means over `samples` points along the
+/// axis, `signed_distance(q, &n)` giving B's signed distance at q and its outward normal there.
+/// A single deepest point jumps along the axis wherever the depth is flat along it (a finger lying
+/// on a face, or parallel to a bar), which makes the contact torque, and so the dynamics, jump:
+/// the means move continuously with the state. Where no sample is in contact yet (the contact
+/// patch is narrower than the samples' spacing, at depths of hundredths of a millimetre) the
+/// deepest point stands.
+template <typename SignedDistance>
+ContactPoint SmoothContact(const Eigen::Vector3d& s0, const Eigen::Vector3d& s1, double radius,
+                           const ContactPoint& deepest, int samples,
+                           const SignedDistance& signed_distance) {
+  Eigen::Vector3d point_sum = Eigen::Vector3d::Zero(), normal_sum = Eigen::Vector3d::Zero();
+  double weight_sum = 0.0;
+  for (int i = 0; i < samples; ++i) {
+    const Eigen::Vector3d q = s0 + (static_cast<double>(i) / (samples - 1)) * (s1 - s0);
+    Eigen::Vector3d n;
+    const double distance = signed_distance(q, &n);
+    const double depth = radius - distance;
+    if (depth <= 0.0) continue;
+    point_sum += depth * (q - n * (distance + 0.5 * depth));
+    normal_sum += depth * n;
+    weight_sum += depth;
+  }
+  if (!(weight_sum > 0.0) || !(normal_sum.norm() > 1e-12)) return deepest;
+  return ContactPoint{point_sum / weight_sum, normal_sum.normalized(), deepest.depth};
+}
+
+/// Samples along a capsule's axis for SmoothContact(): about 1.3 mm apart on a finger segment.
+constexpr int kAxisSamples = 17;
+
 std::optional<ContactPoint> RoundRound(const ContactShape& a, const common::Pose& X_WA,
                                        const ContactShape& b, const common::Pose& X_WB) {
   Eigen::Vector3d a0, a1, b0, b1;
@@ -162,7 +194,18 @@ std::optional<ContactPoint> RoundRound(const ContactShape& a, const common::Pose
   if (depth <= 0.0) return std::nullopt;
   // Coincident axes have no preferred normal; any is as good, pick B's x.
   const Eigen::Vector3d n = distance > 1e-12 ? Eigen::Vector3d(d / distance) : X_WB.R.col(0);
-  return ContactPoint{pb + n * (b.radius - 0.5 * depth), n, depth};
+  const ContactPoint deepest{pb + n * (b.radius - 0.5 * depth), n, depth};
+  if (!(a.half_length > 0.0)) return deepest;
+  // B as the surface of its segment's radius-b.radius tube.
+  return SmoothContact(a0, a1, a.radius, deepest, kAxisSamples,
+                       [&](const Eigen::Vector3d& q, Eigen::Vector3d* normal) {
+                         double s_q = 0.0, t_q = 0.0;
+                         ClosestSegmentParameters(q, q, b0, b1, &s_q, &t_q);
+                         const Eigen::Vector3d off = q - (b0 + t_q * (b1 - b0));
+                         const double r = off.norm();
+                         *normal = r > 1e-12 ? Eigen::Vector3d(off / r) : n;
+                         return r - b.radius;
+                       });
 }
 
 /// A sphere or capsule A against a box B. The box's signed distance is convex and so is its
@@ -211,9 +254,13 @@ std::optional<ContactPoint> RoundBox(const ContactShape& a, const common::Pose& 
   const double signed_distance = BoxSignedDistance(box.half_extents, p_B, &n_B);
   const double depth = a.radius - signed_distance;
   if (depth <= 0.0) return std::nullopt;
-  const Eigen::Vector3d n_W = X_WB.R * n_B;
-  const Eigen::Vector3d surface_W = X_WB * p_B - n_W * signed_distance;
-  return ContactPoint{surface_W - n_W * (0.5 * depth), n_W, depth};
+  ContactPoint contact_B{p_B - n_B * (signed_distance + 0.5 * depth), n_B, depth};
+  if (a.half_length > 0.0)
+    contact_B = SmoothContact(s0, s1, a.radius, contact_B, kAxisSamples,
+                              [&](const Eigen::Vector3d& q, Eigen::Vector3d* normal) {
+                                return BoxSignedDistance(box.half_extents, q, normal);
+                              });
+  return ContactPoint{X_WB * contact_B.p_W, X_WB.R * contact_B.n_W, depth};
 }
 
 /// A sphere or capsule A against a mesh B: alternating projection between A's segment and the
@@ -246,8 +293,20 @@ std::optional<ContactPoint> RoundMesh(const ContactShape& a, const common::Pose&
   if (depth <= 0.0) return std::nullopt;
   Eigen::Vector3d n_B = normal;
   if (distance > 1e-12) n_B = (inside ? -offset : offset) / distance;
-  const Eigen::Vector3d n_W = X_WB.R * n_B;
-  return ContactPoint{X_WB * closest - n_W * (0.5 * depth), n_W, depth};
+  ContactPoint contact_B{closest - n_B * (0.5 * depth), n_B, depth};
+  if (length2 > 0.0)
+    contact_B = SmoothContact(s0, s1, a.radius, contact_B, kAxisSamples,
+                              [&](const Eigen::Vector3d& q, Eigen::Vector3d* n_q) {
+                                Eigen::Vector3d c_q, face;
+                                b.mesh->ClosestPoint(q, &c_q, &face);
+                                const Eigen::Vector3d off = q - c_q;
+                                const double r = off.norm();
+                                const bool behind = off.dot(face) < 0.0;
+                                *n_q =
+                                    r > 1e-12 ? Eigen::Vector3d((behind ? -off : off) / r) : face;
+                                return behind ? -r : r;
+                              });
+  return ContactPoint{X_WB * contact_B.p_W, X_WB.R * contact_B.n_W, depth};
 }
 
 }  // namespace
