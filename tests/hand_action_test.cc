@@ -317,5 +317,95 @@ TEST(HandAction, TheSameHandleAsItsBoundingBoxCannotBeHooked) {
   EXPECT_LT(outcome.goal_delta_q, 0.02);
 }
 
+// ---- Friction that holds: a grasp loaded below the friction limit must not creep off.
+
+/// What happened to a block held against gravity by the palm's friction.
+struct FrictionHold {
+  double normal_force = 0.0;  ///< The wrist's push on the block once settled (0.3 s), N.
+  double slip = 0.0;          ///< How far the block slid down along the palm from 0.3 s to 1.5 s.
+};
+
+/// A block of `mass` that slides freely on a vertical prismatic joint, held up against gravity
+/// only by the friction of the palm's face (its four spheres), which the wrist spring presses
+/// 5 mm into the block's side. The block slides along the palm's x axis, across the fingers, and
+/// is narrower than the palm along y, so that the fingers and the thumb touch nothing. The slip
+/// is the block's descent less the palm's (the wrist spring gives under the load: no slip).
+FrictionHold HoldABlockByFriction(const world::SoftHandDescription& hand, double mass) {
+  world::ArticulatedObject object;
+  object.name = "block_on_a_rail";
+  world::Link rail;
+  rail.name = "rail";
+  world::Link block;
+  block.name = "block";
+  block.shapes.push_back(
+      world::Shape{world::Box{Eigen::Vector3d(0.1, 0.084, 0.4)},
+                   common::Pose{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.05, 0.0, 0.0)}});
+  block.inertial.mass = mass;
+  block.inertial.p_LoLcm_L = Eigen::Vector3d(0.05, 0.0, 0.0);
+  block.inertial.I_Lcm_L = Eigen::Matrix3d::Identity() * 0.001;
+  object.links = {rail, block};
+  world::Joint slide;
+  slide.name = "z";
+  slide.type = common::JointType::kPrismatic;
+  slide.parent = "rail";
+  slide.child = "block";
+  slide.axis_J = Eigen::Vector3d::UnitZ();
+  object.joints = {slide};
+  // The block's face at x = 0 faces -x; the palm's face (z_H) looks at it along +x, its x axis
+  // up along the rail, the fingers sideways. It starts 2 mm off and is pressed in within 0.1 s.
+  world::HandCommand command;
+  common::Pose X_WH;
+  X_WH.R.col(0) = Eigen::Vector3d::UnitZ();
+  X_WH.R.col(1) = -Eigen::Vector3d::UnitY();
+  X_WH.R.col(2) = Eigen::Vector3d::UnitX();
+  common::Pose pressed = X_WH;
+  pressed.p.x() = 0.005;
+  X_WH.p.x() = -0.002;
+  command.times = {0.0, 0.1};
+  command.X_WH = {X_WH, pressed};
+  command.pressure.times = {0.0};
+  command.pressure.values = {0.0};
+  world::SimulationSettings settings = HandSettings(1.5);
+  settings.report_interval = 0.05;
+  const world::HandSimulationResult result =
+      world::SimulateHandOnObject(object, hand, command, settings);
+  EXPECT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
+  const int q = result.series.FindColumn("q_z");
+  const int palm = result.series.FindColumn("palm_z");
+  const auto row_at = [&](double t) -> const std::vector<double>& {
+    for (const auto& row : result.series.rows)
+      if (row[0] >= t - 1e-9) return row;
+    return result.series.rows.back();
+  };
+  const std::vector<double>& settled = row_at(0.3);
+  const auto slip = [&](const std::vector<double>& row) { return row[q] - row[palm]; };
+  return {settled[result.series.FindColumn("wrench_fx")], slip(settled) - slip(row_at(1.5))};
+}
+
+/// The slip of a block whose weight is `load_fraction` of mu times the normal force, as measured
+/// on a block too light to matter.
+double SlipAtLoad(const world::SoftHandDescription& hand, double load_fraction) {
+  const double normal_force = HoldABlockByFriction(hand, 1e-3).normal_force;
+  EXPECT_GT(normal_force, 5.0);
+  const double mass = load_fraction * hand.contact_friction * normal_force / 9.81;
+  const FrictionHold hold = HoldABlockByFriction(hand, mass);
+  if (load_fraction < 1.0) {
+    EXPECT_NEAR(hold.normal_force, normal_force, 0.05 * normal_force) << "the same grasp";
+  }
+  return hold.slip;
+}
+
+TEST(ContactFriction, AGraspLoadedAtHalfTheFrictionLimitCreepsAtMostTwoMillimetresIn1200Ms) {
+  const double creep = SlipAtLoad(world::SoftHandDescription{}, 0.5);
+  std::cout << "creep at 50 % of mu N over 1.2 s: " << creep * 1000.0 << " mm\n";
+  EXPECT_LE(std::abs(creep), 0.002);
+}
+
+TEST(ContactFriction, AGraspLoadedAboveTheFrictionLimitSlides) {
+  // The same block at 1.5 mu N: the palm cannot hold it (it falls 7 m in the 1.2 s), so it is the
+  // palm's friction, nothing else, that holds the block in the test above.
+  EXPECT_GT(SlipAtLoad(world::SoftHandDescription{}, 1.5), 1.0);
+}
+
 }  // namespace
 }  // namespace ipsim::robot

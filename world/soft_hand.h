@@ -42,10 +42,13 @@ struct SoftHandDescription {
   double joint_upper = 1.6;
 
   // Contact between the hand and the object (Hertz + Hunt-Crossley + regularized Coulomb).
-  double contact_stiffness = 1.5e5;            ///< N / m^1.5.
-  double contact_dissipation = 1.0;            ///< s/m.
-  double contact_friction = 0.9;               ///< Coefficient, silicone on wood.
-  double friction_transition_velocity = 0.02;  ///< m/s.
+  double contact_stiffness = 1.5e5;  ///< N / m^1.5.
+  double contact_dissipation = 1.0;  ///< s/m.
+  double contact_friction = 0.9;     ///< Coefficient, silicone on wood.
+  /// m/s. Below it the friction force grows in proportion to the slip speed, so a contact held
+  /// at a fraction f of mu N creeps at about f / sqrt(1 - f^2) times this: 1.2 mm/s at half the
+  /// limit, 1.4 mm over a 1.2-s pull (0.02 m/s crept 14 mm and let grasps slip off).
+  double friction_transition_velocity = 0.002;
 
   // The wrist: the palm follows its commanded pose through a spatial spring-damper, standing in
   // for the arm's Cartesian compliance (the arm itself is simulated separately).
