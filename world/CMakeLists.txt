@@ -37,6 +37,28 @@ target_link_libraries(ipsim_world
   PUBLIC ipsim_world_model ipsim_flags
   PRIVATE ${Simbody_LIBRARIES})
 target_include_directories(ipsim_world SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
+# The CVODE integrator driver (cvode_integrator.cc) is a shared library of its own. Simbody's
+# SimTKmath exports an old copy of SUNDIALS' N_Vector functions (N_VClone, N_VNew_Serial, ...)
+# under the same names with another ABI: linked side by side, whichever definition the linker or
+# the dynamic linker meets first serves both, and CPodes or CVODE corrupts memory. So SUNDIALS is
+# linked statically into this library ahead of Simbody and its symbols are made local
+# (--exclude-libs): CVODE and the driver call their own copies, SimTKmath its own, in any link
+# order. The archives are found by file name: SUNDIALS' CMake targets (SUNDIALS::*_static) drag
+# in shared libraries (sunlinsoldense_static links sunmatrixdense_shared).
+add_library(ipsim_cvode SHARED cvode_integrator.cc)
+find_path(IPSIM_SUNDIALS_INCLUDE_DIR cvode/cvode.h REQUIRED)
+foreach(component cvode sunlinsoldense sunmatrixdense nvecserial)
+  find_library(IPSIM_SUNDIALS_${component} NAMES libsundials_${component}.a REQUIRED)
+  target_link_libraries(ipsim_cvode PRIVATE ${IPSIM_SUNDIALS_${component}})
+endforeach()
+target_link_libraries(ipsim_cvode PRIVATE ${Simbody_LIBRARIES} Eigen3::Eigen ipsim_flags)
+target_link_options(ipsim_cvode PRIVATE "LINKER:--exclude-libs,ALL")
+target_include_directories(ipsim_cvode PUBLIC ${IPSIM_SOURCE_ROOT})
+target_include_directories(ipsim_cvode SYSTEM PRIVATE ${IPSIM_SUNDIALS_INCLUDE_DIR}
+                                                      ${Simbody_INCLUDE_DIR})
+set_target_properties(ipsim_cvode PROPERTIES CXX_STANDARD 17)
+target_compile_options(ipsim_cvode PRIVATE -UNDEBUG)
+target_link_libraries(ipsim_world PRIVATE ipsim_cvode)
 # Simbody 3.7's index types declare operator== both as members and as templates, which C++20's
 # rewritten comparisons make ambiguous; the translation units that include Simbody are C++17.
 # The public headers of this folder do not include Simbody, so its users stay on C++20.

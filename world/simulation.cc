@@ -26,15 +26,18 @@ const char* ToString(IntegratorType type) {
       return "semi-explicit-euler2";
     case IntegratorType::kVerlet:
       return "verlet";
+    case IntegratorType::kSundialsCvode:
+      return "cvode";
   }
   return "unknown";
 }
 
 std::vector<std::pair<std::string, IntegratorType>> IntegratorTypeNames() {
   std::vector<std::pair<std::string, IntegratorType>> names;
-  for (IntegratorType type : {IntegratorType::kCpodes, IntegratorType::kRungeKuttaMerson,
-                              IntegratorType::kRungeKutta3, IntegratorType::kRungeKuttaFeldberg,
-                              IntegratorType::kSemiExplicitEuler2, IntegratorType::kVerlet})
+  for (IntegratorType type :
+       {IntegratorType::kCpodes, IntegratorType::kRungeKuttaMerson, IntegratorType::kRungeKutta3,
+        IntegratorType::kRungeKuttaFeldberg, IntegratorType::kSemiExplicitEuler2,
+        IntegratorType::kVerlet, IntegratorType::kSundialsCvode})
     names.emplace_back(ToString(type), type);
   return names;
 }
@@ -43,7 +46,7 @@ bool ParseIntegratorType(const std::string& name, IntegratorType* type) {
   for (IntegratorType candidate :
        {IntegratorType::kCpodes, IntegratorType::kRungeKuttaMerson, IntegratorType::kRungeKutta3,
         IntegratorType::kRungeKuttaFeldberg, IntegratorType::kSemiExplicitEuler2,
-        IntegratorType::kVerlet}) {
+        IntegratorType::kVerlet, IntegratorType::kSundialsCvode}) {
     if (name == ToString(candidate)) {
       *type = candidate;
       return true;

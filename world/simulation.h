@@ -18,7 +18,7 @@
 
 namespace ipsim::world {
 
-/// The Simbody integrators a simulation may use.
+/// The integrators a simulation may use: Simbody's, and a CVODE driver of the project's own.
 enum class IntegratorType {
   kCpodes,              ///< SUNDIALS CVODE via Simbody's CPodes: BDF, Newton; for stiff systems.
   kRungeKuttaMerson,    ///< Explicit, 4th order, error-controlled; the default for mechanisms.
@@ -26,10 +26,14 @@ enum class IntegratorType {
   kRungeKuttaFeldberg,  ///< Explicit, 4th/5th order, error-controlled.
   kSemiExplicitEuler2,  ///< Semi-explicit Euler with error control.
   kVerlet,              ///< Velocity Verlet with error control.
+  /// SUNDIALS CVODE driven by the project (world/cvode_integrator.h): BDF, Newton, for stiff
+  /// systems like kCpodes at a fraction of its cost. Only for the scripted and hand simulations
+  /// (world::CheckedStepper); the robot simulation rejects it.
+  kSundialsCvode,
 };
 
 /// The name used in scenario files: "cpodes", "rk-merson", "rk3", "rk-feldberg",
-/// "semi-explicit-euler2", "verlet".
+/// "semi-explicit-euler2", "verlet", "cvode".
 const char* ToString(IntegratorType type);
 
 /// Parses a name of ToString(IntegratorType); false if unknown.
@@ -51,9 +55,9 @@ struct IntegratorSettings {
     using common::Field;
     a->Visit(Field("type", &type)
                  .Choices(IntegratorTypeNames(), "integrator")
-                 .Doc("Simbody integrator: cpodes (stiff), rk-merson, rk3, rk-feldberg, "
-                      "semi-explicit-euler2, "
-                      "verlet."));
+                 .Doc("Integrator: cpodes (stiff), rk-merson, rk3, rk-feldberg, "
+                      "semi-explicit-euler2, verlet (Simbody's), cvode (stiff, SUNDIALS CVODE "
+                      "driven by ipsim; not for the robot simulation)."));
     a->Visit(
         Field("accuracy", &accuracy).Positive().Below(1.0).Doc("Relative local error target."));
     a->Visit(Field("max_step", &max_step).Unit("s").Positive().Doc("Largest step."));

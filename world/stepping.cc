@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <optional>
+#include <stdexcept>
 
 namespace ipsim::world {
 namespace {
@@ -46,6 +47,9 @@ std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& 
     case IntegratorType::kVerlet:
       integrator = std::make_unique<SimTK::VerletIntegrator>(system);
       break;
+    case IntegratorType::kSundialsCvode:
+      throw std::invalid_argument(
+          "simulation.integrator.type: cvode runs only the scripted and hand simulations");
   }
   integrator->setAccuracy(settings.accuracy);
   integrator->setMaximumStepSize(settings.max_step);
@@ -60,27 +64,33 @@ std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& 
 
 CheckedStepper::CheckedStepper(const SimTK::MultibodySystem& system, const SimTK::State& initial,
                                const IntegratorSettings& settings)
-    : system_(system),
-      settings_(settings),
-      integrator_(MakeIntegrator(system, settings)),
-      stepper_(std::make_unique<SimTK::TimeStepper>(system, *integrator_)) {
+    : system_(system), settings_(settings) {
+  if (settings.type == IntegratorType::kSundialsCvode) {
+    cvode_ = std::make_unique<CvodeIntegrator>(system, initial, settings);
+    return;
+  }
+  integrator_ = MakeIntegrator(system, settings);
+  stepper_ = std::make_unique<SimTK::TimeStepper>(system, *integrator_);
   stepper_->initialize(initial);
 }
 
 std::optional<CheckedStepper::Divergence> CheckedStepper::StepTo(double time) {
   try {
-    stepper_->stepTo(time);
+    if (cvode_)
+      cvode_->StepTo(time);
+    else
+      stepper_->stepTo(time);
   } catch (const std::exception& e) {
     return Divergence{std::string("integrator failure: ") + e.what(), false};
   }
-  const SimTK::State& now = integrator_->getState();
+  const SimTK::State& now = state();
   const std::string at = " at t = " + std::to_string(now.getTime()) + " s";
   if (!AllFinite(now.getY())) return Divergence{"non-finite state" + at, false};
   // A stick-slip event at the step's end changes the instance stage: realize again first.
   system_.realize(now, SimTK::Stage::Velocity);
   if (system_.calcKineticEnergy(now) > kDivergedKineticEnergy)
     return Divergence{"kinetic energy blew up" + at, true};
-  if (integrator_->getNumStepsTaken() > settings_.max_steps)
+  if (steps() > settings_.max_steps)
     return Divergence{"step budget of " + std::to_string(settings_.max_steps) + " spent" + at,
                       true};
   return std::nullopt;

@@ -12,6 +12,7 @@
 
 #include <Simbody.h>
 
+#include "world/cvode_integrator.h"
 #include "world/joint_friction.h"
 #include "world/simbody_object.h"
 #include "world/simulation.h"
@@ -21,7 +22,8 @@ namespace ipsim::world {
 /// Checks simulation settings; returns "" or a message with the key relative to "simulation.".
 std::string ValidateSettings(const SimulationSettings& settings);
 
-/// The integrator `settings` ask for, on `system`.
+/// The Simbody integrator `settings` ask for, on `system`. Throws std::invalid_argument for
+/// IntegratorType::kSundialsCvode, which is no SimTK::Integrator (CheckedStepper runs it).
 std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& system,
                                                   const IntegratorSettings& settings);
 
@@ -36,6 +38,7 @@ struct SteppingOutcome {
 
 /// Integrates `system` step by step with the settings' integrator, watching for divergence: a
 /// non-finite state, a kinetic-energy blow-up, an integrator failure or a spent step budget.
+/// Simbody's integrators run under a SimTK::TimeStepper; kSundialsCvode under a CvodeIntegrator.
 class CheckedStepper {
  public:
   /// Starts at `initial`.
@@ -53,16 +56,24 @@ class CheckedStepper {
   std::optional<Divergence> StepTo(double time);
 
   /// The state reached.
-  const SimTK::State& state() const { return integrator_->getState(); }
+  const SimTK::State& state() const { return cvode_ ? cvode_->state() : integrator_->getState(); }
   /// Integrator steps and realizations so far.
-  long steps() const { return integrator_->getNumStepsTaken(); }
-  long realizations() const { return integrator_->getNumRealizations(); }
+  long steps() const {
+    return cvode_ ? cvode_->statistics().steps : integrator_->getNumStepsTaken();
+  }
+  long realizations() const {
+    return cvode_ ? cvode_->statistics().realizations : integrator_->getNumRealizations();
+  }
+  /// The CVODE driver's statistics; null unless it is the integrator in use.
+  const CvodeIntegrator* cvode() const { return cvode_.get(); }
 
  private:
   const SimTK::MultibodySystem& system_;
   IntegratorSettings settings_;
+  // Either a Simbody integrator under a time stepper, or the CVODE driver.
   std::unique_ptr<SimTK::Integrator> integrator_;
   std::unique_ptr<SimTK::TimeStepper> stepper_;
+  std::unique_ptr<CvodeIntegrator> cvode_;
 };
 
 /// Integrates `system` from `initial` to settings.duration, calling `record` at t = 0 and at every
