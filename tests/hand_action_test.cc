@@ -53,6 +53,49 @@ TEST(HandAction, HandleGraspOpensTheDoor) {
   EXPECT_GE(result.joints[0].final_q, 0.5);
 }
 
+/// The opening of joint 0 (its final value less its least) under the selector's reduced world
+/// (the bench's timing: no reach, no hold) for the nominal hook grasp of the bar at p_W_bar.
+double NominalHookGraspOpening(const std::string& object_name, const Eigen::Vector3d& p_W_bar,
+                               const Eigen::Vector3d& bar_axis_W, world::IntegratorType type,
+                               double accuracy) {
+  const world::ArticulatedObject object = ShippedObject(object_name);
+  ActionTiming timing;
+  timing.reach = 0.0;
+  timing.hold = 0.0;
+  world::SimulationSettings settings = HandSettings(timing.Duration());
+  settings.report_interval = 0.05;
+  settings.integrator.type = type;
+  settings.integrator.accuracy = accuracy;
+  const Action action = HookGrasp(p_W_bar, bar_axis_W, Eigen::Vector3d::UnitX(), 0.01);
+  const world::HandSimulationResult result = world::SimulateHandOnObject(
+      object, world::SoftHandDescription{},
+      PlanAction(action, GroundTruthJointModel(object, 0), timing), settings);
+  EXPECT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
+  return result.joints.at(0).final_q - result.joints.at(0).min_q;
+}
+
+// The selector may simulate with the project's CVODE driver instead of CPodes: at the selector's
+// accuracy it must open the drawer and the door as CPodes does when held to 1e-6.
+TEST(HandAction, CvodeAtSelectorAccuracyOpensTheDrawerAsCpodesAt1em6) {
+  const Eigen::Vector3d p_W_bar(0.94, 0.0, 0.675);
+  const double reference = NominalHookGraspOpening("drawer", p_W_bar, Eigen::Vector3d::UnitY(),
+                                                   world::IntegratorType::kCpodes, 1e-6);
+  const double cvode = NominalHookGraspOpening("drawer", p_W_bar, Eigen::Vector3d::UnitY(),
+                                               world::IntegratorType::kSundialsCvode, 1e-2);
+  EXPECT_GE(reference, 0.2);
+  EXPECT_NEAR(cvode, reference, 1e-3);
+}
+
+TEST(HandAction, CvodeAtSelectorAccuracyOpensTheDoorAsCpodesAt1em6) {
+  const Eigen::Vector3d p_W_bar(0.95, -0.17, 0.4);
+  const double reference = NominalHookGraspOpening("door", p_W_bar, Eigen::Vector3d::UnitZ(),
+                                                   world::IntegratorType::kCpodes, 1e-6);
+  const double cvode = NominalHookGraspOpening("door", p_W_bar, Eigen::Vector3d::UnitZ(),
+                                               world::IntegratorType::kSundialsCvode, 1e-2);
+  EXPECT_GE(reference, 0.5);
+  EXPECT_NEAR(cvode, reference, 0.01);
+}
+
 TEST(HandAction, PushOnTheWrongSideOfTheDoorSlipsOff) {
   // A push frame on the door's outer face cannot pull the door open: the hand must come away and
   // leave the door shut rather than drag it along.

@@ -179,7 +179,9 @@ class StickSlipIntegrators : public ::testing::TestWithParam<IntegratorType> {};
 TEST_P(StickSlipIntegrators, BreakawayAndKineticAccelerationAreExact) {
   SimulationSettings settings = Settings(5.0);
   settings.integrator.type = GetParam();
-  settings.integrator.accuracy = GetParam() == IntegratorType::kCpodes ? 1e-5 : 1e-6;
+  const bool bdf =
+      GetParam() == IntegratorType::kCpodes || GetParam() == IntegratorType::kSundialsCvode;
+  settings.integrator.accuracy = bdf ? 1e-5 : 1e-6;
   // Ramp at 1 N/s: breaks away at 3 s, then slides with (F(t) - 1 N) / 2 kg.
   const auto result = Simulate(
       Slider(),
@@ -192,16 +194,18 @@ TEST_P(StickSlipIntegrators, BreakawayAndKineticAccelerationAreExact) {
   EXPECT_NEAR(result.joints[0].final_qdot, 3.0, 0.01 * 3.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    All, StickSlipIntegrators,
-    ::testing::Values(IntegratorType::kCpodes, IntegratorType::kRungeKuttaMerson,
-                      IntegratorType::kRungeKutta3, IntegratorType::kRungeKuttaFeldberg,
-                      IntegratorType::kSemiExplicitEuler2, IntegratorType::kVerlet),
-    [](const auto& info) {
-      std::string name = ToString(info.param);
-      std::replace(name.begin(), name.end(), '-', '_');
-      return name;
-    });
+INSTANTIATE_TEST_SUITE_P(All, StickSlipIntegrators,
+                         ::testing::Values(IntegratorType::kCpodes,
+                                           IntegratorType::kRungeKuttaMerson,
+                                           IntegratorType::kRungeKutta3,
+                                           IntegratorType::kRungeKuttaFeldberg,
+                                           IntegratorType::kSemiExplicitEuler2,
+                                           IntegratorType::kVerlet, IntegratorType::kSundialsCvode),
+                         [](const auto& info) {
+                           std::string name = ToString(info.param);
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace ipsim::world
@@ -363,25 +367,29 @@ TEST(JointLimits, ARevoluteJointDrivenIntoItsStopSettlesWithinTheStopsCompliance
               1e-6);
 }
 
-// The selector simulates sampled models with CPodes at accuracy 1e-2 (world/
-// hand_object_simulation.h, `ipsim bench simulate`): the stick-slip physics must hold there too.
-SimulationSettings SelectorSettings(double duration, double report_interval = 0.01) {
+// The selector simulates sampled models with a BDF integrator at accuracy 1e-2 (world/
+// hand_object_simulation.h, `ipsim bench simulate`): CPodes, or the project's CVODE driver. The
+// stick-slip physics must hold there too.
+SimulationSettings SelectorSettings(double duration, double report_interval = 0.01,
+                                    IntegratorType type = IntegratorType::kCpodes) {
   SimulationSettings settings = Settings(duration, report_interval);
-  settings.integrator.type = IntegratorType::kCpodes;
+  settings.integrator.type = type;
   settings.integrator.accuracy = 1e-2;
   return settings;
 }
 
-TEST(StickSlipAtSelectorSettings, PrismaticComesToRestAndSticksAgain) {
-  // As ComesToRestAndSticksAgain: 5 N for 0.5 s, then nothing. CPodes at 1e-2 does not know of
-  // the load's step at 0.5 s and steps across it, losing about 1 % of the push's impulse
-  // (measured: 0.9426 m/s at t = 0.6 s where the exact answer is 0.95 m/s). The friction's own
-  // physics is checked from the state after the step: a kinetic deceleration of 1 N / 2 kg, a stop
-  // where that deceleration predicts, and sticking there.
+class StickSlipAtSelectorSettings : public ::testing::TestWithParam<IntegratorType> {};
+
+TEST_P(StickSlipAtSelectorSettings, PrismaticComesToRestAndSticksAgain) {
+  // As ComesToRestAndSticksAgain: 5 N for 0.5 s, then nothing. A BDF integrator at 1e-2 does not
+  // know of the load's step at 0.5 s and steps across it, losing about 1 % of the push's impulse
+  // (measured with CPodes: 0.9426 m/s at t = 0.6 s where the exact answer is 0.95 m/s). The
+  // friction's own physics is checked from the state after the step: a kinetic deceleration of
+  // 1 N / 2 kg, a stop where that deceleration predicts, and sticking there.
   const auto result = Simulate(Slider(),
                                {Push("slide", Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
                                      {0.0, 0.5, 0.5000001}, {5.0, 5.0, 0.0})},
-                               SelectorSettings(4.0));
+                               SelectorSettings(4.0, 0.01, GetParam()));
   ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
   const size_t after_step = RowAt(result, 0.6);
   const double v = Column(result, after_step, "qdot_x");
@@ -397,13 +405,31 @@ TEST(StickSlipAtSelectorSettings, PrismaticComesToRestAndSticksAgain) {
   EXPECT_EQ(Column(result, 400, "mode_x"), 0.0);
 }
 
+INSTANTIATE_TEST_SUITE_P(Selector, StickSlipAtSelectorSettings,
+                         ::testing::Values(IntegratorType::kCpodes, IntegratorType::kSundialsCvode),
+                         [](const auto& info) { return std::string(ToString(info.param)); });
+
+/// The integrator settings the stick-slip cases below run at.
+enum class FrictionSettings {
+  kScenarioDefault,  ///< Runge-Kutta-Merson, 1e-6.
+  kSelectorCpodes,   ///< CPodes, 1e-2.
+  kSelectorCvode,    ///< The project's CVODE driver, 1e-2.
+};
+
 // Breakaway and kinetic friction, prismatic and revolute, at the scenarios' default integrator
-// settings (Runge-Kutta-Merson, 1e-6) and at the selector's (CPodes, 1e-2).
-class StickSlipAtSettings : public ::testing::TestWithParam<bool> {
+// settings and at the selector's (CPodes or the CVODE driver, 1e-2).
+class StickSlipAtSettings : public ::testing::TestWithParam<FrictionSettings> {
  protected:
   SimulationSettings At(double duration, double report_interval = 0.01) const {
-    return GetParam() ? SelectorSettings(duration, report_interval)
-                      : Settings(duration, report_interval);
+    switch (GetParam()) {
+      case FrictionSettings::kScenarioDefault:
+        break;
+      case FrictionSettings::kSelectorCpodes:
+        return SelectorSettings(duration, report_interval, IntegratorType::kCpodes);
+      case FrictionSettings::kSelectorCvode:
+        return SelectorSettings(duration, report_interval, IntegratorType::kSundialsCvode);
+    }
+    return Settings(duration, report_interval);
   }
 };
 
@@ -470,10 +496,20 @@ TEST_P(StickSlipAtSettings, RevoluteSlidesWithKineticFriction) {
   EXPECT_EQ(Column(result, 2, "friction_hinge"), -kKineticTorque);
 }
 
-INSTANTIATE_TEST_SUITE_P(DefaultAndSelector, StickSlipAtSettings, ::testing::Bool(),
+INSTANTIATE_TEST_SUITE_P(DefaultAndSelector, StickSlipAtSettings,
+                         ::testing::Values(FrictionSettings::kScenarioDefault,
+                                           FrictionSettings::kSelectorCpodes,
+                                           FrictionSettings::kSelectorCvode),
                          [](const auto& info) {
-                           return std::string(info.param ? "SelectorCpodes1em2"
-                                                         : "ScenarioDefault");
+                           switch (info.param) {
+                             case FrictionSettings::kScenarioDefault:
+                               return std::string("ScenarioDefault");
+                             case FrictionSettings::kSelectorCpodes:
+                               return std::string("SelectorCpodes1em2");
+                             case FrictionSettings::kSelectorCvode:
+                               return std::string("SelectorCvode1em2");
+                           }
+                           return std::string("Unknown");
                          });
 
 }  // namespace
