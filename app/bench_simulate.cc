@@ -78,8 +78,8 @@ constexpr double kDegree = M_PI / 180.0;
 /// The bench's actions on `object`: `nominal` hook grasps of the handle (5 heights in the hand
 /// by as many positions along the handle as needed), then `sampled` actions drawn from a stream
 /// fixed per object.
-std::vector<robot::Action> BenchActions(const BenchObject& object, int nominal, int sampled,
-                                        std::uint64_t seed) {
+std::vector<robot::Action> ActionsOn(const BenchObject& object, int nominal, int sampled,
+                                     std::uint64_t seed) {
   std::vector<robot::Action> actions;
   const Eigen::Vector3d approach = Eigen::Vector3d::UnitX();  // Into the front.
   for (int a = 0; a < nominal; ++a) {
@@ -138,6 +138,13 @@ std::string Describe(const world::IntegratorSettings& integrator) {
 
 }  // namespace
 
+std::vector<robot::Action> BenchActions(const std::string& object, int nominal, int sampled) {
+  for (size_t k = 0; k < std::size(kObjects); ++k)
+    if (object == kObjects[k].name)
+      return ActionsOn(kObjects[k], nominal, sampled, common::DeriveSeed(20261216, k));
+  throw std::invalid_argument("bench actions: no object '" + object + "'");
+}
+
 SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, int threads,
                                 const std::function<void(const std::string&)>& progress) {
   const auto say = [&](const std::string& line) {
@@ -162,14 +169,12 @@ SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, 
   bench.reference = reference ? Describe(reference_settings.integrator) : "none";
   double one_thread_seconds = 0.0, two_thread_seconds = 0.0;
   bench.threads_identical = true;
-  std::uint64_t object_seed = 0;
   for (const BenchObject& target : kObjects) {
     const world::ArticulatedObject object =
         LoadScenario(ShippedScenarioDir() + "/" + target.name + ".yaml").object;
     const common::JointModel belief = robot::GroundTruthJointModel(object, 0);
     std::vector<world::ActionRollout> rollouts;
-    for (const robot::Action& action :
-         BenchActions(target, nominal_hooks, sampled, common::DeriveSeed(20261216, object_seed++)))
+    for (const robot::Action& action : BenchActions(target.name, nominal_hooks, sampled))
       rollouts.push_back(robot::PlanRollout(action, belief, 0, timing));
 
     ActionBenchmark result;

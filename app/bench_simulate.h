@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "robot/action.h"
 #include "world/hand_object_simulation.h"
 
 namespace ipsim::app {
@@ -35,6 +36,11 @@ struct ActionBenchmark {
   int hold_mismatches = 0;
   double median_goal_delta_q = 0.0;  ///< m or rad.
 };
+
+/// The bench's actions on the shipped object `object` ("drawer" or "door"): `nominal` hook grasps
+/// of its handle, then `sampled` sampler-like actions drawn from a stream fixed per object (see
+/// BenchSimulate()). Throws std::invalid_argument for another object.
+std::vector<robot::Action> BenchActions(const std::string& object, int nominal, int sampled);
 
 /// The whole benchmark.
 struct SimulateBenchmark {
