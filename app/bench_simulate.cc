@@ -146,7 +146,8 @@ std::vector<robot::Action> BenchActions(const std::string& object, int nominal, 
 }
 
 SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, int threads,
-                                const std::function<void(const std::string&)>& progress) {
+                                const std::function<void(const std::string&)>& progress,
+                                world::IntegratorType integrator) {
   const auto say = [&](const std::string& line) {
     if (progress) progress(line);
   };
@@ -159,6 +160,7 @@ SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, 
   settings.integrator.type = world::IntegratorType::kCpodes;
   settings.integrator.accuracy = 1e-2;
   world::SimulationSettings reference_settings = settings;
+  settings.integrator.type = integrator;
   reference_settings.integrator.accuracy = 1e-6;
   world::ActionDecisionOptions run_to_the_end;
   run_to_the_end.decide_early = false;

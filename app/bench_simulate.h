@@ -59,10 +59,12 @@ struct SimulateBenchmark {
 /// tilted approach directions and rolls, edge grasps of the front's edge, and points elsewhere on
 /// the front. Each action is timed on one thread at the selector's settings; then the batches run
 /// on two threads; with `reference`, each action is simulated again to its end at accuracy 1e-6
-/// on `threads` threads.
+/// on `threads` threads. `integrator` is the selector's (at accuracy 1e-2); the reference is
+/// always CPodes.
 /// `progress`, if set, receives a line per object and per slow action (over a second).
 SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, int threads,
-                                const std::function<void(const std::string&)>& progress = {});
+                                const std::function<void(const std::string&)>& progress = {},
+                                world::IntegratorType integrator = world::IntegratorType::kCpodes);
 
 /// {"benchmark": "simulate", "median_ms_per_action": ..., "objects": {name: {...}}, ...}.
 nlohmann::json ToJson(const SimulateBenchmark& bench);

@@ -117,11 +117,17 @@ int BenchWorldCommand(bool json, int repetitions) {
 }
 
 int BenchSimulateCommand(bool json, int nominal, int sampled, bool reference, int threads,
-                         bool show_progress) {
+                         bool show_progress, const std::string& integrator_name) {
+  ipsim::world::IntegratorType integrator;
+  if (!ipsim::world::ParseIntegratorType(integrator_name, &integrator)) {
+    std::cerr << "bench simulate: unknown integrator '" << integrator_name << "'\n";
+    return kExitBadInput;
+  }
   std::function<void(const std::string&)> progress;
   if (isatty(STDERR_FILENO) || show_progress)
     progress = [](const std::string& line) { std::cerr << "bench simulate: " << line << "\n"; };
-  const SimulateBenchmark bench = BenchSimulate(nominal, sampled, reference, threads, progress);
+  const SimulateBenchmark bench =
+      BenchSimulate(nominal, sampled, reference, threads, progress, integrator);
   if (json) {
     std::cout << ToJson(bench).dump() << "\n";
     return kExitOk;
@@ -297,6 +303,9 @@ int main(int argc, char** argv) {
       ->add_option("--threads", bench_threads,
                    "Threads for the reference integration (default: the cores)")
       ->check(CLI::PositiveNumber);
+  std::string bench_integrator = "cpodes";
+  bench_simulate->add_option("--integrator", bench_integrator,
+                             "The selector's integrator at accuracy 1e-2 (cpodes, cvode, ...)");
   bool bench_progress = false;
   bench_simulate->add_flag("--progress", bench_progress,
                            "Progress on stderr even when it is not a terminal");
@@ -356,7 +365,7 @@ int main(int argc, char** argv) {
     if (*bench_world) return BenchWorldCommand(json, repetitions);
     if (*bench_simulate)
       return BenchSimulateCommand(json, nominal_hooks, sampled_actions, !no_reference,
-                                  bench_threads, bench_progress);
+                                  bench_threads, bench_progress, bench_integrator);
     if (*bench_render) return BenchRenderCommand(json, frames);
     if (*bench_estimate) return BenchEstimateCommand(json, estimate_frames);
     if (*estimate)
