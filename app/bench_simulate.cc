@@ -184,7 +184,7 @@ SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, 
     result.actions = static_cast<int>(rollouts.size());
     result.nominal_hooks = nominal_hooks;
     result.simulated_seconds_per_action = settings.duration;
-    for (const char* status : {"moved", "stuck", "slipped_off", "missed", "diverged"})
+    for (const char* status : {"moved", "stuck", "slipped_off", "missed", "infeasible", "diverged"})
       result.outcomes[status] = 0;
     std::vector<world::ActionOutcome> outcomes;
     std::vector<double> wall_ms, steps, realizations, delta_q, simulated;

@@ -271,6 +271,22 @@ TEST(SimulateAction, HeavyDrawerEdgeGraspSlipsOff) {
   ExpectEarlyDecisionMatchesFullRun(drawer, rollout, world::ActionStatus::kSlippedOff);
 }
 
+TEST(SimulateAction, AHandThatStartsInsideTheObjectIsInfeasibleAndNotSimulated) {
+  // The palm's face 1.5 cm deep in the drawer's front plate (x = 0.98 to 1.0).
+  const world::ArticulatedObject drawer = ShippedObject("drawer");
+  Action action = HookGrasp(Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY(),
+                            Eigen::Vector3d::UnitX(), 0.01);
+  action.X_WG.p.x() = 0.995;
+  const world::ActionOutcome outcome = world::SimulateAction(
+      drawer, world::SoftHandDescription{},
+      PlanRollout(action, GroundTruthJointModel(drawer, 0), 0, ActionTiming{}), SelectorSettings());
+  EXPECT_EQ(outcome.status, world::ActionStatus::kInfeasible);
+  EXPECT_NE(outcome.message.find("inside the object"), std::string::npos) << outcome.message;
+  EXPECT_EQ(outcome.steps, 0);
+  EXPECT_EQ(outcome.goal_delta_q, 0.0);
+  ASSERT_EQ(outcome.delta_q.size(), 1u);
+}
+
 TEST(SimulateAction, RejectsAGoalThatIsNotAMovableJoint) {
   const world::ArticulatedObject drawer = ShippedObject("drawer");
   world::ActionRollout rollout =

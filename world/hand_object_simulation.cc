@@ -201,6 +201,16 @@ ActionOutcome SimulateAction(ArticulatedObject object, const SoftHandDescription
   }
 
   ActionOutcome outcome;
+  outcome.delta_q.assign(movable.size(), 0.0);
+  world.system.realize(world.initial, SimTK::Stage::Position);
+  if (const double depth = world.hand->DeepestPenetration(world.initial);
+      depth > options.max_initial_penetration) {
+    outcome.status = ActionStatus::kInfeasible;
+    outcome.message = "the hand starts " + std::to_string(depth * 1000.0) +
+                      " mm inside the object at its grasp pose";
+    return outcome;
+  }
+  outcome.delta_q.clear();
   std::optional<CheckedStepper> stepper;
   try {
     stepper.emplace(world.system, world.initial, settings.integrator);

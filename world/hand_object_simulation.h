@@ -46,7 +46,8 @@ enum class ActionStatus {
   kStuck,       ///< The hand still held the object at the end but the goal joint barely moved.
   kSlippedOff,  ///< The hand touched the object after closing but had lost it by the end.
   kMissed,      ///< No contact once the hand had closed.
-  kInfeasible,  ///< Not simulated: the robot cannot execute the action (set by the caller).
+  kInfeasible,  ///< Not simulated: the hand starts inside the object, or the robot cannot
+                ///< execute the action (the caller's verdict).
   kDiverged,    ///< The simulation diverged (see ActionOutcome::message).
 };
 
@@ -76,6 +77,9 @@ struct ActionDecisionOptions {
   double limit_fraction = 0.01;
   /// The goal joint moved if Δq is at least this fraction of |q_goal - q0|.
   double moved_fraction = 0.02;
+  /// A hand that starts deeper than this inside the object (metres) cannot have reached its
+  /// grasp pose: the action is infeasible and is not simulated.
+  double max_initial_penetration = 0.002;
 };
 
 /// What SimulateAction() found.

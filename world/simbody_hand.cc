@@ -138,6 +138,15 @@ class SimbodyHand::Contact : public SimTK::Force::Custom::Implementation {
     return count;
   }
 
+  /// The deepest penetration at `state`.
+  double DeepestPenetration(const SimTK::State& state) const {
+    double deepest = 0.0;
+    ForEachContact(state, [&](size_t, size_t, const ContactPoint& contact) {
+      deepest = std::max(deepest, contact.depth);
+    });
+    return deepest;
+  }
+
   void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
                  SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const override {
     ForEachContact(state, [&](size_t a, size_t b, const ContactPoint& contact) {
@@ -272,6 +281,10 @@ void SimbodyHand::AddContactWith(SimTK::GeneralForceSubsystem& forces,
 
 int SimbodyHand::CountContacts(const SimTK::State& state) const {
   return contact_ ? contact_->CountContacts(state) : 0;
+}
+
+double SimbodyHand::DeepestPenetration(const SimTK::State& state) const {
+  return contact_ ? contact_->DeepestPenetration(state) : 0.0;
 }
 
 std::vector<double> SimbodyHand::FingerAngles(const SimTK::State& state) const {

@@ -39,6 +39,10 @@ class SimbodyHand {
   /// The number of touching hand-object primitive pairs (0 before AddContactWith).
   int CountContacts(const SimTK::State& state) const;
 
+  /// The deepest penetration of a hand primitive into an object primitive, metres (0 without
+  /// contact). Requires Stage::Position.
+  double DeepestPenetration(const SimTK::State& state) const;
+
   /// Every pseudo-joint's angle, fingers first then the thumb, root to tip.
   std::vector<double> FingerAngles(const SimTK::State& state) const;
 
