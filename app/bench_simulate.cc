@@ -109,6 +109,17 @@ std::vector<robot::Action> ActionsOn(const BenchObject& object, int nominal, int
       const Eigen::Vector3d x =
           Eigen::AngleAxisd(rng.Uniform(-20.0, 20.0) * kDegree, z) * object.edge_axis_W;
       actions.push_back(robot::HookGrasp(p, x, z, 0.01, rng.Uniform(0.05, 0.08)));
+    } else if (kind < 0.9) {
+      // Beside the front, 5 to 15 cm off its edge: the hand closes on nothing.
+      const double side = rng.Uniform01() < 0.5 ? -1.0 : 1.0;
+      const double off = rng.Uniform(0.05, 0.15);
+      const Eigen::Vector3d p(object.front_x - rng.Uniform(0.0, 0.03),
+                              side > 0.0 ? object.front_y[1] + off : object.front_y[0] - off,
+                              rng.Uniform(object.front_z[0], object.front_z[1]));
+      const Eigen::Vector3d z = Tilt(approach, rng.Uniform(0.0, 35.0 * kDegree), rng);
+      const Eigen::Vector3d x =
+          Eigen::AngleAxisd(rng.Uniform(-40.0, 40.0) * kDegree, z) * object.bar_axis_W;
+      actions.push_back(robot::HookGrasp(p, x, z, 0.01, rng.Uniform(0.045, 0.085)));
     } else {
       // Anywhere on the front, any roll: mostly pushes that slip or miss.
       const Eigen::Vector3d p(object.front_x, rng.Uniform(object.front_y[0], object.front_y[1]),

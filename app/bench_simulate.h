@@ -56,8 +56,8 @@ struct SimulateBenchmark {
 /// Simulates, per shipped object (drawer, door), `nominal_hooks` hook grasps of its handle (a grid
 /// over the height in the hand and the position along the handle) and `sampled` actions drawn
 /// with a fixed seed as a random sampler draws them: grasp points around and off the handle with
-/// tilted approach directions and rolls, edge grasps of the front's edge, and points elsewhere on
-/// the front. Each action is timed on one thread at the selector's settings; then the batches run
+/// tilted approach directions and rolls (60 %), edge grasps of the front's edge (20 %), grasps
+/// beside the front that close on nothing (10 %), and points elsewhere on the front (10 %). Each action is timed on one thread at the selector's settings; then the batches run
 /// on two threads; with `reference`, each action is simulated again to its end at accuracy 1e-6
 /// on `threads` threads. `integrator` is the selector's (at accuracy 1e-2); the reference is
 /// always CPodes.
