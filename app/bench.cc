@@ -15,15 +15,12 @@
 
 namespace ipsim::app {
 
-namespace {
-
 double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
   const size_t n = values.size();
   return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
-
-}  // namespace
 
 std::vector<WorldBenchmark> BenchWorld(const std::vector<std::string>& scenario_files,
                                        int repetitions) {

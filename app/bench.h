@@ -10,6 +10,9 @@
 
 namespace ipsim::app {
 
+/// The median of `values` (the mean of the middle two for an even count); 0 for none.
+double Median(std::vector<double> values);
+
 /// Wall time of simulating one scenario, median over repetitions.
 struct WorldBenchmark {
   std::string scenario;

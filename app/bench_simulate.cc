@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include "app/bench.h"
 #include "app/run.h"
 #include "app/scenario.h"
 #include "common/random.h"
@@ -14,13 +15,6 @@
 
 namespace ipsim::app {
 namespace {
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
 
 /// Where a shipped object offers itself to the hand (world frame, closed): its bar handle, the
 /// free edge of its front, and the front face (x = front_x, facing -x towards the robot).

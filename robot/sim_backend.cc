@@ -23,10 +23,8 @@ world::SimulatedRobot LoadRobot(const SimRobotDescription& robot) {
     throw std::invalid_argument("robot.q0: needs " + std::to_string(movable.size()) +
                                 " joint angles");
   for (size_t k = 0; k < movable.size(); ++k) arm.joints[movable[k]].q0 = robot.q0[k];
-  if (arm.FindLink(robot.flange_link) < 0)
-    throw std::invalid_argument("robot.flange_link: no link '" + robot.flange_link + "'");
-  if (std::string error = world::Validate(arm); !error.empty())
-    throw std::invalid_argument("robot: " + error);
+  // The arm and its flange are checked where they are simulated (world::RobotSimulation, and
+  // world::ArmMassMatrix before it).
   simulated.flange_link = robot.flange_link;
   simulated.hand = robot.hand;
   simulated.X_FH = robot.X_FH;

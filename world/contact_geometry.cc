@@ -320,22 +320,25 @@ bool ContactSupported(const ContactShape& a, const ContactShape& b) {
 
 std::optional<ContactPoint> FindContact(const ContactShape& a, const common::Pose& X_WA,
                                         const ContactShape& b, const common::Pose& X_WB) {
-  const bool a_mesh = a.kind == Kind::kMesh;
-  const bool b_mesh = b.kind == Kind::kMesh;
-  const bool a_box = a.kind == Kind::kBox;
-  const bool b_box = b.kind == Kind::kBox;
-  if (a_mesh || b_mesh) {
-    if (a_mesh && b_mesh) return std::nullopt;
-    if (a_box || b_box) return std::nullopt;
-    if (b_mesh) return RoundMesh(a, X_WA, b, X_WB);
-    std::optional<ContactPoint> contact = RoundMesh(b, X_WB, a, X_WA);
-    if (contact) contact->n_W = -contact->n_W;
-    return contact;
-  }
-  if (a_box && b_box) return std::nullopt;
-  if (!a_box && !b_box) return RoundRound(a, X_WA, b, X_WB);
-  if (b_box) return RoundBox(a, X_WA, b, X_WB);
-  std::optional<ContactPoint> contact = RoundBox(b, X_WB, a, X_WA);
+  if (!ContactSupported(a, b)) return std::nullopt;
+  // At least one of the two is round; the other's kind picks the test. A round B on a box or
+  // mesh A is that test with the roles swapped and the normal turned around.
+  const auto against = [](const ContactShape& round, const common::Pose& X_WR,
+                          const ContactShape& other, const common::Pose& X_WO) {
+    switch (other.kind) {
+      case Kind::kBox:
+        return RoundBox(round, X_WR, other, X_WO);
+      case Kind::kMesh:
+        return RoundMesh(round, X_WR, other, X_WO);
+      case Kind::kSphere:
+      case Kind::kCapsule:
+        break;
+    }
+    return RoundRound(round, X_WR, other, X_WO);
+  };
+  const bool a_round = a.kind == Kind::kSphere || a.kind == Kind::kCapsule;
+  if (a_round) return against(a, X_WA, b, X_WB);
+  std::optional<ContactPoint> contact = against(b, X_WB, a, X_WA);
   if (contact) contact->n_W = -contact->n_W;
   return contact;
 }

@@ -222,9 +222,9 @@ ActionOutcome SimulateAction(ArticulatedObject object, const SoftHandDescription
   bool missed = false;
   bool contact_decided = false;
   int contacts = 0;
-  const long reports = std::lround(std::ceil(settings.duration / settings.report_interval - 1e-9));
+  const long reports = ReportCount(settings);
   for (long r = 1; r <= reports; ++r) {
-    const double t = std::min(settings.duration, r * settings.report_interval);
+    const double t = ReportTime(settings, r);
     if (const std::optional<CheckedStepper::Divergence> divergence = stepper->StepTo(t)) {
       outcome.status = ActionStatus::kDiverged;
       outcome.message = divergence->message;

@@ -16,15 +16,18 @@ namespace ipsim::world {
 
 namespace {
 
-void CheckFlange(const SimulatedRobot& robot) {
+/// The robot's arm must be valid and carry its flange link.
+void CheckRobot(const SimulatedRobot& robot) {
   if (robot.arm.FindLink(robot.flange_link) < 0)
     throw std::invalid_argument("robot.flange_link: no link '" + robot.flange_link + "'");
+  if (std::string error = Validate(robot.arm); !error.empty())
+    throw std::invalid_argument("robot: " + error);
 }
 
 }  // namespace
 
 Eigen::MatrixXd ArmMassMatrix(const SimulatedRobot& robot) {
-  CheckFlange(robot);
+  CheckRobot(robot);
   const ArticulatedObject& arm = robot.arm;
   SimTK::MultibodySystem system;
   SimTK::SimbodyMatterSubsystem matter(system);
@@ -94,9 +97,7 @@ RobotSimulation::RobotSimulation(const ArticulatedObject& object, const Simulate
   Impl& s = *impl_;
   if (std::string error = ValidateSettings(settings); !error.empty())
     throw std::invalid_argument("simulation." + error);
-  CheckFlange(robot);
-  if (std::string error = Validate(robot.arm); !error.empty())
-    throw std::invalid_argument("robot: " + error);
+  CheckRobot(robot);
   s.robot = robot;
   s.settings = settings;
 

@@ -36,7 +36,7 @@ struct SimulatedRobot {
 
 /// The mass matrix of `robot`'s movable arm joints (rows and columns in their order) at q0 with
 /// the hand mounted, kg m^2: what DefaultArmGains() chooses gains from. Throws
-/// std::invalid_argument for an arm without the flange link or an invalid hand.
+/// std::invalid_argument for an invalid arm, an arm without the flange link or an invalid hand.
 Eigen::MatrixXd ArmMassMatrix(const SimulatedRobot& robot);
 
 /// The arm, the hand and the object, simulated together.

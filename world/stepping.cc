@@ -96,6 +96,14 @@ std::optional<CheckedStepper::Divergence> CheckedStepper::StepTo(double time) {
   return std::nullopt;
 }
 
+long ReportCount(const SimulationSettings& settings) {
+  return std::lround(std::ceil(settings.duration / settings.report_interval - 1e-9));
+}
+
+double ReportTime(const SimulationSettings& settings, long r) {
+  return std::min(settings.duration, r * settings.report_interval);
+}
+
 SteppingOutcome StepAndRecord(const SimTK::MultibodySystem& system, const SimTK::State& initial,
                               const SimulationSettings& settings,
                               const std::function<void(const SimTK::State&)>& record,
@@ -111,9 +119,9 @@ SteppingOutcome StepAndRecord(const SimTK::MultibodySystem& system, const SimTK:
     return outcome;
   }
   record(stepper->state());
-  const long reports = std::lround(std::ceil(settings.duration / settings.report_interval - 1e-9));
+  const long reports = ReportCount(settings);
   for (long r = 1; r <= reports; ++r) {
-    const double t = std::min(settings.duration, r * settings.report_interval);
+    const double t = ReportTime(settings, r);
     if (const std::optional<CheckedStepper::Divergence> divergence = stepper->StepTo(t)) {
       // A finite state is where the run ended, and is recorded as such.
       if (divergence->state_finite) record(stepper->state());

@@ -27,6 +27,12 @@ std::string ValidateSettings(const SimulationSettings& settings);
 std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& system,
                                                   const IntegratorSettings& settings);
 
+/// The number of report times after t = 0 in a run of `settings`: the last is its duration.
+long ReportCount(const SimulationSettings& settings);
+
+/// Report time r (1 to ReportCount()): r report intervals, never past the duration.
+double ReportTime(const SimulationSettings& settings, long r);
+
 /// How a stepped simulation ended.
 struct SteppingOutcome {
   SimulationStatus status = SimulationStatus::kOk;
