@@ -11,6 +11,7 @@ add_library(ipsim_world_model
   urdf_import.cc
   contact_geometry.cc
   soft_hand.cc
+  soft_hand_physics.cc
   scripted_interaction.cc
   joint_impedance_gains.cc
 )

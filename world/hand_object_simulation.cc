@@ -13,6 +13,7 @@
 #include "world/simbody_conversions.h"
 #include "world/simbody_hand.h"
 #include "world/simbody_object.h"
+#include "world/soft_hand_physics.h"
 #include "world/stepping.h"
 
 namespace ipsim::world {
@@ -32,11 +33,8 @@ class WristDrive : public SimTK::Force::Custom::Implementation {
     command_.At(state.getTime(), &X_WT, &w_WT, &v_WT);
     const common::Pose X_WP = ToPose(palm_.getBodyTransform(state));
     const SimTK::SpatialVec& V_WP = palm_.getBodyVelocity(state);
-    const Eigen::AngleAxisd error(X_WT.R * X_WP.R.transpose());
-    *force_W =
-        hand_.drive_stiffness * (X_WT.p - X_WP.p) + hand_.drive_damping * (v_WT - ToEigen(V_WP[1]));
-    *torque_W = hand_.drive_rotational_stiffness * error.angle() * error.axis() +
-                hand_.drive_rotational_damping * (w_WT - ToEigen(V_WP[0]));
+    WristWrench(hand_, X_WT, w_WT, v_WT, X_WP, ToEigen(V_WP[0]), ToEigen(V_WP[1]), torque_W,
+                force_W);
   }
 
   void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& body_forces,

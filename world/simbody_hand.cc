@@ -6,6 +6,7 @@
 
 #include "world/contact_geometry.h"
 #include "world/simbody_conversions.h"
+#include "world/soft_hand_physics.h"
 
 namespace ipsim::world {
 namespace {
@@ -16,27 +17,11 @@ struct HandBodies {
   std::vector<SimTK::MobilizedBody> segments;  ///< Every finger and thumb segment.
 };
 
-Inertial CapsuleAlongY(double mass, double length, double radius, double sign) {
-  Inertial inertial;
-  inertial.mass = mass;
-  inertial.p_LoLcm_L = Eigen::Vector3d(0.0, sign * length / 2.0, 0.0);
-  const double transverse = mass * (3.0 * radius * radius + length * length) / 12.0;
-  inertial.I_Lcm_L =
-      Eigen::Vector3d(transverse, mass * radius * radius / 2.0, transverse).asDiagonal();
-  return inertial;
-}
-
 /// Adds the palm (free or welded to `parent`) and the finger chains.
 HandBodies AddHand(const SoftHandDescription& hand, SimTK::MobilizedBody& parent,
                    const common::Pose& X_PF, bool free_palm) {
   HandBodies bodies;
-  Inertial palm;
-  palm.mass = hand.palm_mass;
-  palm.p_LoLcm_L = Eigen::Vector3d(0.0, 0.0, -hand.palm_size.z() / 2.0);
-  const Eigen::Vector3d s2 = hand.palm_size.cwiseProduct(hand.palm_size);
-  palm.I_Lcm_L =
-      (hand.palm_mass / 12.0 * Eigen::Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()))
-          .asDiagonal();
+  const Inertial palm = PalmInertial(hand);
   if (free_palm)
     bodies.palm =
         SimTK::MobilizedBody::Free(parent, ToTransform(X_PF), ToBody(palm), SimTK::Transform());
@@ -44,29 +29,19 @@ HandBodies AddHand(const SoftHandDescription& hand, SimTK::MobilizedBody& parent
     bodies.palm =
         SimTK::MobilizedBody::Weld(parent, ToTransform(X_PF), ToBody(palm), SimTK::Transform());
 
-  // Fingers on the +y edge bend about +x, the thumb on the -y edge about -x: positive joint
-  // angles curl both towards +z, in front of the palm.
-  struct Chain {
-    double x;
-    double sign;  // +1 finger, -1 thumb.
-  };
-  std::vector<Chain> chains;
-  for (int f = 0; f < hand.fingers; ++f)
-    chains.push_back({(f - (hand.fingers - 1) / 2.0) * hand.finger_spacing, 1.0});
-  chains.push_back({0.0, -1.0});
-  for (const Chain& chain : chains) {
+  // Simbody's pin turns about its frames' z: R_HF takes z to sign * x (the chain's bending
+  // axis), and the segment's body frame keeps the parent's orientation at angle 0.
+  for (const FingerChain& chain : FingerChains(hand)) {
     const Eigen::Matrix3d R_HF =
         Eigen::AngleAxisd(chain.sign * M_PI / 2.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    const SimTK::Body::Rigid body = ToBody(
-        CapsuleAlongY(hand.segment_mass, hand.segment_length, hand.segment_radius, chain.sign));
+    const SimTK::Body::Rigid body = ToBody(SegmentInertial(hand, chain));
     SimTK::MobilizedBody parent = bodies.palm;
-    Eigen::Vector3d p_parent(chain.x, chain.sign * hand.palm_size.y() / 2.0, 0.0);
     for (int s = 0; s < hand.segments; ++s) {
-      SimTK::MobilizedBody::Pin segment(parent, ToTransform(common::Pose{R_HF, p_parent}), body,
+      const common::Pose X_PF{R_HF, SegmentJointLocation(hand, chain, s)};
+      SimTK::MobilizedBody::Pin segment(parent, ToTransform(X_PF), body,
                                         ToTransform(common::Pose{R_HF, Eigen::Vector3d::Zero()}));
       bodies.segments.push_back(segment);
       parent = segment;
-      p_parent = Eigen::Vector3d(0.0, chain.sign * hand.segment_length, 0.0);
     }
   }
   return bodies;
@@ -83,19 +58,11 @@ class FingerJoints : public SimTK::Force::Custom::Implementation {
 
   void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>&,
                  SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector& mobility_forces) const override {
-    const double actuation = hand_.full_pressure_torque * std::clamp(pressure_(state), 0.0, 1.0);
-    // A stiff stop an order of magnitude above the bending spring keeps the pseudo-joints in the
-    // range a PneuFlex finger bends through.
-    const double stop_stiffness = 20.0 * hand_.joint_stiffness;
+    const double pressure = pressure_(state);
     for (const SimTK::MobilizedBody& segment : segments_) {
       const double q = segment.getOneQ(state, SimTK::MobilizerQIndex(0));
       const double u = segment.getOneU(state, SimTK::MobilizerUIndex(0));
-      double tau = actuation - hand_.joint_stiffness * q - hand_.joint_damping * u;
-      // Hunt-Crossley stop (dissipation 1 s/rad) that never pulls.
-      if (q > hand_.joint_upper)
-        tau -= stop_stiffness * (q - hand_.joint_upper) * std::max(0.0, 1.0 + u);
-      if (q < hand_.joint_lower)
-        tau += stop_stiffness * (hand_.joint_lower - q) * std::max(0.0, 1.0 - u);
+      const double tau = FingerJointTorque(hand_, pressure, q, u);
       segment.applyOneMobilityForce(state, SimTK::MobilizerUIndex(0), tau, mobility_forces);
     }
   }
@@ -154,15 +121,8 @@ class SimbodyHand::Contact : public SimTK::Force::Custom::Implementation {
       const SimTK::MobilizedBody& body_b = object_[b].body;
       const Eigen::Vector3d v_rel =
           StationVelocity(state, body_a, contact.p_W) - StationVelocity(state, body_b, contact.p_W);
-      const double separation_rate = v_rel.dot(contact.n_W);
-      double normal = params_.contact_stiffness * contact.depth * std::sqrt(contact.depth) *
-                      (1.0 - 1.5 * params_.contact_dissipation * separation_rate);
-      if (normal <= 0.0) return;
-      const Eigen::Vector3d v_tangent = v_rel - separation_rate * contact.n_W;
-      const double vt = params_.friction_transition_velocity;
-      const Eigen::Vector3d friction = -params_.contact_friction * normal * v_tangent /
-                                       std::sqrt(v_tangent.squaredNorm() + vt * vt);
-      const Eigen::Vector3d f_A = normal * contact.n_W + friction;
+      const Eigen::Vector3d f_A = ContactForceOnHand(params_, contact.depth, contact.n_W, v_rel);
+      if (f_A.isZero(0.0)) return;
       Apply(state, body_a, contact.p_W, f_A, body_forces);
       Apply(state, body_b, contact.p_W, -f_A, body_forces);
     });
@@ -216,40 +176,12 @@ class SimbodyHand::Contact : public SimTK::Force::Custom::Implementation {
 
 namespace {
 
-/// The hand's contact primitives: the palm as a box (against the object's round shapes) and as
-/// spheres at its contact face's corners (against its boxes), and a capsule per segment.
+/// The hand's contact primitives on its Simbody bodies.
 std::vector<SimbodyHand::BodyShape> HandShapes(const HandBodies& bodies,
                                                const SoftHandDescription& hand) {
   std::vector<SimbodyHand::BodyShape> shapes;
-  ContactShape palm_box;
-  palm_box.kind = ContactShape::Kind::kBox;
-  palm_box.half_extents = hand.palm_size / 2.0;
-  palm_box.X_BS.p = Eigen::Vector3d(0.0, 0.0, -hand.palm_size.z() / 2.0);
-  shapes.push_back({bodies.palm, palm_box});
-  const double r = hand.palm_size.z() / 3.0;
-  for (double sx : {-1.0, 1.0}) {
-    for (double sy : {-1.0, 1.0}) {
-      ContactShape corner;
-      corner.kind = ContactShape::Kind::kSphere;
-      corner.radius = r;
-      corner.X_BS.p = Eigen::Vector3d(sx * (hand.palm_size.x() / 2.0 - r),
-                                      sy * (hand.palm_size.y() / 2.0 - r), -r);
-      shapes.push_back({bodies.palm, corner});
-    }
-  }
-  const Eigen::Matrix3d R_BS =
-      Eigen::AngleAxisd(-M_PI / 2.0, Eigen::Vector3d::UnitX()).toRotationMatrix();  // z -> y
-  const int per_chain = hand.segments;
-  for (size_t i = 0; i < bodies.segments.size(); ++i) {
-    const bool thumb = static_cast<int>(i) >= hand.fingers * per_chain;
-    ContactShape capsule;
-    capsule.kind = ContactShape::Kind::kCapsule;
-    capsule.radius = hand.segment_radius;
-    capsule.half_length = std::max(0.0, hand.segment_length / 2.0 - hand.segment_radius / 2.0);
-    capsule.X_BS = common::Pose{
-        R_BS, Eigen::Vector3d(0.0, (thumb ? -1.0 : 1.0) * hand.segment_length / 2.0, 0.0)};
-    shapes.push_back({bodies.segments[i], capsule});
-  }
+  for (const HandContactShape& shape : HandContactShapes(hand))
+    shapes.push_back({shape.body == 0 ? bodies.palm : bodies.segments[shape.body - 1], shape.shape});
   return shapes;
 }
 

@@ -1,0 +1,135 @@
+#include "world/soft_hand_physics.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+namespace ipsim::world {
+namespace {
+
+/// A range stop an order of magnitude above the bending spring keeps the pseudo-joints in the
+/// range a PneuFlex finger bends through.
+double StopStiffness(const SoftHandDescription& hand) { return 20.0 * hand.joint_stiffness; }
+
+}  // namespace
+
+Inertial PalmInertial(const SoftHandDescription& hand) {
+  Inertial palm;
+  palm.mass = hand.palm_mass;
+  palm.p_LoLcm_L = Eigen::Vector3d(0.0, 0.0, -hand.palm_size.z() / 2.0);
+  const Eigen::Vector3d s2 = hand.palm_size.cwiseProduct(hand.palm_size);
+  palm.I_Lcm_L =
+      (hand.palm_mass / 12.0 * Eigen::Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()))
+          .asDiagonal();
+  return palm;
+}
+
+std::vector<FingerChain> FingerChains(const SoftHandDescription& hand) {
+  std::vector<FingerChain> chains;
+  for (int f = 0; f < hand.fingers; ++f)
+    chains.push_back({(f - (hand.fingers - 1) / 2.0) * hand.finger_spacing, 1.0});
+  chains.push_back({0.0, -1.0});
+  return chains;
+}
+
+Inertial SegmentInertial(const SoftHandDescription& hand, const FingerChain& chain) {
+  // A capsule along the segment's y, approximated as a solid cylinder.
+  const double m = hand.segment_mass, length = hand.segment_length, r = hand.segment_radius;
+  Inertial inertial;
+  inertial.mass = m;
+  inertial.p_LoLcm_L = Eigen::Vector3d(0.0, chain.sign * length / 2.0, 0.0);
+  const double transverse = m * (3.0 * r * r + length * length) / 12.0;
+  inertial.I_Lcm_L = Eigen::Vector3d(transverse, m * r * r / 2.0, transverse).asDiagonal();
+  return inertial;
+}
+
+Eigen::Vector3d SegmentJointLocation(const SoftHandDescription& hand, const FingerChain& chain,
+                                     int index) {
+  if (index == 0) return Eigen::Vector3d(chain.x, chain.sign * hand.palm_size.y() / 2.0, 0.0);
+  return Eigen::Vector3d(0.0, chain.sign * hand.segment_length, 0.0);
+}
+
+double FingerJointTorque(const SoftHandDescription& hand, double pressure, double q, double u) {
+  const double actuation = hand.full_pressure_torque * std::clamp(pressure, 0.0, 1.0);
+  double tau = actuation - hand.joint_stiffness * q - hand.joint_damping * u;
+  const double stop = StopStiffness(hand);
+  if (q > hand.joint_upper) tau -= stop * (q - hand.joint_upper) * std::max(0.0, 1.0 + u);
+  if (q < hand.joint_lower) tau += stop * (hand.joint_lower - q) * std::max(0.0, 1.0 - u);
+  return tau;
+}
+
+void FingerJointTorqueDerivatives(const SoftHandDescription& hand, double q, double u,
+                                  double* dtau_dq, double* dtau_du) {
+  *dtau_dq = -hand.joint_stiffness;
+  *dtau_du = -hand.joint_damping;
+  const double stop = StopStiffness(hand);
+  if (q > hand.joint_upper && 1.0 + u > 0.0) {
+    *dtau_dq -= stop * (1.0 + u);
+    *dtau_du -= stop * (q - hand.joint_upper);
+  }
+  if (q < hand.joint_lower && 1.0 - u > 0.0) {
+    *dtau_dq -= stop * (1.0 - u);
+    *dtau_du -= stop * (hand.joint_lower - q);
+  }
+}
+
+Eigen::Vector3d ContactForceOnHand(const SoftHandDescription& hand, double depth,
+                                   const Eigen::Vector3d& n_W, const Eigen::Vector3d& v_rel_W) {
+  if (!(depth > 0.0)) return Eigen::Vector3d::Zero();
+  const double separation_rate = v_rel_W.dot(n_W);
+  const double normal = hand.contact_stiffness * depth * std::sqrt(depth) *
+                        (1.0 - 1.5 * hand.contact_dissipation * separation_rate);
+  if (normal <= 0.0) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d v_tangent = v_rel_W - separation_rate * n_W;
+  const double vt = hand.friction_transition_velocity;
+  return normal * n_W -
+         hand.contact_friction * normal * v_tangent / std::sqrt(v_tangent.squaredNorm() + vt * vt);
+}
+
+void WristWrench(const SoftHandDescription& hand, const common::Pose& X_WT,
+                 const Eigen::Vector3d& w_WT, const Eigen::Vector3d& v_WT,
+                 const common::Pose& X_WP, const Eigen::Vector3d& w_WP,
+                 const Eigen::Vector3d& v_WP, Eigen::Vector3d* torque_W, Eigen::Vector3d* force_W) {
+  const Eigen::AngleAxisd error(X_WT.R * X_WP.R.transpose());
+  *force_W = hand.drive_stiffness * (X_WT.p - X_WP.p) + hand.drive_damping * (v_WT - v_WP);
+  *torque_W = hand.drive_rotational_stiffness * error.angle() * error.axis() +
+              hand.drive_rotational_damping * (w_WT - w_WP);
+}
+
+std::vector<HandContactShape> HandContactShapes(const SoftHandDescription& hand) {
+  std::vector<HandContactShape> shapes;
+  ContactShape palm_box;
+  palm_box.kind = ContactShape::Kind::kBox;
+  palm_box.half_extents = hand.palm_size / 2.0;
+  palm_box.X_BS.p = Eigen::Vector3d(0.0, 0.0, -hand.palm_size.z() / 2.0);
+  shapes.push_back({0, palm_box});
+  const double r = hand.palm_size.z() / 3.0;
+  for (double sx : {-1.0, 1.0}) {
+    for (double sy : {-1.0, 1.0}) {
+      ContactShape corner;
+      corner.kind = ContactShape::Kind::kSphere;
+      corner.radius = r;
+      corner.X_BS.p = Eigen::Vector3d(sx * (hand.palm_size.x() / 2.0 - r),
+                                      sy * (hand.palm_size.y() / 2.0 - r), -r);
+      shapes.push_back({0, corner});
+    }
+  }
+  const Eigen::Matrix3d R_BS =
+      Eigen::AngleAxisd(-M_PI / 2.0, Eigen::Vector3d::UnitX()).toRotationMatrix();  // z -> y
+  int body = 1;
+  for (const FingerChain& chain : FingerChains(hand)) {
+    for (int s = 0; s < hand.segments; ++s, ++body) {
+      ContactShape capsule;
+      capsule.kind = ContactShape::Kind::kCapsule;
+      capsule.radius = hand.segment_radius;
+      capsule.half_length = std::max(0.0, hand.segment_length / 2.0 - hand.segment_radius / 2.0);
+      capsule.X_BS =
+          common::Pose{R_BS, Eigen::Vector3d(0.0, chain.sign * hand.segment_length / 2.0, 0.0)};
+      shapes.push_back({body, capsule});
+    }
+  }
+  return shapes;
+}
+
+}  // namespace ipsim::world
