@@ -137,11 +137,21 @@ bool SameOutcome(const world::ActionOutcome& a, const world::ActionOutcome& b) {
 }
 
 std::string Describe(const world::IntegratorSettings& integrator) {
+  if (integrator.type == world::IntegratorType::kImplicitEuler)
+    return std::string(world::ToString(integrator.type)) + " step " +
+           nlohmann::json(integrator.max_step).dump() + " s";
   return std::string(world::ToString(integrator.type)) + " " +
          nlohmann::json(integrator.accuracy).dump();
 }
 
 }  // namespace
+
+world::IntegratorSettings SelectorIntegrator() {
+  world::IntegratorSettings selector;
+  selector.type = world::IntegratorType::kImplicitEuler;
+  selector.max_step = 1e-3;
+  return selector;
+}
 
 std::vector<robot::Action> BenchActions(const std::string& object, int nominal, int sampled) {
   for (size_t k = 0; k < std::size(kObjects); ++k)
@@ -152,7 +162,7 @@ std::vector<robot::Action> BenchActions(const std::string& object, int nominal, 
 
 SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, int threads,
                                 const std::function<void(const std::string&)>& progress,
-                                world::IntegratorType integrator) {
+                                const world::IntegratorSettings& selector) {
   const auto say = [&](const std::string& line) {
     if (progress) progress(line);
   };
@@ -162,11 +172,10 @@ SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, 
   world::SimulationSettings settings;
   settings.duration = timing.Duration();
   settings.report_interval = 0.05;
-  settings.integrator.type = world::IntegratorType::kCpodes;
-  settings.integrator.accuracy = 1e-2;
   world::SimulationSettings reference_settings = settings;
-  settings.integrator.type = integrator;
+  reference_settings.integrator.type = world::IntegratorType::kCpodes;
   reference_settings.integrator.accuracy = 1e-6;
+  settings.integrator = selector;
   world::ActionDecisionOptions run_to_the_end;
   run_to_the_end.decide_early = false;
   const world::SoftHandDescription hand;

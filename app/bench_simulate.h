@@ -42,6 +42,10 @@ struct ActionBenchmark {
 /// BenchSimulate()). Throws std::invalid_argument for another object.
 std::vector<robot::Action> BenchActions(const std::string& object, int nominal, int sampled);
 
+/// The selector's integrator settings: fixed implicit-Euler steps of 1 ms on the project's own
+/// hand-object dynamics.
+world::IntegratorSettings SelectorIntegrator();
+
 /// The whole benchmark.
 struct SimulateBenchmark {
   std::vector<ActionBenchmark> objects;
@@ -59,12 +63,12 @@ struct SimulateBenchmark {
 /// tilted approach directions and rolls (60 %), edge grasps of the front's edge (20 %), grasps
 /// beside the front that close on nothing (10 %), and points elsewhere on the front (10 %). Each action is timed on one thread at the selector's settings; then the batches run
 /// on two threads; with `reference`, each action is simulated again to its end at accuracy 1e-6
-/// on `threads` threads. `integrator` is the selector's (at accuracy 1e-2); the reference is
-/// always CPodes.
+/// on `threads` threads. `selector` is the selector's integrator; the reference is always CPodes
+/// at accuracy 1e-6.
 /// `progress`, if set, receives a line per object and per slow action (over a second).
 SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, int threads,
                                 const std::function<void(const std::string&)>& progress = {},
-                                world::IntegratorType integrator = world::IntegratorType::kCpodes);
+                                const world::IntegratorSettings& selector = SelectorIntegrator());
 
 /// {"benchmark": "simulate", "median_ms_per_action": ..., "objects": {name: {...}}, ...}.
 nlohmann::json ToJson(const SimulateBenchmark& bench);

@@ -117,12 +117,17 @@ int BenchWorldCommand(bool json, int repetitions) {
 }
 
 int BenchSimulateCommand(bool json, int nominal, int sampled, bool reference, int threads,
-                         bool show_progress, const std::string& integrator_name) {
-  ipsim::world::IntegratorType integrator;
-  if (!ipsim::world::ParseIntegratorType(integrator_name, &integrator)) {
+                         bool show_progress, const std::string& integrator_name,
+                         double time_step) {
+  ipsim::world::IntegratorSettings integrator = ipsim::app::SelectorIntegrator();
+  if (!ipsim::world::ParseIntegratorType(integrator_name, &integrator.type)) {
     std::cerr << "bench simulate: unknown integrator '" << integrator_name << "'\n";
     return kExitBadInput;
   }
+  if (integrator.type == ipsim::world::IntegratorType::kImplicitEuler)
+    integrator.max_step = time_step;
+  else
+    integrator.accuracy = 1e-2;
   std::function<void(const std::string&)> progress;
   if (isatty(STDERR_FILENO) || show_progress)
     progress = [](const std::string& line) { std::cerr << "bench simulate: " << line << "\n"; };
@@ -303,9 +308,13 @@ int main(int argc, char** argv) {
       ->add_option("--threads", bench_threads,
                    "Threads for the reference integration (default: the cores)")
       ->check(CLI::PositiveNumber);
-  std::string bench_integrator = "cpodes";
+  std::string bench_integrator = ipsim::world::ToString(ipsim::app::SelectorIntegrator().type);
   bench_simulate->add_option("--integrator", bench_integrator,
-                             "The selector's integrator at accuracy 1e-2 (cpodes, cvode, ...)");
+                             "The selector's integrator: implicit-euler (default), or one of "
+                             "the error-controlled ones at accuracy 1e-2 (cpodes, cvode, ...)");
+  double bench_time_step = ipsim::app::SelectorIntegrator().max_step;
+  bench_simulate->add_option("--time-step", bench_time_step, "implicit-euler's step, seconds")
+      ->check(CLI::PositiveNumber);
   bool bench_progress = false;
   bench_simulate->add_flag("--progress", bench_progress,
                            "Progress on stderr even when it is not a terminal");
@@ -365,7 +374,8 @@ int main(int argc, char** argv) {
     if (*bench_world) return BenchWorldCommand(json, repetitions);
     if (*bench_simulate)
       return BenchSimulateCommand(json, nominal_hooks, sampled_actions, !no_reference,
-                                  bench_threads, bench_progress, bench_integrator);
+                                  bench_threads, bench_progress, bench_integrator,
+                                  bench_time_step);
     if (*bench_render) return BenchRenderCommand(json, frames);
     if (*bench_estimate) return BenchEstimateCommand(json, estimate_frames);
     if (*estimate)

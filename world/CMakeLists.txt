@@ -12,6 +12,8 @@ add_library(ipsim_world_model
   contact_geometry.cc
   soft_hand.cc
   soft_hand_physics.cc
+  rigid_tree.cc
+  hand_object_stepper.cc
   scripted_interaction.cc
   joint_impedance_gains.cc
 )

@@ -9,6 +9,7 @@
 #include <Simbody.h>
 
 #include "common/parallel_for.h"
+#include "world/hand_object_stepper.h"
 #include "world/joint_friction.h"
 #include "world/simbody_conversions.h"
 #include "world/simbody_hand.h"
@@ -58,11 +59,8 @@ void CheckInputs(const SoftHandDescription& hand, const HandCommand& command,
     throw std::invalid_argument("simulation." + error);
   if (std::string error = Validate(hand); !error.empty())
     throw std::invalid_argument("hand." + error);
-  if (command.times.empty() || command.times.size() != command.X_WH.size())
-    throw std::invalid_argument("hand command: needs one pose per time, at least one");
-  for (size_t i = 1; i < command.times.size(); ++i)
-    if (!(command.times[i] > command.times[i - 1]))
-      throw std::invalid_argument("hand command: times must strictly increase");
+  if (std::string error = ValidateCommand(command); !error.empty())
+    throw std::invalid_argument("hand command: " + error);
 }
 
 /// The hand on its wrist spring and the object in one Simbody system, at the start: the object's
@@ -175,6 +173,105 @@ const char* ToString(ActionStatus status) {
   return "unknown";
 }
 
+namespace {
+
+/// What SimulateAction() asks of a hand-object world, whichever integrator advances it.
+class ActionWorld {
+ public:
+  virtual ~ActionWorld() = default;
+  /// Requires the initial state.
+  virtual double DeepestPenetration() = 0;
+  /// Starts integrating; returns why it cannot, or "".
+  virtual std::string Start() = 0;
+  /// Integrates to `time`; returns the divergence met on the way, or "".
+  virtual std::string StepTo(double time) = 0;
+  virtual int CountContacts() = 0;
+  virtual bool ObjectAtRest(double rest_speed) = 0;
+  virtual double JointQ(int joint) = 0;
+  virtual double Time() = 0;
+  virtual long Steps() = 0;
+  virtual long Realizations() = 0;
+  virtual long Events() = 0;
+};
+
+/// The Simbody hand-object world under one of Simbody's integrators or the CVODE driver.
+class SimbodyActionWorld : public ActionWorld {
+ public:
+  SimbodyActionWorld(const ArticulatedObject& object, const SoftHandDescription& hand,
+                     const HandCommand& command, const SimulationSettings& settings)
+      : world_(object, hand, command, settings), settings_(settings) {}
+  double DeepestPenetration() override {
+    world_.system.realize(world_.initial, SimTK::Stage::Position);
+    return world_.hand->DeepestPenetration(world_.initial);
+  }
+  std::string Start() override {
+    try {
+      stepper_.emplace(world_.system, world_.initial, settings_.integrator);
+    } catch (const std::exception& e) {
+      return std::string("integrator failure: ") + e.what();
+    }
+    return "";
+  }
+  std::string StepTo(double time) override {
+    if (const std::optional<CheckedStepper::Divergence> divergence = stepper_->StepTo(time))
+      return divergence->message;
+    world_.system.realize(stepper_->state(), SimTK::Stage::Velocity);
+    return "";
+  }
+  int CountContacts() override { return world_.hand->CountContacts(stepper_->state()); }
+  bool ObjectAtRest(double rest_speed) override {
+    return world_.ObjectAtRest(stepper_->state(), rest_speed);
+  }
+  double JointQ(int joint) override { return world_.object->JointQ(stepper_->state(), joint); }
+  double Time() override { return stepper_->state().getTime(); }
+  long Steps() override { return stepper_->steps(); }
+  long Realizations() override { return stepper_->realizations(); }
+  long Events() override { return static_cast<long>(world_.transitions.size()); }
+
+ private:
+  HandObjectWorld world_;
+  SimulationSettings settings_;
+  std::optional<CheckedStepper> stepper_;
+};
+
+/// The same world on the selector's fixed implicit-Euler steps.
+class StepperActionWorld : public ActionWorld {
+ public:
+  StepperActionWorld(const ArticulatedObject& object, const SoftHandDescription& hand,
+                     const HandCommand& command, const SimulationSettings& settings)
+      : object_(object),
+        stepper_((CheckInputs(hand, command, settings), object), hand, command,
+                 settings.gravity_W, settings.integrator.max_step),
+        max_steps_(settings.integrator.max_steps) {}
+  double DeepestPenetration() override { return stepper_.DeepestPenetration(); }
+  std::string Start() override { return ""; }
+  std::string StepTo(double time) override {
+    if (std::string failure = stepper_.AdvanceTo(time); !failure.empty()) return failure;
+    if (stepper_.statistics().steps > max_steps_)
+      return "step budget of " + std::to_string(max_steps_) + " steps spent at t = " +
+             std::to_string(stepper_.time()) + " s";
+    return "";
+  }
+  int CountContacts() override { return stepper_.CountContacts(); }
+  bool ObjectAtRest(double rest_speed) override {
+    for (int j : object_.MovableJoints())
+      if (!stepper_.IsSticking(j) && std::abs(stepper_.JointU(j)) >= rest_speed) return false;
+    return true;
+  }
+  double JointQ(int joint) override { return stepper_.JointQ(joint); }
+  double Time() override { return stepper_.time(); }
+  long Steps() override { return stepper_.statistics().steps; }
+  long Realizations() override { return stepper_.statistics().force_evaluations; }
+  long Events() override { return stepper_.statistics().friction_transitions; }
+
+ private:
+  const ArticulatedObject& object_;
+  HandObjectStepper stepper_;
+  long max_steps_;
+};
+
+}  // namespace
+
 ActionOutcome SimulateAction(ArticulatedObject object, const SoftHandDescription& hand,
                              const ActionRollout& rollout, const SimulationSettings& settings,
                              const ActionDecisionOptions& options) {
@@ -185,7 +282,11 @@ ActionOutcome SimulateAction(ArticulatedObject object, const SoftHandDescription
                                 " is not a movable joint");
   if (!std::isfinite(rollout.closed_time) || !std::isfinite(rollout.q_goal))
     throw std::invalid_argument("action rollout: closed_time and q_goal must be finite");
-  HandObjectWorld world(object, hand, rollout.command, settings);
+  std::unique_ptr<ActionWorld> world;
+  if (settings.integrator.type == IntegratorType::kImplicitEuler)
+    world = std::make_unique<StepperActionWorld>(object, hand, rollout.command, settings);
+  else
+    world = std::make_unique<SimbodyActionWorld>(object, hand, rollout.command, settings);
   const Joint& goal_joint = object.joints[rollout.goal_joint];
   const double q0 = goal_joint.q0;
   const double sign = rollout.q_goal >= q0 ? 1.0 : -1.0;
@@ -200,21 +301,17 @@ ActionOutcome SimulateAction(ArticulatedObject object, const SoftHandDescription
 
   ActionOutcome outcome;
   outcome.delta_q.assign(movable.size(), 0.0);
-  world.system.realize(world.initial, SimTK::Stage::Position);
-  if (const double depth = world.hand->DeepestPenetration(world.initial);
-      depth > options.max_initial_penetration) {
+  if (const double depth = world->DeepestPenetration(); depth > options.max_initial_penetration) {
     outcome.status = ActionStatus::kInfeasible;
     outcome.message = "the hand starts " + std::to_string(depth * 1000.0) +
                       " mm inside the object at its grasp pose";
     return outcome;
   }
   outcome.delta_q.clear();
-  std::optional<CheckedStepper> stepper;
-  try {
-    stepper.emplace(world.system, world.initial, settings.integrator);
-  } catch (const std::exception& e) {
+  if (std::string failure = world->Start(); !failure.empty()) {
     outcome.status = ActionStatus::kDiverged;
-    outcome.message = std::string("integrator failure: ") + e.what();
+    outcome.message = failure;
+    outcome.delta_q.assign(movable.size(), 0.0);
     return outcome;
   }
   bool missed = false;
@@ -223,14 +320,12 @@ ActionOutcome SimulateAction(ArticulatedObject object, const SoftHandDescription
   const long reports = ReportCount(settings);
   for (long r = 1; r <= reports; ++r) {
     const double t = ReportTime(settings, r);
-    if (const std::optional<CheckedStepper::Divergence> divergence = stepper->StepTo(t)) {
+    if (std::string divergence = world->StepTo(t); !divergence.empty()) {
       outcome.status = ActionStatus::kDiverged;
-      outcome.message = divergence->message;
+      outcome.message = divergence;
       break;
     }
-    const SimTK::State& s = stepper->state();
-    world.system.realize(s, SimTK::Stage::Velocity);
-    contacts = world.hand->CountContacts(s);
+    contacts = world->CountContacts();
     if (!contact_decided && t >= rollout.closed_time - 1e-9) {
       contact_decided = true;
       missed = contacts == 0;
@@ -240,25 +335,24 @@ ActionOutcome SimulateAction(ArticulatedObject object, const SoftHandDescription
       outcome.decided_early = true;
       break;
     }
-    const bool at_rest = world.ObjectAtRest(s, options.rest_speed);
+    const bool at_rest = world->ObjectAtRest(options.rest_speed);
     if (contacts == 0 && at_rest) {  // Slipped off: nothing moves the object any more.
       outcome.decided_early = true;
       break;
     }
     if (contacts > 0 && at_rest && goal_limit &&
-        sign * (world.object->JointQ(s, rollout.goal_joint) - *goal_limit) >= -limit_tolerance) {
+        sign * (world->JointQ(rollout.goal_joint) - *goal_limit) >= -limit_tolerance) {
       outcome.decided_early = true;  // Held at the limit the move drives it to.
       break;
     }
   }
 
-  const SimTK::State& end = stepper->state();
-  outcome.end_time = end.getTime();
-  outcome.steps = stepper->steps();
-  outcome.realizations = stepper->realizations();
-  outcome.events = static_cast<long>(world.transitions.size());
+  outcome.end_time = world->Time();
+  outcome.steps = world->Steps();
+  outcome.realizations = world->Realizations();
+  outcome.events = world->Events();
   for (int j : movable) {
-    const double dq = world.object->JointQ(end, j) - object.joints[j].q0;
+    const double dq = world->JointQ(j) - object.joints[j].q0;
     outcome.delta_q.push_back(j == rollout.goal_joint ? sign * dq : dq);
     if (j == rollout.goal_joint) outcome.goal_delta_q = sign * dq;
   }

@@ -28,6 +28,8 @@ const char* ToString(IntegratorType type) {
       return "verlet";
     case IntegratorType::kSundialsCvode:
       return "cvode";
+    case IntegratorType::kImplicitEuler:
+      return "implicit-euler";
   }
   return "unknown";
 }
@@ -37,7 +39,8 @@ std::vector<std::pair<std::string, IntegratorType>> IntegratorTypeNames() {
   for (IntegratorType type :
        {IntegratorType::kCpodes, IntegratorType::kRungeKuttaMerson, IntegratorType::kRungeKutta3,
         IntegratorType::kRungeKuttaFeldberg, IntegratorType::kSemiExplicitEuler2,
-        IntegratorType::kVerlet, IntegratorType::kSundialsCvode})
+        IntegratorType::kVerlet, IntegratorType::kSundialsCvode,
+        IntegratorType::kImplicitEuler})
     names.emplace_back(ToString(type), type);
   return names;
 }
@@ -46,7 +49,8 @@ bool ParseIntegratorType(const std::string& name, IntegratorType* type) {
   for (IntegratorType candidate :
        {IntegratorType::kCpodes, IntegratorType::kRungeKuttaMerson, IntegratorType::kRungeKutta3,
         IntegratorType::kRungeKuttaFeldberg, IntegratorType::kSemiExplicitEuler2,
-        IntegratorType::kVerlet, IntegratorType::kSundialsCvode}) {
+        IntegratorType::kVerlet, IntegratorType::kSundialsCvode,
+        IntegratorType::kImplicitEuler}) {
     if (name == ToString(candidate)) {
       *type = candidate;
       return true;

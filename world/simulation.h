@@ -30,10 +30,14 @@ enum class IntegratorType {
   /// systems like kCpodes at a fraction of its cost. Only for the scripted and hand simulations
   /// (world::CheckedStepper); the robot simulation rejects it.
   kSundialsCvode,
+  /// Fixed implicit-Euler steps of max_step on the project's own small-tree dynamics
+  /// (world/hand_object_stepper.h), the same physics as the others: the selector's fast
+  /// simulate. Only for world::SimulateAction(); accuracy is not used.
+  kImplicitEuler,
 };
 
 /// The name used in scenario files: "cpodes", "rk-merson", "rk3", "rk-feldberg",
-/// "semi-explicit-euler2", "verlet", "cvode".
+/// "semi-explicit-euler2", "verlet", "cvode", "implicit-euler".
 const char* ToString(IntegratorType type);
 
 /// Parses a name of ToString(IntegratorType); false if unknown.
@@ -57,7 +61,8 @@ struct IntegratorSettings {
                  .Choices(IntegratorTypeNames(), "integrator")
                  .Doc("Integrator: cpodes (stiff), rk-merson, rk3, rk-feldberg, "
                       "semi-explicit-euler2, verlet (Simbody's), cvode (stiff, SUNDIALS CVODE "
-                      "driven by ipsim; not for the robot simulation)."));
+                      "driven by ipsim; not for the robot simulation), implicit-euler (fixed steps of max_step "
+                      "on ipsim's own hand-object dynamics; only for simulated actions)."));
     a->Visit(
         Field("accuracy", &accuracy).Positive().Below(1.0).Doc("Relative local error target."));
     a->Visit(Field("max_step", &max_step).Unit("s").Positive().Doc("Largest step."));

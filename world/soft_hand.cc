@@ -9,6 +9,14 @@ namespace ipsim::world {
 
 std::string Validate(const SoftHandDescription& hand) { return common::ValidateFields(hand); }
 
+std::string ValidateCommand(const HandCommand& command) {
+  if (command.times.empty() || command.times.size() != command.X_WH.size())
+    return "needs one pose per time, at least one";
+  for (size_t i = 1; i < command.times.size(); ++i)
+    if (!(command.times[i] > command.times[i - 1])) return "times must strictly increase";
+  return "";
+}
+
 void HandCommand::At(double t, common::Pose* X_WH_t, Eigen::Vector3d* w_WH,
                      Eigen::Vector3d* v_WH) const {
   w_WH->setZero();

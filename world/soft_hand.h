@@ -155,4 +155,8 @@ struct HandCommand {
   void At(double t, common::Pose* X_WH_t, Eigen::Vector3d* w_WH, Eigen::Vector3d* v_WH) const;
 };
 
+/// Checks a command: at least one pose, one per time, times strictly increasing. Returns "" or
+/// what is wrong.
+std::string ValidateCommand(const HandCommand& command);
+
 }  // namespace ipsim::world

@@ -50,6 +50,10 @@ std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& 
     case IntegratorType::kSundialsCvode:
       throw std::invalid_argument(
           "simulation.integrator.type: cvode runs only the scripted and hand simulations");
+    case IntegratorType::kImplicitEuler:
+      throw std::invalid_argument(
+          "simulation.integrator.type: implicit-euler runs only simulated actions "
+          "(world::SimulateAction)");
   }
   integrator->setAccuracy(settings.accuracy);
   integrator->setMaximumStepSize(settings.max_step);

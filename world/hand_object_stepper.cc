@@ -1,0 +1,514 @@
+#include "world/hand_object_stepper.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <queue>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include "world/contact_geometry.h"
+#include "world/rigid_tree.h"
+#include "world/soft_hand_physics.h"
+
+namespace ipsim::world {
+namespace {
+
+/// Newton stops once no velocity changes by more than this (m/s or rad/s).
+constexpr double kVelocityTolerance = 1e-7;
+constexpr int kMaxNewtonIterations = 40;
+/// Re-solves of one step while the object's joints switch between sticking and sliding.
+constexpr int kMaxFrictionSwitches = 6;
+/// A speed beyond any the hand or a mechanism reaches (m/s, rad/s): the step has diverged.
+constexpr double kMaxSpeed = 1e3;
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d S;
+  S << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+  return S;
+}
+
+/// d(ContactForceOnHand)/d(v_rel) at a contact whose depth falls at the step's end by h times
+/// the separation rate.
+Eigen::Matrix3d ContactForceJacobian(const SoftHandDescription& hand, double depth0, double h,
+                                     const Eigen::Vector3d& n, const Eigen::Vector3d& v_rel) {
+  const double vn = v_rel.dot(n);
+  const double depth = depth0 - h * vn;
+  if (!(depth > 0.0)) return Eigen::Matrix3d::Zero();
+  const double c = 1.5 * hand.contact_dissipation;
+  const double k = hand.contact_stiffness;
+  const double normal = k * depth * std::sqrt(depth) * (1.0 - c * vn);
+  if (normal <= 0.0) return Eigen::Matrix3d::Zero();
+  // The depth shrinks with vn (implicit) and the dissipation grows with it.
+  const double dnormal_dvn =
+      k * (1.5 * std::sqrt(depth) * (-h) * (1.0 - c * vn) - depth * std::sqrt(depth) * c);
+  const Eigen::Vector3d vt = v_rel - vn * n;
+  const double eps = hand.friction_transition_velocity;
+  const double s = std::sqrt(vt.squaredNorm() + eps * eps);
+  const Eigen::Vector3d g = vt / s;
+  const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - n * n.transpose();
+  const double mu = hand.contact_friction;
+  return (n - mu * g) * (dnormal_dvn * n.transpose()) -
+         mu * normal * (P / s - vt * vt.transpose() / (s * s * s));
+}
+
+}  // namespace
+
+struct HandObjectStepper::Impl {
+  SoftHandDescription hand;
+  HandCommand command;
+  Eigen::Vector3d gravity_W;
+  double time_step = 1e-3;
+  ArticulatedObject object;
+
+  RigidTree tree;
+  int palm_body = 0;
+  std::vector<int> segment_bodies;  // Tree body of each finger segment.
+  std::vector<int> link_bodies;     // Tree body of each object link.
+
+  /// A movable joint of the object.
+  struct ObjectJoint {
+    int joint = -1;  // Index into object.joints.
+    int q = -1, v = -1;
+    double stiction = 0.0, kinetic = 0.0, damping = 0.0;
+    std::optional<common::JointLimits> limits;
+    int direction = 0;  // 0 sticking (only with stiction), +1/-1 sliding.
+    bool Held() const { return stiction > 0.0 && direction == 0; }
+  };
+  std::vector<ObjectJoint> joints;
+  std::vector<int> joint_slot;  // Per object joint: index into `joints`, or -1.
+
+  struct BodyShape {
+    int body = 0;
+    ContactShape shape;
+  };
+  std::vector<BodyShape> hand_shapes, object_shapes;
+  struct Pair {
+    int hand = 0, object = 0;
+    double reach = 0.0;  // Sum of the bounding radii.
+  };
+  std::vector<Pair> pairs;
+
+  // State.
+  double t = 0.0;
+  Eigen::VectorXd q, v;
+  std::string failure;
+  StepperStatistics stats;
+
+  // Per-step quantities and scratch space, kept to avoid allocation in the loop.
+  struct ActiveContact {
+    Eigen::Vector3d n_W;
+    double depth = 0.0;
+    Eigen::Matrix3Xd J;  // d(v_hand - v_object at the contact point)/dv.
+  };
+  std::vector<ActiveContact> contacts;
+  std::vector<common::Pose> hand_poses, object_poses;
+  TreeKinematics kinematics;
+  Eigen::MatrixXd M, G;
+  Eigen::VectorXd bias, residual, trial_residual, v_trial, dv, tau;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  // The step's inputs.
+  double h = 0.0, pressure = 0.0;
+  common::Pose X_WT;
+  Eigen::Vector3d w_WT, v_WT;
+
+  Impl(const ArticulatedObject& object_in, const SoftHandDescription& hand_in,
+       const HandCommand& command_in, const Eigen::Vector3d& gravity, double step);
+
+  void BuildObject();
+  /// Kinematics at (q, v), shape poses, and the touching pairs with their Jacobians.
+  void FindContacts();
+  template <typename Visit>
+  void ForEachTouchingPair(Visit visit);
+  /// The step's residual at v_new (and its Jacobian if G is not null).
+  void Residual(const Eigen::VectorXd& v_new, Eigen::VectorXd* r, Eigen::MatrixXd* jacobian);
+  /// Zeroes the rows of held joints (and makes their Jacobian rows identity).
+  void Mask(Eigen::VectorXd* r, Eigen::MatrixXd* jacobian) const;
+  /// Newton's method on the step's equations from v_new; returns the unmasked residual there.
+  void Solve(Eigen::VectorXd* v_new);
+  void Step(double step);
+};
+
+HandObjectStepper::Impl::Impl(const ArticulatedObject& object_in,
+                              const SoftHandDescription& hand_in, const HandCommand& command_in,
+                              const Eigen::Vector3d& gravity, double step)
+    : hand(hand_in), command(command_in), gravity_W(gravity), time_step(step), object(object_in) {
+  if (!(time_step > 0.0) || !std::isfinite(time_step))
+    throw std::invalid_argument("hand-object stepper: the time step must be positive");
+  if (std::string error = Validate(hand); !error.empty())
+    throw std::invalid_argument("hand." + error);
+  if (std::string error = ValidateCommand(command); !error.empty())
+    throw std::invalid_argument("hand command: " + error);
+  if (std::string error = Validate(object); !error.empty())
+    throw std::invalid_argument("object '" + object.name + "': " + error);
+
+  palm_body = tree.AddBody(-1, TreeJoint::kFree, {}, Eigen::Vector3d::UnitZ(), PalmInertial(hand));
+  for (const FingerChain& chain : FingerChains(hand)) {
+    int parent = palm_body;
+    for (int s = 0; s < hand.segments; ++s) {
+      parent = tree.AddBody(parent, TreeJoint::kRevolute,
+                            common::Pose{Eigen::Matrix3d::Identity(),
+                                         SegmentJointLocation(hand, chain, s)},
+                            chain.sign * Eigen::Vector3d::UnitX(), SegmentInertial(hand, chain));
+      segment_bodies.push_back(parent);
+    }
+  }
+  BuildObject();
+
+  for (const HandContactShape& shape : HandContactShapes(hand))
+    hand_shapes.push_back(
+        {shape.body == 0 ? palm_body : segment_bodies[shape.body - 1], shape.shape});
+  for (size_t l = 0; l < object.links.size(); ++l)
+    for (const ContactShape& shape : ContactShapesOf(object.links[l]))
+      object_shapes.push_back({link_bodies[l], shape});
+  for (size_t a = 0; a < hand_shapes.size(); ++a)
+    for (size_t b = 0; b < object_shapes.size(); ++b)
+      if (ContactSupported(hand_shapes[a].shape, object_shapes[b].shape))
+        pairs.push_back({static_cast<int>(a), static_cast<int>(b),
+                         hand_shapes[a].shape.BoundingRadius() +
+                             object_shapes[b].shape.BoundingRadius()});
+
+  q = tree.ZeroPositions();
+  v = Eigen::VectorXd::Zero(tree.num_velocities());
+  tree.SetFreePose(palm_body, command.X_WH.front(), &q);
+  for (const ObjectJoint& joint : joints) q[joint.q] = object.joints[joint.joint].q0;
+}
+
+void HandObjectStepper::Impl::BuildObject() {
+  link_bodies.assign(object.links.size(), -1);
+  joint_slot.assign(object.joints.size(), -1);
+  const int root = object.RootLink();
+  link_bodies[root] = tree.AddBody(-1, TreeJoint::kWeld, object.X_WR, Eigen::Vector3d::UnitX(),
+                                   object.links[root].inertial);
+  // Parents before children: breadth-first from the root, as the tree requires.
+  std::queue<int> ready;
+  ready.push(root);
+  while (!ready.empty()) {
+    const std::string& parent_name = object.links[ready.front()].name;
+    ready.pop();
+    for (size_t j = 0; j < object.joints.size(); ++j) {
+      const Joint& joint = object.joints[j];
+      if (joint.parent != parent_name) continue;
+      const int parent = object.FindLink(joint.parent), child = object.FindLink(joint.child);
+      TreeJoint kind = TreeJoint::kWeld;
+      switch (joint.type) {
+        case common::JointType::kDisconnected:
+          throw std::invalid_argument("joint '" + joint.name +
+                                      "': an object's joint cannot be disconnected");
+        case common::JointType::kRigid:
+          kind = TreeJoint::kWeld;
+          break;
+        case common::JointType::kRevolute:
+          kind = TreeJoint::kRevolute;
+          break;
+        case common::JointType::kPrismatic:
+          kind = TreeJoint::kPrismatic;
+          break;
+      }
+      link_bodies[child] = tree.AddBody(link_bodies[parent], kind, joint.X_PJ, joint.axis_J,
+                                        object.links[child].inertial);
+      if (kind != TreeJoint::kWeld) {
+        ObjectJoint movable;
+        movable.joint = static_cast<int>(j);
+        movable.q = tree.position_index(link_bodies[child]);
+        movable.v = tree.velocity_index(link_bodies[child]);
+        movable.stiction = joint.friction.stiction;
+        movable.kinetic = joint.friction.kinetic;
+        movable.damping = joint.friction.damping;
+        movable.limits = joint.limits;
+        joint_slot[j] = static_cast<int>(joints.size());
+        joints.push_back(movable);
+      }
+      ready.push(child);
+    }
+  }
+}
+
+template <typename Visit>
+void HandObjectStepper::Impl::ForEachTouchingPair(Visit visit) {
+  hand_poses.resize(hand_shapes.size());
+  object_poses.resize(object_shapes.size());
+  for (size_t a = 0; a < hand_shapes.size(); ++a)
+    hand_poses[a] = kinematics.X_WB[hand_shapes[a].body] * hand_shapes[a].shape.X_BS;
+  for (size_t b = 0; b < object_shapes.size(); ++b)
+    object_poses[b] = kinematics.X_WB[object_shapes[b].body] * object_shapes[b].shape.X_BS;
+  for (const Pair& pair : pairs) {
+    if ((hand_poses[pair.hand].p - object_poses[pair.object].p).squaredNorm() >
+        pair.reach * pair.reach)
+      continue;
+    ++stats.contact_queries;
+    const std::optional<ContactPoint> contact =
+        FindContact(hand_shapes[pair.hand].shape, hand_poses[pair.hand],
+                    object_shapes[pair.object].shape, object_poses[pair.object]);
+    if (contact) visit(pair, *contact);
+  }
+}
+
+void HandObjectStepper::Impl::FindContacts() {
+  tree.CalcKinematics(q, v, &kinematics);
+  size_t count = 0;
+  ForEachTouchingPair([&](const Pair& pair, const ContactPoint& contact) {
+    if (contacts.size() <= count) contacts.emplace_back();
+    ActiveContact& active = contacts[count++];
+    active.n_W = contact.n_W;
+    active.depth = contact.depth;
+    active.J.setZero(3, tree.num_velocities());
+    tree.AddPointJacobian(kinematics, hand_shapes[pair.hand].body, contact.p_W, 1.0, &active.J);
+    tree.AddPointJacobian(kinematics, object_shapes[pair.object].body, contact.p_W, -1.0,
+                          &active.J);
+  });
+  contacts.resize(count);
+}
+
+void HandObjectStepper::Impl::Residual(const Eigen::VectorXd& v_new, Eigen::VectorXd* r,
+                                       Eigen::MatrixXd* jacobian) {
+  ++stats.force_evaluations;
+  // r = M (v_new - v) + h bias - h tau(q + h v_new, v_new).
+  *r = M * (v_new - v) + h * bias;
+  if (jacobian) *jacobian = M;
+  tau.setZero(tree.num_velocities());
+
+  for (int body : segment_bodies) {
+    const int i = tree.velocity_index(body);
+    const double q_new = q[tree.position_index(body)] + h * v_new[i];
+    tau[i] += FingerJointTorque(hand, pressure, q_new, v_new[i]);
+    if (jacobian) {
+      double dq = 0.0, du = 0.0;
+      FingerJointTorqueDerivatives(hand, q_new, v_new[i], &dq, &du);
+      (*jacobian)(i, i) -= h * (du + h * dq);
+    }
+  }
+
+  for (const ObjectJoint& joint : joints) {
+    const int i = joint.v;
+    const double u = v_new[i];
+    const double q_new = q[joint.q] + h * u;
+    double force = -joint.damping * u, dq = 0.0, du = -joint.damping;
+    if (joint.limits) {
+      // Simbody's MobilityLinearStop: -k x (1 +- d u), never pulling.
+      const double k = joint.limits->stop_stiffness, d = joint.limits->stop_dissipation;
+      if (q_new > joint.limits->upper) {
+        const double x = q_new - joint.limits->upper;
+        const double stop = -k * x * (1.0 + d * u);
+        if (stop < 0.0) {
+          force += stop;
+          dq += -k * (1.0 + d * u);
+          du += -k * x * d;
+        }
+      } else if (q_new < joint.limits->lower) {
+        const double x = q_new - joint.limits->lower;
+        const double stop = -k * x * (1.0 - d * u);
+        if (stop > 0.0) {
+          force += stop;
+          dq += -k * (1.0 - d * u);
+          du += k * x * d;
+        }
+      }
+    }
+    if (joint.direction != 0) force -= joint.direction * joint.kinetic;
+    tau[i] += force;
+    if (jacobian) (*jacobian)(i, i) -= h * (du + h * dq);
+  }
+
+  {
+    // The wrist on the palm, at the palm pose the step reaches.
+    const int i = tree.velocity_index(palm_body);
+    const Eigen::Vector3d w = v_new.segment<3>(i);
+    const Eigen::Vector3d v_O = v_new.segment<3>(i + 3);
+    const common::Pose& X_WP0 = kinematics.X_WB[palm_body];
+    common::Pose X_WP;
+    X_WP.p = X_WP0.p + h * (v_O + w.cross(X_WP0.p));
+    const double angle = h * w.norm();
+    X_WP.R = angle > 0.0 ? Eigen::AngleAxisd(angle, w.normalized()).toRotationMatrix() * X_WP0.R
+                         : X_WP0.R;
+    Eigen::Vector3d torque, force;
+    WristWrench(hand, X_WT, w_WT, v_WT, X_WP, w, v_O + w.cross(X_WP.p), &torque, &force);
+    tau.segment<3>(i) += torque + X_WP.p.cross(force);
+    tau.segment<3>(i + 3) += force;
+    if (jacobian) {
+      // The palm's own velocity (w, v_P) is T v; the wrench on it falls by (h K + C) per unit.
+      Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Identity();
+      T.bottomLeftCorner<3, 3>() = -Skew(X_WP.p);
+      Eigen::Matrix<double, 6, 1> stiffness;
+      stiffness << Eigen::Vector3d::Constant(h * hand.drive_rotational_stiffness +
+                                             hand.drive_rotational_damping),
+          Eigen::Vector3d::Constant(h * hand.drive_stiffness + hand.drive_damping);
+      jacobian->block<6, 6>(i, i) += h * T.transpose() * stiffness.asDiagonal() * T;
+    }
+  }
+
+  for (const ActiveContact& contact : contacts) {
+    const Eigen::Vector3d v_rel = contact.J * v_new;
+    const double depth = contact.depth - h * v_rel.dot(contact.n_W);
+    const Eigen::Vector3d f = ContactForceOnHand(hand, depth, contact.n_W, v_rel);
+    if (f.isZero(0.0)) continue;
+    tau.noalias() += contact.J.transpose() * f;
+    if (jacobian)
+      jacobian->noalias() -=
+          h * contact.J.transpose() *
+          (ContactForceJacobian(hand, contact.depth, h, contact.n_W, v_rel) * contact.J);
+  }
+  r->noalias() -= h * tau;
+}
+
+void HandObjectStepper::Impl::Mask(Eigen::VectorXd* r, Eigen::MatrixXd* jacobian) const {
+  for (const ObjectJoint& joint : joints) {
+    if (!joint.Held()) continue;
+    (*r)[joint.v] = 0.0;
+    if (!jacobian) continue;
+    jacobian->row(joint.v).setZero();
+    jacobian->col(joint.v).setZero();
+    (*jacobian)(joint.v, joint.v) = 1.0;
+  }
+}
+
+void HandObjectStepper::Impl::Solve(Eigen::VectorXd* v_new) {
+  ++stats.solves;
+  for (const ObjectJoint& joint : joints)
+    if (joint.Held()) (*v_new)[joint.v] = 0.0;
+  Residual(*v_new, &residual, &G);
+  Eigen::VectorXd masked = residual;
+  Mask(&masked, &G);
+  double norm = masked.norm();
+  for (int iteration = 0; iteration < kMaxNewtonIterations; ++iteration) {
+    lu.compute(G);
+    dv = -lu.solve(masked);
+    // Backtrack while the full step would raise the residual (friction's steep transition).
+    double alpha = 1.0;
+    for (int halving = 0;; ++halving) {
+      v_trial = *v_new + alpha * dv;
+      Residual(v_trial, &trial_residual, &G);
+      Eigen::VectorXd trial_masked = trial_residual;
+      Mask(&trial_masked, &G);
+      const double trial_norm = trial_masked.norm();
+      if (trial_norm <= norm || halving == 4 || !std::isfinite(trial_norm)) {
+        *v_new = v_trial;
+        residual = trial_residual;
+        masked = trial_masked;
+        norm = trial_norm;
+        break;
+      }
+      alpha *= 0.5;
+    }
+    if (alpha * dv.lpNorm<Eigen::Infinity>() < kVelocityTolerance) break;
+  }
+}
+
+void HandObjectStepper::Impl::Step(double step) {
+  ++stats.steps;
+  h = step;
+  const double t_new = t + h;
+  FindContacts();
+  tree.CalcMassMatrix(kinematics, &M);
+  tree.CalcBiasForces(kinematics, gravity_W, &bias);
+  pressure = command.pressure(t_new);
+  command.At(t_new, &X_WT, &w_WT, &v_WT);
+
+  Eigen::VectorXd v_new = v;
+  for (int attempt = 0; attempt <= kMaxFrictionSwitches; ++attempt) {
+    Solve(&v_new);
+    if (attempt == kMaxFrictionSwitches) break;
+    bool switched = false;
+    for (ObjectJoint& joint : joints) {
+      if (joint.stiction <= 0.0) continue;
+      if (joint.direction == 0) {
+        // The force the hold applies is what the joint's equation lacks.
+        const double holding = residual[joint.v] / h;
+        if (std::abs(holding) > joint.stiction) {
+          joint.direction = holding > 0.0 ? -1 : 1;  // The load pushes against the hold.
+          switched = true;
+          ++stats.friction_transitions;
+        }
+      } else if (joint.direction * v_new[joint.v] < 0.0) {
+        joint.direction = 0;  // It would reverse: it comes to rest within the step.
+        switched = true;
+        ++stats.friction_transitions;
+      }
+    }
+    if (!switched) break;
+  }
+
+  if (!v_new.allFinite() || v_new.lpNorm<Eigen::Infinity>() > kMaxSpeed) {
+    failure = "the hand-object step diverged at t = " + std::to_string(t_new) + " s";
+    return;
+  }
+  tree.Integrate(v_new, h, &q);
+  v = v_new;
+  t = t_new;
+}
+
+HandObjectStepper::HandObjectStepper(const ArticulatedObject& object,
+                                     const SoftHandDescription& hand, const HandCommand& command,
+                                     const Eigen::Vector3d& gravity_W, double time_step)
+    : impl_(std::make_unique<Impl>(object, hand, command, gravity_W, time_step)) {}
+
+HandObjectStepper::~HandObjectStepper() = default;
+
+double HandObjectStepper::time() const { return impl_->t; }
+
+std::string HandObjectStepper::AdvanceTo(double time) {
+  Impl& s = *impl_;
+  if (!s.failure.empty()) return s.failure;
+  if (time < s.t) throw std::invalid_argument("HandObjectStepper: time runs forwards");
+  const double span = time - s.t;
+  if (span <= 0.0) return "";
+  // Equal steps that end exactly at `time`.
+  const long steps = std::max(1L, static_cast<long>(std::ceil(span / s.time_step - 1e-9)));
+  const double h = span / static_cast<double>(steps);
+  for (long i = 0; i < steps && s.failure.empty(); ++i) s.Step(h);
+  if (s.failure.empty()) s.t = time;  // No round-off drift from summing steps.
+  return s.failure;
+}
+
+double HandObjectStepper::JointQ(int joint) const {
+  const int slot = impl_->joint_slot.at(joint);
+  return slot < 0 ? 0.0 : impl_->q[impl_->joints[slot].q];
+}
+
+double HandObjectStepper::JointU(int joint) const {
+  const int slot = impl_->joint_slot.at(joint);
+  return slot < 0 ? 0.0 : impl_->v[impl_->joints[slot].v];
+}
+
+bool HandObjectStepper::IsSticking(int joint) const {
+  const int slot = impl_->joint_slot.at(joint);
+  return slot >= 0 && impl_->joints[slot].Held();
+}
+
+int HandObjectStepper::CountContacts() const {
+  Impl& s = *impl_;
+  s.tree.CalcKinematics(s.q, s.v, &s.kinematics);
+  int count = 0;
+  s.ForEachTouchingPair([&](const Impl::Pair&, const ContactPoint&) { ++count; });
+  return count;
+}
+
+double HandObjectStepper::DeepestPenetration() const {
+  Impl& s = *impl_;
+  s.tree.CalcKinematics(s.q, s.v, &s.kinematics);
+  double deepest = 0.0;
+  s.ForEachTouchingPair([&](const Impl::Pair&, const ContactPoint& contact) {
+    deepest = std::max(deepest, contact.depth);
+  });
+  return deepest;
+}
+
+common::Pose HandObjectStepper::PalmPose() const {
+  Impl& s = *impl_;
+  s.tree.CalcKinematics(s.q, s.v, &s.kinematics);
+  return s.kinematics.X_WB[s.palm_body];
+}
+
+Eigen::VectorXd HandObjectStepper::FingerAngles() const {
+  const Impl& s = *impl_;
+  Eigen::VectorXd angles(s.segment_bodies.size());
+  for (size_t i = 0; i < s.segment_bodies.size(); ++i)
+    angles[static_cast<Eigen::Index>(i)] = s.q[s.tree.position_index(s.segment_bodies[i])];
+  return angles;
+}
+
+StepperStatistics HandObjectStepper::statistics() const { return impl_->stats; }
+
+}  // namespace ipsim::world
