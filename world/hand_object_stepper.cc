@@ -101,13 +101,17 @@ struct HandObjectStepper::Impl {
   struct ActiveContact {
     Eigen::Vector3d n_W;
     double depth = 0.0;
-    Eigen::Matrix3Xd J;  // d(v_hand - v_object at the contact point)/dv.
+    // d(v_hand - v_object at the contact point)/dv, on the few velocities it depends on (the
+    // joints between the two bodies and the world): columns `columns` of the full Jacobian.
+    std::vector<int> columns;
+    Eigen::Matrix3Xd J;
   };
   std::vector<ActiveContact> contacts;
   std::vector<common::Pose> hand_poses, object_poses;
   TreeKinematics kinematics;
+  Eigen::Matrix3Xd full_jacobian;
   Eigen::MatrixXd M, G;
-  Eigen::VectorXd bias, residual, trial_residual, v_trial, dv, tau;
+  Eigen::VectorXd bias, residual, trial_residual, masked, trial_masked, v_trial, v_next, dv, tau;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
   // The step's inputs.
   double h = 0.0, pressure = 0.0;
@@ -127,7 +131,7 @@ struct HandObjectStepper::Impl {
   /// Zeroes the rows of held joints (and makes their Jacobian rows identity).
   void Mask(Eigen::VectorXd* r, Eigen::MatrixXd* jacobian) const;
   /// Newton's method on the step's equations from v_new; returns the unmasked residual there.
-  void Solve(Eigen::VectorXd* v_new);
+  void Solve(Eigen::VectorXd* velocities);
   void Step(double step);
 };
 
@@ -254,10 +258,17 @@ void HandObjectStepper::Impl::FindContacts() {
     ActiveContact& active = contacts[count++];
     active.n_W = contact.n_W;
     active.depth = contact.depth;
-    active.J.setZero(3, tree.num_velocities());
-    tree.AddPointJacobian(kinematics, hand_shapes[pair.hand].body, contact.p_W, 1.0, &active.J);
+    full_jacobian.setZero(3, tree.num_velocities());
+    tree.AddPointJacobian(kinematics, hand_shapes[pair.hand].body, contact.p_W, 1.0,
+                          &full_jacobian);
     tree.AddPointJacobian(kinematics, object_shapes[pair.object].body, contact.p_W, -1.0,
-                          &active.J);
+                          &full_jacobian);
+    active.columns.clear();
+    for (int c = 0; c < tree.num_velocities(); ++c)
+      if (!full_jacobian.col(c).isZero(0.0)) active.columns.push_back(c);
+    active.J.resize(3, static_cast<Eigen::Index>(active.columns.size()));
+    for (size_t c = 0; c < active.columns.size(); ++c)
+      active.J.col(static_cast<Eigen::Index>(c)) = full_jacobian.col(active.columns[c]);
   });
   contacts.resize(count);
 }
@@ -340,15 +351,20 @@ void HandObjectStepper::Impl::Residual(const Eigen::VectorXd& v_new, Eigen::Vect
   }
 
   for (const ActiveContact& contact : contacts) {
-    const Eigen::Vector3d v_rel = contact.J * v_new;
+    const int k = static_cast<int>(contact.columns.size());
+    Eigen::Vector3d v_rel = Eigen::Vector3d::Zero();
+    for (int c = 0; c < k; ++c) v_rel += contact.J.col(c) * v_new[contact.columns[c]];
     const double depth = contact.depth - h * v_rel.dot(contact.n_W);
     const Eigen::Vector3d f = ContactForceOnHand(hand, depth, contact.n_W, v_rel);
     if (f.isZero(0.0)) continue;
-    tau.noalias() += contact.J.transpose() * f;
-    if (jacobian)
-      jacobian->noalias() -=
-          h * contact.J.transpose() *
-          (ContactForceJacobian(hand, contact.depth, h, contact.n_W, v_rel) * contact.J);
+    for (int c = 0; c < k; ++c) tau[contact.columns[c]] += contact.J.col(c).dot(f);
+    if (!jacobian) continue;
+    const Eigen::Matrix3d A = ContactForceJacobian(hand, contact.depth, h, contact.n_W, v_rel);
+    for (int b = 0; b < k; ++b) {
+      const Eigen::Vector3d AJ = A * contact.J.col(b);
+      for (int a = 0; a < k; ++a)
+        (*jacobian)(contact.columns[a], contact.columns[b]) -= h * contact.J.col(a).dot(AJ);
+    }
   }
   r->noalias() -= h * tau;
 }
@@ -369,30 +385,34 @@ void HandObjectStepper::Impl::Solve(Eigen::VectorXd* v_new) {
   for (const ObjectJoint& joint : joints)
     if (joint.Held()) (*v_new)[joint.v] = 0.0;
   Residual(*v_new, &residual, &G);
-  Eigen::VectorXd masked = residual;
+  masked = residual;
   Mask(&masked, &G);
   double norm = masked.norm();
   for (int iteration = 0; iteration < kMaxNewtonIterations; ++iteration) {
     lu.compute(G);
-    dv = -lu.solve(masked);
+    dv.noalias() = lu.solve(masked);
+    dv = -dv;
     // Backtrack while the full step would raise the residual (friction's steep transition).
     double alpha = 1.0;
     for (int halving = 0;; ++halving) {
       v_trial = *v_new + alpha * dv;
       Residual(v_trial, &trial_residual, &G);
-      Eigen::VectorXd trial_masked = trial_residual;
+      trial_masked = trial_residual;
       Mask(&trial_masked, &G);
       const double trial_norm = trial_masked.norm();
       if (trial_norm <= norm || halving == 4 || !std::isfinite(trial_norm)) {
         *v_new = v_trial;
-        residual = trial_residual;
-        masked = trial_masked;
+        residual.swap(trial_residual);
+        masked.swap(trial_masked);
         norm = trial_norm;
         break;
       }
       alpha *= 0.5;
     }
     if (alpha * dv.lpNorm<Eigen::Infinity>() < kVelocityTolerance) break;
+    // The next Newton step, estimated from the Jacobian's diagonal (each velocity's own
+    // inertia and damping): below the tolerance, the factorization it would cost is not needed.
+    if ((masked.array() / G.diagonal().array()).abs().maxCoeff() < kVelocityTolerance) break;
   }
 }
 
@@ -406,9 +426,9 @@ void HandObjectStepper::Impl::Step(double step) {
   pressure = command.pressure(t_new);
   command.At(t_new, &X_WT, &w_WT, &v_WT);
 
-  Eigen::VectorXd v_new = v;
+  v_next = v;
   for (int attempt = 0; attempt <= kMaxFrictionSwitches; ++attempt) {
-    Solve(&v_new);
+    Solve(&v_next);
     if (attempt == kMaxFrictionSwitches) break;
     bool switched = false;
     for (ObjectJoint& joint : joints) {
@@ -421,7 +441,7 @@ void HandObjectStepper::Impl::Step(double step) {
           switched = true;
           ++stats.friction_transitions;
         }
-      } else if (joint.direction * v_new[joint.v] < 0.0) {
+      } else if (joint.direction * v_next[joint.v] < 0.0) {
         joint.direction = 0;  // It would reverse: it comes to rest within the step.
         switched = true;
         ++stats.friction_transitions;
@@ -430,12 +450,12 @@ void HandObjectStepper::Impl::Step(double step) {
     if (!switched) break;
   }
 
-  if (!v_new.allFinite() || v_new.lpNorm<Eigen::Infinity>() > kMaxSpeed) {
+  if (!v_next.allFinite() || v_next.lpNorm<Eigen::Infinity>() > kMaxSpeed) {
     failure = "the hand-object step diverged at t = " + std::to_string(t_new) + " s";
     return;
   }
-  tree.Integrate(v_new, h, &q);
-  v = v_new;
+  tree.Integrate(v_next, h, &q);
+  v = v_next;
   t = t_new;
 }
 

@@ -147,19 +147,22 @@ void RigidTree::CalcKinematics(const Eigen::VectorXd& q, const Eigen::VectorXd& 
 void RigidTree::CalcMassMatrix(const TreeKinematics& k, Eigen::MatrixXd* M) const {
   M->setZero(nv_, nv_);
   // Composite inertias: children come after their parents, so one backward sweep sums them.
-  std::vector<Eigen::Matrix<double, 6, 6>> composite(k.I_W);
+  std::vector<Eigen::Matrix<double, 6, 6>>& composite = k.composite;
+  composite = k.I_W;
   for (int b = num_bodies() - 1; b >= 0; --b)
     if (bodies_[b].parent >= 0) composite[bodies_[b].parent] += composite[b];
+  // At most six velocities per joint: fixed-capacity blocks stay on the stack.
+  using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
   for (int b = 0; b < num_bodies(); ++b) {
     const Body& body = bodies_[b];
     if (body.nv == 0) continue;
-    const Eigen::Matrix<double, 6, Eigen::Dynamic> F =
+    const Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 6> F =
         composite[b] * k.S_W.middleCols(body.v_index, body.nv);
     // Every joint on the way to the root sees this composite body's inertia through F.
     for (int a = b; a >= 0; a = bodies_[a].parent) {
       const Body& ancestor = bodies_[a];
       if (ancestor.nv == 0) continue;
-      const Eigen::MatrixXd block = k.S_W.middleCols(ancestor.v_index, ancestor.nv).transpose() * F;
+      const Block block = k.S_W.middleCols(ancestor.v_index, ancestor.nv).transpose() * F;
       M->block(ancestor.v_index, body.v_index, ancestor.nv, body.nv) = block;
       if (a != b) M->block(body.v_index, ancestor.v_index, body.nv, ancestor.nv) = block.transpose();
     }
@@ -169,7 +172,10 @@ void RigidTree::CalcMassMatrix(const TreeKinematics& k, Eigen::MatrixXd* M) cons
 void RigidTree::CalcBiasForces(const TreeKinematics& k, const Eigen::Vector3d& gravity_W,
                                Eigen::VectorXd* bias) const {
   const int n = num_bodies();
-  std::vector<SpatialVector> a(n), f(n);
+  std::vector<SpatialVector>& a = k.accelerations;
+  std::vector<SpatialVector>& f = k.forces;
+  a.resize(n);
+  f.resize(n);
   SpatialVector a_world;
   a_world << Eigen::Vector3d::Zero(), -gravity_W;
   for (int b = 0; b < n; ++b) {

@@ -37,6 +37,10 @@ struct TreeKinematics {
   std::vector<SpatialVector> V_WB;    ///< Every body's spatial velocity.
   Eigen::Matrix<double, 6, Eigen::Dynamic> S_W;  ///< One motion-subspace column per velocity.
   std::vector<Eigen::Matrix<double, 6, 6>> I_W;  ///< Every body's spatial inertia about W's origin.
+
+  // Scratch space of the mass matrix and bias computations, reused between calls.
+  mutable std::vector<Eigen::Matrix<double, 6, 6>> composite;
+  mutable std::vector<SpatialVector> accelerations, forces;
 };
 
 /// A tree of rigid bodies hanging from the world. Bodies are added parent first; each body's
