@@ -238,6 +238,9 @@ SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, 
     result.median_steps = Median(steps);
     result.median_realizations = Median(realizations);
     result.median_goal_delta_q = Median(delta_q);
+    for (size_t i = 0; i < outcomes.size(); ++i)
+      result.per_action.push_back({world::ToString(outcomes[i].status), outcomes[i].goal_delta_q,
+                                   wall_ms[i], outcomes[i].realizations, "", 0.0});
 
     if (reference) {
       say(std::string(target.name) + ": reference integration on " + std::to_string(threads) +
@@ -252,6 +255,8 @@ SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, 
         agree += outcomes[i].status == truth[i].status &&
                  std::abs(outcomes[i].goal_delta_q - truth[i].goal_delta_q) <= tolerance;
         result.hold_mismatches += HeldToTheEnd(outcomes[i].status) != HeldToTheEnd(truth[i].status);
+        result.per_action[i].reference_status = world::ToString(truth[i].status);
+        result.per_action[i].reference_goal_delta_q = truth[i].goal_delta_q;
       }
       result.reference_agreement = static_cast<double>(agree) / outcomes.size();
     }
@@ -280,6 +285,19 @@ nlohmann::json ToJson(const SimulateBenchmark& bench) {
                               {"outcomes", object.outcomes},
                               {"reference_agreement", object.reference_agreement},
                               {"hold_mismatches", object.hold_mismatches}};
+    nlohmann::json actions_json = nlohmann::json::array();
+    for (const ActionBenchmark::Action& action : object.per_action) {
+      nlohmann::json entry = {{"status", action.status},
+                              {"goal_delta_q", action.goal_delta_q},
+                              {"ms", action.ms},
+                              {"realizations", action.realizations}};
+      if (!action.reference_status.empty()) {
+        entry["reference_status"] = action.reference_status;
+        entry["reference_goal_delta_q"] = action.reference_goal_delta_q;
+      }
+      actions_json.push_back(entry);
+    }
+    objects[object.object]["per_action"] = actions_json;
     medians.push_back(object.median_ms_per_action);
     actions += object.actions;
   }

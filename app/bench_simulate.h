@@ -35,6 +35,17 @@ struct ActionBenchmark {
   /// Actions held to the end (moved, stuck) in one and not in the other (slipped off, missed).
   int hold_mismatches = 0;
   double median_goal_delta_q = 0.0;  ///< m or rad.
+
+  /// One action as simulated, and as the reference simulated it.
+  struct Action {
+    std::string status;
+    double goal_delta_q = 0.0;
+    double ms = 0.0;
+    long realizations = 0;
+    std::string reference_status;  ///< Empty without a reference.
+    double reference_goal_delta_q = 0.0;
+  };
+  std::vector<Action> per_action;  ///< In BenchActions() order.
 };
 
 /// The bench's actions on the shipped object `object` ("drawer" or "door"): `nominal` hook grasps

@@ -14,6 +14,7 @@
 #include "world/simbody_conversions.h"
 #include "world/simbody_hand.h"
 #include "world/simbody_object.h"
+#include "world/contact_geometry.h"
 #include "world/soft_hand_physics.h"
 #include "world/stepping.h"
 
@@ -188,6 +189,8 @@ class ActionWorld {
   virtual int CountContacts() = 0;
   virtual bool ObjectAtRest(double rest_speed) = 0;
   virtual double JointQ(int joint) = 0;
+  /// The palm's pose, then every finger segment's (HandContactShape::body order).
+  virtual std::vector<common::Pose> HandBodyPoses() = 0;
   virtual double Time() = 0;
   virtual long Steps() = 0;
   virtual long Realizations() = 0;
@@ -223,6 +226,12 @@ class SimbodyActionWorld : public ActionWorld {
     return world_.ObjectAtRest(stepper_->state(), rest_speed);
   }
   double JointQ(int joint) override { return world_.object->JointQ(stepper_->state(), joint); }
+  std::vector<common::Pose> HandBodyPoses() override {
+    std::vector<common::Pose> poses{ToPose(world_.hand->palm().getBodyTransform(stepper_->state()))};
+    for (const SimTK::MobilizedBody& segment : world_.hand->segments())
+      poses.push_back(ToPose(segment.getBodyTransform(stepper_->state())));
+    return poses;
+  }
   double Time() override { return stepper_->state().getTime(); }
   long Steps() override { return stepper_->steps(); }
   long Realizations() override { return stepper_->realizations(); }
@@ -259,6 +268,7 @@ class StepperActionWorld : public ActionWorld {
     return true;
   }
   double JointQ(int joint) override { return stepper_.JointQ(joint); }
+  std::vector<common::Pose> HandBodyPoses() override { return stepper_.HandBodyPoses(); }
   double Time() override { return stepper_.time(); }
   long Steps() override { return stepper_.statistics().steps; }
   long Realizations() override { return stepper_.statistics().force_evaluations; }
@@ -269,6 +279,40 @@ class StepperActionWorld : public ActionWorld {
   HandObjectStepper stepper_;
   long max_steps_;
 };
+
+/// A contact primitive grown by `margin` on every side.
+ContactShape Grown(ContactShape shape, double margin) {
+  shape.radius += margin;
+  shape.half_extents.array() += margin;
+  return shape;
+}
+
+/// Whether the hand, carried along the rest of its command from `time` on with its fingers as
+/// they are now, could touch the object, at rest as it is now, again: every hand primitive grown
+/// by `margin` is tested against every object primitive at the command's poses, 10 ms apart.
+bool CommandMayTouchAgain(const SoftHandDescription& hand, const std::vector<common::Pose>& X_WB,
+                          const std::vector<std::pair<ContactShape, common::Pose>>& object_W,
+                          const HandCommand& command, double time, double margin) {
+  const common::Pose X_PW = X_WB.front().inverse();
+  std::vector<std::pair<ContactShape, common::Pose>> hand_P;  // Grown, in the palm frame.
+  for (const HandContactShape& shape : HandContactShapes(hand))
+    hand_P.emplace_back(Grown(shape.shape, margin), X_PW * X_WB[shape.body] * shape.shape.X_BS);
+  constexpr double kSampleInterval = 0.01;
+  for (double t = time;; t = std::min(t + kSampleInterval, command.times.back())) {
+    common::Pose X_WT;
+    Eigen::Vector3d w_WT, v_WT;
+    command.At(t, &X_WT, &w_WT, &v_WT);
+    for (const auto& [hand_shape, X_PS] : hand_P) {
+      const common::Pose X_WS = X_WT * X_PS;
+      for (const auto& [object_shape, X_WO] : object_W) {
+        const double reach = hand_shape.BoundingRadius() + object_shape.BoundingRadius();
+        if ((X_WS.p - X_WO.p).squaredNorm() > reach * reach) continue;
+        if (FindContact(hand_shape, X_WS, object_shape, X_WO)) return true;
+      }
+    }
+    if (t >= command.times.back()) return false;
+  }
+}
 
 }  // namespace
 
@@ -314,6 +358,30 @@ ActionOutcome SimulateAction(ArticulatedObject object, const SoftHandDescription
     outcome.delta_q.assign(movable.size(), 0.0);
     return outcome;
   }
+  // The object's primitives, read once and only if an early decision needs them.
+  std::vector<std::vector<ContactShape>> link_shapes;
+  const auto HandMayReturn = [&](double t) {
+    if (link_shapes.empty())
+      for (const Link& link : object.links) link_shapes.push_back(ContactShapesOf(link));
+    std::vector<double> q;
+    for (size_t j = 0; j < object.joints.size(); ++j)
+      q.push_back(object.joints[j].type == common::JointType::kRigid
+                      ? 0.0
+                      : world->JointQ(static_cast<int>(j)));
+    const std::vector<common::Pose> X_WL = LinkPoses(object, q);
+    std::vector<std::pair<ContactShape, common::Pose>> object_W;
+    for (size_t l = 0; l < object.links.size(); ++l)
+      for (const ContactShape& shape : link_shapes[l])
+        object_W.emplace_back(shape, X_WL[l] * shape.X_BS);
+    const std::vector<common::Pose> X_WB = world->HandBodyPoses();
+    common::Pose X_WT;
+    Eigen::Vector3d w_WT, v_WT;
+    rollout.command.At(t, &X_WT, &w_WT, &v_WT);
+    // The palm lags its command by the wrist spring's stretch; a centimetre more covers how the
+    // fingers may still settle.
+    const double margin = options.return_margin + (X_WB.front().p - X_WT.p).norm();
+    return CommandMayTouchAgain(hand, X_WB, object_W, rollout.command, t, margin);
+  };
   bool missed = false;
   bool contact_decided = false;
   int contacts = 0;
@@ -331,12 +399,10 @@ ActionOutcome SimulateAction(ArticulatedObject object, const SoftHandDescription
       missed = contacts == 0;
     }
     if (!options.decide_early || r == reports || !contact_decided) continue;
-    if (missed) {
-      outcome.decided_early = true;
-      break;
-    }
     const bool at_rest = world->ObjectAtRest(options.rest_speed);
-    if (contacts == 0 && at_rest) {  // Slipped off: nothing moves the object any more.
+    // Missed or slipped off, with the object at rest: decided once the rest of the command
+    // cannot bring the hand back to the object.
+    if (contacts == 0 && at_rest && !HandMayReturn(t)) {
       outcome.decided_early = true;
       break;
     }

@@ -67,10 +67,14 @@ struct ActionRollout {
 
 /// When SimulateAction() may stop before the command ends, and what counts as motion.
 struct ActionDecisionOptions {
-  /// Stop once the outcome is known: no contact when the hand has closed (missed); contact lost
-  /// and every joint at rest (slipped off); the goal joint at rest at the limit it is driven to,
-  /// the hand holding (moved). False runs every action to the end of its command.
+  /// Stop once the outcome is known: no contact when the hand has closed (missed) or contact
+  /// lost (slipped off), with every joint at rest and no pose left in the command that brings
+  /// the hand back to the object; the goal joint at rest at the limit it is driven to, the hand
+  /// holding (moved). False runs every action to the end of its command.
   bool decide_early = true;
+  /// How much closer than touching the rest of the command may bring the hand before an early
+  /// miss or slip-off is refused, metres (on top of the wrist spring's current stretch).
+  double return_margin = 0.01;
   /// A joint slower than this is at rest (a sticking joint is exactly at rest), rad/s or m/s.
   double rest_speed = 1e-3;
   /// The goal joint is at its limit within this fraction of its range.

@@ -521,6 +521,14 @@ common::Pose HandObjectStepper::PalmPose() const {
   return s.kinematics.X_WB[s.palm_body];
 }
 
+std::vector<common::Pose> HandObjectStepper::HandBodyPoses() const {
+  Impl& s = *impl_;
+  s.tree.CalcKinematics(s.q, s.v, &s.kinematics);
+  std::vector<common::Pose> poses{s.kinematics.X_WB[s.palm_body]};
+  for (int body : s.segment_bodies) poses.push_back(s.kinematics.X_WB[body]);
+  return poses;
+}
+
 Eigen::VectorXd HandObjectStepper::FingerAngles() const {
   const Impl& s = *impl_;
   Eigen::VectorXd angles(s.segment_bodies.size());

@@ -18,6 +18,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -69,6 +70,8 @@ class HandObjectStepper {
   double DeepestPenetration() const;
   /// The palm's pose X_WH now.
   common::Pose PalmPose() const;
+  /// The palm's pose now, then every finger segment's (fingers first, root to tip).
+  std::vector<common::Pose> HandBodyPoses() const;
   /// Every pseudo-joint's angle now, fingers first then the thumb, root to tip.
   Eigen::VectorXd FingerAngles() const;
 
