@@ -388,17 +388,25 @@ void HandObjectStepper::Impl::Solve(Eigen::VectorXd* v_new) {
   masked = residual;
   Mask(&masked, &G);
   double norm = masked.norm();
+  // A chord method: the factorization is kept while each iteration at least quarters the
+  // residual, and redone at the current iterate when convergence slows.
+  bool factorize = true;
   for (int iteration = 0; iteration < kMaxNewtonIterations; ++iteration) {
-    lu.compute(G);
+    if (factorize) {
+      lu.compute(G);
+      ++stats.factorizations;
+      factorize = false;
+    }
     dv.noalias() = lu.solve(masked);
     dv = -dv;
     // Backtrack while the full step would raise the residual (friction's steep transition).
     double alpha = 1.0;
+    double previous_norm = norm;
     for (int halving = 0;; ++halving) {
       v_trial = *v_new + alpha * dv;
-      Residual(v_trial, &trial_residual, &G);
+      Residual(v_trial, &trial_residual, nullptr);
       trial_masked = trial_residual;
-      Mask(&trial_masked, &G);
+      Mask(&trial_masked, nullptr);
       const double trial_norm = trial_masked.norm();
       if (trial_norm <= norm || halving == 4 || !std::isfinite(trial_norm)) {
         *v_new = v_trial;
@@ -410,9 +418,15 @@ void HandObjectStepper::Impl::Solve(Eigen::VectorXd* v_new) {
       alpha *= 0.5;
     }
     if (alpha * dv.lpNorm<Eigen::Infinity>() < kVelocityTolerance) break;
-    // The next Newton step, estimated from the Jacobian's diagonal (each velocity's own
-    // inertia and damping): below the tolerance, the factorization it would cost is not needed.
+    // The next step, estimated from the Jacobian's diagonal (each velocity's own inertia and
+    // damping): below the tolerance, it is not worth taking.
     if ((masked.array() / G.diagonal().array()).abs().maxCoeff() < kVelocityTolerance) break;
+    if (norm > 0.25 * previous_norm) {
+      Residual(*v_new, &residual, &G);
+      masked = residual;
+      Mask(&masked, &G);
+      factorize = true;
+    }
   }
 }
 

@@ -33,6 +33,7 @@ struct StepperStatistics {
   long steps = 0;               ///< Time steps taken.
   long force_evaluations = 0;   ///< Newton residuals (with their Jacobians) evaluated.
   long solves = 0;              ///< Newton solves: more than steps where stiction switched.
+  long factorizations = 0;      ///< LU factorizations of the Newton matrix.
   long contact_queries = 0;     ///< Narrow-phase primitive pair tests.
   long friction_transitions = 0;  ///< Stick-to-slide and slide-to-stick switches of the object.
 };
