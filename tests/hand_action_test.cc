@@ -8,6 +8,7 @@
 #include "robot/action.h"
 #include "test_support.h"
 #include "world/hand_object_simulation.h"
+#include "world/hand_object_stepper.h"
 #include "world/mesh_io.h"
 
 namespace ipsim::robot {
@@ -171,11 +172,27 @@ TEST(HandAction, EdgeGraspSlipsOffAHeavyDrawer) {
 
 // ---- SimulateAction: the selector's question, answered early where the answer is known.
 
-/// The settings the selector simulates with, reporting (and deciding) every 50 ms.
-world::SimulationSettings SelectorSettings() {
+/// The settings the selector simulates with, reporting (and deciding) every 50 ms: CPodes at
+/// accuracy 1e-2 in the Simbody world, or the fixed 1-ms implicit-Euler steps of the project's
+/// own hand-object stepper.
+world::SimulationSettings SelectorSettings(world::IntegratorType type) {
   world::SimulationSettings settings = HandSettings(ActionTiming{}.Duration());
   settings.report_interval = 0.05;
+  settings.integrator.type = type;
+  if (type == world::IntegratorType::kImplicitEuler) settings.integrator.max_step = 1e-3;
   return settings;
+}
+
+/// Both of the selector's simulators answer the selector's question alike.
+class SimulateAction : public ::testing::TestWithParam<world::IntegratorType> {
+ protected:
+  world::SimulationSettings Settings() const { return SelectorSettings(GetParam()); }
+};
+
+std::string IntegratorName(const ::testing::TestParamInfo<world::IntegratorType>& info) {
+  std::string name = world::ToString(info.param);
+  std::erase(name, '-');
+  return name;
 }
 
 world::ActionRollout HookRollout(const world::ArticulatedObject& object,
@@ -189,13 +206,14 @@ world::ActionRollout HookRollout(const world::ArticulatedObject& object,
 /// max(1 mm, 5 % of the travel) (revolute: 0.01 rad or 5 %), the early one no later.
 void ExpectEarlyDecisionMatchesFullRun(const world::ArticulatedObject& object,
                                        const world::ActionRollout& rollout,
-                                       world::ActionStatus expected) {
+                                       world::ActionStatus expected,
+                                       const world::SimulationSettings& settings) {
   world::ActionDecisionOptions full;
   full.decide_early = false;
   const world::ActionOutcome early =
-      world::SimulateAction(object, world::SoftHandDescription{}, rollout, SelectorSettings());
+      world::SimulateAction(object, world::SoftHandDescription{}, rollout, settings);
   const world::ActionOutcome whole = world::SimulateAction(object, world::SoftHandDescription{},
-                                                           rollout, SelectorSettings(), full);
+                                                           rollout, settings, full);
   EXPECT_EQ(whole.status, expected) << world::ToString(whole.status) << " " << whole.message;
   EXPECT_EQ(early.status, whole.status) << world::ToString(early.status);
   const double travel = std::abs(rollout.q_goal - object.joints[0].q0);
@@ -203,49 +221,49 @@ void ExpectEarlyDecisionMatchesFullRun(const world::ArticulatedObject& object,
   EXPECT_NEAR(early.goal_delta_q, whole.goal_delta_q, std::max(floor, 0.05 * travel));
   EXPECT_LE(early.end_time, whole.end_time);
   EXPECT_FALSE(whole.decided_early);
-  EXPECT_DOUBLE_EQ(whole.end_time, SelectorSettings().duration);
+  EXPECT_DOUBLE_EQ(whole.end_time, settings.duration);
 }
 
-TEST(SimulateAction, HookGraspMovesTheDrawerToItsLimitAndStopsThere) {
+TEST_P(SimulateAction, HookGraspMovesTheDrawerToItsLimitAndStopsThere) {
   const world::ArticulatedObject drawer = ShippedObject("drawer");
   const world::ActionRollout rollout =
       HookRollout(drawer, Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY());
   EXPECT_EQ(rollout.q_goal, 0.35);  // The far end of the range.
   const world::ActionOutcome outcome =
-      world::SimulateAction(drawer, world::SoftHandDescription{}, rollout, SelectorSettings());
+      world::SimulateAction(drawer, world::SoftHandDescription{}, rollout, Settings());
   ASSERT_EQ(outcome.status, world::ActionStatus::kMoved) << outcome.message;
   EXPECT_GE(outcome.goal_delta_q, 0.3);
   ASSERT_EQ(outcome.delta_q.size(), 1u);
   EXPECT_EQ(outcome.delta_q[0], outcome.goal_delta_q);
-  ExpectEarlyDecisionMatchesFullRun(drawer, rollout, world::ActionStatus::kMoved);
+  ExpectEarlyDecisionMatchesFullRun(drawer, rollout, world::ActionStatus::kMoved, Settings());
 }
 
-TEST(SimulateAction, HookGraspMovesTheDoor) {
+TEST_P(SimulateAction, HookGraspMovesTheDoor) {
   const world::ArticulatedObject door = ShippedObject("door");
   const world::ActionRollout rollout =
       HookRollout(door, Eigen::Vector3d(0.95, -0.17, 0.4), Eigen::Vector3d::UnitZ());
   const world::ActionOutcome outcome =
-      world::SimulateAction(door, world::SoftHandDescription{}, rollout, SelectorSettings());
+      world::SimulateAction(door, world::SoftHandDescription{}, rollout, Settings());
   ASSERT_EQ(outcome.status, world::ActionStatus::kMoved) << outcome.message;
   EXPECT_GE(outcome.goal_delta_q, 0.5);
-  ExpectEarlyDecisionMatchesFullRun(door, rollout, world::ActionStatus::kMoved);
+  ExpectEarlyDecisionMatchesFullRun(door, rollout, world::ActionStatus::kMoved, Settings());
 }
 
-TEST(SimulateAction, AGraspBesideTheHandleMissesAndIsDecidedWhenTheHandHasClosed) {
+TEST_P(SimulateAction, AGraspBesideTheHandleMissesAndIsDecidedWhenTheHandHasClosed) {
   // 30 cm to the side of the drawer, in the air.
   const world::ArticulatedObject drawer = ShippedObject("drawer");
   const world::ActionRollout rollout =
       HookRollout(drawer, Eigen::Vector3d(0.94, 0.55, 0.675), Eigen::Vector3d::UnitY());
   const world::ActionOutcome outcome =
-      world::SimulateAction(drawer, world::SoftHandDescription{}, rollout, SelectorSettings());
+      world::SimulateAction(drawer, world::SoftHandDescription{}, rollout, Settings());
   EXPECT_EQ(outcome.status, world::ActionStatus::kMissed) << outcome.message;
   EXPECT_TRUE(outcome.decided_early);
-  EXPECT_NEAR(outcome.end_time, rollout.closed_time, SelectorSettings().report_interval + 1e-9);
+  EXPECT_NEAR(outcome.end_time, rollout.closed_time, Settings().report_interval + 1e-9);
   EXPECT_EQ(outcome.goal_delta_q, 0.0);
-  ExpectEarlyDecisionMatchesFullRun(drawer, rollout, world::ActionStatus::kMissed);
+  ExpectEarlyDecisionMatchesFullRun(drawer, rollout, world::ActionStatus::kMissed, Settings());
 }
 
-TEST(SimulateAction, APushOnTheWrongSideOfTheDoorSlipsOffAndIsDecidedOnceAllIsAtRest) {
+TEST_P(SimulateAction, APushOnTheWrongSideOfTheDoorSlipsOffAndIsDecidedOnceAllIsAtRest) {
   const world::ArticulatedObject door = ShippedObject("door");
   Action action;
   action.X_WG.R.col(0) = Eigen::Vector3d::UnitZ();
@@ -256,22 +274,22 @@ TEST(SimulateAction, APushOnTheWrongSideOfTheDoorSlipsOffAndIsDecidedOnceAllIsAt
   const world::ActionRollout rollout =
       PlanRollout(action, GroundTruthJointModel(door, 0), 0, ActionTiming{});
   const world::ActionOutcome outcome =
-      world::SimulateAction(door, world::SoftHandDescription{}, rollout, SelectorSettings());
+      world::SimulateAction(door, world::SoftHandDescription{}, rollout, Settings());
   EXPECT_EQ(outcome.status, world::ActionStatus::kSlippedOff) << outcome.message;
   EXPECT_TRUE(outcome.decided_early);
-  EXPECT_LT(outcome.end_time, SelectorSettings().duration);
+  EXPECT_LT(outcome.end_time, Settings().duration);
   EXPECT_LT(std::abs(outcome.goal_delta_q), 0.01);
-  ExpectEarlyDecisionMatchesFullRun(door, rollout, world::ActionStatus::kSlippedOff);
+  ExpectEarlyDecisionMatchesFullRun(door, rollout, world::ActionStatus::kSlippedOff, Settings());
 }
 
-TEST(SimulateAction, HeavyDrawerEdgeGraspSlipsOff) {
+TEST_P(SimulateAction, HeavyDrawerEdgeGraspSlipsOff) {
   const world::ArticulatedObject drawer = OpenTopDrawer(40.0, 20.0);
   const world::ActionRollout rollout =
       PlanRollout(EdgeGrasp(), GroundTruthJointModel(drawer, 0), 0, ActionTiming{});
-  ExpectEarlyDecisionMatchesFullRun(drawer, rollout, world::ActionStatus::kSlippedOff);
+  ExpectEarlyDecisionMatchesFullRun(drawer, rollout, world::ActionStatus::kSlippedOff, Settings());
 }
 
-TEST(SimulateAction, AHandThatStartsInsideTheObjectIsInfeasibleAndNotSimulated) {
+TEST_P(SimulateAction, AHandThatStartsInsideTheObjectIsInfeasibleAndNotSimulated) {
   // The palm's face 1.5 cm deep in the drawer's front plate (x = 0.98 to 1.0).
   const world::ArticulatedObject drawer = ShippedObject("drawer");
   Action action = HookGrasp(Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY(),
@@ -279,7 +297,7 @@ TEST(SimulateAction, AHandThatStartsInsideTheObjectIsInfeasibleAndNotSimulated) 
   action.X_WG.p.x() = 0.995;
   const world::ActionOutcome outcome = world::SimulateAction(
       drawer, world::SoftHandDescription{},
-      PlanRollout(action, GroundTruthJointModel(drawer, 0), 0, ActionTiming{}), SelectorSettings());
+      PlanRollout(action, GroundTruthJointModel(drawer, 0), 0, ActionTiming{}), Settings());
   EXPECT_EQ(outcome.status, world::ActionStatus::kInfeasible);
   EXPECT_NE(outcome.message.find("inside the object"), std::string::npos) << outcome.message;
   EXPECT_EQ(outcome.steps, 0);
@@ -287,26 +305,26 @@ TEST(SimulateAction, AHandThatStartsInsideTheObjectIsInfeasibleAndNotSimulated) 
   ASSERT_EQ(outcome.delta_q.size(), 1u);
 }
 
-TEST(SimulateAction, RejectsAGoalThatIsNotAMovableJoint) {
+TEST_P(SimulateAction, RejectsAGoalThatIsNotAMovableJoint) {
   const world::ArticulatedObject drawer = ShippedObject("drawer");
   world::ActionRollout rollout =
       HookRollout(drawer, Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY());
   rollout.goal_joint = 3;
   EXPECT_THROW(
-      world::SimulateAction(drawer, world::SoftHandDescription{}, rollout, SelectorSettings()),
+      world::SimulateAction(drawer, world::SoftHandDescription{}, rollout, Settings()),
       std::invalid_argument);
 }
 
-TEST(SimulateActions, OutcomesAreTheSameOnOneAndTwoThreads) {
+TEST_P(SimulateAction, OutcomesAreTheSameOnOneAndTwoThreads) {
   const world::ArticulatedObject drawer = ShippedObject("drawer");
   std::vector<world::ActionRollout> rollouts;
   for (double y : {-0.05, 0.0, 0.55})
     rollouts.push_back(
         HookRollout(drawer, Eigen::Vector3d(0.94, y, 0.675), Eigen::Vector3d::UnitY()));
   const auto one = world::SimulateActions(drawer, world::SoftHandDescription{}, rollouts,
-                                          SelectorSettings(), {}, 1);
+                                          Settings(), {}, 1);
   const auto two = world::SimulateActions(drawer, world::SoftHandDescription{}, rollouts,
-                                          SelectorSettings(), {}, 2);
+                                          Settings(), {}, 2);
   ASSERT_EQ(one.size(), 3u);
   ASSERT_EQ(two.size(), 3u);
   for (size_t i = 0; i < one.size(); ++i) {
@@ -319,6 +337,11 @@ TEST(SimulateActions, OutcomesAreTheSameOnOneAndTwoThreads) {
   EXPECT_EQ(one[2].status, world::ActionStatus::kMissed);
   EXPECT_EQ(one[1].status, world::ActionStatus::kMoved);
 }
+
+INSTANTIATE_TEST_SUITE_P(SelectorSimulators, SimulateAction,
+                         ::testing::Values(world::IntegratorType::kCpodes,
+                                           world::IntegratorType::kImplicitEuler),
+                         IntegratorName);
 
 // ---- Contact on meshes: the gap behind a handle is what a hook grasp needs.
 
@@ -356,25 +379,34 @@ world::Shape StapleHandleBoundingBox() {
                       common::Pose{Eigen::Matrix3d::Identity(), (bounds.max + bounds.min) / 2.0}};
 }
 
-world::ActionOutcome HookTheStapleHandle(const world::ArticulatedObject& drawer) {
+world::ActionOutcome HookTheStapleHandle(const world::ArticulatedObject& drawer,
+                                         world::IntegratorType type) {
   const world::ActionRollout rollout =
       HookRollout(drawer, Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY());
-  return world::SimulateAction(drawer, world::SoftHandDescription{}, rollout, SelectorSettings());
+  return world::SimulateAction(drawer, world::SoftHandDescription{}, rollout,
+                               SelectorSettings(type));
 }
 
-TEST(HandAction, CapsuleFingersHookAMeshHandleAndOpenTheDrawer) {
+class MeshHandle : public ::testing::TestWithParam<world::IntegratorType> {};
+
+TEST_P(MeshHandle, CapsuleFingersHookAMeshHandleAndOpenTheDrawer) {
   const world::ActionOutcome outcome =
-      HookTheStapleHandle(DrawerWithHandle(StapleHandleMesh(), kHookOnlyStiction));
+      HookTheStapleHandle(DrawerWithHandle(StapleHandleMesh(), kHookOnlyStiction), GetParam());
   EXPECT_EQ(outcome.status, world::ActionStatus::kMoved) << outcome.message;
   EXPECT_GE(outcome.goal_delta_q, 0.2);
 }
 
-TEST(HandAction, TheSameHandleAsItsBoundingBoxCannotBeHooked) {
-  const world::ActionOutcome outcome =
-      HookTheStapleHandle(DrawerWithHandle(StapleHandleBoundingBox(), kHookOnlyStiction));
+TEST_P(MeshHandle, TheSameHandleAsItsBoundingBoxCannotBeHooked) {
+  const world::ActionOutcome outcome = HookTheStapleHandle(
+      DrawerWithHandle(StapleHandleBoundingBox(), kHookOnlyStiction), GetParam());
   EXPECT_NE(outcome.status, world::ActionStatus::kMoved) << outcome.message;
   EXPECT_LT(outcome.goal_delta_q, 0.02);
 }
+
+INSTANTIATE_TEST_SUITE_P(SelectorSimulators, MeshHandle,
+                         ::testing::Values(world::IntegratorType::kCpodes,
+                                           world::IntegratorType::kImplicitEuler),
+                         IntegratorName);
 
 // ---- Friction that holds: a grasp loaded below the friction limit must not creep off.
 
@@ -389,7 +421,13 @@ struct FrictionHold {
 /// 5 mm into the block's side. The block slides along the palm's x axis, across the fingers, and
 /// is narrower than the palm along y, so that the fingers and the thumb touch nothing. The slip
 /// is the block's descent less the palm's (the wrist spring gives under the load: no slip).
-FrictionHold HoldABlockByFriction(const world::SoftHandDescription& hand, double mass) {
+/// The block on its rail, and the command that presses the palm against it.
+struct BlockHold {
+  world::ArticulatedObject object;
+  world::HandCommand command;
+};
+
+BlockHold BlockOnARail(double mass) {
   world::ArticulatedObject object;
   object.name = "block_on_a_rail";
   world::Link rail;
@@ -424,6 +462,24 @@ FrictionHold HoldABlockByFriction(const world::SoftHandDescription& hand, double
   command.X_WH = {X_WH, pressed};
   command.pressure.times = {0.0};
   command.pressure.values = {0.0};
+  return {object, command};
+}
+
+/// The block held by the Simbody hand-object world (CPodes), or by the selector's stepper.
+FrictionHold HoldABlockByFriction(const world::SoftHandDescription& hand, double mass,
+                                  bool stepper = false) {
+  const auto [object, command] = BlockOnARail(mass);
+  if (stepper) {
+    world::HandObjectStepper world(object, hand, command, Eigen::Vector3d(0.0, 0.0, -9.81), 1e-3);
+    const auto slip = [&] { return world.JointQ(0) - world.PalmPose().p.z(); };
+    EXPECT_EQ(world.AdvanceTo(0.3), "");
+    // At rest, the wrist spring's stretch is the push on the block.
+    const double normal_force =
+        hand.drive_stiffness * (command.X_WH.back().p.x() - world.PalmPose().p.x());
+    const double settled = slip();
+    EXPECT_EQ(world.AdvanceTo(1.5), "");
+    return {normal_force, settled - slip()};
+  }
   world::SimulationSettings settings = HandSettings(1.5);
   settings.report_interval = 0.05;
   const world::HandSimulationResult result =
@@ -443,11 +499,12 @@ FrictionHold HoldABlockByFriction(const world::SoftHandDescription& hand, double
 
 /// The slip of a block whose weight is `load_fraction` of mu times the normal force, as measured
 /// on a block too light to matter.
-double SlipAtLoad(const world::SoftHandDescription& hand, double load_fraction) {
-  const double normal_force = HoldABlockByFriction(hand, 1e-3).normal_force;
+double SlipAtLoad(const world::SoftHandDescription& hand, double load_fraction,
+                  bool stepper = false) {
+  const double normal_force = HoldABlockByFriction(hand, 1e-3, stepper).normal_force;
   EXPECT_GT(normal_force, 5.0);
   const double mass = load_fraction * hand.contact_friction * normal_force / 9.81;
-  const FrictionHold hold = HoldABlockByFriction(hand, mass);
+  const FrictionHold hold = HoldABlockByFriction(hand, mass, stepper);
   if (load_fraction < 1.0) {
     EXPECT_NEAR(hold.normal_force, normal_force, 0.05 * normal_force) << "the same grasp";
   }
@@ -458,6 +515,16 @@ TEST(ContactFriction, AGraspLoadedAtHalfTheFrictionLimitCreepsAtMostTwoMillimetr
   const double creep = SlipAtLoad(world::SoftHandDescription{}, 0.5);
   std::cout << "creep at 50 % of mu N over 1.2 s: " << creep * 1000.0 << " mm\n";
   EXPECT_LE(std::abs(creep), 0.002);
+}
+
+TEST(ContactFriction, OnTheSelectorsStepperAGraspAtHalfTheLimitCreepsAtMostTwoMillimetres) {
+  const double creep = SlipAtLoad(world::SoftHandDescription{}, 0.5, /*stepper=*/true);
+  std::cout << "stepper: creep at 50 % of mu N over 1.2 s: " << creep * 1000.0 << " mm\n";
+  EXPECT_LE(std::abs(creep), 0.002);
+}
+
+TEST(ContactFriction, OnTheSelectorsStepperAGraspAboveTheLimitSlides) {
+  EXPECT_GT(SlipAtLoad(world::SoftHandDescription{}, 1.5, /*stepper=*/true), 1.0);
 }
 
 TEST(ContactFriction, AGraspLoadedAboveTheFrictionLimitSlides) {
