@@ -72,11 +72,11 @@ struct SimulateBenchmark {
 /// over the height in the hand and the position along the handle) and `sampled` actions drawn
 /// with a fixed seed as a random sampler draws them: grasp points around and off the handle with
 /// tilted approach directions and rolls (60 %), edge grasps of the front's edge (20 %), grasps
-/// beside the front that close on nothing (10 %), and points elsewhere on the front (10 %). Each action is timed on one thread at the selector's settings; then the batches run
-/// on two threads; with `reference`, each action is simulated again to its end at accuracy 1e-6
-/// on `threads` threads. `selector` is the selector's integrator; the reference is always CPodes
-/// at accuracy 1e-6.
-/// `progress`, if set, receives a line per object and per slow action (over a second).
+/// beside the front that close on nothing (10 %), and points elsewhere on the front (10 %). Each
+/// action is timed on one thread at the selector's settings; then the batches run on two threads;
+/// with `reference`, each action is simulated again to its end at accuracy 1e-6 on `threads`
+/// threads. `selector` is the selector's integrator; the reference is always CPodes at accuracy
+/// 1e-6. `progress`, if set, receives a line per object and per slow action (over a second).
 SimulateBenchmark BenchSimulate(int nominal_hooks, int sampled, bool reference, int threads,
                                 const std::function<void(const std::string&)>& progress = {},
                                 const world::IntegratorSettings& selector = SelectorIntegrator());

@@ -117,8 +117,7 @@ int BenchWorldCommand(bool json, int repetitions) {
 }
 
 int BenchSimulateCommand(bool json, int nominal, int sampled, bool reference, int threads,
-                         bool show_progress, const std::string& integrator_name,
-                         double time_step) {
+                         bool show_progress, const std::string& integrator_name, double time_step) {
   ipsim::world::IntegratorSettings integrator = ipsim::app::SelectorIntegrator();
   if (!ipsim::world::ParseIntegratorType(integrator_name, &integrator.type)) {
     std::cerr << "bench simulate: unknown integrator '" << integrator_name << "'\n";
@@ -374,8 +373,7 @@ int main(int argc, char** argv) {
     if (*bench_world) return BenchWorldCommand(json, repetitions);
     if (*bench_simulate)
       return BenchSimulateCommand(json, nominal_hooks, sampled_actions, !no_reference,
-                                  bench_threads, bench_progress, bench_integrator,
-                                  bench_time_step);
+                                  bench_threads, bench_progress, bench_integrator, bench_time_step);
     if (*bench_render) return BenchRenderCommand(json, frames);
     if (*bench_estimate) return BenchEstimateCommand(json, estimate_frames);
     if (*estimate)

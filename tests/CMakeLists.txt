@@ -29,7 +29,7 @@ endfunction()
 
 ipsim_add_test_executable(world_tests
   SOURCES articulated_object_test.cc joint_friction_test.cc urdf_import_test.cc
-          contact_geometry_test.cc
+          contact_geometry_test.cc hand_object_stepper_test.cc
   LIBS ipsim_world)
 ipsim_add_test_executable(outputs_tests
   SOURCES csv_test.cc report_test.cc golden_compare_test.cc
@@ -46,7 +46,7 @@ ipsim_add_test_executable(robot_tests
   LIBS ipsim_robot ipsim_robot_sim ipsim_app)
 # World-internal parts tested through their Simbody interfaces.
 ipsim_add_test_executable(world_simbody_tests SIMBODY
-  SOURCES joint_impedance_controller_test.cc
+  SOURCES joint_impedance_controller_test.cc rigid_tree_test.cc
   LIBS ipsim_world)
 # The robot core on its own (what a lab backend links): kinematics, the log, replay.
 ipsim_add_test_executable(robot_core_tests

@@ -212,8 +212,8 @@ void ExpectEarlyDecisionMatchesFullRun(const world::ArticulatedObject& object,
   full.decide_early = false;
   const world::ActionOutcome early =
       world::SimulateAction(object, world::SoftHandDescription{}, rollout, settings);
-  const world::ActionOutcome whole = world::SimulateAction(object, world::SoftHandDescription{},
-                                                           rollout, settings, full);
+  const world::ActionOutcome whole =
+      world::SimulateAction(object, world::SoftHandDescription{}, rollout, settings, full);
   EXPECT_EQ(whole.status, expected) << world::ToString(whole.status) << " " << whole.message;
   EXPECT_EQ(early.status, whole.status) << world::ToString(early.status);
   const double travel = std::abs(rollout.q_goal - object.joints[0].q0);
@@ -310,9 +310,8 @@ TEST_P(SimulateAction, RejectsAGoalThatIsNotAMovableJoint) {
   world::ActionRollout rollout =
       HookRollout(drawer, Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY());
   rollout.goal_joint = 3;
-  EXPECT_THROW(
-      world::SimulateAction(drawer, world::SoftHandDescription{}, rollout, Settings()),
-      std::invalid_argument);
+  EXPECT_THROW(world::SimulateAction(drawer, world::SoftHandDescription{}, rollout, Settings()),
+               std::invalid_argument);
 }
 
 TEST_P(SimulateAction, OutcomesAreTheSameOnOneAndTwoThreads) {
@@ -321,10 +320,10 @@ TEST_P(SimulateAction, OutcomesAreTheSameOnOneAndTwoThreads) {
   for (double y : {-0.05, 0.0, 0.55})
     rollouts.push_back(
         HookRollout(drawer, Eigen::Vector3d(0.94, y, 0.675), Eigen::Vector3d::UnitY()));
-  const auto one = world::SimulateActions(drawer, world::SoftHandDescription{}, rollouts,
-                                          Settings(), {}, 1);
-  const auto two = world::SimulateActions(drawer, world::SoftHandDescription{}, rollouts,
-                                          Settings(), {}, 2);
+  const auto one =
+      world::SimulateActions(drawer, world::SoftHandDescription{}, rollouts, Settings(), {}, 1);
+  const auto two =
+      world::SimulateActions(drawer, world::SoftHandDescription{}, rollouts, Settings(), {}, 2);
   ASSERT_EQ(one.size(), 3u);
   ASSERT_EQ(two.size(), 3u);
   for (size_t i = 0; i < one.size(); ++i) {

@@ -9,12 +9,12 @@
 #include <Simbody.h>
 
 #include "common/parallel_for.h"
+#include "world/contact_geometry.h"
 #include "world/hand_object_stepper.h"
 #include "world/joint_friction.h"
 #include "world/simbody_conversions.h"
 #include "world/simbody_hand.h"
 #include "world/simbody_object.h"
-#include "world/contact_geometry.h"
 #include "world/soft_hand_physics.h"
 #include "world/stepping.h"
 
@@ -55,8 +55,8 @@ class WristDrive : public SimTK::Force::Custom::Implementation {
 };
 
 void CheckInputs(const SoftHandDescription& hand, const HandCommand& command,
-                 const SimulationSettings& settings) {
-  if (std::string error = ValidateSettings(settings); !error.empty())
+                 const SimulationSettings& settings, bool allow_stepper = false) {
+  if (std::string error = ValidateSettings(settings, allow_stepper); !error.empty())
     throw std::invalid_argument("simulation." + error);
   if (std::string error = Validate(hand); !error.empty())
     throw std::invalid_argument("hand." + error);
@@ -227,7 +227,8 @@ class SimbodyActionWorld : public ActionWorld {
   }
   double JointQ(int joint) override { return world_.object->JointQ(stepper_->state(), joint); }
   std::vector<common::Pose> HandBodyPoses() override {
-    std::vector<common::Pose> poses{ToPose(world_.hand->palm().getBodyTransform(stepper_->state()))};
+    std::vector<common::Pose> poses{
+        ToPose(world_.hand->palm().getBodyTransform(stepper_->state()))};
     for (const SimTK::MobilizedBody& segment : world_.hand->segments())
       poses.push_back(ToPose(segment.getBodyTransform(stepper_->state())));
     return poses;
@@ -249,16 +250,16 @@ class StepperActionWorld : public ActionWorld {
   StepperActionWorld(const ArticulatedObject& object, const SoftHandDescription& hand,
                      const HandCommand& command, const SimulationSettings& settings)
       : object_(object),
-        stepper_((CheckInputs(hand, command, settings), object), hand, command,
-                 settings.gravity_W, settings.integrator.max_step),
+        stepper_((CheckInputs(hand, command, settings, /*allow_stepper=*/true), object), hand,
+                 command, settings.gravity_W, settings.integrator.max_step),
         max_steps_(settings.integrator.max_steps) {}
   double DeepestPenetration() override { return stepper_.DeepestPenetration(); }
   std::string Start() override { return ""; }
   std::string StepTo(double time) override {
     if (std::string failure = stepper_.AdvanceTo(time); !failure.empty()) return failure;
     if (stepper_.statistics().steps > max_steps_)
-      return "step budget of " + std::to_string(max_steps_) + " steps spent at t = " +
-             std::to_string(stepper_.time()) + " s";
+      return "step budget of " + std::to_string(max_steps_) +
+             " steps spent at t = " + std::to_string(stepper_.time()) + " s";
     return "";
   }
   int CountContacts() override { return stepper_.CountContacts(); }

@@ -152,10 +152,10 @@ HandObjectStepper::Impl::Impl(const ArticulatedObject& object_in,
   for (const FingerChain& chain : FingerChains(hand)) {
     int parent = palm_body;
     for (int s = 0; s < hand.segments; ++s) {
-      parent = tree.AddBody(parent, TreeJoint::kRevolute,
-                            common::Pose{Eigen::Matrix3d::Identity(),
-                                         SegmentJointLocation(hand, chain, s)},
-                            chain.sign * Eigen::Vector3d::UnitX(), SegmentInertial(hand, chain));
+      parent = tree.AddBody(
+          parent, TreeJoint::kRevolute,
+          common::Pose{Eigen::Matrix3d::Identity(), SegmentJointLocation(hand, chain, s)},
+          chain.sign * Eigen::Vector3d::UnitX(), SegmentInertial(hand, chain));
       segment_bodies.push_back(parent);
     }
   }
@@ -170,9 +170,9 @@ HandObjectStepper::Impl::Impl(const ArticulatedObject& object_in,
   for (size_t a = 0; a < hand_shapes.size(); ++a)
     for (size_t b = 0; b < object_shapes.size(); ++b)
       if (ContactSupported(hand_shapes[a].shape, object_shapes[b].shape))
-        pairs.push_back({static_cast<int>(a), static_cast<int>(b),
-                         hand_shapes[a].shape.BoundingRadius() +
-                             object_shapes[b].shape.BoundingRadius()});
+        pairs.push_back(
+            {static_cast<int>(a), static_cast<int>(b),
+             hand_shapes[a].shape.BoundingRadius() + object_shapes[b].shape.BoundingRadius()});
 
   q = tree.ZeroPositions();
   v = Eigen::VectorXd::Zero(tree.num_velocities());

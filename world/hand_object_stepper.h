@@ -30,11 +30,11 @@ namespace ipsim::world {
 
 /// What a HandObjectStepper spent.
 struct StepperStatistics {
-  long steps = 0;               ///< Time steps taken.
-  long force_evaluations = 0;   ///< Newton residuals (with their Jacobians) evaluated.
-  long solves = 0;              ///< Newton solves: more than steps where stiction switched.
-  long factorizations = 0;      ///< LU factorizations of the Newton matrix.
-  long contact_queries = 0;     ///< Narrow-phase primitive pair tests.
+  long steps = 0;                 ///< Time steps taken.
+  long force_evaluations = 0;     ///< Newton residuals (with their Jacobians) evaluated.
+  long solves = 0;                ///< Newton solves: more than steps where stiction switched.
+  long factorizations = 0;        ///< LU factorizations of the Newton matrix.
+  long contact_queries = 0;       ///< Narrow-phase primitive pair tests.
   long friction_transitions = 0;  ///< Stick-to-slide and slide-to-stick switches of the object.
 };
 
@@ -45,8 +45,7 @@ class HandObjectStepper {
   /// the fingers straight, the palm at the command's first pose. Throws std::invalid_argument
   /// for an invalid object, hand or command, or a non-positive `time_step` (seconds).
   HandObjectStepper(const ArticulatedObject& object, const SoftHandDescription& hand,
-                    const HandCommand& command, const Eigen::Vector3d& gravity_W,
-                    double time_step);
+                    const HandCommand& command, const Eigen::Vector3d& gravity_W, double time_step);
   ~HandObjectStepper();
   HandObjectStepper(const HandObjectStepper&) = delete;
   HandObjectStepper& operator=(const HandObjectStepper&) = delete;

@@ -105,8 +105,9 @@ void RigidTree::CalcKinematics(const Eigen::VectorXd& q, const Eigen::VectorXd& 
       case TreeJoint::kRevolute: {
         const common::Pose X_WJ = X_WP * body.X_PJ;
         const Eigen::Vector3d a_W = X_WJ.R * body.axis_J;
-        X_WB = X_WJ * common::Pose{Eigen::AngleAxisd(q[body.q_index], body.axis_J).toRotationMatrix(),
-                                   Eigen::Vector3d::Zero()};
+        X_WB =
+            X_WJ * common::Pose{Eigen::AngleAxisd(q[body.q_index], body.axis_J).toRotationMatrix(),
+                                Eigen::Vector3d::Zero()};
         k->S_W.col(body.v_index) << a_W, X_WJ.p.cross(a_W);
         break;
       }
@@ -128,7 +129,8 @@ void RigidTree::CalcKinematics(const Eigen::VectorXd& q, const Eigen::VectorXd& 
       }
     }
     SpatialVector V = V_WP;
-    if (body.nv > 0) V += k->S_W.middleCols(body.v_index, body.nv) * v.segment(body.v_index, body.nv);
+    if (body.nv > 0)
+      V += k->S_W.middleCols(body.v_index, body.nv) * v.segment(body.v_index, body.nv);
     k->V_WB[b] = V;
 
     // Spatial inertia about W's origin: [I_c + m cx cx^T, m cx; m cx^T, m 1].
@@ -164,7 +166,8 @@ void RigidTree::CalcMassMatrix(const TreeKinematics& k, Eigen::MatrixXd* M) cons
       if (ancestor.nv == 0) continue;
       const Block block = k.S_W.middleCols(ancestor.v_index, ancestor.nv).transpose() * F;
       M->block(ancestor.v_index, body.v_index, ancestor.nv, body.nv) = block;
-      if (a != b) M->block(body.v_index, ancestor.v_index, body.nv, ancestor.nv) = block.transpose();
+      if (a != b)
+        M->block(body.v_index, ancestor.v_index, body.nv, ancestor.nv) = block.transpose();
     }
   }
 }

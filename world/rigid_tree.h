@@ -33,8 +33,8 @@ enum class TreeJoint {
 
 /// The state-dependent quantities of a RigidTree at one (q, v).
 struct TreeKinematics {
-  std::vector<common::Pose> X_WB;     ///< Every body's pose.
-  std::vector<SpatialVector> V_WB;    ///< Every body's spatial velocity.
+  std::vector<common::Pose> X_WB;                ///< Every body's pose.
+  std::vector<SpatialVector> V_WB;               ///< Every body's spatial velocity.
   Eigen::Matrix<double, 6, Eigen::Dynamic> S_W;  ///< One motion-subspace column per velocity.
   std::vector<Eigen::Matrix<double, 6, 6>> I_W;  ///< Every body's spatial inertia about W's origin.
 
@@ -50,8 +50,8 @@ class RigidTree {
   /// Adds a body on `joint` below `parent` (a body index, or -1 for the world) and returns its
   /// index. `axis_J` (unit) is the revolute or prismatic axis; X_PJ is ignored for kFree.
   /// Throws std::invalid_argument for an unknown parent or a kFree body below another body.
-  int AddBody(int parent, TreeJoint joint, const common::Pose& X_PJ,
-              const Eigen::Vector3d& axis_J, const Inertial& inertial);
+  int AddBody(int parent, TreeJoint joint, const common::Pose& X_PJ, const Eigen::Vector3d& axis_J,
+              const Inertial& inertial);
 
   int num_bodies() const { return static_cast<int>(bodies_.size()); }
   int num_positions() const { return nq_; }

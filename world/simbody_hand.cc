@@ -181,7 +181,8 @@ std::vector<SimbodyHand::BodyShape> HandShapes(const HandBodies& bodies,
                                                const SoftHandDescription& hand) {
   std::vector<SimbodyHand::BodyShape> shapes;
   for (const HandContactShape& shape : HandContactShapes(hand))
-    shapes.push_back({shape.body == 0 ? bodies.palm : bodies.segments[shape.body - 1], shape.shape});
+    shapes.push_back(
+        {shape.body == 0 ? bodies.palm : bodies.segments[shape.body - 1], shape.shape});
   return shapes;
 }
 

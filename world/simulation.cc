@@ -39,8 +39,7 @@ std::vector<std::pair<std::string, IntegratorType>> IntegratorTypeNames() {
   for (IntegratorType type :
        {IntegratorType::kCpodes, IntegratorType::kRungeKuttaMerson, IntegratorType::kRungeKutta3,
         IntegratorType::kRungeKuttaFeldberg, IntegratorType::kSemiExplicitEuler2,
-        IntegratorType::kVerlet, IntegratorType::kSundialsCvode,
-        IntegratorType::kImplicitEuler})
+        IntegratorType::kVerlet, IntegratorType::kSundialsCvode, IntegratorType::kImplicitEuler})
     names.emplace_back(ToString(type), type);
   return names;
 }
@@ -49,8 +48,7 @@ bool ParseIntegratorType(const std::string& name, IntegratorType* type) {
   for (IntegratorType candidate :
        {IntegratorType::kCpodes, IntegratorType::kRungeKuttaMerson, IntegratorType::kRungeKutta3,
         IntegratorType::kRungeKuttaFeldberg, IntegratorType::kSemiExplicitEuler2,
-        IntegratorType::kVerlet, IntegratorType::kSundialsCvode,
-        IntegratorType::kImplicitEuler}) {
+        IntegratorType::kVerlet, IntegratorType::kSundialsCvode, IntegratorType::kImplicitEuler}) {
     if (name == ToString(candidate)) {
       *type = candidate;
       return true;

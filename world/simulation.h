@@ -61,7 +61,8 @@ struct IntegratorSettings {
                  .Choices(IntegratorTypeNames(), "integrator")
                  .Doc("Integrator: cpodes (stiff), rk-merson, rk3, rk-feldberg, "
                       "semi-explicit-euler2, verlet (Simbody's), cvode (stiff, SUNDIALS CVODE "
-                      "driven by ipsim; not for the robot simulation), implicit-euler (fixed steps of max_step "
+                      "driven by ipsim; not for the robot simulation), implicit-euler (fixed steps "
+                      "of max_step "
                       "on ipsim's own hand-object dynamics; only for simulated actions)."));
     a->Visit(
         Field("accuracy", &accuracy).Positive().Below(1.0).Doc("Relative local error target."));

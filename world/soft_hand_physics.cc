@@ -88,9 +88,9 @@ Eigen::Vector3d ContactForceOnHand(const SoftHandDescription& hand, double depth
 }
 
 void WristWrench(const SoftHandDescription& hand, const common::Pose& X_WT,
-                 const Eigen::Vector3d& w_WT, const Eigen::Vector3d& v_WT,
-                 const common::Pose& X_WP, const Eigen::Vector3d& w_WP,
-                 const Eigen::Vector3d& v_WP, Eigen::Vector3d* torque_W, Eigen::Vector3d* force_W) {
+                 const Eigen::Vector3d& w_WT, const Eigen::Vector3d& v_WT, const common::Pose& X_WP,
+                 const Eigen::Vector3d& w_WP, const Eigen::Vector3d& v_WP,
+                 Eigen::Vector3d* torque_W, Eigen::Vector3d* force_W) {
   const Eigen::AngleAxisd error(X_WT.R * X_WP.R.transpose());
   *force_W = hand.drive_stiffness * (X_WT.p - X_WP.p) + hand.drive_damping * (v_WT - v_WP);
   *torque_W = hand.drive_rotational_stiffness * error.angle() * error.axis() +

@@ -18,9 +18,11 @@ constexpr double kDivergedKineticEnergy = 1e6;  // J
 
 }  // namespace
 
-std::string ValidateSettings(const SimulationSettings& settings) {
+std::string ValidateSettings(const SimulationSettings& settings, bool allow_stepper) {
   // Gravity has no bounds in the declaration, but a simulation needs it finite.
   if (!settings.gravity_W.allFinite()) return "gravity: not finite";
+  if (!allow_stepper && settings.integrator.type == IntegratorType::kImplicitEuler)
+    return "integrator.type: implicit-euler runs only the selector's simulated actions";
   return common::ValidateFields(settings);
 }
 

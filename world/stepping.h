@@ -20,7 +20,8 @@
 namespace ipsim::world {
 
 /// Checks simulation settings; returns "" or a message with the key relative to "simulation.".
-std::string ValidateSettings(const SimulationSettings& settings);
+/// Only SimulateAction() passes `allow_stepper`: the other simulations refuse implicit-euler.
+std::string ValidateSettings(const SimulationSettings& settings, bool allow_stepper = false);
 
 /// The Simbody integrator `settings` ask for, on `system`. Throws std::invalid_argument for
 /// IntegratorType::kSundialsCvode, which is no SimTK::Integrator (CheckedStepper runs it).

@@ -1,0 +1,144 @@
+// The selector's hand-object stepper on its own: exact stiction, kinetic sliding, the fixed
+// steps, and what it refuses.
+
+#include "world/hand_object_stepper.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "world/hand_object_simulation.h"
+
+namespace ipsim::world {
+namespace {
+
+constexpr double kG = 9.81;
+
+/// A block of `mass` on a vertical slider with the given friction, far from the hand: gravity
+/// is its only load.
+ArticulatedObject HangingBlock(double mass, double stiction, double kinetic) {
+  ArticulatedObject object;
+  object.name = "hanging_block";
+  Link rail;
+  rail.name = "rail";
+  Link block;
+  block.name = "block";
+  block.shapes.push_back(Shape{Box{Eigen::Vector3d(0.1, 0.1, 0.1)}, common::Pose{}});
+  block.inertial.mass = mass;
+  block.inertial.I_Lcm_L = Eigen::Matrix3d::Identity() * 1e-3;
+  object.links = {rail, block};
+  Joint slide;
+  slide.name = "z";
+  slide.type = common::JointType::kPrismatic;
+  slide.parent = "rail";
+  slide.child = "block";
+  slide.axis_J = Eigen::Vector3d::UnitZ();
+  slide.friction = {stiction, kinetic, 0.0};
+  object.joints = {slide};
+  return object;
+}
+
+/// The hand held still a metre away from the block.
+HandCommand HandAside() {
+  HandCommand command;
+  command.times = {0.0};
+  common::Pose X_WH;
+  X_WH.p = Eigen::Vector3d(1.0, 0.0, 0.0);
+  command.X_WH = {X_WH};
+  command.pressure.times = {0.0};
+  command.pressure.values = {0.0};
+  return command;
+}
+
+const Eigen::Vector3d kGravity_W(0.0, 0.0, -kG);
+
+TEST(HandObjectStepper, AJointLoadedBelowItsStictionDoesNotMoveAtAll) {
+  // 1 kg on a joint that holds 10 N: the 9.81 N weight never breaks it loose, and held by
+  // stiction the joint does not creep by a single bit.
+  HandObjectStepper world(HangingBlock(1.0, 10.0, 5.0), SoftHandDescription{}, HandAside(),
+                          kGravity_W, 1e-3);
+  ASSERT_EQ(world.AdvanceTo(1.0), "");
+  EXPECT_EQ(world.JointQ(0), 0.0);
+  EXPECT_EQ(world.JointU(0), 0.0);
+  EXPECT_TRUE(world.IsSticking(0));
+  EXPECT_EQ(world.statistics().friction_transitions, 0);
+}
+
+TEST(HandObjectStepper, AJointLoadedAboveItsStictionSlidesAgainstItsKineticFriction) {
+  // 1 kg on a joint that holds 9 N and slides against 4 N: it falls at g - 4 m/s^2 from the
+  // first step on.
+  HandObjectStepper world(HangingBlock(1.0, 9.0, 4.0), SoftHandDescription{}, HandAside(),
+                          kGravity_W, 1e-3);
+  ASSERT_EQ(world.AdvanceTo(0.5), "");
+  const double a = kG - 4.0;
+  EXPECT_FALSE(world.IsSticking(0));
+  EXPECT_NEAR(world.JointU(0), -a * 0.5, 1e-9);
+  // Implicit Euler lags the exact parabola by half a step's worth of speed.
+  EXPECT_NEAR(world.JointQ(0), -0.5 * a * 0.25, a * 0.5 * 1e-3);
+  EXPECT_EQ(world.statistics().friction_transitions, 1);
+}
+
+TEST(HandObjectStepper, EqualStepsEndExactlyOnTheRequestedTimes) {
+  HandObjectStepper world(HangingBlock(1.0, 10.0, 5.0), SoftHandDescription{}, HandAside(),
+                          kGravity_W, 1e-3);
+  ASSERT_EQ(world.AdvanceTo(0.0105), "");
+  EXPECT_EQ(world.time(), 0.0105);
+  EXPECT_EQ(world.statistics().steps, 11);  // 11 steps of 0.95 ms, none above 1 ms.
+  EXPECT_THROW(world.AdvanceTo(0.01), std::invalid_argument);
+}
+
+TEST(HandObjectStepper, AFreeHandFollowsItsCommandedPose) {
+  // Without contact the palm settles on its wrist spring: offset by its weight over the
+  // spring's stiffness, no more.
+  HandObjectStepper world(HangingBlock(1.0, 10.0, 5.0), SoftHandDescription{}, HandAside(),
+                          kGravity_W, 1e-3);
+  ASSERT_EQ(world.AdvanceTo(1.0), "");
+  const SoftHandDescription hand;
+  const double weight = (hand.palm_mass + 4 * hand.segments * hand.segment_mass) * kG;
+  EXPECT_NEAR(world.PalmPose().p.z(), -weight / hand.drive_stiffness, 2e-4);
+  EXPECT_EQ(world.CountContacts(), 0);
+}
+
+TEST(HandObjectStepper, RejectsANonPositiveTimeStepAndABadCommand) {
+  EXPECT_THROW(HandObjectStepper(HangingBlock(1.0, 1.0, 1.0), SoftHandDescription{}, HandAside(),
+                                 kGravity_W, 0.0),
+               std::invalid_argument);
+  HandCommand empty;
+  EXPECT_THROW(HandObjectStepper(HangingBlock(1.0, 1.0, 1.0), SoftHandDescription{}, empty,
+                                 kGravity_W, 1e-3),
+               std::invalid_argument);
+}
+
+TEST(HandObjectStepper, ASimulationThatIsNotAnActionRefusesTheStepperByName) {
+  SimulationSettings settings;
+  settings.integrator.type = IntegratorType::kImplicitEuler;
+  try {
+    SimulateHandOnObject(HangingBlock(1.0, 10.0, 5.0), SoftHandDescription{}, HandAside(),
+                         settings);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("implicit-euler"), std::string::npos) << e.what();
+  }
+}
+
+TEST(HandObjectStepper, ASpentStepBudgetIsADivergedAction) {
+  SimulationSettings settings;
+  settings.duration = 0.2;
+  settings.report_interval = 0.05;
+  settings.integrator.type = IntegratorType::kImplicitEuler;
+  settings.integrator.max_step = 1e-3;
+  settings.integrator.max_steps = 100;
+  ActionRollout rollout;
+  rollout.command = HandAside();
+  rollout.closed_time = 0.2;  // Nothing decided before the end.
+  rollout.goal_joint = 0;
+  rollout.q_goal = 0.1;
+  const ActionOutcome outcome =
+      SimulateAction(HangingBlock(1.0, 10.0, 5.0), SoftHandDescription{}, rollout, settings);
+  EXPECT_EQ(outcome.status, ActionStatus::kDiverged);
+  EXPECT_NE(outcome.message.find("step budget"), std::string::npos) << outcome.message;
+}
+
+}  // namespace
+}  // namespace ipsim::world
