@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <queue>
 #include <stdexcept>
@@ -21,6 +22,9 @@ constexpr double kVelocityTolerance = 1e-7;
 constexpr int kMaxNewtonIterations = 40;
 /// Re-solves of one step while the object's joints switch between sticking and sliding.
 constexpr int kMaxFrictionSwitches = 6;
+/// How far the palm may lag its command on the wrist spring (a 100-N pull stretches it 5 cm),
+/// with room to spare, metres.
+constexpr double kPalmLag = 0.1;
 /// A speed beyond any the hand or a mechanism reaches (m/s, rad/s): the step has diverged.
 constexpr double kMaxSpeed = 1e3;
 
@@ -67,6 +71,7 @@ struct HandObjectStepper::Impl {
   int palm_body = 0;
   std::vector<int> segment_bodies;  // Tree body of each finger segment.
   std::vector<int> link_bodies;     // Tree body of each object link.
+  std::vector<bool> body_fixed;     // Per tree body: welded to the world all the way.
 
   /// A movable joint of the object.
   struct ObjectJoint {
@@ -122,6 +127,10 @@ struct HandObjectStepper::Impl {
        const HandCommand& command_in, const Eigen::Vector3d& gravity, double step);
 
   void BuildObject();
+  /// Per hand primitive (HandContactShapes() order): the farthest it reaches from the palm
+  /// origin, metres.
+  static std::vector<double> HandReachFromPalm(const SoftHandDescription& hand);
+  std::vector<double> DistanceAlongCommand(double radius);
   /// Kinematics at (q, v), shape poses, and the touching pairs with their Jacobians.
   void FindContacts();
   template <typename Visit>
@@ -167,25 +176,77 @@ HandObjectStepper::Impl::Impl(const ArticulatedObject& object_in,
   for (size_t l = 0; l < object.links.size(); ++l)
     for (const ContactShape& shape : ContactShapesOf(object.links[l]))
       object_shapes.push_back({link_bodies[l], shape});
-  for (size_t a = 0; a < hand_shapes.size(); ++a)
-    for (size_t b = 0; b < object_shapes.size(); ++b)
-      if (ContactSupported(hand_shapes[a].shape, object_shapes[b].shape))
-        pairs.push_back(
-            {static_cast<int>(a), static_cast<int>(b),
-             hand_shapes[a].shape.BoundingRadius() + object_shapes[b].shape.BoundingRadius()});
-
   q = tree.ZeroPositions();
   v = Eigen::VectorXd::Zero(tree.num_velocities());
   tree.SetFreePose(palm_body, command.X_WH.front(), &q);
   for (const ObjectJoint& joint : joints) q[joint.q] = object.joints[joint.joint].q0;
+
+  // The broad phase: a pair is a candidate unless its object primitive is fixed in the world
+  // and the hand primitive, however the fingers bend, never gets near it along the command.
+  const std::vector<double> reach = HandReachFromPalm(hand);
+  const std::vector<double> fixed_distance = DistanceAlongCommand(*std::max_element(
+      reach.begin(), reach.end()));
+  for (size_t a = 0; a < hand_shapes.size(); ++a)
+    for (size_t b = 0; b < object_shapes.size(); ++b)
+      if (ContactSupported(hand_shapes[a].shape, object_shapes[b].shape) &&
+          fixed_distance[b] < reach[a] + kPalmLag)
+        pairs.push_back(
+            {static_cast<int>(a), static_cast<int>(b),
+             hand_shapes[a].shape.BoundingRadius() + object_shapes[b].shape.BoundingRadius()});
+}
+
+std::vector<double> HandObjectStepper::Impl::HandReachFromPalm(const SoftHandDescription& hand) {
+  // A segment lies no farther from the palm origin than its chain's root plus the chain's
+  // length up to its tip, whatever the joint angles.
+  std::vector<double> reach;
+  const std::vector<FingerChain> chains = FingerChains(hand);
+  for (const HandContactShape& shape : HandContactShapes(hand)) {
+    if (shape.body == 0) {
+      reach.push_back(shape.shape.X_BS.p.norm() + shape.shape.BoundingRadius());
+      continue;
+    }
+    const int chain = (shape.body - 1) / hand.segments, segment = (shape.body - 1) % hand.segments;
+    reach.push_back(SegmentJointLocation(hand, chains[chain], 0).norm() +
+                    (segment + 1) * hand.segment_length + hand.segment_radius);
+  }
+  return reach;
+}
+
+std::vector<double> HandObjectStepper::Impl::DistanceAlongCommand(double radius) {
+  // Per object primitive: how near the commanded palm origin comes to it over the command (in
+  // 10 ms samples), for primitives fixed in the world; 0 (always a candidate) for moving ones.
+  tree.CalcKinematics(q, v, &kinematics);
+  ContactShape probe;
+  probe.kind = ContactShape::Kind::kSphere;
+  probe.radius = radius + kPalmLag;
+  std::vector<double> distance(object_shapes.size(), 0.0);
+  for (size_t b = 0; b < object_shapes.size(); ++b) {
+    if (!body_fixed[object_shapes[b].body]) continue;
+    const common::Pose X_WS = kinematics.X_WB[object_shapes[b].body] * object_shapes[b].shape.X_BS;
+    distance[b] = std::numeric_limits<double>::infinity();
+    const double end = command.times.back();
+    for (double t = command.times.front();; t = std::min(t + 0.01, end)) {
+      common::Pose X_WT;
+      Eigen::Vector3d w, v_T;
+      command.At(t, &X_WT, &w, &v_T);
+      if (const std::optional<ContactPoint> contact =
+              FindContact(probe, common::Pose{Eigen::Matrix3d::Identity(), X_WT.p},
+                          object_shapes[b].shape, X_WS))
+        distance[b] = std::min(distance[b], probe.radius - contact->depth);
+      if (t >= end) break;
+    }
+  }
+  return distance;
 }
 
 void HandObjectStepper::Impl::BuildObject() {
   link_bodies.assign(object.links.size(), -1);
   joint_slot.assign(object.joints.size(), -1);
   const int root = object.RootLink();
+  body_fixed.assign(tree.num_bodies(), false);  // The hand's bodies.
   link_bodies[root] = tree.AddBody(-1, TreeJoint::kWeld, object.X_WR, Eigen::Vector3d::UnitX(),
                                    object.links[root].inertial);
+  body_fixed.push_back(true);
   // Parents before children: breadth-first from the root, as the tree requires.
   std::queue<int> ready;
   ready.push(root);
@@ -213,6 +274,7 @@ void HandObjectStepper::Impl::BuildObject() {
       }
       link_bodies[child] = tree.AddBody(link_bodies[parent], kind, joint.X_PJ, joint.axis_J,
                                         object.links[child].inertial);
+      body_fixed.push_back(body_fixed[link_bodies[parent]] && kind == TreeJoint::kWeld);
       if (kind != TreeJoint::kWeld) {
         ObjectJoint movable;
         movable.joint = static_cast<int>(j);
