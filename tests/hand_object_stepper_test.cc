@@ -4,10 +4,13 @@
 #include "world/hand_object_stepper.h"
 
 #include <cmath>
+#include <fstream>
+#include <iostream>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
 
+#include "test_support.h"
 #include "world/hand_object_simulation.h"
 
 namespace ipsim::world {
@@ -138,6 +141,71 @@ TEST(HandObjectStepper, ASpentStepBudgetIsADivergedAction) {
       SimulateAction(HangingBlock(1.0, 10.0, 5.0), SoftHandDescription{}, rollout, settings);
   EXPECT_EQ(outcome.status, ActionStatus::kDiverged);
   EXPECT_NE(outcome.message.find("step budget"), std::string::npos) << outcome.message;
+}
+
+/// A fixed wall, 20 cm thick, whose face is the plane x = 0.05: a box, or the same box as a
+/// triangle mesh written to `mesh_dir`.
+ArticulatedObject Wall(const std::string& mesh_dir) {
+  ArticulatedObject object;
+  object.name = "wall";
+  Link wall;
+  wall.name = "wall";
+  const common::Pose X_LG{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.15, 0.0, 0.0)};
+  if (mesh_dir.empty()) {
+    wall.shapes.push_back(Shape{Box{Eigen::Vector3d(0.2, 1.0, 1.0)}, X_LG});
+  } else {
+    const std::string file = mesh_dir + "/wall.obj";
+    std::ofstream obj(file);
+    for (int i = 0; i < 8; ++i)
+      obj << "v " << (i & 1 ? 0.1 : -0.1) << " " << (i & 2 ? 0.5 : -0.5) << " "
+          << (i & 4 ? 0.5 : -0.5) << "\n";
+    // Counter-clockwise seen from outside.
+    for (const char* face : {"1 3 4 2", "5 6 8 7", "1 2 6 5", "3 7 8 4", "1 5 7 3", "2 4 8 6"})
+      obj << "f " << face << "\n";
+    obj.close();
+    Mesh mesh;
+    mesh.file = file;
+    wall.shapes.push_back(Shape{mesh, X_LG});
+  }
+  object.links = {wall};
+  return object;
+}
+
+/// The palm turned with its back (-z_H) towards the wall and driven 4 cm into it: its final
+/// distance from the wall's face (negative inside), metres.
+double PalmBackAgainstTheWall(const ArticulatedObject& wall) {
+  HandCommand command;
+  common::Pose X_WH;
+  X_WH.R.col(2) = -Eigen::Vector3d::UnitX();
+  X_WH.R.col(0) = Eigen::Vector3d::UnitZ();
+  X_WH.R.col(1) = X_WH.R.col(2).cross(X_WH.R.col(0));
+  common::Pose into = X_WH;
+  into.p.x() = 0.06;  // The back face would lie at x = 0.09, 4 cm deep.
+  command.times = {0.0, 0.3};
+  command.X_WH = {X_WH, into};
+  command.pressure.times = {0.0};
+  command.pressure.values = {0.0};
+  HandObjectStepper world(wall, SoftHandDescription{}, command, Eigen::Vector3d::Zero(), 1e-3);
+  EXPECT_EQ(world.AdvanceTo(0.6), "");
+  EXPECT_GT(world.CountContacts(), 0);
+  const double back_x = world.PalmPose().p.x() + SoftHandDescription{}.palm_size.z();
+  return 0.05 - back_x;
+}
+
+TEST(HandObjectStepper, ThePalmsBackDoesNotPassThroughABox) {
+  // 80 N of wrist spring pushes the back into the wall; the rounded palm holds it within a few
+  // millimetres (spheres at the contact face's corners alone, reaching 2 cm of the palm's 3 cm
+  // thickness, let the back sink over a centimetre in).
+  const double gap = PalmBackAgainstTheWall(Wall(""));
+  std::cout << "palm back against a box: " << gap * 1000.0 << " mm\n";
+  EXPECT_GT(gap, -0.005) << gap;
+}
+
+TEST(HandObjectStepper, ThePalmsBackDoesNotPassThroughAMesh) {
+  const double gap =
+      PalmBackAgainstTheWall(Wall(ipsim::testing::ScratchDir("palm_wall_mesh").string()));
+  std::cout << "palm back against a mesh: " << gap * 1000.0 << " mm\n";
+  EXPECT_GT(gap, -0.005) << gap;
 }
 
 }  // namespace

@@ -295,17 +295,26 @@ bool CommandMayTouchAgain(const SoftHandDescription& hand, const std::vector<com
                           const std::vector<std::pair<ContactShape, common::Pose>>& object_W,
                           const HandCommand& command, double time, double margin) {
   const common::Pose X_PW = X_WB.front().inverse();
-  std::vector<std::pair<ContactShape, common::Pose>> hand_P;  // Grown, in the palm frame.
-  for (const HandContactShape& shape : HandContactShapes(hand))
-    hand_P.emplace_back(Grown(shape.shape, margin), X_PW * X_WB[shape.body] * shape.shape.X_BS);
+  struct GrownShape {
+    HandContactShape hand;  // Grown.
+    common::Pose X_PS;      // In the palm frame.
+  };
+  std::vector<GrownShape> hand_P;
+  for (HandContactShape shape : HandContactShapes(hand)) {
+    const common::Pose X_PS = X_PW * X_WB[shape.body] * shape.shape.X_BS;
+    shape.shape = Grown(shape.shape, margin);
+    hand_P.push_back({shape, X_PS});
+  }
   constexpr double kSampleInterval = 0.01;
   for (double t = time;; t = std::min(t + kSampleInterval, command.times.back())) {
     common::Pose X_WT;
     Eigen::Vector3d w_WT, v_WT;
     command.At(t, &X_WT, &w_WT, &v_WT);
-    for (const auto& [hand_shape, X_PS] : hand_P) {
+    for (const auto& [grown, X_PS] : hand_P) {
       const common::Pose X_WS = X_WT * X_PS;
+      const ContactShape& hand_shape = grown.shape;
       for (const auto& [object_shape, X_WO] : object_W) {
+        if (!grown.Meets(object_shape)) continue;
         const double reach = hand_shape.BoundingRadius() + object_shape.BoundingRadius();
         if ((X_WS.p - X_WO.p).squaredNorm() > reach * reach) continue;
         if (FindContact(hand_shape, X_WS, object_shape, X_WO)) return true;

@@ -88,6 +88,7 @@ struct HandObjectStepper::Impl {
   struct BodyShape {
     int body = 0;
     ContactShape shape;
+    bool only_boxes_and_meshes = false;  // See HandContactShape.
   };
   std::vector<BodyShape> hand_shapes, object_shapes;
   struct Pair {
@@ -171,8 +172,8 @@ HandObjectStepper::Impl::Impl(const ArticulatedObject& object_in,
   BuildObject();
 
   for (const HandContactShape& shape : HandContactShapes(hand))
-    hand_shapes.push_back(
-        {shape.body == 0 ? palm_body : segment_bodies[shape.body - 1], shape.shape});
+    hand_shapes.push_back({shape.body == 0 ? palm_body : segment_bodies[shape.body - 1],
+                           shape.shape, shape.only_boxes_and_meshes});
   for (size_t l = 0; l < object.links.size(); ++l)
     for (const ContactShape& shape : ContactShapesOf(object.links[l]))
       object_shapes.push_back({link_bodies[l], shape});
@@ -184,11 +185,12 @@ HandObjectStepper::Impl::Impl(const ArticulatedObject& object_in,
   // The broad phase: a pair is a candidate unless its object primitive is fixed in the world
   // and the hand primitive, however the fingers bend, never gets near it along the command.
   const std::vector<double> reach = HandReachFromPalm(hand);
-  const std::vector<double> fixed_distance = DistanceAlongCommand(*std::max_element(
-      reach.begin(), reach.end()));
+  const std::vector<double> fixed_distance =
+      DistanceAlongCommand(*std::max_element(reach.begin(), reach.end()));
   for (size_t a = 0; a < hand_shapes.size(); ++a)
     for (size_t b = 0; b < object_shapes.size(); ++b)
-      if (ContactSupported(hand_shapes[a].shape, object_shapes[b].shape) &&
+      if (HandContactShape{0, hand_shapes[a].shape, hand_shapes[a].only_boxes_and_meshes}.Meets(
+              object_shapes[b].shape) &&
           fixed_distance[b] < reach[a] + kPalmLag)
         pairs.push_back(
             {static_cast<int>(a), static_cast<int>(b),

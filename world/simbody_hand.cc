@@ -81,6 +81,7 @@ class FingerJoints : public SimTK::Force::Custom::Implementation {
 struct SimbodyHand::BodyShape {
   SimTK::MobilizedBody body;
   ContactShape shape;
+  bool only_boxes_and_meshes = false;  // See HandContactShape.
 };
 
 /// Compliant contact between the hand's primitives and the object's: Hertz normal force with
@@ -93,7 +94,8 @@ class SimbodyHand::Contact : public SimTK::Force::Custom::Implementation {
       : hand_(std::move(hand)), object_(std::move(object)), params_(params) {
     for (size_t a = 0; a < hand_.size(); ++a)
       for (size_t b = 0; b < object_.size(); ++b)
-        if (ContactSupported(hand_[a].shape, object_[b].shape))
+        if (HandContactShape{0, hand_[a].shape, hand_[a].only_boxes_and_meshes}.Meets(
+                object_[b].shape))
           pairs_.emplace_back(a, b,
                               hand_[a].shape.BoundingRadius() + object_[b].shape.BoundingRadius());
   }
@@ -181,8 +183,8 @@ std::vector<SimbodyHand::BodyShape> HandShapes(const HandBodies& bodies,
                                                const SoftHandDescription& hand) {
   std::vector<SimbodyHand::BodyShape> shapes;
   for (const HandContactShape& shape : HandContactShapes(hand))
-    shapes.push_back(
-        {shape.body == 0 ? bodies.palm : bodies.segments[shape.body - 1], shape.shape});
+    shapes.push_back({shape.body == 0 ? bodies.palm : bodies.segments[shape.body - 1], shape.shape,
+                      shape.only_boxes_and_meshes});
   return shapes;
 }
 

@@ -97,26 +97,36 @@ void WristWrench(const SoftHandDescription& hand, const common::Pose& X_WT,
               hand.drive_rotational_damping * (w_WT - w_WP);
 }
 
+bool HandContactShape::Meets(const ContactShape& object) const {
+  if (!ContactSupported(shape, object)) return false;
+  return !only_boxes_and_meshes || object.kind == ContactShape::Kind::kBox ||
+         object.kind == ContactShape::Kind::kMesh;
+}
+
 std::vector<HandContactShape> HandContactShapes(const SoftHandDescription& hand) {
   std::vector<HandContactShape> shapes;
   ContactShape palm_box;
   palm_box.kind = ContactShape::Kind::kBox;
   palm_box.half_extents = hand.palm_size / 2.0;
   palm_box.X_BS.p = Eigen::Vector3d(0.0, 0.0, -hand.palm_size.z() / 2.0);
-  shapes.push_back({0, palm_box});
-  const double r = hand.palm_size.z() / 3.0;
-  for (double sx : {-1.0, 1.0}) {
-    for (double sy : {-1.0, 1.0}) {
-      ContactShape corner;
-      corner.kind = ContactShape::Kind::kSphere;
-      corner.radius = r;
-      corner.X_BS.p = Eigen::Vector3d(sx * (hand.palm_size.x() / 2.0 - r),
-                                      sy * (hand.palm_size.y() / 2.0 - r), -r);
-      shapes.push_back({0, corner});
-    }
-  }
+  shapes.push_back({0, palm_box, false});
   const Eigen::Matrix3d R_BS =
       Eigen::AngleAxisd(-M_PI / 2.0, Eigen::Vector3d::UnitX()).toRotationMatrix();  // z -> y
+  // The rounded palm: capsules along y_H of the palm's half thickness, spaced across x_H so that
+  // the dip of the contact face between two of them stays under 2 mm.
+  const double r = hand.palm_size.z() / 2.0;
+  const double span_x = std::max(0.0, hand.palm_size.x() - 2.0 * r);
+  const double max_spacing = 2.0 * std::sqrt(r * r - (r - 0.002) * (r - 0.002));
+  const int rows = 1 + static_cast<int>(std::ceil(span_x / max_spacing - 1e-9));
+  for (int i = 0; i < rows; ++i) {
+    ContactShape capsule;
+    capsule.kind = ContactShape::Kind::kCapsule;
+    capsule.radius = r;
+    capsule.half_length = std::max(0.0, hand.palm_size.y() / 2.0 - r);
+    const double x = rows == 1 ? 0.0 : -span_x / 2.0 + span_x * i / (rows - 1);
+    capsule.X_BS = common::Pose{R_BS, Eigen::Vector3d(x, 0.0, -r)};
+    shapes.push_back({0, capsule, true});
+  }
   int body = 1;
   for (const FingerChain& chain : FingerChains(hand)) {
     for (int s = 0; s < hand.segments; ++s, ++body) {
@@ -126,7 +136,7 @@ std::vector<HandContactShape> HandContactShapes(const SoftHandDescription& hand)
       capsule.half_length = std::max(0.0, hand.segment_length / 2.0 - hand.segment_radius / 2.0);
       capsule.X_BS =
           common::Pose{R_BS, Eigen::Vector3d(0.0, chain.sign * hand.segment_length / 2.0, 0.0)};
-      shapes.push_back({body, capsule});
+      shapes.push_back({body, capsule, false});
     }
   }
   return shapes;

@@ -70,10 +70,17 @@ struct HandContactShape {
   /// 0 for the palm, 1 + i for segment i (chains in FingerChains() order, root to tip).
   int body = 0;
   ContactShape shape;  ///< In that body's frame.
+  /// Whether it meets only the object's boxes and meshes (the palm's rounded body, which stands
+  /// in for its box where box-box and box-mesh contact are not computed).
+  bool only_boxes_and_meshes = false;
+
+  /// Whether this primitive and the object primitive `object` are a contact pair.
+  bool Meets(const ContactShape& object) const;
 };
 
-/// The hand's contact primitives: the palm as a box (against round object shapes) and as spheres
-/// at its contact face's corners (against boxes and meshes), and a capsule per segment.
+/// The hand's contact primitives: the palm as a box against the object's round shapes, and as a
+/// rounded box (five parallel capsules whose union fills the palm, its faces rippled by under
+/// 2 mm) against boxes and meshes; a capsule per finger segment against everything.
 std::vector<HandContactShape> HandContactShapes(const SoftHandDescription& hand);
 
 }  // namespace ipsim::world
