@@ -255,6 +255,7 @@ EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOpti
   result.belief = estimator.CurrentBelief();
   result.evaluation = Evaluate(scenario, episode.Result(run).joints, result.belief);
   result.episode_status = robot::ToString(run.status);
+  result.episode_message = run.message;
   return result;
 }
 

@@ -43,8 +43,9 @@ struct EstimateResult {
   /// "q_true", "q_estimated", "q_error", "q_error_fraction_of_travel", "travel"}. For a log:
   /// null, or {"log_error"} when the log was damaged.
   nlohmann::json evaluation;
-  /// For a scenario: how its episode ended ("ok", "infeasible", "failed").
+  /// For a scenario: how its episode ended ("ok", "infeasible", "failed"), and why if not ok.
   std::string episode_status;
+  std::string episode_message;
 };
 
 /// Runs the estimator over the RGB-D frames of the interaction log at `path` (read through

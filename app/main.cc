@@ -208,6 +208,12 @@ int EstimateCommand(const std::string& input, const std::string& out_dir, double
       std::cerr << e.what() << "\n";
       return kExitBadInput;
     }
+    // As `ipsim run`: an action the robot cannot execute is status 4. Nothing moved, so there is
+    // nothing to estimate and nothing is written.
+    if (result.episode_status == "infeasible") {
+      std::cerr << "action infeasible: " << result.episode_message << "\n";
+      return kExitInfeasible;
+    }
   } else {
     try {
       result = EstimateFromLog(input, options);

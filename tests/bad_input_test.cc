@@ -308,6 +308,16 @@ TEST(RobotAction, UnreachableActionIsRecordedAsInfeasible) {
   EXPECT_EQ(summary["joints"]["drawer_slide"]["final_q"], 0.0);
 }
 
+TEST(RobotAction, EstimatingAnUnreachableActionIsInfeasibleWithNoOutput) {
+  const fs::path file = RobotScenarioWith("estimate_unreachable", "bar_center: [0.94, 0.0, 0.675]",
+                                          "bar_center: [2.94, 0.0, 0.675]");
+  const fs::path out = file.parent_path() / "estimate";
+  EXPECT_EQ(RunCommand(IpsimBinary() + " estimate " + file.string() + " --out " + out.string() +
+                       " > /dev/null 2>&1"),
+            4);
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST(RobotAction, BadRobotInputNamesTheKey) {
   const struct {
     const char* from;
