@@ -26,6 +26,7 @@ add_library(ipsim_app
   scenario_episode.cc
   bench.cc
   bench_simulate.cc
+  bench_variations.cc
   estimate.cc
   estimate_joint.cc
 )

@@ -14,6 +14,7 @@
 
 #include "app/bench.h"
 #include "app/bench_simulate.h"
+#include "app/bench_variations.h"
 #include "app/estimate.h"
 #include "app/estimate_joint.h"
 #include "app/run.h"
@@ -151,6 +152,25 @@ int BenchSimulateCommand(bool json, int nominal, int sampled, bool reference, in
   }
   std::cout << "speedup on 2 threads " << bench.speedup_2_threads
             << (bench.threads_identical ? " (identical outcomes)" : " (OUTCOMES DIFFER)") << "\n";
+  return kExitOk;
+}
+
+int BenchVariationsCommand(bool json, int count, std::uint64_t seed, bool show_progress,
+                           const std::string& scenario_dir) {
+  std::function<void(const std::string&)> progress;
+  if (isatty(STDERR_FILENO) || show_progress)
+    progress = [](const std::string& line) { std::cerr << "bench variations: " << line << "\n"; };
+  const ipsim::app::VariationBenchmark bench =
+      ipsim::app::BenchVariations(count, seed, progress, scenario_dir);
+  if (json) {
+    std::cout << ToJson(bench).dump() << "\n";
+    return kExitOk;
+  }
+  std::cout << bench.outcomes.size() << " variations, " << bench.scored
+            << " joints scored: correct type " << bench.correct_fraction * 100.0
+            << " %, axis error median " << bench.median_axis_error_deg << " deg, max "
+            << bench.max_axis_error_deg << " deg; hinge line max " << bench.max_point_error_m
+            << " m; q error max " << bench.max_q_error_fraction * 100.0 << " % of travel\n";
   return kExitOk;
 }
 
@@ -324,6 +344,27 @@ int main(int argc, char** argv) {
   bench_simulate->add_flag("--progress", bench_progress,
                            "Progress on stderr even when it is not a terminal");
 
+  int variation_count = 42;
+  std::uint64_t variation_seed = 1;
+  bool variation_progress = false;
+  CLI::App* bench_variations = bench->add_subcommand(
+      "variations",
+      "The estimator on seeded variations of the shipped estimate scenarios (camera, resolution, "
+      "object yaw, width, handle, hinge side) against their ground truth");
+  bench_variations->add_flag("--json", json, "Print one JSON object");
+  bench_variations
+      ->add_option("--count", variation_count,
+                   "Variations (cycling drawer, door, "
+                   "two-joint cabinet)")
+      ->check(CLI::PositiveNumber);
+  bench_variations->add_option("--seed", variation_seed, "Seed of the variations");
+  bench_variations->add_flag("--progress", variation_progress,
+                             "Progress on stderr even when it is not a terminal");
+  std::string variation_dir;
+  bench_variations->add_option("--write-scenarios", variation_dir,
+                               "Write each variation's scenario to this folder "
+                               "(variation_<i>.yaml, for ipsim estimate)");
+
   int frames = 200;
   CLI::App* bench_render =
       bench->add_subcommand("render", "Offscreen RGB-D frames per second (OSMesa, one core)");
@@ -381,6 +422,9 @@ int main(int argc, char** argv) {
       return BenchSimulateCommand(json, nominal_hooks, sampled_actions, !no_reference,
                                   bench_threads, bench_progress, bench_integrator, bench_time_step);
     if (*bench_render) return BenchRenderCommand(json, frames);
+    if (*bench_variations)
+      return BenchVariationsCommand(json, variation_count, variation_seed, variation_progress,
+                                    variation_dir);
     if (*bench_estimate) return BenchEstimateCommand(json, estimate_frames);
     if (*estimate)
       return EstimateCommand(estimate_input, estimate_out, estimate_rate, estimate_robot);

@@ -36,7 +36,7 @@ ipsim_add_test_executable(outputs_tests
   LIBS ipsim_outputs)
 ipsim_add_test_executable(app_tests
   SOURCES scenario_test.cc bad_input_test.cc schema_test.cc golden_regression_test.cc
-          determinism_test.cc
+          determinism_test.cc bench_variations_test.cc
   LIBS ipsim_app)
 # The app tests run the ipsim command line too.
 add_dependencies(app_tests ipsim)

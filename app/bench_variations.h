@@ -1,0 +1,76 @@
+#pragma once
+
+/// @file
+/// `ipsim bench variations`: the estimator on scenarios a new user would bring. A seeded sample of
+/// variations of the shipped estimate scenarios (camera distance, azimuth and elevation,
+/// resolution, the object's yaw, the mechanism's width and handle size, the door's hinge side),
+/// each run live and compared with its ground truth.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/scenario.h"
+
+namespace ipsim::app {
+
+/// How one variation departs from its shipped scenario.
+struct Variation {
+  std::string base;                    ///< "drawer_estimate", "door_estimate" or "cabinet_demo".
+  double camera_distance = 1.5;        ///< From the watched part, metres.
+  double camera_azimuth_deg = 0.0;     ///< About the vertical, from the object's front normal.
+  double camera_elevation_deg = 30.0;  ///< Above the horizontal.
+  bool qvga = false;                   ///< 320 x 240 instead of 640 x 480.
+  double object_yaw_deg = 0.0;         ///< The whole scene turned about the object's origin.
+  double width_scale = 1.0;     ///< The mechanism's width (its links' extent across the front).
+  double handle_scale = 1.0;    ///< The handle's length and posts' spacing.
+  bool hinge_mirrored = false;  ///< Door: hinged on the other side.
+};
+
+/// `count` variations drawn from `seed`, cycling through the three shipped scenarios.
+std::vector<Variation> SampleVariations(int count, std::uint64_t seed);
+
+/// `base` (the shipped scenario named by variation.base, loaded) turned into the variation: the
+/// object's links rescaled and mirrored in its own frame, the robot, the grasp and the scripted
+/// interactions moved with it, the camera placed to look at the watched part. Throws
+/// std::invalid_argument for a variation the scenario cannot take (a width or mirror for an
+/// object loaded from URDF).
+Scenario ApplyVariation(const Scenario& base, const Variation& variation);
+
+/// The estimate of one variation.
+struct VariationOutcome {
+  Variation variation;
+  /// "ok"; "infeasible" when the robot could not execute its action from any of the base poses
+  /// tried (such a variation is reported but not scored); "failed" when the episode failed.
+  std::string status;
+  int base_moves = 0;  ///< Robot base poses tried beyond the scenario's own.
+  /// Per movable joint, EstimateResult::evaluation's entry.
+  nlohmann::json evaluation;
+};
+
+/// The whole benchmark.
+struct VariationBenchmark {
+  std::vector<VariationOutcome> outcomes;
+  int scored = 0;  ///< Joints of feasible variations.
+  double correct_fraction = 0.0;
+  double median_axis_error_deg = 0.0;
+  double max_axis_error_deg = 0.0;
+  double max_point_error_m = 0.0;  ///< Revolute joints' hinge lines.
+  double max_q_error_fraction = 0.0;
+};
+
+/// Runs `count` variations drawn from `seed`, one after the other; `progress`, if set, gets a
+/// line per variation. With `scenario_dir`, each variation's resolved scenario (with the robot
+/// base that could reach) is written there as variation_<i>.yaml, so that `ipsim estimate`
+/// repeats it.
+VariationBenchmark BenchVariations(int count, std::uint64_t seed,
+                                   const std::function<void(const std::string&)>& progress = {},
+                                   const std::string& scenario_dir = "");
+
+/// {"benchmark": "variations", "correct_fraction": ..., "variations": [...]}.
+nlohmann::json ToJson(const VariationBenchmark& bench);
+
+}  // namespace ipsim::app
