@@ -251,7 +251,8 @@ Scenario ApplyVariation(const Scenario& base, const Variation& variation) {
 
 VariationBenchmark BenchVariations(int count, std::uint64_t seed,
                                    const std::function<void(const std::string&)>& progress,
-                                   const std::string& scenario_dir) {
+                                   const std::string& scenario_dir,
+                                   const std::function<void(Scenario*)>& adjust) {
   if (!scenario_dir.empty()) std::filesystem::create_directories(scenario_dir);
   VariationBenchmark bench;
   std::vector<double> axis_errors;
@@ -261,6 +262,7 @@ VariationBenchmark BenchVariations(int count, std::uint64_t seed,
     const Variation& variation = variations[i];
     const Scenario base = LoadScenario(ShippedScenarioDir() + "/" + variation.base + ".yaml");
     Scenario scenario = ApplyVariation(base, variation);
+    if (adjust) adjust(&scenario);
     VariationOutcome outcome;
     outcome.variation = variation;
     Eigen::Vector3d p_WT, front_W;

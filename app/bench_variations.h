@@ -65,10 +65,12 @@ struct VariationBenchmark {
 /// Runs `count` variations drawn from `seed`, one after the other; `progress`, if set, gets a
 /// line per variation. With `scenario_dir`, each variation's resolved scenario (with the robot
 /// base that could reach) is written there as variation_<i>.yaml, so that `ipsim estimate`
-/// repeats it.
+/// repeats it. `adjust`, if set, changes every variation before it runs (e.g. an estimator
+/// option to compare).
 VariationBenchmark BenchVariations(int count, std::uint64_t seed,
                                    const std::function<void(const std::string&)>& progress = {},
-                                   const std::string& scenario_dir = "");
+                                   const std::string& scenario_dir = "",
+                                   const std::function<void(Scenario*)>& adjust = {});
 
 /// {"benchmark": "variations", "correct_fraction": ..., "variations": [...]}.
 nlohmann::json ToJson(const VariationBenchmark& bench);

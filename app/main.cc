@@ -156,12 +156,14 @@ int BenchSimulateCommand(bool json, int nominal, int sampled, bool reference, in
 }
 
 int BenchVariationsCommand(bool json, int count, std::uint64_t seed, bool show_progress,
-                           const std::string& scenario_dir) {
+                           const std::string& scenario_dir, int motion_features) {
   std::function<void(const std::string&)> progress;
   if (isatty(STDERR_FILENO) || show_progress)
     progress = [](const std::string& line) { std::cerr << "bench variations: " << line << "\n"; };
-  const ipsim::app::VariationBenchmark bench =
-      ipsim::app::BenchVariations(count, seed, progress, scenario_dir);
+  const ipsim::app::VariationBenchmark bench = ipsim::app::BenchVariations(
+      count, seed, progress, scenario_dir, [motion_features](ipsim::app::Scenario* scenario) {
+        if (motion_features >= 0) scenario->estimator.features.motion_features = motion_features;
+      });
   if (json) {
     std::cout << ToJson(bench).dump() << "\n";
     return kExitOk;
@@ -360,6 +362,10 @@ int main(int argc, char** argv) {
   bench_variations->add_option("--seed", variation_seed, "Seed of the variations");
   bench_variations->add_flag("--progress", variation_progress,
                              "Progress on stderr even when it is not a terminal");
+  int variation_motion_features = -1;
+  bench_variations->add_option("--motion-features", variation_motion_features,
+                               "estimator.features.motion_features for every variation "
+                               "(default: the scenarios' own)");
   std::string variation_dir;
   bench_variations->add_option("--write-scenarios", variation_dir,
                                "Write each variation's scenario to this folder "
@@ -424,7 +430,7 @@ int main(int argc, char** argv) {
     if (*bench_render) return BenchRenderCommand(json, frames);
     if (*bench_variations)
       return BenchVariationsCommand(json, variation_count, variation_seed, variation_progress,
-                                    variation_dir);
+                                    variation_dir, variation_motion_features);
     if (*bench_estimate) return BenchEstimateCommand(json, estimate_frames);
     if (*estimate)
       return EstimateCommand(estimate_input, estimate_out, estimate_rate, estimate_robot);

@@ -108,9 +108,11 @@ class FeatureTracker::Impl {
     if (ignore_ != nullptr)
       std::erase_if(features_, [&](const TrackedFeature& f) { return Ignored(f.pixel); });
 
+    eigen_ready_ = false;
     if (features_.empty() ||
         static_cast<double>(features_.size()) < options_.redetect_fraction * options_.max_features)
-      Detect(frame);
+      Detect(frame, options_.max_features - static_cast<int>(features_.size()), nullptr);
+    if (options_.motion_features > 0) DetectWhereTheDepthChanged(frame);
 
     for (TrackedFeature& f : features_) Lift(frame, f);
     return features_;
@@ -164,17 +166,53 @@ class FeatureTracker::Impl {
     features_ = std::move(kept);
   }
 
-  void Detect(const common::RgbdFrame& frame) {
-    const int wanted = options_.max_features - static_cast<int>(features_.size());
+  /// Keeps up to motion_features features on pixels whose depth has changed since the first
+  /// frame (where both have depth), detecting new ones there without the buckets' caps.
+  void DetectWhereTheDepthChanged(const common::RgbdFrame& frame) {
+    if (reference_depth_.empty()) {
+      reference_depth_ = frame.depth_m;
+      return;
+    }
+    changed_.assign(frame.depth_m.size(), 0);
+    bool any = false;
+    const float threshold = static_cast<float>(options_.motion_depth_change_m);
+    for (size_t i = 0; i < changed_.size(); ++i) {
+      const float now = frame.depth_m[i], before = reference_depth_[i];
+      if (now > 0.0f && before > 0.0f && std::abs(now - before) > threshold) {
+        changed_[i] = 1;
+        any = true;
+      }
+    }
+    if (!any) return;
+    int on_changed = 0;
+    for (const TrackedFeature& f : features_) on_changed += InMask(changed_, f.pixel) ? 1 : 0;
+    // Never more than max_features + motion_features in all.
+    const int room =
+        options_.max_features + options_.motion_features - static_cast<int>(features_.size());
+    Detect(frame, std::min(options_.motion_features - on_changed, room), &changed_);
+  }
+
+  bool InMask(const std::vector<std::uint8_t>& mask, const Eigen::Vector2f& p) const {
+    const int u = std::clamp(static_cast<int>(std::lround(p.x())), 0, camera_.width - 1);
+    const int v = std::clamp(static_cast<int>(std::lround(p.y())), 0, camera_.height - 1);
+    return mask[static_cast<size_t>(v) * camera_.width + u] != 0;
+  }
+
+  /// Detects up to `wanted` new corners: anywhere under the buckets' caps, or only inside
+  /// `region` (nonzero pixels) without them.
+  void Detect(const common::RgbdFrame& frame, int wanted, const std::vector<std::uint8_t>* region) {
     if (wanted <= 0) return;
-    cv::cornerMinEigenVal(grey_, eigen_, options_.block_size, 3);
-    double max_eigen = 0.0;
-    cv::minMaxLoc(eigen_, nullptr, &max_eigen);
+    if (!eigen_ready_) {
+      cv::cornerMinEigenVal(grey_, eigen_, options_.block_size, 3);
+      cv::minMaxLoc(eigen_, nullptr, &max_eigen_);
+      // Local maxima of the response in 3x3 neighbourhoods (non-maximum suppression).
+      cv::dilate(eigen_, dilated_, cv::Mat());
+      eigen_ready_ = true;
+    }
+    const double max_eigen = max_eigen_;
     const double threshold =
         std::max(options_.quality_level * max_eigen, options_.min_corner_eigenvalue);
     if (!(max_eigen >= threshold) || max_eigen <= 0.0) return;
-    // Local maxima of the response in 3x3 neighbourhoods (non-maximum suppression).
-    cv::dilate(eigen_, dilated_, cv::Mat());
 
     struct Candidate {
       float response;
@@ -186,7 +224,9 @@ class FeatureTracker::Impl {
       const float* e = eigen_.ptr<float>(v);
       const float* m = dilated_.ptr<float>(v);
       for (int u = margin; u < grey_.cols - margin; ++u)
-        if (e[u] >= threshold && e[u] == m[u]) candidates.push_back({e[u], v * grey_.cols + u});
+        if (e[u] >= threshold && e[u] == m[u] &&
+            (region == nullptr || (*region)[static_cast<size_t>(v) * grey_.cols + u] != 0))
+          candidates.push_back({e[u], v * grey_.cols + u});
     }
     std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
       return a.response != b.response ? a.response > b.response : a.index < b.index;
@@ -211,7 +251,7 @@ class FeatureTracker::Impl {
       if (static_cast<int>(corners.size()) >= wanted) break;
       const Eigen::Vector2f p(static_cast<float>(c.index % grey_.cols),
                               static_cast<float>(c.index / grey_.cols));
-      if (bucket_count[bucket(p)] >= capacity) continue;
+      if (region == nullptr && bucket_count[bucket(p)] >= capacity) continue;
       if (Ignored(p)) continue;
       if (grid.HasNeighbourWithin(p, options_.min_distance_px)) continue;
       if (options_.detect_only_with_depth) {
@@ -281,6 +321,10 @@ class FeatureTracker::Impl {
   std::vector<TrackedFeature> features_;
   std::vector<cv::Mat> previous_pyramid_;
   cv::Mat grey_, eigen_, dilated_;
+  bool eigen_ready_ = false;  // eigen_ and dilated_ are the current frame's.
+  double max_eigen_ = 0.0;
+  std::vector<float> reference_depth_;    // The first frame's depth.
+  std::vector<std::uint8_t> changed_;     // Pixels whose depth has changed since.
   const std::uint8_t* ignore_ = nullptr;  // The current frame's, during Track().
   int next_id_ = 0;
 };

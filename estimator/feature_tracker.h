@@ -51,6 +51,12 @@ struct FeatureTrackerOptions {
   /// Smallest distance between two features, pixels; also how far from existing features new
   /// ones are detected.
   double min_distance_px = 8.0;
+  /// Features kept, beyond max_features and outside the buckets' caps, where the depth has
+  /// changed since the first frame: a part that moves shows there first, however small it
+  /// looks, and the static scene cannot take its share. 0 turns this off.
+  int motion_features = 0;
+  /// A pixel has changed once its depth differs from the first frame's by more than this, m.
+  double motion_depth_change_m = 0.01;
   /// Shi–Tomasi averaging block, pixels (odd).
   int block_size = 5;
   /// Lucas–Kanade window edge, pixels (odd).
@@ -103,6 +109,14 @@ struct FeatureTrackerOptions {
                  .Unit("px")
                  .NonNegative()
                  .Doc("Smallest distance between two features."));
+    a->Visit(Field("motion_features", &motion_features)
+                 .AtLeast(0)
+                 .Doc("Extra features kept where the depth has changed since the first frame; "
+                      "0 turns this off."));
+    a->Visit(Field("motion_depth_change_m", &motion_depth_change_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Depth change from the first frame that marks a pixel as changed."));
     a->Visit(Field("block_size", &block_size)
                  .Unit("px")
                  .AtLeast(1)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <iostream>
 #include <limits>
 #include <map>
 #include <optional>
@@ -263,6 +264,38 @@ TEST(FeatureTrackerTest, TracksATexturedMovingPartWithSubpixelError) {
   const double p90 = errors[errors.size() * 9 / 10];
   EXPECT_LT(median, 0.3);
   EXPECT_LT(p90, 1.0);
+}
+
+/// Features on the drawer front at the last of `frames` frames of a front that comes 20 cm
+/// towards the camera, with a feature budget the textured background fills.
+int FeaturesOnAMovingFront(int motion_features) {
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
+  SyntheticScene scene(k, {Background(), DrawerFront({0.0, 0.0, 1.2}, {0.0, 0.0, -1.0}, 2, 20)},
+                       false);
+  FeatureTrackerOptions options;
+  options.max_features = 60;
+  options.motion_features = motion_features;
+  FeatureTracker tracker(k, options);
+  int on_front = 0;
+  for (int frame = 0; frame < 20; ++frame) {
+    const std::vector<TrackedFeature>& features = tracker.Track(scene.View(frame));
+    if (frame < 19) continue;
+    const Eigen::Isometry3d X_MC = scene.box(1).X_CM(frame).inverse();
+    for (const TrackedFeature& f : features)
+      if (f.has_depth && std::abs((X_MC * f.p_CF).z() + scene.box(1).size.z() / 2) < 0.005)
+        ++on_front;
+  }
+  return on_front;
+}
+
+TEST(FeatureTrackerTest, MotionFeaturesGatherWhereTheDepthHasChanged) {
+  // The front comes 20 cm closer: its pixels change depth, and the extra budget lands there
+  // instead of staying with the static background.
+  const int without = FeaturesOnAMovingFront(0);
+  const int with = FeaturesOnAMovingFront(60);
+  std::cout << "features on the moving front: " << without << " without, " << with
+            << " with motion features\n";
+  EXPECT_GE(with, without + 20);
 }
 
 TEST(FeatureTrackerTest, LiftsFeaturesWithTheRegisteredDepth) {
