@@ -10,6 +10,8 @@
 
 #include <Eigen/Geometry>
 
+#include "common/camera.h"
+
 #include "app/estimate.h"
 #include "app/run.h"
 
@@ -25,19 +27,6 @@ double Uniform(std::mt19937_64& random, double lo, double hi) {
 
 Eigen::Matrix3d RotationZ(double angle) {
   return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-}
-
-/// A camera at p_WC looking at p_WT with the world's z up in the image: C has x right, y down,
-/// z forward.
-common::Pose LookAt(const Eigen::Vector3d& p_WC, const Eigen::Vector3d& p_WT) {
-  const Eigen::Vector3d z = (p_WT - p_WC).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  common::Pose X_WC;
-  X_WC.R.col(0) = x;
-  X_WC.R.col(1) = z.cross(x);
-  X_WC.R.col(2) = z;
-  X_WC.p = p_WC;
-  return X_WC;
 }
 
 /// Turns the whole scene (object, robot, grasp, scripted interactions) by `yaw` about the
@@ -236,7 +225,7 @@ Scenario ApplyVariation(const Scenario& base, const Variation& variation) {
   const double elevation = variation.camera_elevation_deg * kDegree;
   const Eigen::Vector3d direction = std::cos(elevation) * (RotationZ(azimuth) * front_W) +
                                     std::sin(elevation) * Eigen::Vector3d::UnitZ();
-  s.camera->X_WC = LookAt(p_WT + variation.camera_distance * direction, p_WT);
+  s.camera->X_WC = common::LookAt(p_WT + variation.camera_distance * direction, p_WT);
   if (variation.qvga) {
     common::CameraIntrinsics& k = s.camera->intrinsics;
     k.width = 320;

@@ -56,4 +56,18 @@ struct CameraCalibration {
   Pose X_WC;
 };
 
+/// The pose X_WC of a camera at p_WC looking at p_WT with the world's z up in the image: the
+/// computer-vision frame C (x right, y down, z forward). p_WT must not lie straight above or
+/// below p_WC.
+inline Pose LookAt(const Eigen::Vector3d& p_WC, const Eigen::Vector3d& p_WT) {
+  const Eigen::Vector3d z = (p_WT - p_WC).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  Pose X_WC;
+  X_WC.R.col(0) = x;
+  X_WC.R.col(1) = z.cross(x);
+  X_WC.R.col(2) = z;
+  X_WC.p = p_WC;
+  return X_WC;
+}
+
 }  // namespace ipsim::common

@@ -10,6 +10,7 @@
 
 #include "app/estimate.h"
 #include "app/scenario.h"
+#include "common/camera.h"
 #include "estimator/estimator.h"
 #include "estimator/lie.h"
 #include "robot/self_filter.h"
@@ -29,18 +30,6 @@ using estimator::ArticulationEstimator;
 using estimator::Belief;
 using estimator::FrameEstimate;
 using estimator::JointBelief;
-
-/// A camera at `eye` looking at `target` (z up): the computer-vision frame C in W.
-common::Pose LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  common::Pose X_WC;
-  X_WC.R.col(0) = x;
-  X_WC.R.col(1) = z.cross(x);
-  X_WC.R.col(2) = z;
-  X_WC.p = eye;
-  return X_WC;
-}
 
 /// Renders the shipped cabinet (a drawer and a door) in its room, with its joints at q(t), at
 /// 30 Hz, and runs the estimator over the frames.
@@ -128,7 +117,7 @@ class RenderedCabinet {
 };
 
 // In front of the cabinet (front face at x = 1), a little to its left and above.
-common::Pose FrontCamera() { return LookAt({0.1, 0.45, 1.25}, {1.0, 0.0, 0.55}); }
+common::Pose FrontCamera() { return common::LookAt({0.1, 0.45, 1.25}, {1.0, 0.0, 0.55}); }
 
 double Probability(const JointBelief& joint, common::JointType type) {
   return joint.probabilities[static_cast<int>(type)];
@@ -162,7 +151,7 @@ TEST(EstimatorPipeline, FindsTheDrawerAsPrismaticWithItsAxisAndOpening) {
 }
 
 TEST(EstimatorPipeline, FindsTheDoorAsRevoluteWithItsHinge) {
-  RenderedCabinet cabinet(LookAt({0.1, 0.8, 0.9}, {1.0, 0.0, 0.3}));
+  RenderedCabinet cabinet(common::LookAt({0.1, 0.8, 0.9}, {1.0, 0.0, 0.3}));
   const int door = cabinet.JointIndex("door_hinge");
   const auto q = cabinet.Opening({{"door_hinge", 0.6, 0.3, 0.9}});
   const std::vector<FrameEstimate> estimates = cabinet.Run(60, q);
@@ -249,7 +238,7 @@ TEST(EstimatorPipeline, FramesWithoutDepthProduceNoMotionAndNoNaN) {
 
 TEST(EstimatorPipeline, ACameraThatSeesNothingFindsNothing) {
   // Looking up at the open side of the room: no surface in view.
-  RenderedCabinet cabinet(LookAt({1.0, 0.0, 1.0}, {-3.0, 0.0, 1.5}));
+  RenderedCabinet cabinet(common::LookAt({1.0, 0.0, 1.0}, {-3.0, 0.0, 1.5}));
   const int n = static_cast<int>(cabinet.object().joints.size());
   const std::vector<FrameEstimate> estimates =
       cabinet.Run(10, [&](double t) { return std::vector<double>(n, 0.2 * t); });
@@ -259,7 +248,7 @@ TEST(EstimatorPipeline, ACameraThatSeesNothingFindsNothing) {
 }
 
 TEST(EstimatorPipeline, TwoMovingPartsGiveTwoJoints) {
-  RenderedCabinet cabinet(LookAt({0.0, 0.5, 1.3}, {1.0, 0.0, 0.5}));
+  RenderedCabinet cabinet(common::LookAt({0.0, 0.5, 1.3}, {1.0, 0.0, 0.5}));
   const auto q = cabinet.Opening({{"drawer_slide", 0.2, 0.2, 0.3}, {"door_hinge", 0.5, 0.2, 0.8}});
   const std::vector<FrameEstimate> estimates = cabinet.Run(60, q);
   ExpectFinite(estimates);
