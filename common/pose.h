@@ -33,4 +33,11 @@ struct Pose {
   static Pose FromIsometry(const Eigen::Isometry3d& X);
 };
 
+/// The matrix [a] with [a] b = a x b.
+inline Eigen::Matrix3d Skew(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d S;
+  S << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+  return S;
+}
+
 }  // namespace ipsim::common

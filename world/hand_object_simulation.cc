@@ -305,11 +305,7 @@ bool CommandMayTouchAgain(const SoftHandDescription& hand, const std::vector<com
     shape.shape = Grown(shape.shape, margin);
     hand_P.push_back({shape, X_PS});
   }
-  constexpr double kSampleInterval = 0.01;
-  for (double t = time;; t = std::min(t + kSampleInterval, command.times.back())) {
-    common::Pose X_WT;
-    Eigen::Vector3d w_WT, v_WT;
-    command.At(t, &X_WT, &w_WT, &v_WT);
+  for (const common::Pose& X_WT : command.PosesFrom(time, 0.01)) {
     for (const auto& [grown, X_PS] : hand_P) {
       const common::Pose X_WS = X_WT * X_PS;
       const ContactShape& hand_shape = grown.shape;
@@ -320,8 +316,8 @@ bool CommandMayTouchAgain(const SoftHandDescription& hand, const std::vector<com
         if (FindContact(hand_shape, X_WS, object_shape, X_WO)) return true;
       }
     }
-    if (t >= command.times.back()) return false;
   }
+  return false;
 }
 
 }  // namespace

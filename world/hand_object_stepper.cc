@@ -28,36 +28,6 @@ constexpr double kPalmLag = 0.1;
 /// A speed beyond any the hand or a mechanism reaches (m/s, rad/s): the step has diverged.
 constexpr double kMaxSpeed = 1e3;
 
-Eigen::Matrix3d Skew(const Eigen::Vector3d& a) {
-  Eigen::Matrix3d S;
-  S << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
-  return S;
-}
-
-/// d(ContactForceOnHand)/d(v_rel) at a contact whose depth falls at the step's end by h times
-/// the separation rate.
-Eigen::Matrix3d ContactForceJacobian(const SoftHandDescription& hand, double depth0, double h,
-                                     const Eigen::Vector3d& n, const Eigen::Vector3d& v_rel) {
-  const double vn = v_rel.dot(n);
-  const double depth = depth0 - h * vn;
-  if (!(depth > 0.0)) return Eigen::Matrix3d::Zero();
-  const double c = 1.5 * hand.contact_dissipation;
-  const double k = hand.contact_stiffness;
-  const double normal = k * depth * std::sqrt(depth) * (1.0 - c * vn);
-  if (normal <= 0.0) return Eigen::Matrix3d::Zero();
-  // The depth shrinks with vn (implicit) and the dissipation grows with it.
-  const double dnormal_dvn =
-      k * (1.5 * std::sqrt(depth) * (-h) * (1.0 - c * vn) - depth * std::sqrt(depth) * c);
-  const Eigen::Vector3d vt = v_rel - vn * n;
-  const double eps = hand.friction_transition_velocity;
-  const double s = std::sqrt(vt.squaredNorm() + eps * eps);
-  const Eigen::Vector3d g = vt / s;
-  const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - n * n.transpose();
-  const double mu = hand.contact_friction;
-  return (n - mu * g) * (dnormal_dvn * n.transpose()) -
-         mu * normal * (P / s - vt * vt.transpose() / (s * s * s));
-}
-
 }  // namespace
 
 struct HandObjectStepper::Impl {
@@ -136,11 +106,12 @@ struct HandObjectStepper::Impl {
   void FindContacts();
   template <typename Visit>
   void ForEachTouchingPair(Visit visit);
-  /// The step's residual at v_new (and its Jacobian if G is not null).
+  /// The step's residual at v_new (and its Jacobian if `jacobian` is not null).
   void Residual(const Eigen::VectorXd& v_new, Eigen::VectorXd* r, Eigen::MatrixXd* jacobian);
   /// Zeroes the rows of held joints (and makes their Jacobian rows identity).
   void Mask(Eigen::VectorXd* r, Eigen::MatrixXd* jacobian) const;
-  /// Newton's method on the step's equations from v_new; returns the unmasked residual there.
+  /// Newton's method on the step's equations from `velocities`, which it overwrites with the
+  /// solution; leaves the unmasked residual there in `residual`.
   void Solve(Eigen::VectorXd* velocities);
   void Step(double step);
 };
@@ -222,21 +193,16 @@ std::vector<double> HandObjectStepper::Impl::DistanceAlongCommand(double radius)
   probe.kind = ContactShape::Kind::kSphere;
   probe.radius = radius + kPalmLag;
   std::vector<double> distance(object_shapes.size(), 0.0);
+  const std::vector<common::Pose> path = command.PosesFrom(command.times.front(), 0.01);
   for (size_t b = 0; b < object_shapes.size(); ++b) {
     if (!body_fixed[object_shapes[b].body]) continue;
     const common::Pose X_WS = kinematics.X_WB[object_shapes[b].body] * object_shapes[b].shape.X_BS;
     distance[b] = std::numeric_limits<double>::infinity();
-    const double end = command.times.back();
-    for (double t = command.times.front();; t = std::min(t + 0.01, end)) {
-      common::Pose X_WT;
-      Eigen::Vector3d w, v_T;
-      command.At(t, &X_WT, &w, &v_T);
+    for (const common::Pose& X_WT : path)
       if (const std::optional<ContactPoint> contact =
               FindContact(probe, common::Pose{Eigen::Matrix3d::Identity(), X_WT.p},
                           object_shapes[b].shape, X_WS))
         distance[b] = std::min(distance[b], probe.radius - contact->depth);
-      if (t >= end) break;
-    }
   }
   return distance;
 }
@@ -405,7 +371,7 @@ void HandObjectStepper::Impl::Residual(const Eigen::VectorXd& v_new, Eigen::Vect
     if (jacobian) {
       // The palm's own velocity (w, v_P) is T v; the wrench on it falls by (h K + C) per unit.
       Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Identity();
-      T.bottomLeftCorner<3, 3>() = -Skew(X_WP.p);
+      T.bottomLeftCorner<3, 3>() = -common::Skew(X_WP.p);
       Eigen::Matrix<double, 6, 1> stiffness;
       stiffness << Eigen::Vector3d::Constant(h * hand.drive_rotational_stiffness +
                                              hand.drive_rotational_damping),
@@ -423,7 +389,8 @@ void HandObjectStepper::Impl::Residual(const Eigen::VectorXd& v_new, Eigen::Vect
     if (f.isZero(0.0)) continue;
     for (int c = 0; c < k; ++c) tau[contact.columns[c]] += contact.J.col(c).dot(f);
     if (!jacobian) continue;
-    const Eigen::Matrix3d A = ContactForceJacobian(hand, contact.depth, h, contact.n_W, v_rel);
+    const Eigen::Matrix3d A =
+        ContactForceOnHandJacobian(hand, contact.depth, h, contact.n_W, v_rel);
     for (int b = 0; b < k; ++b) {
       const Eigen::Vector3d AJ = A * contact.J.col(b);
       for (int a = 0; a < k; ++a)

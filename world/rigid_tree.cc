@@ -8,12 +8,6 @@
 namespace ipsim::world {
 namespace {
 
-Eigen::Matrix3d Skew(const Eigen::Vector3d& a) {
-  Eigen::Matrix3d S;
-  S << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
-  return S;
-}
-
 /// Motion cross product V x M (the rate of change of M carried along at V).
 SpatialVector CrossMotion(const SpatialVector& V, const SpatialVector& M) {
   SpatialVector out;
@@ -135,7 +129,7 @@ void RigidTree::CalcKinematics(const Eigen::VectorXd& q, const Eigen::VectorXd& 
 
     // Spatial inertia about W's origin: [I_c + m cx cx^T, m cx; m cx^T, m 1].
     const Eigen::Vector3d c = X_WB * body.inertial.p_LoLcm_L;
-    const Eigen::Matrix3d cx = Skew(c);
+    const Eigen::Matrix3d cx = common::Skew(c);
     const double m = body.inertial.mass;
     Eigen::Matrix<double, 6, 6>& I = k->I_W[b];
     I.topLeftCorner<3, 3>() =

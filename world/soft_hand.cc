@@ -17,6 +17,18 @@ std::string ValidateCommand(const HandCommand& command) {
   return "";
 }
 
+std::vector<common::Pose> HandCommand::PosesFrom(double from, double interval) const {
+  std::vector<common::Pose> poses;
+  const double end = times.back();
+  for (double t = std::min(from, end);; t = std::min(t + interval, end)) {
+    common::Pose X_WH_t;
+    Eigen::Vector3d w, v;
+    At(t, &X_WH_t, &w, &v);
+    poses.push_back(X_WH_t);
+    if (t >= end) return poses;
+  }
+}
+
 void HandCommand::At(double t, common::Pose* X_WH_t, Eigen::Vector3d* w_WH,
                      Eigen::Vector3d* v_WH) const {
   w_WH->setZero();

@@ -153,6 +153,10 @@ struct HandCommand {
 
   /// The commanded pose at time t, and its spatial velocity (angular w_WH, linear v_WH).
   void At(double t, common::Pose* X_WH_t, Eigen::Vector3d* w_WH, Eigen::Vector3d* v_WH) const;
+
+  /// The commanded poses from time `from` on, `interval` seconds apart, the command's end
+  /// included (only it when `from` is past the end).
+  std::vector<common::Pose> PosesFrom(double from, double interval) const;
 };
 
 /// Checks a command: at least one pose, one per time, times strictly increasing. Returns "" or

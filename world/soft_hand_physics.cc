@@ -87,6 +87,28 @@ Eigen::Vector3d ContactForceOnHand(const SoftHandDescription& hand, double depth
          hand.contact_friction * normal * v_tangent / std::sqrt(v_tangent.squaredNorm() + vt * vt);
 }
 
+Eigen::Matrix3d ContactForceOnHandJacobian(const SoftHandDescription& hand, double depth0, double h,
+                                           const Eigen::Vector3d& n, const Eigen::Vector3d& v_rel) {
+  const double vn = v_rel.dot(n);
+  const double depth = depth0 - h * vn;
+  if (!(depth > 0.0)) return Eigen::Matrix3d::Zero();
+  const double c = 1.5 * hand.contact_dissipation;
+  const double k = hand.contact_stiffness;
+  const double normal = k * depth * std::sqrt(depth) * (1.0 - c * vn);
+  if (normal <= 0.0) return Eigen::Matrix3d::Zero();
+  // The depth shrinks with vn (implicit) and the dissipation grows with it.
+  const double dnormal_dvn =
+      k * (1.5 * std::sqrt(depth) * (-h) * (1.0 - c * vn) - depth * std::sqrt(depth) * c);
+  const Eigen::Vector3d vt = v_rel - vn * n;
+  const double eps = hand.friction_transition_velocity;
+  const double s = std::sqrt(vt.squaredNorm() + eps * eps);
+  const Eigen::Vector3d g = vt / s;
+  const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - n * n.transpose();
+  const double mu = hand.contact_friction;
+  return (n - mu * g) * (dnormal_dvn * n.transpose()) -
+         mu * normal * (P / s - vt * vt.transpose() / (s * s * s));
+}
+
 void WristWrench(const SoftHandDescription& hand, const common::Pose& X_WT,
                  const Eigen::Vector3d& w_WT, const Eigen::Vector3d& v_WT, const common::Pose& X_WP,
                  const Eigen::Vector3d& w_WP, const Eigen::Vector3d& v_WP,

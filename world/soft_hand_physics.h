@@ -57,6 +57,12 @@ void FingerJointTorqueDerivatives(const SoftHandDescription& hand, double q, dou
 Eigen::Vector3d ContactForceOnHand(const SoftHandDescription& hand, double depth,
                                    const Eigen::Vector3d& n_W, const Eigen::Vector3d& v_rel_W);
 
+/// d(ContactForceOnHand)/d(v_rel) for the force at depth depth0 - h * (v_rel . n_W): the depth
+/// an implicit step of h seconds predicts from the separation rate.
+Eigen::Matrix3d ContactForceOnHandJacobian(const SoftHandDescription& hand, double depth0, double h,
+                                           const Eigen::Vector3d& n_W,
+                                           const Eigen::Vector3d& v_rel_W);
+
 /// The wrist spring-damper's wrench on the palm about the palm origin, world frame, pulling the
 /// palm's pose X_WP (angular velocity w_WP, origin velocity v_WP) towards the commanded pose X_WT
 /// moving at (w_WT, v_WT).
