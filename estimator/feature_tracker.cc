@@ -185,14 +185,16 @@ class FeatureTracker::Impl {
     }
     if (!any) return;
     int on_changed = 0;
-    for (const TrackedFeature& f : features_) on_changed += InMask(changed_, f.pixel) ? 1 : 0;
+    for (const TrackedFeature& f : features_)
+      on_changed += InMask(changed_.data(), f.pixel) ? 1 : 0;
     // Never more than max_features + motion_features in all.
     const int room =
         options_.max_features + options_.motion_features - static_cast<int>(features_.size());
     Detect(frame, std::min(options_.motion_features - on_changed, room), &changed_);
   }
 
-  bool InMask(const std::vector<std::uint8_t>& mask, const Eigen::Vector2f& p) const {
+  /// Whether the pixel nearest `p` is set in `mask` (width * height).
+  bool InMask(const std::uint8_t* mask, const Eigen::Vector2f& p) const {
     const int u = std::clamp(static_cast<int>(std::lround(p.x())), 0, camera_.width - 1);
     const int v = std::clamp(static_cast<int>(std::lround(p.y())), 0, camera_.height - 1);
     return mask[static_cast<size_t>(v) * camera_.width + u] != 0;
@@ -282,12 +284,7 @@ class FeatureTracker::Impl {
   }
 
   // Whether the pixel nearest `p` is one the frame says to ignore.
-  bool Ignored(const Eigen::Vector2f& p) const {
-    if (ignore_ == nullptr) return false;
-    const int u = std::clamp(static_cast<int>(std::lround(p.x())), 0, camera_.width - 1);
-    const int v = std::clamp(static_cast<int>(std::lround(p.y())), 0, camera_.height - 1);
-    return ignore_[static_cast<size_t>(v) * camera_.width + u] != 0;
-  }
+  bool Ignored(const Eigen::Vector2f& p) const { return ignore_ != nullptr && InMask(ignore_, p); }
 
   void Lift(const common::RgbdFrame& frame, TrackedFeature& f) const {
     f.has_depth = false;
