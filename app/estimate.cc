@@ -50,29 +50,44 @@ std::unique_ptr<robot::RobotSelfFilter> MakeSelfFilter(const robot::SimRobotDesc
   return std::make_unique<robot::RobotSelfFilter>(arm, robot.flange_link, robot.X_FH, camera);
 }
 
-/// The belief joint that belongs to the true joint `joint_index`: among those not yet taken, the
-/// one whose moving part was first seen nearest the true child link's shapes, placed by the
-/// link poses at rest X_WL_rest; -1 if none is left.
-int MatchBeliefJoint(const world::ArticulatedObject& object, int joint_index,
-                     const std::vector<common::Pose>& X_WL_rest, const estimator::Belief& belief,
-                     const std::vector<bool>& taken) {
+/// The distance of the belief joint's moving part, where it was first seen, from the true child
+/// link of joint `joint_index` (its origin or any of its shapes), placed by the link poses at rest
+/// X_WL_rest.
+double DistanceToChild(const world::ArticulatedObject& object, int joint_index,
+                       const std::vector<common::Pose>& X_WL_rest,
+                       const estimator::JointBelief& joint) {
   const int child = object.FindLink(object.joints[joint_index].child);
-  std::vector<Eigen::Vector3d> p_W_shapes{X_WL_rest[child].p};
+  double distance = (joint.p_WChild_first - X_WL_rest[child].p).norm();
   for (const world::Shape& shape : object.links[child].shapes)
-    p_W_shapes.push_back(X_WL_rest[child] * shape.X_LG.p);
-  int best = -1;
-  double best_distance = std::numeric_limits<double>::infinity();
-  for (size_t b = 0; b < belief.joints.size(); ++b) {
-    if (taken[b]) continue;
-    for (const Eigen::Vector3d& p_W : p_W_shapes) {
-      const double distance = (belief.joints[b].p_WChild_first - p_W).norm();
-      if (distance < best_distance) {
-        best_distance = distance;
-        best = static_cast<int>(b);
-      }
-    }
+    distance = std::min(distance, (joint.p_WChild_first - X_WL_rest[child] * shape.X_LG.p).norm());
+  return distance;
+}
+
+/// Which belief joint belongs to which of the true joints `movable`: the closest pair (moving
+/// part first seen nearest the true child link) first, then the closest of the rest, and so on.
+/// Returns, per entry of `movable`, the belief joint's index or -1.
+std::vector<int> MatchBeliefJoints(const world::ArticulatedObject& object,
+                                   const std::vector<int>& movable,
+                                   const std::vector<common::Pose>& X_WL_rest,
+                                   const estimator::Belief& belief) {
+  struct Pair {
+    double distance;
+    size_t true_joint, belief_joint;
+  };
+  std::vector<Pair> pairs;
+  for (size_t t = 0; t < movable.size(); ++t)
+    for (size_t b = 0; b < belief.joints.size(); ++b)
+      pairs.push_back({DistanceToChild(object, movable[t], X_WL_rest, belief.joints[b]), t, b});
+  std::stable_sort(pairs.begin(), pairs.end(),
+                   [](const Pair& x, const Pair& y) { return x.distance < y.distance; });
+  std::vector<int> match(movable.size(), -1);
+  std::vector<bool> taken(belief.joints.size(), false);
+  for (const Pair& pair : pairs) {
+    if (match[pair.true_joint] >= 0 || taken[pair.belief_joint]) continue;
+    match[pair.true_joint] = static_cast<int>(pair.belief_joint);
+    taken[pair.belief_joint] = true;
   }
-  return best;
+  return match;
 }
 
 /// Scores one belief joint against the true joint `joint_index`, whose axis in W is taken at
@@ -135,21 +150,13 @@ nlohmann::json Evaluate(const Scenario& scenario, const std::vector<world::Joint
   }
   const std::vector<common::Pose> X_WL = world::LinkPoses(object, q_final);
   const std::vector<common::Pose> X_WL_rest = world::LinkPosesAtRest(object);
-  // The joints that moved most claim their belief joints first.
-  std::vector<int> movable = object.MovableJoints();
-  const auto travel = [&](int j) {
-    return outcome_of[j] ? outcome_of[j]->max_q - outcome_of[j]->min_q : 0.0;
-  };
-  std::stable_sort(movable.begin(), movable.end(),
-                   [&](int a, int b) { return travel(a) > travel(b); });
-  std::vector<bool> taken(belief.joints.size(), false);
+  const std::vector<int> movable = object.MovableJoints();
+  const std::vector<int> match = MatchBeliefJoints(object, movable, X_WL_rest, belief);
   nlohmann::json evaluation = nlohmann::json::object();
-  for (int j : movable) {
-    const world::JointOutcome* outcome = outcome_of[j];
-    const int b = MatchBeliefJoint(object, j, X_WL_rest, belief, taken);
-    if (b >= 0) taken[b] = true;
-    evaluation[object.joints[j].name] =
-        EvaluateJoint(object, j, X_WL, outcome, b >= 0 ? &belief.joints[b] : nullptr);
+  for (size_t t = 0; t < movable.size(); ++t) {
+    const int j = movable[t];
+    evaluation[object.joints[j].name] = EvaluateJoint(
+        object, j, X_WL, outcome_of[j], match[t] >= 0 ? &belief.joints[match[t]] : nullptr);
   }
   return evaluation;
 }

@@ -26,6 +26,16 @@ Eigen::Vector3d RotateStd(const Eigen::Matrix3d& R, const Eigen::Vector3d& std_A
   return covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
 }
 
+/// Whether a part moved enough to count as seen moving: by 2 cm, a rotation counting as its arc
+/// at a door handle's radius.
+bool SeenMoving(double motion_translation, double motion_rotation) {
+  constexpr double kHandleRadius = 0.4, kMoved = 0.02;
+  return motion_translation + kHandleRadius * motion_rotation >= kMoved;
+}
+bool SeenMoving(const JointEstimate& estimate) {
+  return SeenMoving(estimate.motion_translation, estimate.motion_rotation);
+}
+
 }  // namespace
 
 ArticulationEstimator::ArticulationEstimator(const common::CameraCalibration& camera,
@@ -178,6 +188,27 @@ bool ArticulationEstimator::FeedPosesSinceRest(const RigidBodyEstimate& parent,
 
 void ArticulationEstimator::UpdateJoints(double time) {
   const std::vector<RigidBodyEstimate>& bodies = bodies_.bodies();
+  // The RMS distance of each body's supporting features from their centroid, now.
+  std::map<int, double> spread;
+  {
+    std::map<int, const TrackedFeature*> by_id;
+    for (const TrackedFeature& f : features_.features()) by_id[f.id] = &f;
+    for (const RigidBodyEstimate& body : bodies) {
+      std::vector<Eigen::Vector3d> points;
+      for (const int id : body.feature_ids)
+        if (const auto f = by_id.find(id); f != by_id.end() && f->second->has_depth)
+          points.push_back(f->second->p_CF);
+      double sum = 0.0;
+      if (!points.empty()) {
+        Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+        for (const Eigen::Vector3d& p : points) centroid += p;
+        centroid /= static_cast<double>(points.size());
+        for (const Eigen::Vector3d& p : points) sum += (p - centroid).squaredNorm();
+        sum /= static_cast<double>(points.size());
+      }
+      spread[body.id] = std::sqrt(sum);
+    }
+  }
   for (const RigidBodyEstimate& child : bodies) {
     if (child.id == 0 || static_cast<int>(child.feature_ids.size()) < options_.min_body_features)
       continue;
@@ -194,9 +225,12 @@ void ArticulationEstimator::UpdateJoints(double time) {
       measurement.position_sigma =
           std::max(options_.min_position_sigma,
                    std::sqrt(std::max(0.0, covariance.diagonal().tail<3>().sum()) / 3.0));
+      // A body seen over a small patch has its orientation only as well as the position floor
+      // over the patch's extent allows.
       measurement.rotation_sigma =
-          std::max(options_.min_rotation_sigma,
-                   std::sqrt(std::max(0.0, covariance.diagonal().head<3>().sum()) / 3.0));
+          std::max({options_.min_rotation_sigma,
+                    std::sqrt(std::max(0.0, covariance.diagonal().head<3>().sum()) / 3.0),
+                    options_.min_position_sigma / std::max(1e-3, spread.at(child.id))});
       if (it == pairs_.end()) {
         it = pairs_.emplace(ids, PairState{JointModelEstimator(options_.joints)}).first;
         PairState& state = it->second;
@@ -309,9 +343,10 @@ Belief ArticulationEstimator::MakeBelief(double time) const {
     parts_of_another.insert(support[ids.first] >= support[ids.second] ? ids.second : ids.first);
   }
   for (const auto& [ids, estimate] : estimates) {
-    // A body that lost its support (a few features left on an edge, or occluded) says nothing
-    // reliable any more; the belief is about the parts seen now.
-    if (support[ids.second] < options_.min_body_features) continue;
+    // A body that lost its support (a few features left on an edge, or occluded) is no longer
+    // measured: its joint keeps what it learnt while the body was seen, if it was seen to move
+    // (a door turned edge-on); a body that never moved says nothing.
+    if (support[ids.second] < options_.min_body_features && !SeenMoving(estimate)) continue;
     if (parts_of_another.count(ids.second) || parts_of_another.count(ids.first)) continue;
     const double connected =
         1.0 - estimate.probabilities[static_cast<int>(common::JointType::kDisconnected)];
@@ -322,11 +357,10 @@ Belief ArticulationEstimator::MakeBelief(double time) const {
   for (const auto& [child, parent] : best_parent)
     belief.joints.push_back(ToWorld(parent.first, child, pairs_.at({parent.first, child}),
                                     estimates.at({parent.first, child})));
-  // The joint the interaction was about comes first: among the parts seen to move (by 2 cm, a
-  // rotation counting as its arc at a door-handle radius), the one with the most support.
-  constexpr double kHandleRadius = 0.4, kMoved = 0.02;
+  // The joint the interaction was about comes first: among the parts seen to move, the one with
+  // the most support.
   auto moved = [&](const JointBelief& joint) {
-    return joint.motion_translation + kHandleRadius * joint.motion_rotation >= kMoved;
+    return SeenMoving(joint.motion_translation, joint.motion_rotation);
   };
   std::stable_sort(belief.joints.begin(), belief.joints.end(),
                    [&](const JointBelief& a, const JointBelief& b) {

@@ -348,19 +348,43 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
   const auto slot = [H](std::int64_t frame) { return static_cast<size_t>(frame % H); };
   const int n_parents = static_cast<int>(bodies_.size());
   for (int parent = 0; parent < n_parents; ++parent) {
-    // Candidates: features of `parent` that left its fit and moved far from where it holds them.
-    const Eigen::Isometry3d X_BC = bodies_[parent].X_CB.inverse();
-    std::vector<const TrackedFeature*> candidates;
-    std::vector<Eigen::Vector3d> p_anchor, p_now;  // Both in the parent's frame.
+    // Candidates: features of `parent` that left its fit. Their motion relative to the parent is
+    // taken over one window common to all of them (where they were `lag` frames ago, in the
+    // parent's pose then, against now), the longest that enough of them moved over: features found
+    // at different times on a part that was already moving (a drawer's side as it comes out)
+    // moved by different amounts since they joined, and no single motion would explain them.
+    std::vector<const TrackedFeature*> leaving;
     for (const TrackedFeature& f : features) {
       if (!f.has_depth) continue;
       const FeatureState& s = feature_states_.at(f.id);
-      if (s.body != parent || s.outlier_frames < o.outlier_frames_to_leave) continue;
-      const Eigen::Vector3d q = X_BC * f.p_CF;
-      if ((q - s.p_BF).norm() < o.min_motion_to_segment_m) continue;
-      candidates.push_back(&f);
-      p_anchor.push_back(s.p_BF);
-      p_now.push_back(q);
+      if (s.body == parent && s.outlier_frames >= o.outlier_frames_to_leave) leaving.push_back(&f);
+    }
+    if (static_cast<int>(leaving.size()) < o.min_features_new_body) continue;
+    const Eigen::Isometry3d X_BC = bodies_[parent].X_CB.inverse();
+    std::vector<const TrackedFeature*> candidates;
+    std::vector<Eigen::Vector3d> p_anchor, p_now;  // Both in the parent's frame.
+    for (int lag = std::min<std::int64_t>(H - 1, frame_); lag >= 1; --lag) {
+      const std::optional<Eigen::Isometry3d>& X_CB_then =
+          body_states_[parent].history[slot(frame_ - lag)];
+      if (!X_CB_then) continue;
+      const Eigen::Isometry3d X_BC_then = X_CB_then->inverse();
+      std::vector<const TrackedFeature*> moved;
+      std::vector<Eigen::Vector3d> then, now;
+      for (const TrackedFeature* f : leaving) {
+        const std::optional<Eigen::Vector3d>& p_then =
+            feature_states_.at(f->id).history[slot(frame_ - lag)];
+        if (!p_then) continue;
+        const Eigen::Vector3d q_then = X_BC_then * *p_then, q_now = X_BC * f->p_CF;
+        if ((q_now - q_then).norm() < o.min_motion_to_segment_m) continue;
+        moved.push_back(f);
+        then.push_back(q_then);
+        now.push_back(q_now);
+      }
+      if (moved.size() > candidates.size()) {
+        candidates = std::move(moved);
+        p_anchor = std::move(then);
+        p_now = std::move(now);
+      }
     }
     common::SplitMix64 rng(
         common::DeriveSeed(common::DeriveSeed(o.seed, static_cast<std::uint64_t>(frame_)),
@@ -391,7 +415,10 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
         std::vector<int> inliers = inliers_of(*T);
         if (inliers.size() > best.size()) best = std::move(inliers);
       }
-      if (static_cast<int>(best.size()) < o.min_features_new_body) break;
+      // A part that moves carries most of what left the parent with it; a minority that agrees
+      // is the debris of occluding edges (features dragged along a moving silhouette).
+      if (static_cast<int>(best.size()) < o.min_features_new_body || 2 * best.size() <= open.size())
+        break;
       // Refit on all inliers and take the inliers of the refit.
       std::vector<Eigen::Vector3d> from, to;
       for (int i : best) {
@@ -449,6 +476,15 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
       BodyState state;
       state.history.assign(H, std::nullopt);
       state.history[slot(frame_)] = body.X_CB;
+      // Its features' positions in B are fixed; where they were `lag` frames ago gives its pose
+      // then. Few or clustered features pin its position but not its orientation (a 5-cm patch
+      // with millimetres of tracking drift turns by tenths of a radian): where n features of
+      // spread s (m) give an orientation worse than kMaxRotationSigma under the noise σ their fit
+      // leaves (σ / (√n s), σ at least the measurement floor), the orientation of the pose a frame
+      // later is kept and only the position is fitted.
+      constexpr double kMaxRotationSigma = 0.02;
+      const Eigen::Isometry3d X_BC_new = body.X_CB.inverse();
+      Eigen::Matrix3d R_later = body.X_CB.linear();
       for (int lag = 1; lag < H && frame_ - lag >= 0; ++lag) {
         std::vector<Eigen::Vector3d> then, now;
         for (int i : best) {
@@ -459,9 +495,30 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
           now.push_back(candidates[i]->p_CF);
         }
         if (static_cast<int>(then.size()) < o.min_features_update) continue;
-        const std::optional<Eigen::Isometry3d> S = AlignPoints(now, then);  // p_now = S p_then
-        if (!S) continue;
-        const Eigen::Isometry3d X_then = S->inverse() * body.X_CB;
+        Eigen::Isometry3d X_then;
+        std::optional<Eigen::Isometry3d> S = AlignPoints(now, then, o.ransac_min_spread_m2);
+        if (S) {
+          double squared = 0.0;
+          for (size_t k = 0; k < then.size(); ++k) squared += (now[k] - *S * then[k]).squaredNorm();
+          const double n = static_cast<double>(then.size());
+          const double sigma = std::max(o.measurement_sigma_floor_m, std::sqrt(squared / n));
+          S = AlignPoints(now, then, sigma * sigma / (kMaxRotationSigma * kMaxRotationSigma * n));
+        }
+        if (S) {
+          X_then = S->inverse() * body.X_CB;  // p_now = S p_then
+        } else {
+          Eigen::Vector3d mean_then = Eigen::Vector3d::Zero(), mean_B = Eigen::Vector3d::Zero();
+          for (size_t k = 0; k < then.size(); ++k) {
+            mean_then += then[k];
+            mean_B += X_BC_new * now[k];
+          }
+          mean_then /= static_cast<double>(then.size());
+          mean_B /= static_cast<double>(then.size());
+          X_then.setIdentity();
+          X_then.linear() = R_later;
+          X_then.translation() = mean_then - R_later * mean_B;
+        }
+        R_later = X_then.linear();
         state.history[slot(frame_ - lag)] = X_then;
         if (lag == 1 && dt > 0) body.velocity = LogSE3(X_then.inverse() * body.X_CB) / dt;
       }

@@ -55,8 +55,8 @@ struct RigidBodyTrackerOptions {
   int outlier_frames_to_leave = 2;
   /// Fewest features that move coherently for a new body.
   int min_features_new_body = 10;
-  /// Features must have moved at least this far relative to their body (from where it held them
-  /// when they were assigned) before they can found a new body.
+  /// Features must have moved at least this far relative to their body, over a window of the
+  /// history common to them, before they can found a new body.
   double min_motion_to_segment_m = 0.015;
   /// Frames of feature positions and body poses kept to judge which body explains a feature's
   /// recent motion (reassignment and the assignment of new features).
