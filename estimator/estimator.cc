@@ -26,11 +26,19 @@ Eigen::Vector3d RotateStd(const Eigen::Matrix3d& R, const Eigen::Vector3d& std_A
   return covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
 }
 
-/// Whether a part moved enough to count as seen moving: by 2 cm, a rotation counting as its arc
-/// at a door handle's radius.
+/// How far a part was seen to move, in metres: a rotation counts as its arc at a door handle's
+/// radius.
+double MotionMeasure(double motion_translation, double motion_rotation) {
+  constexpr double kHandleRadius = 0.4;
+  return motion_translation + kHandleRadius * motion_rotation;
+}
+double MotionMeasure(const JointEstimate& estimate) {
+  return MotionMeasure(estimate.motion_translation, estimate.motion_rotation);
+}
+
+/// Whether a part moved enough (2 cm) to count as seen moving.
 bool SeenMoving(double motion_translation, double motion_rotation) {
-  constexpr double kHandleRadius = 0.4, kMoved = 0.02;
-  return motion_translation + kHandleRadius * motion_rotation >= kMoved;
+  return MotionMeasure(motion_translation, motion_rotation) >= 0.02;
 }
 bool SeenMoving(const JointEstimate& estimate) {
   return SeenMoving(estimate.motion_translation, estimate.motion_rotation);
@@ -80,6 +88,7 @@ FrameEstimate ArticulationEstimator::ProcessFrame(const common::RgbdFrame& frame
   if (options_.feed_back_joint_prediction) FeedBackPredictions(frame.time);
   bodies_.Update(frame.time, features);
   UpdateJoints(frame.time);
+  MergeSplitParts();
 
   estimate.num_bodies = static_cast<int>(bodies_.bodies().size());
   belief_ = MakeBelief(frame.time);
@@ -154,13 +163,32 @@ void ArticulationEstimator::RecordMotionBeforeSegmentation(const RigidBodyEstima
 
 bool ArticulationEstimator::FeedPosesSinceRest(const RigidBodyEstimate& parent,
                                                const RigidBodyEstimate& child,
-                                               const JointMeasurement& now, PairState* pair) const {
+                                               const JointMeasurement& now, PairState* pair,
+                                               bool* from_rest,
+                                               Eigen::Isometry3d* X_AB_first_fed) const {
   // The rigid-body level reconstructs a new body's poses over its history window from its
-  // features. The joint level gets them from the last pose at rest on (at rest: within
-  // kRestDistance and kRestAngle of the oldest pose), so that it sees the motion from its start,
-  // as the paper's estimator does with the demonstration. The current pose is left to the caller.
+  // features. The joint level gets the child's poses relative to the parent (both as recorded
+  // at the same frames) from the last one at rest on (at rest: within kRestDistance and
+  // kRestAngle of the oldest), so that it sees the motion from its start, as the paper's
+  // estimator does with the demonstration. The current pose is left to the caller.
   constexpr double kRestDistance = 0.003, kRestAngle = 0.01;
-  std::vector<std::pair<double, Eigen::Isometry3d>> poses = bodies_.RecentPoses(child.id);
+  const std::vector<std::pair<double, Eigen::Isometry3d>> child_poses =
+      bodies_.RecentPoses(child.id);
+  const std::vector<std::pair<double, Eigen::Isometry3d>> parent_poses =
+      bodies_.RecentPoses(parent.id);
+  std::vector<std::pair<double, Eigen::Isometry3d>> poses;  // X_AB, A the parent.
+  // The environment holds still: its pose now stands for its poses then, whose tracking noise
+  // would only add to the child's.
+  const Eigen::Isometry3d X_AC_now = parent.X_CB.inverse();
+  for (const auto& [time, X_CB] : child_poses) {
+    if (parent.id == 0) {
+      poses.emplace_back(time, X_AC_now * X_CB);
+      continue;
+    }
+    const auto X_CA = std::find_if(parent_poses.begin(), parent_poses.end(),
+                                   [time](const auto& entry) { return entry.first == time; });
+    if (X_CA != parent_poses.end()) poses.emplace_back(time, X_CA->second.inverse() * X_CB);
+  }
   if (poses.size() < 2) return false;
   poses.pop_back();
   const Eigen::Isometry3d& X_oldest = poses.front().second;
@@ -172,16 +200,20 @@ bool ArticulationEstimator::FeedPosesSinceRest(const RigidBodyEstimate& parent,
       break;
     start = i;
   }
-  const Eigen::Isometry3d X_AC = parent.X_CB.inverse();
+  // At rest only if the oldest poses agree: a body already moving when its window began reached
+  // rest before it, and what it moved then is added from its features (ToWorld).
+  *from_rest = start > 0;
+  *X_AB_first_fed = poses[start].second;
   for (size_t i = start; i < poses.size(); ++i) {
     if (!(poses[i].first < now.time)) continue;
-    const Eigen::Isometry3d X_AB = X_AC * poses[i].second;
     JointMeasurement m = now;
     m.time = poses[i].first;
-    m.p_AB = X_AB.translation();
-    m.R_AB = Eigen::Quaterniond(X_AB.linear());
+    m.p_AB = poses[i].second.translation();
+    m.R_AB = Eigen::Quaterniond(poses[i].second.linear());
     pair->joint.Update(m);
   }
+  // Where the child started, with the parent where it is now (the belief is drawn in W at the
+  // parent's current pose).
   pair->p_WChild_first = X_WC_ * (parent.X_CB * poses[start].second.translation());
   return true;
 }
@@ -236,9 +268,20 @@ void ArticulationEstimator::UpdateJoints(double time) {
         PairState& state = it->second;
         RecordMotionBeforeSegmentation(parent, child, &state);
         state.p_WChild_first = X_WC_ * (parent.X_CB * state.p_A_first);
-        if (parent.id == 0 && FeedPosesSinceRest(parent, child, measurement, &state)) {
-          // The joint level has seen the motion from rest: nothing to add afterwards.
-          state.has_motion_before_segmentation = false;
+        bool from_rest = false;
+        Eigen::Isometry3d X_AB_first_fed;
+        // A moving parent's rebuilt poses are as uncertain as the child's: only a parent tracked
+        // before the child was found measures the child's motion before that.
+        if ((parent.id == 0 || parent.created_time < child.created_time) &&
+            FeedPosesSinceRest(parent, child, measurement, &state, &from_rest, &X_AB_first_fed)) {
+          if (from_rest) {
+            // The joint level has seen the motion from rest: nothing to add afterwards.
+            state.has_motion_before_segmentation = false;
+          } else {
+            // It has seen the motion from its first fed pose on: the motion before is from the
+            // features' first centroid to where that pose put the same centroid.
+            state.p_A_segmented = X_AB_first_fed * (X_PB.inverse() * state.p_A_segmented);
+          }
         }
       }
       it->second.joint.Update(measurement);
@@ -321,6 +364,29 @@ JointBelief ArticulationEstimator::ToWorld(int parent_id, int child_id, const Pa
   return belief;
 }
 
+void ArticulationEstimator::MergeSplitParts() {
+  // Two moving bodies that the joint level finds rigidly joined, beyond doubt and over a while,
+  // are one part that the rigid-body level found twice (features found late, or an occluding
+  // edge). The one that has seen more of the part's motion relative to the environment keeps
+  // both's features: found earlier, it counts the configuration from further back.
+  constexpr double kRigid = 0.95;
+  constexpr int kMeasurements = 10;
+  const auto seen = [&](int body) {
+    const auto it = pairs_.find({0, body});
+    return it == pairs_.end() ? 0.0 : MotionMeasure(it->second.joint.Estimate());
+  };
+  for (const auto& [ids, pair] : pairs_) {
+    if (ids.first == 0 || merged_.count(ids.first) || merged_.count(ids.second)) continue;
+    if (pair.joint.num_measurements() < kMeasurements) continue;
+    const JointEstimate estimate = pair.joint.Estimate();
+    if (estimate.probabilities[static_cast<int>(common::JointType::kRigid)] < kRigid) continue;
+    const bool keep_first = seen(ids.first) >= seen(ids.second);
+    const int absorbed = keep_first ? ids.second : ids.first;
+    bodies_.Merge(absorbed, keep_first ? ids.first : ids.second);
+    merged_.insert(absorbed);
+  }
+}
+
 Belief ArticulationEstimator::MakeBelief(double time) const {
   Belief belief;
   belief.time = time;
@@ -340,13 +406,24 @@ Belief ArticulationEstimator::MakeBelief(double time) const {
     if (estimate.type != common::JointType::kRigid ||
         estimate.probabilities[static_cast<int>(common::JointType::kRigid)] < 0.5)
       continue;
-    parts_of_another.insert(support[ids.first] >= support[ids.second] ? ids.second : ids.first);
+    // The half kept is the one that has seen more of the part's motion relative to the
+    // environment (found earlier, it counts the configuration from further back); then the one
+    // with more support.
+    const auto seen = [&](int body) {
+      const auto e = estimates.find({0, body});
+      return e == estimates.end() ? 0.0 : MotionMeasure(e->second);
+    };
+    const double first = seen(ids.first), second = seen(ids.second);
+    const bool keep_first =
+        first != second ? first > second : support[ids.first] >= support[ids.second];
+    parts_of_another.insert(keep_first ? ids.second : ids.first);
   }
   for (const auto& [ids, estimate] : estimates) {
     // A body that lost its support (a few features left on an edge, or occluded) is no longer
     // measured: its joint keeps what it learnt while the body was seen, if it was seen to move
     // (a door turned edge-on); a body that never moved says nothing.
     if (support[ids.second] < options_.min_body_features && !SeenMoving(estimate)) continue;
+    if (merged_.count(ids.first) || merged_.count(ids.second)) continue;
     if (parts_of_another.count(ids.second) || parts_of_another.count(ids.first)) continue;
     const double connected =
         1.0 - estimate.probabilities[static_cast<int>(common::JointType::kDisconnected)];

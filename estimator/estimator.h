@@ -8,6 +8,7 @@
 /// calibration), never the simulator's ground truth.
 
 #include <map>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -136,12 +137,16 @@ class ArticulationEstimator {
     Eigen::Vector3d p_A_segmented = Eigen::Vector3d::Zero();
   };
 
+  /// Feeds the child's rebuilt poses relative to the parent to the pair's joint level; false if
+  /// there were none. `from_rest`: whether they start at rest; `X_AB_first_fed`: the first fed.
   bool FeedPosesSinceRest(const RigidBodyEstimate& parent, const RigidBodyEstimate& child,
-                          const JointMeasurement& now, PairState* pair) const;
+                          const JointMeasurement& now, PairState* pair, bool* from_rest,
+                          Eigen::Isometry3d* X_AB_first_fed) const;
   void RecordMotionBeforeSegmentation(const RigidBodyEstimate& parent,
                                       const RigidBodyEstimate& child, PairState* pair) const;
 
   void UpdateJoints(double time);
+  void MergeSplitParts();
   void FeedBackPredictions(double time);
   Belief MakeBelief(double time) const;
   JointBelief ToWorld(int parent, int child, const PairState& pair,
@@ -158,6 +163,8 @@ class ArticulationEstimator {
   std::map<int, double> first_time_;
   /// Joint estimators per (parent body id, child body id).
   std::map<std::pair<int, int>, PairState> pairs_;
+  /// Bodies merged into another (MergeSplitParts): featureless from then on, not in the belief.
+  std::set<int> merged_;
   double last_time_ = -1e300;
   Belief belief_;  ///< After the latest frame.
 };

@@ -1,6 +1,7 @@
 #include "estimator/rigid_body_tracker.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -83,6 +84,22 @@ std::vector<std::pair<double, Eigen::Isometry3d>> RigidBodyTracker::RecentPoses(
       poses.emplace_back(frame_times_[slot], *X);
   }
   return poses;
+}
+
+void RigidBodyTracker::Merge(int absorbed, int kept) {
+  const int n = static_cast<int>(bodies_.size());
+  Require(absorbed > 0 && absorbed < n && kept >= 0 && kept < n && absorbed != kept,
+          "Merge of unknown or equal bodies, or of the environment");
+  const Eigen::Isometry3d X_KA = bodies_[kept].X_CB.inverse() * bodies_[absorbed].X_CB;
+  for (auto& [id, f] : feature_states_) {
+    if (f.body != absorbed) continue;
+    f.body = kept;
+    f.p_BF = X_KA * f.p_BF;
+    f.outlier_frames = 0;
+  }
+  for (const int id : bodies_[absorbed].feature_ids) bodies_[kept].feature_ids.push_back(id);
+  std::sort(bodies_[kept].feature_ids.begin(), bodies_[kept].feature_ids.end());
+  bodies_[absorbed].feature_ids.clear();
 }
 
 int RigidBodyTracker::BodyOfFeature(int feature_id) const {

@@ -234,6 +234,12 @@ class RigidBodyTracker {
   /// std::invalid_argument for an unknown body.
   std::vector<std::pair<double, Eigen::Isometry3d>> RecentPoses(int body_id) const;
 
+  /// Moves every feature of body `absorbed` to body `kept`, at the place in `kept` where the two
+  /// bodies' poses now put it: the joint level found them one part. `absorbed` stays, without
+  /// features (ids do not change). Throws std::invalid_argument for unknown or equal bodies or
+  /// the environment as `absorbed`.
+  void Merge(int absorbed, int kept);
+
   /// The body that feature `feature_id` belongs to, or -1 (unknown, not yet assigned, or left
   /// its body and not yet placed).
   int BodyOfFeature(int feature_id) const;

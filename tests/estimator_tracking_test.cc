@@ -579,6 +579,31 @@ void ExpectPartFound(const common::CameraIntrinsics& k, bool noise, const SceneB
       error.rotation_deg, run.bodies.back()[1].feature_ids.size());
 }
 
+TEST(RigidBodyTrackerTest, MergeMovesEveryFeatureToTheKeptBodyWhereItIsNow) {
+  common::SplitMix64 rng(5);
+  const std::vector<Eigen::Vector3d> background = Cloud(rng, 100, {0, 0, 1.5}, {1.5, 1.0, 0.05});
+  const std::vector<Eigen::Vector3d> part = Cloud(rng, 30, {0.1, 0.0, 1.0}, {0.3, 0.2, 0.05});
+  const auto motion = [](int k) { return Translated({0.0, 0.0, -0.01 * std::max(0, k - 2)}); };
+  RigidBodyTracker tracker;
+  for (int k = 0; k < 12; ++k)
+    tracker.Update(k / kFrameRate, Features(background, {part}, {motion(k)}));
+  ASSERT_EQ(tracker.bodies().size(), 2u);
+  const std::vector<int> moved = tracker.bodies()[1].feature_ids;
+  ASSERT_FALSE(moved.empty());
+  EXPECT_THROW(tracker.Merge(0, 1), std::invalid_argument);
+  EXPECT_THROW(tracker.Merge(1, 1), std::invalid_argument);
+  EXPECT_THROW(tracker.Merge(2, 0), std::invalid_argument);
+  tracker.Merge(1, 0);
+  EXPECT_TRUE(tracker.bodies()[1].feature_ids.empty());
+  for (const int id : moved) EXPECT_EQ(tracker.BodyOfFeature(id), 0);
+  // Each merged feature sits in the environment where it is now: with the part still (the same
+  // frame again), the environment stays put and keeps all of them as inliers.
+  tracker.Update(12 / kFrameRate, Features(background, {part}, {motion(11)}));
+  EXPECT_TRUE(tracker.bodies()[0].X_CB.isApprox(Eigen::Isometry3d::Identity(), 1e-6));
+  EXPECT_EQ(tracker.bodies()[0].feature_ids.size(), background.size() + part.size());
+  EXPECT_TRUE(tracker.bodies()[1].feature_ids.empty());
+}
+
 TEST(RigidBodyTrackerTest, FindsAndTracksAPulledDrawer) {
   ExpectPartFound(Intrinsics(320, 240), false, DrawerFront({0.05, 0.05, 1.0}, {0.2, 0.1, -1.0}),
                   0.005, 1.0);
