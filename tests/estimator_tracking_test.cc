@@ -579,6 +579,39 @@ void ExpectPartFound(const common::CameraIntrinsics& k, bool noise, const SceneB
       error.rotation_deg, run.bodies.back()[1].feature_ids.size());
 }
 
+// A part whose features all appear while it moves (a drawer's side coming out of its cabinet):
+// each joins the environment where it first shows and leaves it at once, so since they joined
+// they have moved by different amounts. Over a window common to them they agree on one motion.
+TEST(RigidBodyTrackerTest, FindsAPartWhoseFeaturesAppearedAtDifferentTimesWhileItMoved) {
+  common::SplitMix64 rng(7);
+  const std::vector<Eigen::Vector3d> background = Cloud(rng, 100, {0, 0, 1.5}, {1.5, 1.0, 0.05});
+  const std::vector<Eigen::Vector3d> side = Cloud(rng, 24, {0.1, 0.0, 1.0}, {0.3, 0.05, 0.2});
+  // 3 cm per frame toward the camera, from frame 2 on.
+  const auto motion = [](int k) { return Translated({0.0, 0.0, -0.03 * std::max(0, k - 2)}); };
+  const auto first_frame = [](size_t i) { return 3 + 2 * static_cast<int>(i % 6); };
+  RigidBodyTracker tracker;
+  for (int k = 0; k < 20; ++k) {
+    std::vector<TrackedFeature> features = Features(background, {}, {});
+    for (size_t i = 0; i < side.size(); ++i)
+      if (k >= first_frame(i))
+        features.push_back({static_cast<int>(background.size() + i),
+                            {0, 0},
+                            motion(k) * side[i],
+                            true,
+                            k - first_frame(i)});
+    tracker.Update(k / kFrameRate, features);
+  }
+  ASSERT_EQ(tracker.bodies().size(), 2u);
+  EXPECT_EQ(tracker.bodies()[0].feature_ids.size(), background.size());
+  EXPECT_EQ(tracker.bodies()[1].feature_ids.size(), side.size());
+  // The body follows the part: its motion over the last frame is the part's.
+  const std::vector<std::pair<double, Eigen::Isometry3d>> poses = tracker.RecentPoses(1);
+  ASSERT_GE(poses.size(), 2u);
+  const Eigen::Vector3d step =
+      poses.back().second.translation() - poses[poses.size() - 2].second.translation();
+  EXPECT_NEAR(step.z(), -0.03, 1e-3);
+}
+
 TEST(RigidBodyTrackerTest, MergeMovesEveryFeatureToTheKeptBodyWhereItIsNow) {
   common::SplitMix64 rng(5);
   const std::vector<Eigen::Vector3d> background = Cloud(rng, 100, {0, 0, 1.5}, {1.5, 1.0, 0.05});
