@@ -364,6 +364,33 @@ JointBelief ArticulationEstimator::ToWorld(int parent_id, int child_id, const Pa
   return belief;
 }
 
+bool ArticulationEstimator::MovedTogether(int a, int b) const {
+  // Over the tracker's recent frames (a young body's first poses are still settling, which the
+  // joint level's evidence remembers for long): both bodies moved by at least kMoved while their
+  // relative pose stayed within kStill and kStillAngle of the latest.
+  constexpr double kMoved = 0.03, kStill = 0.005, kStillAngle = 0.02;
+  constexpr size_t kFrames = 10;
+  const std::vector<std::pair<double, Eigen::Isometry3d>> poses_a = bodies_.RecentPoses(a);
+  const std::vector<std::pair<double, Eigen::Isometry3d>> poses_b = bodies_.RecentPoses(b);
+  if (poses_a.size() < kFrames || poses_b.size() < kFrames) return false;
+  const size_t n = std::min(poses_a.size(), poses_b.size());
+  const auto at = [](const auto& poses, size_t k) { return poses[poses.size() - 1 - k]; };
+  const Eigen::Isometry3d X_AB_now = at(poses_a, 0).second.inverse() * at(poses_b, 0).second;
+  for (size_t k = 1; k < n; ++k) {
+    if (at(poses_a, k).first != at(poses_b, k).first) return false;
+    const Eigen::Isometry3d X_AB = at(poses_a, k).second.inverse() * at(poses_b, k).second;
+    const Eigen::Isometry3d change = X_AB_now.inverse() * X_AB;
+    if (change.translation().norm() > kStill ||
+        Eigen::AngleAxisd(change.linear()).angle() > kStillAngle)
+      return false;
+  }
+  const auto moved = [&](const auto& poses) {
+    const Eigen::Isometry3d change = at(poses, 0).second.inverse() * at(poses, n - 1).second;
+    return MotionMeasure(change.translation().norm(), Eigen::AngleAxisd(change.linear()).angle());
+  };
+  return moved(poses_a) >= kMoved && moved(poses_b) >= kMoved;
+}
+
 void ArticulationEstimator::MergeSplitParts() {
   // Two moving bodies that the joint level finds rigidly joined, beyond doubt and over a while,
   // are one part that the rigid-body level found twice (features found late, or an occluding
@@ -379,7 +406,9 @@ void ArticulationEstimator::MergeSplitParts() {
     if (ids.first == 0 || merged_.count(ids.first) || merged_.count(ids.second)) continue;
     if (pair.joint.num_measurements() < kMeasurements) continue;
     const JointEstimate estimate = pair.joint.Estimate();
-    if (estimate.probabilities[static_cast<int>(common::JointType::kRigid)] < kRigid) continue;
+    if (estimate.probabilities[static_cast<int>(common::JointType::kRigid)] < kRigid &&
+        !MovedTogether(ids.first, ids.second))
+      continue;
     const bool keep_first = seen(ids.first) >= seen(ids.second);
     const int absorbed = keep_first ? ids.second : ids.first;
     bodies_.Merge(absorbed, keep_first ? ids.first : ids.second);

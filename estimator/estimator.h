@@ -147,6 +147,8 @@ class ArticulationEstimator {
 
   void UpdateJoints(double time);
   void MergeSplitParts();
+  /// Whether moving bodies `a` and `b` moved as one over the tracker's recent frames.
+  bool MovedTogether(int a, int b) const;
   void FeedBackPredictions(double time);
   Belief MakeBelief(double time) const;
   JointBelief ToWorld(int parent, int child, const PairState& pair,

@@ -100,6 +100,7 @@ void RigidBodyTracker::Merge(int absorbed, int kept) {
   for (const int id : bodies_[absorbed].feature_ids) bodies_[kept].feature_ids.push_back(id);
   std::sort(bodies_[kept].feature_ids.begin(), bodies_[kept].feature_ids.end());
   bodies_[absorbed].feature_ids.clear();
+  body_states_[absorbed].retired = true;
 }
 
 int RigidBodyTracker::BodyOfFeature(int feature_id) const {
@@ -245,6 +246,7 @@ void RigidBodyTracker::Correct(int body, const std::vector<TrackedFeature>& feat
 }
 
 std::optional<double> RigidBodyTracker::HistoryResidual(const FeatureState& f, int body) const {
+  if (body_states_[body].retired) return std::nullopt;
   const int H = options_.history_frames;
   const auto slot = [H](std::int64_t frame) { return static_cast<size_t>(frame % H); };
   const std::optional<Eigen::Vector3d>& p_now = f.history[slot(frame_)];

@@ -236,8 +236,8 @@ class RigidBodyTracker {
 
   /// Moves every feature of body `absorbed` to body `kept`, at the place in `kept` where the two
   /// bodies' poses now put it: the joint level found them one part. `absorbed` stays, without
-  /// features (ids do not change). Throws std::invalid_argument for unknown or equal bodies or
-  /// the environment as `absorbed`.
+  /// features, and takes none from then on (ids do not change). Throws std::invalid_argument for
+  /// unknown or equal bodies or the environment as `absorbed`.
   void Merge(int absorbed, int kept);
 
   /// The body that feature `feature_id` belongs to, or -1 (unknown, not yet assigned, or left
@@ -263,6 +263,7 @@ class RigidBodyTracker {
     // Ring buffer over the frame counter: pose in C, or nullopt before the body existed.
     std::vector<std::optional<Eigen::Isometry3d>> history;
     std::optional<Prediction> prediction;
+    bool retired = false;  // Merged into another body: it takes no features any more.
   };
 
   Matrix6d MeasurementFreeCovariance() const;

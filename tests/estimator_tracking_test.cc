@@ -634,7 +634,13 @@ TEST(RigidBodyTrackerTest, MergeMovesEveryFeatureToTheKeptBodyWhereItIsNow) {
   tracker.Update(12 / kFrameRate, Features(background, {part}, {motion(11)}));
   EXPECT_TRUE(tracker.bodies()[0].X_CB.isApprox(Eigen::Isometry3d::Identity(), 1e-6));
   EXPECT_EQ(tracker.bodies()[0].feature_ids.size(), background.size() + part.size());
+  // The merged body takes nothing again, even where its motion model fits exactly: the part
+  // moving on as before leaves the environment for a new body.
+  for (int k = 13; k < 30; ++k)
+    tracker.Update(k / kFrameRate, Features(background, {part}, {motion(k - 1)}));
   EXPECT_TRUE(tracker.bodies()[1].feature_ids.empty());
+  ASSERT_EQ(tracker.bodies().size(), 3u);
+  for (const int id : moved) EXPECT_EQ(tracker.BodyOfFeature(id), 2);
 }
 
 TEST(RigidBodyTrackerTest, FindsAndTracksAPulledDrawer) {
