@@ -277,7 +277,8 @@ VariationBenchmark BenchVariations(int count, std::uint64_t seed,
       for (const auto& [joint, entry] : result.evaluation.items()) {
         ++bench.scored;
         correct += entry.value("type_correct", false) ? 1 : 0;
-        // A joint of the wrong type has no axis to compare; it fails on its type alone.
+        // A joint's errors are those of its true type's hypothesis wherever that is identified,
+        // also when another type is the most probable: a wrong type fails twice.
         if (entry.contains("axis_error_deg"))
           axis_errors.push_back(Number(entry, "axis_error_deg"));
         bench.max_point_error_m = std::max(bench.max_point_error_m, Number(entry, "point_error_m"));
