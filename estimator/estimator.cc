@@ -36,6 +36,13 @@ double MotionMeasure(const JointEstimate& estimate) {
   return MotionMeasure(estimate.motion_translation, estimate.motion_rotation);
 }
 
+/// Of two moving bodies found on one part, whether the first is the half to keep: the one that
+/// saw more of the part's motion relative to the environment (found earlier, it counts the
+/// configuration from further back); on a tie, the one with more support.
+bool KeepFirstHalf(double seen_first, double seen_second, int support_first, int support_second) {
+  return seen_first != seen_second ? seen_first > seen_second : support_first >= support_second;
+}
+
 /// Whether a part moved enough (2 cm) to count as seen moving.
 bool SeenMoving(double motion_translation, double motion_rotation) {
   return MotionMeasure(motion_translation, motion_rotation) >= 0.02;
@@ -175,7 +182,8 @@ bool ArticulationEstimator::FeedPosesSinceRest(const RigidBodyEstimate& parent,
   const std::vector<std::pair<double, Eigen::Isometry3d>> child_poses =
       bodies_.RecentPoses(child.id);
   const std::vector<std::pair<double, Eigen::Isometry3d>> parent_poses =
-      bodies_.RecentPoses(parent.id);
+      parent.id == 0 ? std::vector<std::pair<double, Eigen::Isometry3d>>{}
+                     : bodies_.RecentPoses(parent.id);
   std::vector<std::pair<double, Eigen::Isometry3d>> poses;  // X_AB, A the parent.
   // The environment holds still: its pose now stands for its poses then, whose tracking noise
   // would only add to the child's.
@@ -226,6 +234,7 @@ void ArticulationEstimator::UpdateJoints(double time) {
     std::map<int, const TrackedFeature*> by_id;
     for (const TrackedFeature& f : features_.features()) by_id[f.id] = &f;
     for (const RigidBodyEstimate& body : bodies) {
+      if (body.id == 0) continue;  // Never a child.
       std::vector<Eigen::Vector3d> points;
       for (const int id : body.feature_ids)
         if (const auto f = by_id.find(id); f != by_id.end() && f->second->has_depth)
@@ -394,8 +403,7 @@ bool ArticulationEstimator::MovedTogether(int a, int b) const {
 void ArticulationEstimator::MergeSplitParts() {
   // Two moving bodies that the joint level finds rigidly joined, beyond doubt and over a while,
   // are one part that the rigid-body level found twice (features found late, or an occluding
-  // edge). The one that has seen more of the part's motion relative to the environment keeps
-  // both's features: found earlier, it counts the configuration from further back.
+  // edge). The half to keep (KeepFirstHalf) takes both's features.
   constexpr double kRigid = 0.95;
   constexpr int kMeasurements = 10;
   const auto seen = [&](int body) {
@@ -403,16 +411,18 @@ void ArticulationEstimator::MergeSplitParts() {
     return it == pairs_.end() ? 0.0 : MotionMeasure(it->second.joint.Estimate());
   };
   for (const auto& [ids, pair] : pairs_) {
-    if (ids.first == 0 || merged_.count(ids.first) || merged_.count(ids.second)) continue;
+    if (ids.first == 0 || bodies_.Merged(ids.first) || bodies_.Merged(ids.second)) continue;
     if (pair.joint.num_measurements() < kMeasurements) continue;
     const JointEstimate estimate = pair.joint.Estimate();
     if (estimate.probabilities[static_cast<int>(common::JointType::kRigid)] < kRigid &&
         !MovedTogether(ids.first, ids.second))
       continue;
-    const bool keep_first = seen(ids.first) >= seen(ids.second);
+    const bool keep_first =
+        KeepFirstHalf(seen(ids.first), seen(ids.second),
+                      static_cast<int>(bodies_.bodies()[ids.first].feature_ids.size()),
+                      static_cast<int>(bodies_.bodies()[ids.second].feature_ids.size()));
     const int absorbed = keep_first ? ids.second : ids.first;
     bodies_.Merge(absorbed, keep_first ? ids.first : ids.second);
-    merged_.insert(absorbed);
   }
 }
 
@@ -426,7 +436,8 @@ Belief ArticulationEstimator::MakeBelief(double time) const {
   for (const RigidBodyEstimate& body : bodies_.bodies())
     support[body.id] = static_cast<int>(body.feature_ids.size());
   // Two moving bodies joined rigidly are one part that the rigid-body level split (features
-  // found late, or an occluding edge): the one with less support is left out of the belief.
+  // found late, or an occluding edge): until MergeSplitParts joins them, the half not kept
+  // (KeepFirstHalf) is left out of the belief.
   std::map<std::pair<int, int>, JointEstimate> estimates;
   for (const auto& [ids, pair] : pairs_) estimates.emplace(ids, pair.joint.Estimate());
   std::set<int> parts_of_another;
@@ -435,16 +446,12 @@ Belief ArticulationEstimator::MakeBelief(double time) const {
     if (estimate.type != common::JointType::kRigid ||
         estimate.probabilities[static_cast<int>(common::JointType::kRigid)] < 0.5)
       continue;
-    // The half kept is the one that has seen more of the part's motion relative to the
-    // environment (found earlier, it counts the configuration from further back); then the one
-    // with more support.
     const auto seen = [&](int body) {
       const auto e = estimates.find({0, body});
       return e == estimates.end() ? 0.0 : MotionMeasure(e->second);
     };
-    const double first = seen(ids.first), second = seen(ids.second);
     const bool keep_first =
-        first != second ? first > second : support[ids.first] >= support[ids.second];
+        KeepFirstHalf(seen(ids.first), seen(ids.second), support[ids.first], support[ids.second]);
     parts_of_another.insert(keep_first ? ids.second : ids.first);
   }
   for (const auto& [ids, estimate] : estimates) {
@@ -452,7 +459,7 @@ Belief ArticulationEstimator::MakeBelief(double time) const {
     // measured: its joint keeps what it learnt while the body was seen, if it was seen to move
     // (a door turned edge-on); a body that never moved says nothing.
     if (support[ids.second] < options_.min_body_features && !SeenMoving(estimate)) continue;
-    if (merged_.count(ids.first) || merged_.count(ids.second)) continue;
+    if (bodies_.Merged(ids.first) || bodies_.Merged(ids.second)) continue;
     if (parts_of_another.count(ids.second) || parts_of_another.count(ids.first)) continue;
     const double connected =
         1.0 - estimate.probabilities[static_cast<int>(common::JointType::kDisconnected)];

@@ -8,7 +8,6 @@
 /// calibration), never the simulator's ground truth.
 
 #include <map>
-#include <set>
 #include <utility>
 #include <vector>
 
@@ -165,8 +164,6 @@ class ArticulationEstimator {
   std::map<int, double> first_time_;
   /// Joint estimators per (parent body id, child body id).
   std::map<std::pair<int, int>, PairState> pairs_;
-  /// Bodies merged into another (MergeSplitParts): featureless from then on, not in the belief.
-  std::set<int> merged_;
   double last_time_ = -1e300;
   Belief belief_;  ///< After the latest frame.
 };

@@ -1,7 +1,6 @@
 #include "estimator/rigid_body_tracker.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -101,6 +100,11 @@ void RigidBodyTracker::Merge(int absorbed, int kept) {
   std::sort(bodies_[kept].feature_ids.begin(), bodies_[kept].feature_ids.end());
   bodies_[absorbed].feature_ids.clear();
   body_states_[absorbed].retired = true;
+}
+
+bool RigidBodyTracker::Merged(int body_id) const {
+  Require(body_id >= 0 && body_id < static_cast<int>(bodies_.size()), "unknown body");
+  return body_states_[body_id].retired;
 }
 
 int RigidBodyTracker::BodyOfFeature(int feature_id) const {
@@ -372,14 +376,17 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
     // parent's pose then, against now), the longest that enough of them moved over: features found
     // at different times on a part that was already moving (a drawer's side as it comes out)
     // moved by different amounts since they joined, and no single motion would explain them.
+    const Eigen::Isometry3d X_BC = bodies_[parent].X_CB.inverse();
     std::vector<const TrackedFeature*> leaving;
+    std::vector<Eigen::Vector3d> leaving_now;  // In the parent's frame.
     for (const TrackedFeature& f : features) {
       if (!f.has_depth) continue;
       const FeatureState& s = feature_states_.at(f.id);
-      if (s.body == parent && s.outlier_frames >= o.outlier_frames_to_leave) leaving.push_back(&f);
+      if (s.body != parent || s.outlier_frames < o.outlier_frames_to_leave) continue;
+      leaving.push_back(&f);
+      leaving_now.push_back(X_BC * f.p_CF);
     }
     if (static_cast<int>(leaving.size()) < o.min_features_new_body) continue;
-    const Eigen::Isometry3d X_BC = bodies_[parent].X_CB.inverse();
     std::vector<const TrackedFeature*> candidates;
     std::vector<Eigen::Vector3d> p_anchor, p_now;  // Both in the parent's frame.
     for (int lag = std::min<std::int64_t>(H - 1, frame_); lag >= 1; --lag) {
@@ -389,15 +396,15 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
       const Eigen::Isometry3d X_BC_then = X_CB_then->inverse();
       std::vector<const TrackedFeature*> moved;
       std::vector<Eigen::Vector3d> then, now;
-      for (const TrackedFeature* f : leaving) {
+      for (size_t i = 0; i < leaving.size(); ++i) {
         const std::optional<Eigen::Vector3d>& p_then =
-            feature_states_.at(f->id).history[slot(frame_ - lag)];
+            feature_states_.at(leaving[i]->id).history[slot(frame_ - lag)];
         if (!p_then) continue;
-        const Eigen::Vector3d q_then = X_BC_then * *p_then, q_now = X_BC * f->p_CF;
-        if ((q_now - q_then).norm() < o.min_motion_to_segment_m) continue;
-        moved.push_back(f);
+        const Eigen::Vector3d q_then = X_BC_then * *p_then;
+        if ((leaving_now[i] - q_then).norm() < o.min_motion_to_segment_m) continue;
+        moved.push_back(leaving[i]);
         then.push_back(q_then);
-        now.push_back(q_now);
+        now.push_back(leaving_now[i]);
       }
       if (moved.size() > candidates.size()) {
         candidates = std::move(moved);

@@ -240,6 +240,10 @@ class RigidBodyTracker {
   /// unknown or equal bodies or the environment as `absorbed`.
   void Merge(int absorbed, int kept);
 
+  /// Whether body `body_id` was merged into another (Merge). Throws std::invalid_argument for an
+  /// unknown body.
+  bool Merged(int body_id) const;
+
   /// The body that feature `feature_id` belongs to, or -1 (unknown, not yet assigned, or left
   /// its body and not yet placed).
   int BodyOfFeature(int feature_id) const;

@@ -626,7 +626,11 @@ TEST(RigidBodyTrackerTest, MergeMovesEveryFeatureToTheKeptBodyWhereItIsNow) {
   EXPECT_THROW(tracker.Merge(0, 1), std::invalid_argument);
   EXPECT_THROW(tracker.Merge(1, 1), std::invalid_argument);
   EXPECT_THROW(tracker.Merge(2, 0), std::invalid_argument);
+  EXPECT_FALSE(tracker.Merged(1));
   tracker.Merge(1, 0);
+  EXPECT_TRUE(tracker.Merged(1));
+  EXPECT_FALSE(tracker.Merged(0));
+  EXPECT_THROW(tracker.Merged(2), std::invalid_argument);
   EXPECT_TRUE(tracker.bodies()[1].feature_ids.empty());
   for (const int id : moved) EXPECT_EQ(tracker.BodyOfFeature(id), 0);
   // Each merged feature sits in the environment where it is now: with the part still (the same
