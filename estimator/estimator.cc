@@ -310,22 +310,8 @@ JointBelief ArticulationEstimator::ToWorld(int parent_id, int child_id, const Pa
   belief.parent_body = parent_id;
   belief.child_body = child_id;
   belief.probabilities = estimate.probabilities;
-  // A hinge farther than max_revolute_radius from the part cannot be told from a slide over the
-  // motion a mechanism makes (a 0.35 m pull on a 9 m radius bends by 2 mm), so the prior of
-  // articulated furniture gives such a revolute hypothesis to the prismatic one.
-  if (estimate.revolute_valid && estimate.revolute.radius > options_.max_revolute_radius) {
-    belief.probabilities[static_cast<int>(common::JointType::kPrismatic)] +=
-        belief.probabilities[static_cast<int>(common::JointType::kRevolute)];
-    belief.probabilities[static_cast<int>(common::JointType::kRevolute)] = 0.0;
-  }
-  belief.most_probable = static_cast<common::JointType>(
-      std::max_element(belief.probabilities.begin(), belief.probabilities.end()) -
-      belief.probabilities.begin());
-  belief.entropy = 0.0;
-  for (int m = 0; m < 4; ++m) {
-    const double p = belief.probabilities[m];
-    if (p > 0.0) belief.entropy += -p * std::log(p) + p * estimate.parameter_entropy[m];
-  }
+  belief.most_probable = estimate.type;
+  belief.entropy = estimate.entropy;
   belief.num_measurements = estimate.num_measurements;
   belief.p_WChild_first = pair.p_WChild_first;
   belief.motion_translation = estimate.motion_translation;

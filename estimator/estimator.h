@@ -36,9 +36,6 @@ struct EstimatorOptions {
   /// covariance says (it does not model the depth noise's correlation across features).
   double min_position_sigma = 0.003;
   double min_rotation_sigma = 0.03;
-  /// Revolute hypotheses with a larger radius count as prismatic (metres): furniture hinges sit
-  /// within about a metre of where they are pulled.
-  double max_revolute_radius = 2.0;
 
   /// A body supported by fewer features than this is tracked but not handed to the joint level.
   int min_body_features = 6;
@@ -71,10 +68,6 @@ struct EstimatorOptions {
                  .Unit("rad")
                  .Positive()
                  .Doc("Floor of the rotation noise handed to the joint level."));
-    a->Visit(Field("max_revolute_radius", &max_revolute_radius)
-                 .Unit("m")
-                 .Positive()
-                 .Doc("Revolute hypotheses with a larger radius count as prismatic."));
     a->Visit(Field("min_body_features", &min_body_features)
                  .AtLeast(1)
                  .Doc("Bodies with fewer supporting features are not handed to the joint level."));

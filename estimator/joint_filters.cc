@@ -15,6 +15,8 @@ namespace {
 
 constexpr double kLog2Pi = 1.8378770664093453;
 
+double Square(double x) { return x * x; }
+
 // log N(e; 0, S) for a symmetric positive definite S.
 double LogGaussian(const Eigen::VectorXd& e, const Eigen::MatrixXd& S) {
   const Eigen::LLT<Eigen::MatrixXd> llt(S);
@@ -199,6 +201,7 @@ double ArticulationFit::Cost(const Params& params, const std::vector<double>& q)
       cost += kf.info_r * LogSO3(pred.R.transpose() * kf.R).squaredNorm();
     if (i > 0) cost += q[i] * q[i] * inv_q_prior;
   }
+  if (OffsetIsFitted()) cost += params.u.squaredNorm() / Square(options_.offset_prior_sigma);
   return 0.5 * cost;
 }
 
@@ -234,11 +237,13 @@ ArticulationFit::VectorK ArticulationFit::NormalEquations(const Params& params,
   if (kind_ == ArticulationKind::kRevolute) {
     // Until the track bends visibly (or rotates), the centre offset is held where it is (the
     // initial radius, a circle tangent to the motion): fitted to the noise of a short arc it
-    // would bend the circle to the noise, whose predictions are worse than a line's.
-    add_prior(2, 2, curvature_seen_ ? options_.offset_prior_sigma : 1e-6);
+    // would bend the circle to the noise, whose predictions are worse than a line's. Once it is
+    // fitted, its prior is a proper one, centred on p0.
+    add_prior(2, 2, OffsetIsFitted() ? options_.offset_prior_sigma : 1e-6);
   }
   add_prior(origin_col, 3, options_.origin_prior_sigma);
   if (use_rotation_) add_prior(origin_col + 3, 3, options_.rotation_prior_sigma);
+  if (OffsetIsFitted()) g.segment<2>(2) -= params.u / Square(options_.offset_prior_sigma);
   const double inv_q_prior = 1.0 / (q_prior_sigma() * q_prior_sigma());
 
   const size_t n = keyframes_.size();
@@ -677,6 +682,11 @@ double ArticulationFit::LogPredictive(const JointMeasurement& m, bool use_rotati
   e.head<3>() = m.p_AB - mean.head<3>();
   if (rot) e.tail<3>() = LogSO3(R_c.transpose() * ToMatrix(m)) - mean.tail<3>();
   return LogGaussian(e, 0.5 * (S + S.transpose()));
+}
+
+double ArticulationFit::LogOffsetPrior() const {
+  if (!OffsetIsFitted()) return 0.0;
+  return -0.5 * params_.u.squaredNorm() / Square(options_.offset_prior_sigma);
 }
 
 }  // namespace ipsim::estimator

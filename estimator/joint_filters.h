@@ -65,10 +65,15 @@ struct ArticulationFitOptions {
   double speed_sigma = 0.03;
   double angular_speed_sigma = 0.3;
   /// Prior standard deviations of the static parameters (rad for the axis tangent and the
-  /// reference rotation, m for the centre offset and the reference position). They act at the
-  /// current estimate, like Levenberg damping, so that the normal equations stay invertible and
-  /// an unobserved parameter keeps the prior's spread instead of an infinite one.
+  /// reference rotation, m for the reference position). They act at the current estimate, like
+  /// Levenberg damping, so that the normal equations stay invertible and an unobserved parameter
+  /// keeps the prior's spread instead of an infinite one.
   double axis_prior_sigma = 1.0;
+  /// Prior standard deviation of each coordinate of a revolute centre's offset from B's origin
+  /// (m). A proper prior centred on B's origin: the hinge of a mechanism is within about a
+  /// metre of the part that moves, so a fit with radius r pays r²/(2 offset_prior_sigma²) nats
+  /// of evidence (ArticulationFit::LogOffsetPrior). That decides a straight track against a
+  /// circle of a few metres' radius fitted to its wobble.
   double offset_prior_sigma = 1.0;
   double origin_prior_sigma = 1.0;
   double rotation_prior_sigma = 1.0;
@@ -122,7 +127,8 @@ struct ArticulationFitOptions {
     a->Visit(Field("offset_prior_sigma", &offset_prior_sigma)
                  .Unit("m")
                  .Positive()
-                 .Doc("Prior standard deviation of the revolute centre offset."));
+                 .Doc("Prior standard deviation of each coordinate of the revolute centre's "
+                      "offset from the moving body's origin (a proper prior, in the evidence)."));
     a->Visit(Field("origin_prior_sigma", &origin_prior_sigma)
                  .Unit("m")
                  .Positive()
@@ -237,9 +243,19 @@ class ArticulationFit {
   Eigen::MatrixXd FullCovariance() const;
   /// Whether the axis' largest tangent standard deviation is below identified_axis_std.
   bool identified() const;
+  /// Whether the revolute centre offset is a free parameter of the fit (a bend or a rotation has
+  /// been seen); before, it is held at the initial radius, and its covariance says nothing.
+  bool OffsetIsFitted() const { return kind_ == ArticulationKind::kRevolute && curvature_seen_; }
 
   /// The pose X_AB at configuration q.
   Eigen::Isometry3d PoseAt(double q) const;
+
+  /// The log prior density of the fitted centre offset relative to its value at the prior's
+  /// mean, −|u|²/(2 offset_prior_sigma²); 0 while the offset is held (no curvature seen yet) and
+  /// for prismatic fits. The one-step predictive densities, whose sum is the fit's evidence, are
+  /// made with the offset's prior spread taken at each estimate; this is the term by which the
+  /// Laplace approximation of the evidence charges a centre far from p0.
+  double LogOffsetPrior() const;
 
   /// Number of keyframes in the window.
   int num_keyframes() const { return static_cast<int>(keyframes_.size()); }

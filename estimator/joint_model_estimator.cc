@@ -87,13 +87,19 @@ std::array<double, 4> Posterior(const std::array<double, 4>& prior,
 
 }  // namespace
 
+std::array<double, 4> JointModelEstimator::LogEvidence() const {
+  std::array<double, 4> log_evidence = log_evidence_;
+  log_evidence[static_cast<int>(common::JointType::kRevolute)] += revolute_.LogOffsetPrior();
+  return log_evidence;
+}
+
 JointEstimate JointModelEstimator::Estimate() const {
   JointEstimate out;
   out.num_measurements = num_measurements_;
   out.motion_translation = motion_translation_;
   out.motion_rotation = motion_rotation_;
-  out.log_evidence = log_evidence_;
-  out.probabilities = Posterior(options_.prior, log_evidence_);
+  out.log_evidence = LogEvidence();
+  out.probabilities = Posterior(options_.prior, out.log_evidence);
   out.type = static_cast<common::JointType>(
       std::max_element(out.probabilities.begin(), out.probabilities.end()) -
       out.probabilities.begin());
@@ -139,20 +145,32 @@ JointEstimate JointModelEstimator::Estimate() const {
     out.revolute.axis_covariance *= fit.axis_prior_sigma * fit.axis_prior_sigma;
   }
 
-  // Until the motion identifies a joint, its kinematic parameters are as uncertain as the
-  // priors say, whatever the fit to the noise suggests.
+  // Every hypothesis' parameter entropy is taken over the same four kinematic parameters (axis
+  // tangent, centre offset), each at its prior's spread where the hypothesis does not determine
+  // it: differential entropies over spaces of different dimension cannot be compared, and weight
+  // moving from rigid to a joint whose axis is not yet seen would otherwise raise the entropy.
+  // Until the motion identifies a joint, its parameters are as uncertain as the priors say,
+  // whatever the fit to the noise suggests.
   out.type_entropy = CategoricalEntropy(out.probabilities);
-  Eigen::MatrixXd pri_kinematic =
-      Eigen::Matrix2d::Identity() * fit.axis_prior_sigma * fit.axis_prior_sigma;
-  if (out.prismatic_valid) pri_kinematic = out.prismatic.axis_covariance;
+  Eigen::Matrix4d prior_kinematic = Eigen::Matrix4d::Identity();
+  prior_kinematic.topLeftCorner<2, 2>() *= fit.axis_prior_sigma * fit.axis_prior_sigma;
+  prior_kinematic.bottomRightCorner<2, 2>() *= fit.offset_prior_sigma * fit.offset_prior_sigma;
+  Eigen::Matrix4d pri_kinematic = prior_kinematic;
+  if (out.prismatic_valid) pri_kinematic.topLeftCorner<2, 2>() = out.prismatic.axis_covariance;
+  Eigen::Matrix4d rev_kinematic = prior_kinematic;
+  if (out.revolute_valid) {
+    if (revolute_.OffsetIsFitted())
+      rev_kinematic = out.revolute.covariance.topLeftCorner<4, 4>();
+    else
+      rev_kinematic.topLeftCorner<2, 2>() = out.revolute.axis_covariance;
+  }
+  const double prior_entropy = GaussianEntropy(prior_kinematic);
+  out.parameter_entropy[static_cast<int>(common::JointType::kRigid)] = prior_entropy;
   out.parameter_entropy[static_cast<int>(common::JointType::kPrismatic)] =
       GaussianEntropy(pri_kinematic);
-  Eigen::MatrixXd rev_kinematic = Eigen::MatrixXd::Identity(4, 4);
-  rev_kinematic.topLeftCorner<2, 2>() *= fit.axis_prior_sigma * fit.axis_prior_sigma;
-  rev_kinematic.bottomRightCorner<2, 2>() *= fit.offset_prior_sigma * fit.offset_prior_sigma;
-  if (out.revolute_valid) rev_kinematic = out.revolute.covariance.topLeftCorner<4, 4>();
   out.parameter_entropy[static_cast<int>(common::JointType::kRevolute)] =
       GaussianEntropy(rev_kinematic);
+  out.parameter_entropy[static_cast<int>(common::JointType::kDisconnected)] = prior_entropy;
   out.entropy = out.type_entropy;
   for (int i = 0; i < 4; ++i) out.entropy += out.probabilities[i] * out.parameter_entropy[i];
   return out;
@@ -160,7 +178,7 @@ JointEstimate JointModelEstimator::Estimate() const {
 
 std::optional<Eigen::Isometry3d> JointModelEstimator::PredictPose(double time) const {
   if (num_measurements_ == 0) return std::nullopt;
-  const std::array<double, 4> p = Posterior(options_.prior, log_evidence_);
+  const std::array<double, 4> p = Posterior(options_.prior, LogEvidence());
   const common::JointType type =
       static_cast<common::JointType>(std::max_element(p.begin(), p.end()) - p.begin());
   const double t = std::max(time, last_.time);

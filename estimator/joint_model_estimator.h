@@ -116,16 +116,20 @@ struct JointEstimate {
   /// ArticulationFitOptions::identified_axis_std); before that the parameters are the prior's.
   bool prismatic_valid = false;
   bool revolute_valid = false;
-  /// Entropy of the belief in nats: H(type) + Σ_m p(m) H(N_m), where N_m is the Gaussian over
-  /// the kinematic parameters of hypothesis m: the axis tangent (2) for prismatic, the axis
-  /// tangent and centre offset (4) for revolute, none for rigid and disconnected (metres,
-  /// radians). Before motion the parameter covariances are the priors'.
+  /// Entropy of the belief in nats: H(type) + Σ_m p(m) H(N_m), where N_m is hypothesis m's
+  /// Gaussian over the same four kinematic parameters, the axis tangent (2, rad) and the centre
+  /// offset (2, m): revolute determines all four, prismatic the axis, rigid and disconnected
+  /// none; a parameter a hypothesis does not determine, or has not identified yet, keeps its
+  /// prior's spread. So the entropy never exceeds the prior's and does not rise when weight moves
+  /// to a hypothesis that has seen nothing yet.
   double entropy = 0.0;
   /// The parts of `entropy`: H(type), and the differential entropies H(N_m) per common::JointType.
   double type_entropy = 0.0;
   std::array<double, 4> parameter_entropy = {0.0, 0.0, 0.0, 0.0};
   /// log p(measurements | m) per common::JointType, up to a common constant (the first
-  /// measurement's likelihood, the same under every hypothesis, is left out).
+  /// measurement's likelihood, the same under every hypothesis, is left out): the sum of the
+  /// one-step predictive densities, with the revolute centre offset's prior density
+  /// (ArticulationFit::LogOffsetPrior).
   std::array<double, 4> log_evidence = {0.0, 0.0, 0.0, 0.0};
   int num_measurements = 0;
   double motion_translation = 0.0;  ///< Largest |p_AB - p_AB(first)| seen (m).
@@ -162,6 +166,9 @@ class JointModelEstimator {
   int num_measurements() const { return num_measurements_; }
 
  private:
+  // The predictive sums with the revolute fit's offset prior term (LogOffsetPrior).
+  std::array<double, 4> LogEvidence() const;
+
   JointModelOptions options_;
   PoseRandomWalkFilter rigid_;
   PoseRandomWalkFilter free_;

@@ -233,6 +233,100 @@ TEST(JointModelEstimatorTest, DoorIsRevoluteWithAccurateAxisPointAndConfiguratio
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// Prismatic against revolute by the evidence, where the track alone leaves it close.
+
+// The noise floors the image pipeline hands the joint level (ArticulationEstimatorOptions).
+constexpr double kPipelinePositionSigma = 0.003, kPipelineRotationSigma = 0.03;
+
+// A drawer's track as a tracked body gives it: a lateral bow of `bow` metres at mid-travel (a
+// slide with play, a grasp that gives) and an orientation that drifts by `drift` radians over
+// the pull about an axis across it (a small patch of features), with the pipeline's noise.
+std::vector<JointMeasurement> WobblyDrawer(std::uint64_t seed, double bow, double drift) {
+  SyntheticJoint drawer = testing::Drawer(true, seed);
+  drawer.travel = 0.35;
+  drawer.position_sigma = kPipelinePositionSigma;
+  drawer.rotation_sigma = kPipelineRotationSigma;
+  const Eigen::Vector3d across = drawer.axis.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d tilt = drawer.axis.cross(across).normalized();
+  std::vector<JointMeasurement> track = drawer.Track();
+  for (JointMeasurement& m : track) {
+    const double s = drawer.Q(m.time) / drawer.travel;
+    m.p_AB += across * bow * std::sin(M_PI * s);
+    *m.R_AB = Eigen::Quaterniond(ExpSO3(tilt * drift * s) * m.R_AB->toRotationMatrix());
+  }
+  return track;
+}
+
+TEST(JointModelEstimatorTest, StraightTrackWithWobbleAndDriftIsPrismatic) {
+  // A 3 mm bow over 35 cm is a circle of 5 m radius, and 1.5 degrees of drift over the pull
+  // makes its rotation agree: only the prior over the centre's offset (a hinge within about a
+  // metre of the part) tells that from a slide.
+  for (std::uint64_t seed : {1, 2, 3, 4}) {
+    for (double bow : {0.0, 0.003}) {
+      const JointEstimate e = RunTrack(WobblyDrawer(seed, bow, 1.5 * kDeg));
+      std::printf("bow %.0f mm, seed %d: p = [%.3f %.3f %.3f %.3f], revolute radius %.2f m\n",
+                  1000 * bow, static_cast<int>(seed), e.probabilities[0], e.probabilities[1],
+                  e.probabilities[2], e.probabilities[3], e.revolute.radius);
+      EXPECT_EQ(e.type, common::JointType::kPrismatic) << "bow " << bow << ", seed " << seed;
+    }
+  }
+}
+
+TEST(JointModelEstimatorTest, StraightTrackWithWobbleWithoutOrientationsIsPrismatic) {
+  // As the TUM tracks are: positions only, the noise estimated from the track itself.
+  for (std::uint64_t seed : {1, 2, 3, 4}) {
+    std::vector<JointMeasurement> track = WobblyDrawer(seed, 0.003, 0.0);
+    for (JointMeasurement& m : track) m.R_AB.reset();
+    const double sigma = EstimateJointNoise(track);
+    for (JointMeasurement& m : track) m.position_sigma = sigma;
+    const JointEstimate e = RunTrack(track);
+    EXPECT_EQ(e.type, common::JointType::kPrismatic)
+        << "seed " << seed << ", radius " << e.revolute.radius;
+  }
+}
+
+// A door whose tracked point is `radius` from the hinge, opened by `angle`.
+SyntheticJoint WideDoor(double radius, double angle, bool with_rotation, std::uint64_t seed) {
+  SyntheticJoint door = testing::Door(with_rotation, seed);
+  door.p0 = door.point + radius * Eigen::Vector3d(-0.2, -1.0, 0.0).normalized() +
+            Eigen::Vector3d(0, 0, 0.4);
+  door.travel = angle;
+  door.position_sigma = kPipelinePositionSigma;
+  door.rotation_sigma = kPipelineRotationSigma;
+  return door;
+}
+
+TEST(JointModelEstimatorTest, SlightlyCurvedTrackOfALargeDoorIsRevolute) {
+  // 20 degrees at 1.2 m: a 0.42 m arc that bends by 1.8 cm from its chord.
+  for (bool with_rotation : {true, false}) {
+    for (std::uint64_t seed : {2, 3, 4}) {
+      const SyntheticJoint door = WideDoor(1.2, 20 * kDeg, with_rotation, seed);
+      const JointEstimate e = RunTrack(door.Track());
+      const double true_radius = DistanceToLine(door.p0, door.point, door.axis);
+      EXPECT_EQ(e.type, common::JointType::kRevolute)
+          << "rotation " << with_rotation << ", seed " << seed;
+      EXPECT_NEAR(e.revolute.radius, true_radius, 0.1 * true_radius)
+          << "rotation " << with_rotation << ", seed " << seed;
+    }
+  }
+}
+
+TEST(JointModelEstimatorTest, LargeRadiusDoorIsRevoluteWithItsHinge) {
+  // A 1.5 m radius pays 1.1 nats of prior against the evidence of a 60-degree opening.
+  for (bool with_rotation : {true, false}) {
+    for (std::uint64_t seed : {2, 3}) {
+      const SyntheticJoint door = WideDoor(1.5, M_PI / 3.0, with_rotation, seed);
+      const JointEstimate e = RunTrack(door.Track());
+      const Accuracy a = Evaluate(door, e);
+      EXPECT_EQ(e.type, common::JointType::kRevolute);
+      EXPECT_GE(a.p_correct, 0.95);
+      EXPECT_LE(a.axis_error_deg, 2.0);
+      EXPECT_LE(a.point_error, 0.01);
+    }
+  }
+}
+
 // The angle (or distance) moved when a hypothesis first becomes, and stays, the most probable.
 double MotionWhenRecognised(const SyntheticJoint& truth, common::JointType type, bool* recognised) {
   JointModelEstimator estimator;
@@ -316,29 +410,50 @@ TEST(JointModelEstimatorTest, FreeMotionIsDisconnected) {
   }
 }
 
-TEST(JointModelEstimatorTest, EntropyDecreasesAsMotionIsObserved) {
+// The entropy at zero motion (the prior's) and at every tenth of the travel.
+std::vector<double> EntropyOverTheTravel(const SyntheticJoint& truth) {
+  JointModelEstimator estimator;
+  std::vector<double> entropy = {estimator.Estimate().entropy};
+  int next = 1;
+  for (const JointMeasurement& m : truth.Track()) {
+    estimator.Update(m);
+    if (truth.Q(m.time) >= next * truth.travel / 10) {
+      entropy.push_back(estimator.Estimate().entropy);
+      ++next;
+    }
+  }
+  std::printf("%s (rotation %d) entropy from the prior on:", truth.revolute ? "door" : "drawer",
+              truth.with_rotation);
+  for (double h : entropy) std::printf(" %.2f", h);
+  std::printf("\n");
+  return entropy;
+}
+
+TEST(JointModelEstimatorTest, EntropyFallsFromZeroMotionOnWithPoses) {
+  // Fig. 3 (a tracked part gives poses): from the prior, before anything is seen, the entropy
+  // at every tenth of the travel is at most the one before, and the fall is large by the end.
   for (bool revolute : {false, true}) {
     SyntheticJoint truth = revolute ? testing::Door(true, 8) : testing::Drawer(true, 8);
     truth.rest = 0.0;  // the scripted interaction starts at once, as in Fig. 3
-    JointModelEstimator estimator;
-    std::vector<double> entropy;  // at every tenth of the travel
-    int next = 1;
-    double first_entropy = 0;
-    for (const JointMeasurement& m : truth.Track()) {
-      estimator.Update(m);
-      if (estimator.num_measurements() == 2) first_entropy = estimator.Estimate().entropy;
-      if (truth.Q(m.time) >= next * truth.travel / 10) {
-        entropy.push_back(estimator.Estimate().entropy);
-        ++next;
-      }
-    }
-    ASSERT_GE(entropy.size(), 9u);
-    std::printf("%s entropy: start %.2f", revolute ? "door" : "drawer", first_entropy);
-    for (double h : entropy) std::printf(" %.2f", h);
-    std::printf("\n");
-    EXPECT_LT(entropy.front(), first_entropy);
-    for (size_t i = 1; i < entropy.size(); ++i) EXPECT_LE(entropy[i], entropy[i - 1] + 0.05);
-    EXPECT_LT(entropy.back(), entropy.front() - 1.0);
+    const std::vector<double> entropy = EntropyOverTheTravel(truth);
+    ASSERT_GE(entropy.size(), 10u);
+    for (size_t i = 1; i < entropy.size(); ++i)
+      EXPECT_LE(entropy[i], entropy[i - 1]) << "at " << i << " tenths of the travel";
+    EXPECT_LT(entropy.back(), entropy.front() - 10.0);
+  }
+}
+
+TEST(JointModelEstimatorTest, EntropyOfAPositionOnlyTrackFallsOverTheMotion) {
+  // Without orientations a short straight track fits a circle about as well as a line, and
+  // weight moving to a revolute fit whose axis is still unknown raises the entropy on the way
+  // (by up to 5 nats at 2 tenths of the drawer's travel); over the whole motion it falls.
+  for (bool revolute : {false, true}) {
+    SyntheticJoint truth = revolute ? testing::Door(false, 8) : testing::Drawer(false, 8);
+    truth.rest = 0.0;
+    const std::vector<double> entropy = EntropyOverTheTravel(truth);
+    ASSERT_GE(entropy.size(), 10u);
+    for (size_t i = 1; i < entropy.size(); ++i) EXPECT_LT(entropy[i], entropy.front());
+    EXPECT_LT(entropy.back(), entropy.front() - 10.0);
   }
 }
 

@@ -12,6 +12,7 @@
 #include "app/scenario.h"
 #include "common/camera.h"
 #include "estimator/estimator.h"
+#include "estimator/joint_model_estimator.h"
 #include "estimator/lie.h"
 #include "robot/self_filter.h"
 #include "sensors/depth_noise.h"
@@ -170,31 +171,30 @@ TEST(EstimatorPipeline, FindsTheDoorAsRevoluteWithItsHinge) {
   EXPECT_NEAR(std::abs(joint.revolute_q), 0.9, 0.05 * 0.9);
 }
 
-/// Entropy against observed motion (the paper's Fig. 3): once the part has moved `after_m` (the
-/// 5 cm by which rigid is rejected; before, the type posterior moves weight between hypotheses
-/// whose parameter priors differ in breadth), every frame's entropy is at most the one before, give
-/// or take `tolerance` nats for the noise of one frame. Returns the total fall over that stretch.
-double ExpectEntropyFallsWithMotion(const std::vector<FrameEstimate>& estimates, double after_m,
-                                    double tolerance) {
-  double first = NAN, previous = NAN;
+/// Entropy against observed motion (the paper's Fig. 3) from zero motion on: the prior's entropy
+/// (the first point of entropy_motion.csv), then every frame's with a joint, each at most the one
+/// before, give or take `tolerance` nats for the noise of one frame. Returns the total fall.
+double ExpectEntropyFallsFromZeroMotion(const std::vector<FrameEstimate>& estimates,
+                                        double tolerance) {
+  const double prior = estimator::JointModelEstimator().Estimate().entropy;
+  double previous = prior;
+  int frames = 0;
   for (const FrameEstimate& e : estimates) {
     if (e.belief.joints.empty()) continue;
-    const double motion = e.motion_translation + 0.4 * e.motion_rotation;
-    if (motion < after_m) continue;
-    if (std::isnan(first)) first = e.joint_entropy;
-    if (!std::isnan(previous)) {
-      EXPECT_LE(e.joint_entropy, previous + tolerance) << "t = " << e.time;
-    }
+    ++frames;
+    EXPECT_LE(e.joint_entropy, previous + tolerance)
+        << "t = " << e.time << ", motion " << e.motion_translation << " m, " << e.motion_rotation
+        << " rad";
     previous = e.joint_entropy;
   }
-  EXPECT_FALSE(std::isnan(first)) << "no frame with " << after_m << " m of motion";
-  return first - previous;
+  EXPECT_GT(frames, 0) << "no frame with a joint";
+  return prior - previous;
 }
 
 TEST(EstimatorPipeline, EntropyFallsAsTheDrawerOpens) {
   RenderedCabinet cabinet(FrontCamera());
   const auto q = cabinet.Opening({{"drawer_slide", 0.25, 0.3, 0.3}});
-  EXPECT_GT(ExpectEntropyFallsWithMotion(cabinet.Run(54, q), 0.05, 0.05), 1.0);
+  EXPECT_GT(ExpectEntropyFallsFromZeroMotion(cabinet.Run(54, q), 0.05), 1.0);
 }
 
 TEST(EstimatorPipeline, IsDeterministic) {
@@ -427,7 +427,7 @@ TEST(EstimatorScenario, DrawerOpenedByTheRobotIsEstimated) {
   const app::EstimateResult result = app::EstimateFromScenario(scenario, {});
   ExpectFinite(result.frames);
   ExpectAccurate(result.evaluation, 0.0);
-  EXPECT_GT(ExpectEntropyFallsWithMotion(result.frames, 0.05, 0.05), 1.0);
+  EXPECT_GT(ExpectEntropyFallsFromZeroMotion(result.frames, 0.05), 1.0);
 }
 
 TEST(EstimatorScenario, DoorOpenedByTheRobotIsEstimated) {
@@ -435,7 +435,7 @@ TEST(EstimatorScenario, DoorOpenedByTheRobotIsEstimated) {
   const app::EstimateResult result = app::EstimateFromScenario(scenario, {});
   ExpectFinite(result.frames);
   ExpectAccurate(result.evaluation, 0.01);
-  EXPECT_GT(ExpectEntropyFallsWithMotion(result.frames, 0.05, 0.05), 1.0);
+  EXPECT_GT(ExpectEntropyFallsFromZeroMotion(result.frames, 0.05), 1.0);
 }
 
 }  // namespace
