@@ -511,6 +511,34 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
       constexpr double kMaxRotationSigma = 0.02;
       const Eigen::Isometry3d X_BC_new = body.X_CB.inverse();
       Eigen::Matrix3d R_later = body.X_CB.linear();
+      const auto pose_then = [&](const std::vector<Eigen::Vector3d>& then,
+                                 const std::vector<Eigen::Vector3d>& now) {
+        std::optional<Eigen::Isometry3d> S = AlignPoints(now, then, o.ransac_min_spread_m2);
+        if (S) {
+          double squared = 0.0;
+          for (size_t k = 0; k < then.size(); ++k) squared += (now[k] - *S * then[k]).squaredNorm();
+          const double n = static_cast<double>(then.size());
+          const double sigma = std::max(o.measurement_sigma_floor_m, std::sqrt(squared / n));
+          S = AlignPoints(now, then, sigma * sigma / (kMaxRotationSigma * kMaxRotationSigma * n));
+        }
+        if (S) return Eigen::Isometry3d(S->inverse() * body.X_CB);  // p_now = S p_then
+        Eigen::Vector3d mean_then = Eigen::Vector3d::Zero(), mean_B = Eigen::Vector3d::Zero();
+        for (size_t k = 0; k < then.size(); ++k) {
+          mean_then += then[k];
+          mean_B += X_BC_new * now[k];
+        }
+        mean_then /= static_cast<double>(then.size());
+        mean_B /= static_cast<double>(then.size());
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.linear() = R_later;
+        X.translation() = mean_then - R_later * mean_B;
+        return X;
+      };
+      // Going back, the features' recorded positions end where they were not yet on the part
+      // (an edge feature that slid onto it, a depth from the background behind): the rebuild
+      // stops at the first frame where fewer than half of them fit its pose within
+      // kRebuildInlierFactor inlier thresholds, and a minority that does not is left out of it.
+      constexpr double kRebuildInlierFactor = 2.0;
       for (int lag = 1; lag < H && frame_ - lag >= 0; ++lag) {
         std::vector<Eigen::Vector3d> then, now;
         for (int i : best) {
@@ -521,29 +549,19 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
           now.push_back(candidates[i]->p_CF);
         }
         if (static_cast<int>(then.size()) < o.min_features_update) continue;
-        Eigen::Isometry3d X_then;
-        std::optional<Eigen::Isometry3d> S = AlignPoints(now, then, o.ransac_min_spread_m2);
-        if (S) {
-          double squared = 0.0;
-          for (size_t k = 0; k < then.size(); ++k) squared += (now[k] - *S * then[k]).squaredNorm();
-          const double n = static_cast<double>(then.size());
-          const double sigma = std::max(o.measurement_sigma_floor_m, std::sqrt(squared / n));
-          S = AlignPoints(now, then, sigma * sigma / (kMaxRotationSigma * kMaxRotationSigma * n));
-        }
-        if (S) {
-          X_then = S->inverse() * body.X_CB;  // p_now = S p_then
-        } else {
-          Eigen::Vector3d mean_then = Eigen::Vector3d::Zero(), mean_B = Eigen::Vector3d::Zero();
-          for (size_t k = 0; k < then.size(); ++k) {
-            mean_then += then[k];
-            mean_B += X_BC_new * now[k];
+        Eigen::Isometry3d X_then = pose_then(then, now);
+        std::vector<Eigen::Vector3d> then_in, now_in;
+        for (size_t k = 0; k < then.size(); ++k) {
+          if ((then[k] - X_then * (X_BC_new * now[k])).norm() <
+              kRebuildInlierFactor * o.inlier_threshold_m) {
+            then_in.push_back(then[k]);
+            now_in.push_back(now[k]);
           }
-          mean_then /= static_cast<double>(then.size());
-          mean_B /= static_cast<double>(then.size());
-          X_then.setIdentity();
-          X_then.linear() = R_later;
-          X_then.translation() = mean_then - R_later * mean_B;
         }
+        if (2 * then_in.size() < then.size() ||
+            static_cast<int>(then_in.size()) < o.min_features_update)
+          break;
+        if (then_in.size() < then.size()) X_then = pose_then(then_in, now_in);
         R_later = X_then.linear();
         state.history[slot(frame_ - lag)] = X_then;
         if (lag == 1 && dt > 0) body.velocity = LogSE3(X_then.inverse() * body.X_CB) / dt;

@@ -612,6 +612,49 @@ TEST(RigidBodyTrackerTest, FindsAPartWhoseFeaturesAppearedAtDifferentTimesWhileI
   EXPECT_NEAR(step.z(), -0.03, 1e-3);
 }
 
+TEST(RigidBodyTrackerTest, RebuiltPosesLeaveOutWhereItsFeaturesWereNotYetOnThePart) {
+  // Some of a part's features were on the wall behind it at first (corners that slid onto the
+  // part's edge, depths of the background), while most of its own had no depth yet: the poses
+  // rebuilt for the part before it was found must not follow the first back to the wall.
+  common::SplitMix64 rng(3);
+  const std::vector<Eigen::Vector3d> background = Cloud(rng, 100, {0, 0, 1.5}, {1.5, 1.0, 0.05});
+  const std::vector<Eigen::Vector3d> part = Cloud(rng, 30, {0.1, 0.0, 1.0}, {0.3, 0.2, 0.05});
+  const std::vector<Eigen::Vector3d> slid = Cloud(rng, 12, {0.1, 0.0, 1.0}, {0.3, 0.2, 0.05});
+  // Where each slid feature was before, on the wall: no common motion takes them onto the part.
+  const std::vector<Eigen::Vector3d> wall = Cloud(rng, 12, {0.1, 0.0, 1.5}, {0.6, 0.4, 0.05});
+  constexpr int kOnThePartFrom = 6, kMovingFrom = 8;
+  const auto motion = [](int k) {
+    return Translated({0.0, 0.0, -0.01 * std::max(0, k - kMovingFrom)});
+  };
+  const int first_part_id = static_cast<int>(background.size());
+  const int first_slid_id = first_part_id + static_cast<int>(part.size());
+  RigidBodyTracker tracker;
+  for (int k = 0; k < 14; ++k) {
+    std::vector<TrackedFeature> features = Features(background, {part}, {motion(k)});
+    // Two thirds of the part's own features get their depth only when the slid ones arrive.
+    for (size_t i = 0; i < part.size(); ++i)
+      if (k < kOnThePartFrom && i % 3 != 0) features[first_part_id + i].has_depth = false;
+    for (size_t i = 0; i < slid.size(); ++i) {
+      const Eigen::Vector3d p = k < kOnThePartFrom ? wall[i] : motion(k) * slid[i];
+      features.push_back({first_slid_id + static_cast<int>(i), {0, 0}, p, true, k});
+    }
+    tracker.Update(k / kFrameRate, features);
+  }
+  ASSERT_EQ(tracker.bodies().size(), 2u);
+  const double created = tracker.bodies()[1].created_time;
+  const Eigen::Isometry3d X_CB_now = tracker.bodies()[1].X_CB;
+  int rebuilt = 0;
+  for (const auto& [time, X_CB] : tracker.RecentPoses(1)) {
+    const int k = static_cast<int>(std::lround(time * kFrameRate));
+    // The body moved as the part did from that frame to now.
+    const Eigen::Isometry3d truth = motion(13) * motion(k).inverse();
+    const Eigen::Isometry3d estimated = X_CB_now * X_CB.inverse();
+    EXPECT_LT((estimated.translation() - truth.translation()).norm(), 0.002) << "frame " << k;
+    rebuilt += time < created;
+  }
+  EXPECT_GT(rebuilt, 0);
+}
+
 TEST(RigidBodyTrackerTest, MergeMovesEveryFeatureToTheKeptBodyWhereItIsNow) {
   common::SplitMix64 rng(5);
   const std::vector<Eigen::Vector3d> background = Cloud(rng, 100, {0, 0, 1.5}, {1.5, 1.0, 0.05});
