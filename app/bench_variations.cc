@@ -48,6 +48,17 @@ void TurnScene(Scenario* s, double yaw) {
   }
 }
 
+/// Raises the object by `dz`, with the grasp and the scripted interactions on it; the robot's
+/// base stays where it stands.
+void Raise(Scenario* s, double dz) {
+  const Eigen::Vector3d up(0.0, 0.0, dz);
+  s->object.X_WR.p += up;
+  if (s->robot_action) s->robot_action->action.X_WG.p += up;
+  for (world::Interaction& interaction : s->interactions)
+    if (auto* spring = std::get_if<world::PulledSpring>(&interaction))
+      for (Eigen::Vector3d& p : spring->p_WA) p += up;
+}
+
 /// The grasp's pose in the frame of the object's root.
 common::Pose GraspInObject(const Scenario& s) {
   return s.object.X_WR.inverse() * s.robot_action->action.X_WG;
@@ -206,6 +217,11 @@ std::vector<Variation> SampleVariations(int count, std::uint64_t seed) {
     v.width_scale = robot ? Uniform(random, 0.65, 1.0) : 1.0;
     v.handle_scale = robot ? Uniform(random, 0.7, 1.3) : 1.0;
     v.hinge_mirrored = v.base == "door_estimate" && Uniform(random, 0.0, 1.0) < 0.5;
+    v.object_raise_m = Uniform(random, 0.0, 0.25);
+    v.light_ambient = Uniform(random, 0.15, 0.5);
+    v.light_diffuse = Uniform(random, 0.35, 0.85);
+    v.light_off_axis_deg = Uniform(random, 0.0, 60.0);
+    v.light_turn_deg = Uniform(random, -180.0, 180.0);
     variations.push_back(v);
   }
   return variations;
@@ -218,7 +234,17 @@ Scenario ApplyVariation(const Scenario& base, const Variation& variation) {
     Rescale(&s, variation.width_scale, variation.handle_scale);
   if (variation.hinge_mirrored) Mirror(&s);
   TurnScene(&s, variation.object_yaw_deg * kDegree);
+  Raise(&s, variation.object_raise_m);
   if (!s.camera) throw std::invalid_argument(base.source_file + ": a variation needs world.camera");
+  if (s.camera->room) {
+    sensors::Lighting& light = s.camera->room->lighting;
+    const double off = variation.light_off_axis_deg * kDegree;
+    const double turn = variation.light_turn_deg * kDegree;
+    light.direction_C = {std::sin(off) * std::cos(turn), std::sin(off) * std::sin(turn),
+                         std::cos(off)};
+    light.ambient = variation.light_ambient;
+    light.diffuse = variation.light_diffuse;
+  }
   Eigen::Vector3d p_WT, front_W;
   WatchedPart(s, &p_WT, &front_W);
   const double azimuth = variation.camera_azimuth_deg * kDegree;
@@ -317,6 +343,11 @@ nlohmann::json ToJson(const VariationBenchmark& bench) {
                           {"width_scale", v.width_scale},
                           {"handle_scale", v.handle_scale},
                           {"hinge_mirrored", v.hinge_mirrored},
+                          {"object_raise_m", v.object_raise_m},
+                          {"light_ambient", v.light_ambient},
+                          {"light_diffuse", v.light_diffuse},
+                          {"light_off_axis_deg", v.light_off_axis_deg},
+                          {"light_turn_deg", v.light_turn_deg},
                           {"status", outcome.status},
                           {"base_moves", outcome.base_moves},
                           {"evaluation", outcome.evaluation}});

@@ -3,8 +3,8 @@
 /// @file
 /// `ipsim bench variations`: the estimator on scenarios a new user would bring. A seeded sample of
 /// variations of the shipped estimate scenarios (camera distance, azimuth and elevation,
-/// resolution, the object's yaw, the mechanism's width and handle size, the door's hinge side),
-/// each run live and compared with its ground truth.
+/// resolution, the object's yaw and height, the mechanism's width and handle size, the door's
+/// hinge side, the room's lighting), each run live and compared with its ground truth.
 
 #include <cstdint>
 #include <functional>
@@ -28,6 +28,13 @@ struct Variation {
   double width_scale = 1.0;     ///< The mechanism's width (its links' extent across the front).
   double handle_scale = 1.0;    ///< The handle's length and posts' spacing.
   bool hinge_mirrored = false;  ///< Door: hinged on the other side.
+  double object_raise_m = 0.0;  ///< The object (and what holds it) raised, the robot's base not.
+  /// The room's light (sensors::Lighting): ambient and directional intensity, and the angle of
+  /// the light's direction from the camera's optical axis and its turn about it.
+  double light_ambient = 0.35;
+  double light_diffuse = 0.65;
+  double light_off_axis_deg = 40.0;
+  double light_turn_deg = 63.0;
 };
 
 /// `count` variations drawn from `seed`, cycling through the three shipped scenarios.

@@ -352,7 +352,7 @@ int main(int argc, char** argv) {
   CLI::App* bench_variations = bench->add_subcommand(
       "variations",
       "The estimator on seeded variations of the shipped estimate scenarios (camera, resolution, "
-      "object yaw, width, handle, hinge side) against their ground truth");
+      "object yaw and height, width, handle, hinge side, lighting) against their ground truth");
   bench_variations->add_flag("--json", json, "Print one JSON object");
   bench_variations
       ->add_option("--count", variation_count,

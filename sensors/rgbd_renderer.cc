@@ -298,11 +298,13 @@ class RgbdRenderer::Impl {
 
     // The light's position is transformed by the modelview matrix current at glLightfv: with the
     // identity it is given in the eye frame E, which turns with the camera.
-    const Eigen::Vector3f d_C = options_.light_direction_C.normalized();
+    const Lighting& light = options_.lighting;
+    const Eigen::Vector3f d_C = light.direction_C.normalized().cast<float>();
     const GLfloat towards_light_E[4] = {-d_C.x(), d_C.y(), d_C.z(), 0.0f};  // -R_EC d_C.
-    const GLfloat diffuse[4] = {options_.diffuse, options_.diffuse, options_.diffuse, 1.0f};
+    const GLfloat d = static_cast<GLfloat>(light.diffuse), a = static_cast<GLfloat>(light.ambient);
+    const GLfloat diffuse[4] = {d, d, d, 1.0f};
     const GLfloat none[4] = {0.0f, 0.0f, 0.0f, 1.0f};
-    const GLfloat ambient[4] = {options_.ambient, options_.ambient, options_.ambient, 1.0f};
+    const GLfloat ambient[4] = {a, a, a, 1.0f};
     glEnable(GL_LIGHTING);
     glEnable(GL_LIGHT0);
     glLightfv(GL_LIGHT0, GL_POSITION, towards_light_E);

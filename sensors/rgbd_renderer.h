@@ -11,6 +11,7 @@
 
 #include "common/camera.h"
 #include "common/rgbd_frame.h"
+#include "sensors/lighting.h"
 #include "sensors/render_mesh.h"
 #include "world/articulated_object.h"
 
@@ -20,12 +21,7 @@ namespace ipsim::sensors {
 struct RenderOptions {
   /// Colour of pixels where nothing was drawn, 8-bit RGB.
   Eigen::Matrix<uint8_t, 3, 1> background_rgb{0, 0, 0};
-  /// Direction the single directional light travels, in the camera frame C (normalized by the
-  /// renderer). The light rides with the camera, so every surface the camera faces is lit
-  /// wherever a scenario places the camera; the default comes from above left behind the camera.
-  Eigen::Vector3f light_direction_C{0.3f, 0.6f, 1.0f};
-  float ambient = 0.35f;  ///< Ambient light intensity.
-  float diffuse = 0.65f;  ///< Directional light intensity.
+  Lighting lighting;  ///< The directional light riding with the camera, and the ambient light.
 };
 
 /// Renders registered colour and depth images of a set of rigid meshes seen by a pinhole camera.

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "common/name_value.h"
+#include "sensors/lighting.h"
 #include "sensors/render_mesh.h"
 #include "world/articulated_object.h"
 
@@ -21,6 +22,7 @@ struct RoomDescription {
   Eigen::Vector2d size_xy{5.0, 5.0};    ///< Floor extent along x and y, m.
   double wall_height = 2.5;             ///< m.
   double thickness = 0.02;              ///< Of the floor and the walls, m.
+  Lighting lighting;                    ///< The room's light, as the camera sees the scene.
 
   /// Declares every field once, for the scenario reader and writer and the docs.
   template <typename Archive>
@@ -34,6 +36,8 @@ struct RoomDescription {
                  .Unit("m")
                  .Positive()
                  .Doc("Thickness of the floor and the walls."));
+    a->Visit(Field("lighting", &lighting)
+                 .Doc("The directional light riding with the camera, and the ambient light."));
   }
 };
 

@@ -11,14 +11,25 @@ struct SimulatedCamera::Impl {
   RoomScene room;  // Static: drawn last, at fixed poses.
   std::uint64_t frames_rendered = 0;
 
-  Impl(const common::CameraCalibration& camera, const DepthNoiseOptions& noise)
-      : calibration(camera), renderer(camera.intrinsics), depth_noise(noise) {}
+  Impl(const common::CameraCalibration& camera, const DepthNoiseOptions& noise,
+       const RenderOptions& options)
+      : calibration(camera), renderer(camera.intrinsics, options), depth_noise(noise) {}
 };
+
+namespace {
+
+RenderOptions OptionsOf(const std::optional<RoomDescription>& room) {
+  RenderOptions options;
+  if (room) options.lighting = room->lighting;
+  return options;
+}
+
+}  // namespace
 
 SimulatedCamera::SimulatedCamera(const common::CameraCalibration& calibration,
                                  std::vector<RenderMesh> meshes, const DepthNoiseOptions& noise,
                                  const std::optional<RoomDescription>& room)
-    : impl_(std::make_unique<Impl>(calibration, noise)) {
+    : impl_(std::make_unique<Impl>(calibration, noise, OptionsOf(room))) {
   if (room) {
     impl_->room = MakeRoomScene(*room);
     meshes.insert(meshes.end(), impl_->room.meshes.begin(), impl_->room.meshes.end());

@@ -23,7 +23,8 @@ namespace ipsim::sensors {
 class SimulatedCamera {
  public:
   /// A camera of `calibration` over `meshes` (whose poses each frame gives), with the room
-  /// `room` drawn around them if given, and depth noise `noise` (enabled = false for none).
+  /// `room` drawn around them and lit by its lighting if given (the default lighting if not), and
+  /// depth noise `noise` (enabled = false for none).
   SimulatedCamera(const common::CameraCalibration& calibration, std::vector<RenderMesh> meshes,
                   const DepthNoiseOptions& noise, const std::optional<RoomDescription>& room);
   ~SimulatedCamera();

@@ -43,6 +43,11 @@ TEST(Variations, SamplesCycleThroughTheThreeShippedScenariosWithinTheirRanges) {
     EXPECT_LE(v.camera_distance, 2.5);
     EXPECT_LE(std::abs(v.camera_azimuth_deg), 60.0);
     EXPECT_LE(std::abs(v.object_yaw_deg), 30.0);
+    EXPECT_GE(v.object_raise_m, 0.0);
+    EXPECT_LE(v.object_raise_m, 0.25);
+    EXPECT_GE(v.light_ambient, 0.15);
+    EXPECT_LE(v.light_ambient + v.light_diffuse, 1.35);
+    EXPECT_LE(v.light_off_axis_deg, 60.0);
   }
   EXPECT_EQ(SampleVariations(9, 3)[4].camera_distance, variations[4].camera_distance);
 }
@@ -87,6 +92,27 @@ TEST(Variations, TheCameraLooksAtTheHandleFromTheAskedDistance) {
   EXPECT_NEAR(p_C.y(), 0.0, 1e-9);
   EXPECT_EQ(varied.camera->intrinsics.width, 320);
   EXPECT_NEAR(std::asin(-X_WC.R.col(2).z()), 20.0 * M_PI / 180.0, 1e-9);
+}
+
+TEST(Variations, ARaisedObjectKeepsItsGraspAndTheRoomTakesTheLighting) {
+  const Scenario drawer = Shipped("drawer_estimate");
+  Variation v;
+  v.base = "drawer_estimate";
+  v.object_raise_m = 0.2;
+  v.light_ambient = 0.2;
+  v.light_diffuse = 0.5;
+  v.light_off_axis_deg = 90.0;
+  v.light_turn_deg = 0.0;
+  const Scenario varied = ApplyVariation(drawer, v);
+  EXPECT_NEAR(varied.object.X_WR.p.z() - drawer.object.X_WR.p.z(), 0.2, 1e-12);
+  EXPECT_LT((GraspOnLink(varied) - GraspOnLink(drawer)).norm(), 1e-9);
+  // The robot's base stays on the floor.
+  EXPECT_EQ(varied.robot_action->robot.X_WA.p, drawer.robot_action->robot.X_WA.p);
+  ASSERT_TRUE(varied.camera->room.has_value());
+  const sensors::Lighting& light = varied.camera->room->lighting;
+  EXPECT_EQ(light.ambient, 0.2);
+  EXPECT_EQ(light.diffuse, 0.5);
+  EXPECT_NEAR((light.direction_C - Eigen::Vector3d::UnitX()).norm(), 0.0, 1e-12);
 }
 
 TEST(Variations, ACiSizedSampleRunsThroughTheEstimator) {

@@ -12,6 +12,7 @@
 #include "sensors/render_benchmark.h"
 #include "sensors/rgbd_renderer.h"
 #include "sensors/scene_meshes.h"
+#include "sensors/simulated_camera.h"
 
 namespace ipsim::sensors {
 namespace {
@@ -265,7 +266,7 @@ TEST(RgbdRendererTest, RendersFiveThousandTrianglesAtVga) {
 
 TEST(RgbdRendererTest, LightingShadesFacesByTheirAngleToTheLight) {
   RenderOptions options;
-  options.light_direction_C = {0.0f, 0.0f, 1.0f};  // Along the view direction.
+  options.lighting.direction_C = {0.0, 0.0, 1.0};  // Along the view direction.
   RgbdRenderer renderer{common::CameraIntrinsics{}, options};
   Appearance white;
   white.texture = RenderMesh::kNone;
@@ -284,6 +285,33 @@ TEST(RgbdRendererTest, LightingShadesFacesByTheirAngleToTheLight) {
   // (normal (cos 60, 0, -sin 60)) on the right.
   EXPECT_NEAR(levels.front(), shallow, 2.0);
   EXPECT_NEAR(levels.back(), steep, 2.0);
+}
+
+// Mean of the red channel over the image.
+double MeanRed(const common::RgbdFrame& frame) {
+  double sum = 0.0;
+  for (int v = 0; v < frame.height; ++v)
+    for (int u = 0; u < frame.width; ++u) sum += frame.color(u, v, 0);
+  return sum / (frame.width * frame.height);
+}
+
+TEST(SimulatedCameraTest, TheRoomsLightingLightsTheFrames) {
+  common::CameraCalibration calibration;
+  calibration.X_WC = common::LookAt({0.0, 0.0, 1.2}, {3.0, 0.0, 1.0});  // At the far wall.
+  DepthNoiseOptions no_noise;
+  no_noise.enabled = false;
+  RoomDescription room;
+  SimulatedCamera lit(calibration, {}, no_noise, room);
+  room.lighting.ambient = 0.1;
+  room.lighting.diffuse = 0.3;
+  SimulatedCamera dim(calibration, {}, no_noise, room);
+  const double bright = MeanRed(lit.Render(0.0, {}));
+  const double dark = MeanRed(dim.Render(0.0, {}));
+  EXPECT_GT(bright, 50.0);
+  // Ambient and diffuse both scaled by less than half: the wall, lit nearly head-on, is less than
+  // half as bright.
+  EXPECT_LT(dark, 0.5 * bright);
+  EXPECT_GT(dark, 0.0);
 }
 
 TEST(RgbdRendererTest, TexturedCabinetFrontIsAtItsDepthAndHasContrast) {
