@@ -83,6 +83,17 @@ class FeatureTracker::Impl {
                 options.border_px >= 0 && options.depth_consistency_m > 0 &&
                 options.lk_epsilon_px > 0,
             "thresholds must be positive");
+    Require(options.reference_width_px >= 0, "reference_width_px must not be negative");
+    if (options.reference_width_px > 0) {
+      const double scale = static_cast<double>(camera.width) / options.reference_width_px;
+      const auto odd = [scale](int size, int smallest) {
+        const int scaled = static_cast<int>(std::lround(size * scale));
+        return std::max(smallest, scaled % 2 == 1 ? scaled : scaled + 1);
+      };
+      options_.min_distance_px = options.min_distance_px * std::sqrt(scale);
+      options_.block_size = odd(options.block_size, 3);
+      options_.lk_window_px = odd(options.lk_window_px, 5);
+    }
     // See the class comment: one OpenCV thread keeps the results bit-identical between runs.
     cv::setNumThreads(1);
   }

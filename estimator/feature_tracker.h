@@ -48,6 +48,14 @@ struct FeatureTrackerOptions {
   int bucket_columns = 8;
   int bucket_rows = 6;
   double bucket_capacity_factor = 2.0;
+  /// The image width that min_distance_px, block_size and lk_window_px are given for, pixels.
+  /// Frames of another width scale the block and the window in proportion (to the nearest odd
+  /// size), so that a 320x240 camera looks for corners of the same apparent size as a 640x480
+  /// one, and the smallest distance by the square root of the ratio, so that a part of a given
+  /// apparent size gets half as many features at half the width instead of a quarter. (Scaled in
+  /// proportion, the features packed along a moving silhouette at 320x240 are swept onto the part
+  /// from the occluded background in numbers that found a duplicate body.) 0 uses them as given.
+  int reference_width_px = 640;
   /// Smallest distance between two features, pixels; also how far from existing features new
   /// ones are detected.
   double min_distance_px = 8.0;
@@ -105,6 +113,10 @@ struct FeatureTrackerOptions {
     a->Visit(Field("bucket_capacity_factor", &bucket_capacity_factor)
                  .Positive()
                  .Doc("A bucket holds at most this many times its even share of max_features."));
+    a->Visit(Field("reference_width_px", &reference_width_px)
+                 .NonNegative()
+                 .Doc("Image width the pixel sizes below are given for; other widths scale them "
+                      "(0: as given)."));
     a->Visit(Field("min_distance_px", &min_distance_px)
                  .Unit("px")
                  .NonNegative()
