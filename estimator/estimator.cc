@@ -51,6 +51,13 @@ bool SeenMoving(const JointEstimate& estimate) {
   return SeenMoving(estimate.motion_translation, estimate.motion_rotation);
 }
 
+/// How far `body` was seen to move relative to the environment (MotionMeasure); 0 without a pair.
+double MotionFromEnvironment(const std::map<std::pair<int, int>, JointEstimate>& estimates,
+                             int body) {
+  const auto it = estimates.find({0, body});
+  return it == estimates.end() ? 0.0 : MotionMeasure(it->second);
+}
+
 }  // namespace
 
 ArticulationEstimator::ArticulationEstimator(const common::CameraCalibration& camera,
@@ -95,10 +102,12 @@ FrameEstimate ArticulationEstimator::ProcessFrame(const common::RgbdFrame& frame
   if (options_.feed_back_joint_prediction) FeedBackPredictions(frame.time);
   bodies_.Update(frame.time, features);
   UpdateJoints(frame.time);
-  MergeSplitParts();
+  // Merging moves features between bodies but leaves every pair's joint level as it is.
+  const PairEstimates estimates = EstimatePairs();
+  MergeSplitParts(estimates);
 
   estimate.num_bodies = static_cast<int>(bodies_.bodies().size());
-  belief_ = MakeBelief(frame.time);
+  belief_ = MakeBelief(frame.time, estimates);
   estimate.belief = belief_;
   estimate.entropy = estimate.belief.Entropy();
   if (!estimate.belief.joints.empty()) {
@@ -369,7 +378,9 @@ bool ArticulationEstimator::MovedTogether(int a, int b) const {
   const std::vector<std::pair<double, Eigen::Isometry3d>> poses_b = bodies_.RecentPoses(b);
   if (poses_a.size() < kFrames || poses_b.size() < kFrames) return false;
   const size_t n = std::min(poses_a.size(), poses_b.size());
-  const auto at = [](const auto& poses, size_t k) { return poses[poses.size() - 1 - k]; };
+  const auto at = [](const auto& poses, size_t k) -> const auto& {
+    return poses[poses.size() - 1 - k];
+  };
   const Eigen::Isometry3d X_AB_now = at(poses_a, 0).second.inverse() * at(poses_b, 0).second;
   for (size_t k = 1; k < n; ++k) {
     if (at(poses_a, k).first != at(poses_b, k).first) return false;
@@ -386,33 +397,34 @@ bool ArticulationEstimator::MovedTogether(int a, int b) const {
   return moved(poses_a) >= kMoved && moved(poses_b) >= kMoved;
 }
 
-void ArticulationEstimator::MergeSplitParts() {
+ArticulationEstimator::PairEstimates ArticulationEstimator::EstimatePairs() const {
+  PairEstimates estimates;
+  for (const auto& [ids, pair] : pairs_) estimates.emplace(ids, pair.joint.Estimate());
+  return estimates;
+}
+
+void ArticulationEstimator::MergeSplitParts(const PairEstimates& estimates) {
   // Two moving bodies that the joint level finds rigidly joined, beyond doubt and over a while,
   // are one part that the rigid-body level found twice (features found late, or an occluding
   // edge). The half to keep (KeepFirstHalf) takes both's features.
   constexpr double kRigid = 0.95;
   constexpr int kMeasurements = 10;
-  const auto seen = [&](int body) {
-    const auto it = pairs_.find({0, body});
-    return it == pairs_.end() ? 0.0 : MotionMeasure(it->second.joint.Estimate());
-  };
-  for (const auto& [ids, pair] : pairs_) {
+  for (const auto& [ids, estimate] : estimates) {
     if (ids.first == 0 || bodies_.Merged(ids.first) || bodies_.Merged(ids.second)) continue;
-    if (pair.joint.num_measurements() < kMeasurements) continue;
-    const JointEstimate estimate = pair.joint.Estimate();
+    if (estimate.num_measurements < kMeasurements) continue;
     if (estimate.probabilities[static_cast<int>(common::JointType::kRigid)] < kRigid &&
         !MovedTogether(ids.first, ids.second))
       continue;
-    const bool keep_first =
-        KeepFirstHalf(seen(ids.first), seen(ids.second),
-                      static_cast<int>(bodies_.bodies()[ids.first].feature_ids.size()),
-                      static_cast<int>(bodies_.bodies()[ids.second].feature_ids.size()));
+    const bool keep_first = KeepFirstHalf(
+        MotionFromEnvironment(estimates, ids.first), MotionFromEnvironment(estimates, ids.second),
+        static_cast<int>(bodies_.bodies()[ids.first].feature_ids.size()),
+        static_cast<int>(bodies_.bodies()[ids.second].feature_ids.size()));
     const int absorbed = keep_first ? ids.second : ids.first;
     bodies_.Merge(absorbed, keep_first ? ids.first : ids.second);
   }
 }
 
-Belief ArticulationEstimator::MakeBelief(double time) const {
+Belief ArticulationEstimator::MakeBelief(double time, const PairEstimates& estimates) const {
   Belief belief;
   belief.time = time;
   // Each moving body hangs from the tracked body it is most probably connected to; a tie goes to
@@ -424,20 +436,15 @@ Belief ArticulationEstimator::MakeBelief(double time) const {
   // Two moving bodies joined rigidly are one part that the rigid-body level split (features
   // found late, or an occluding edge): until MergeSplitParts joins them, the half not kept
   // (KeepFirstHalf) is left out of the belief.
-  std::map<std::pair<int, int>, JointEstimate> estimates;
-  for (const auto& [ids, pair] : pairs_) estimates.emplace(ids, pair.joint.Estimate());
   std::set<int> parts_of_another;
   for (const auto& [ids, estimate] : estimates) {
     if (ids.first == 0) continue;
     if (estimate.type != common::JointType::kRigid ||
         estimate.probabilities[static_cast<int>(common::JointType::kRigid)] < 0.5)
       continue;
-    const auto seen = [&](int body) {
-      const auto e = estimates.find({0, body});
-      return e == estimates.end() ? 0.0 : MotionMeasure(e->second);
-    };
-    const bool keep_first =
-        KeepFirstHalf(seen(ids.first), seen(ids.second), support[ids.first], support[ids.second]);
+    const bool keep_first = KeepFirstHalf(MotionFromEnvironment(estimates, ids.first),
+                                          MotionFromEnvironment(estimates, ids.second),
+                                          support[ids.first], support[ids.second]);
     parts_of_another.insert(keep_first ? ids.second : ids.first);
   }
   for (const auto& [ids, estimate] : estimates) {

@@ -137,12 +137,16 @@ class ArticulationEstimator {
   void RecordMotionBeforeSegmentation(const RigidBodyEstimate& parent,
                                       const RigidBodyEstimate& child, PairState* pair) const;
 
+  /// Every pair's joint estimate of this frame, by (parent, child) id.
+  using PairEstimates = std::map<std::pair<int, int>, JointEstimate>;
+
   void UpdateJoints(double time);
-  void MergeSplitParts();
+  PairEstimates EstimatePairs() const;
+  void MergeSplitParts(const PairEstimates& estimates);
   /// Whether moving bodies `a` and `b` moved as one over the tracker's recent frames.
   bool MovedTogether(int a, int b) const;
   void FeedBackPredictions(double time);
-  Belief MakeBelief(double time) const;
+  Belief MakeBelief(double time, const PairEstimates& estimates) const;
   JointBelief ToWorld(int parent, int child, const PairState& pair,
                       const JointEstimate& estimate) const;
 

@@ -201,8 +201,7 @@ double ArticulationFit::Cost(const Params& params, const std::vector<double>& q)
       cost += kf.info_r * LogSO3(pred.R.transpose() * kf.R).squaredNorm();
     if (i > 0) cost += q[i] * q[i] * inv_q_prior;
   }
-  if (OffsetIsFitted()) cost += params.u.squaredNorm() / Square(options_.offset_prior_sigma);
-  return 0.5 * cost;
+  return 0.5 * cost + OffsetPriorCost(params);
 }
 
 double ArticulationFit::SolveQ(const Params& params, const Keyframe& kf, double q) const {
@@ -684,9 +683,11 @@ double ArticulationFit::LogPredictive(const JointMeasurement& m, bool use_rotati
   return LogGaussian(e, 0.5 * (S + S.transpose()));
 }
 
-double ArticulationFit::LogOffsetPrior() const {
-  if (!OffsetIsFitted()) return 0.0;
-  return -0.5 * params_.u.squaredNorm() / Square(options_.offset_prior_sigma);
+double ArticulationFit::OffsetPriorCost(const Params& params) const {
+  return OffsetIsFitted() ? 0.5 * params.u.squaredNorm() / Square(options_.offset_prior_sigma)
+                          : 0.0;
 }
+
+double ArticulationFit::LogOffsetPrior() const { return -OffsetPriorCost(params_); }
 
 }  // namespace ipsim::estimator

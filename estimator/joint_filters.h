@@ -296,6 +296,9 @@ class ArticulationFit {
   Prediction Predict(const Params& params, double q, bool with_jacobians) const;
   Params Retract(const Params& params, const VectorK& delta) const;
   double Cost(const Params& params, const std::vector<double>& q) const;
+  // ½|u|²/offset_prior_sigma² while the offset is fitted, else 0: the proper prior's part of
+  // Cost, and minus LogOffsetPrior.
+  double OffsetPriorCost(const Params& params) const;
   double SolveQ(const Params& params, const Keyframe& kf, double q_start) const;
   // One Gauss-Newton pass at (params, q); fills H (reduced, with priors) and the latest
   // keyframe's hqq, hqθ; returns the tangent step of θ and the steps of q in dq.
