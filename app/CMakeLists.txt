@@ -2,6 +2,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
 
 # Output formats of a run directory: CSV, the HTML report and the golden comparison.
 add_library(ipsim_outputs
@@ -29,10 +30,11 @@ add_library(ipsim_app
   bench_variations.cc
   estimate.cc
   estimate_joint.cc
+  recorded_episode_io.cc
 )
 target_include_directories(ipsim_app PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_app PUBLIC ipsim_world ipsim_robot ipsim_robot_sim ipsim_self_filter ipsim_sensors ipsim_outputs
-                                ipsim_estimator yaml-cpp)
+                                ipsim_estimator yaml-cpp PRIVATE ZLIB::ZLIB)
 target_compile_definitions(ipsim_app PRIVATE IPSIM_SOURCE_ROOT="${IPSIM_SOURCE_ROOT}")
 
 add_executable(ipsim main.cc)

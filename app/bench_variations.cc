@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -13,6 +15,7 @@
 #include "common/camera.h"
 
 #include "app/estimate.h"
+#include "app/recorded_episode_io.h"
 #include "app/run.h"
 
 namespace ipsim::app {
@@ -195,6 +198,20 @@ std::vector<Eigen::Vector3d> BaseShifts(const Eigen::Vector3d& front_W) {
   return shifts;
 }
 
+/// A recording's file name: a hash of the resolved scenario without its estimator options (which
+/// do not change what the camera sees), so that a change of anything else records anew.
+std::string RecordingFileName(const Scenario& scenario) {
+  Scenario key = scenario;
+  key.estimator = estimator::EstimatorOptions{};
+  key.name.clear();
+  key.source_file.clear();
+  std::uint64_t hash = 0xcbf29ce484222325ull;  // FNV-1a, 64 bits.
+  for (const unsigned char c : ToResolvedYaml(key)) hash = (hash ^ c) * 0x100000001b3ull;
+  char name[32];
+  std::snprintf(name, sizeof name, "%016llx.rec", static_cast<unsigned long long>(hash));
+  return name;
+}
+
 double Number(const nlohmann::json& entry, const char* key) {
   return entry.contains(key) && entry[key].is_number() ? entry[key].get<double>() : 0.0;
 }
@@ -264,37 +281,47 @@ Scenario ApplyVariation(const Scenario& base, const Variation& variation) {
   return s;
 }
 
-VariationBenchmark BenchVariations(int count, std::uint64_t seed,
-                                   const std::function<void(const std::string&)>& progress,
-                                   const std::string& scenario_dir,
-                                   const std::function<void(Scenario*)>& adjust) {
-  if (!scenario_dir.empty()) std::filesystem::create_directories(scenario_dir);
+VariationBenchmark BenchVariations(const VariationBenchOptions& options) {
+  if (!options.scenario_dir.empty()) std::filesystem::create_directories(options.scenario_dir);
+  if (!options.recording_dir.empty()) std::filesystem::create_directories(options.recording_dir);
   VariationBenchmark bench;
   std::vector<double> axis_errors;
   int correct = 0;
-  const std::vector<Variation> variations = SampleVariations(count, seed);
+  const std::vector<Variation> variations = SampleVariations(options.count, options.seed);
   for (size_t i = 0; i < variations.size(); ++i) {
     const Variation& variation = variations[i];
     const Scenario base = LoadScenario(ShippedScenarioDir() + "/" + variation.base + ".yaml");
     Scenario scenario = ApplyVariation(base, variation);
-    if (adjust) adjust(&scenario);
+    if (options.adjust) options.adjust(&scenario);
     VariationOutcome outcome;
     outcome.variation = variation;
     Eigen::Vector3d p_WT, front_W;
     WatchedPart(scenario, &p_WT, &front_W);
     const common::Pose X_WA =
         scenario.robot_action ? scenario.robot_action->robot.X_WA : common::Pose{};
-    EstimateOptions options;
-    EstimateResult result;
+    RecordedEpisode recording;
     for (const Eigen::Vector3d& shift : BaseShifts(front_W)) {
       if (scenario.robot_action) scenario.robot_action->robot.X_WA.p = X_WA.p + shift;
-      result = EstimateFromScenario(scenario, options);
-      if (result.episode_status != "infeasible" || !scenario.robot_action) break;
+      const std::filesystem::path file =
+          options.recording_dir.empty()
+              ? std::filesystem::path{}
+              : std::filesystem::path(options.recording_dir) / RecordingFileName(scenario);
+      std::optional<RecordedEpisode> kept;
+      if (!file.empty()) kept = ReadRecordedEpisode(file);
+      outcome.recorded = kept.has_value();
+      if (kept) {
+        recording = std::move(*kept);
+      } else {
+        recording = RecordScenario(scenario, EstimateOptions{});
+        if (!file.empty()) WriteRecordedEpisode(file, recording);
+      }
+      if (recording.status != "infeasible" || !scenario.robot_action) break;
       ++outcome.base_moves;
     }
-    if (!scenario_dir.empty()) {
+    const EstimateResult result = EstimateFromRecording(scenario, recording);
+    if (!options.scenario_dir.empty()) {
       scenario.name = variation.base + "_variation_" + std::to_string(i);
-      std::ofstream(scenario_dir + "/variation_" + std::to_string(i) + ".yaml")
+      std::ofstream(options.scenario_dir + "/variation_" + std::to_string(i) + ".yaml")
           << ToResolvedYaml(scenario);
     }
     outcome.status = result.episode_status;
@@ -312,9 +339,9 @@ VariationBenchmark BenchVariations(int count, std::uint64_t seed,
             bench.max_q_error_fraction, std::abs(Number(entry, "q_error_fraction_of_travel")));
       }
     }
-    if (progress)
-      progress("variation " + std::to_string(i) + " (" + variation.base + "): " + outcome.status +
-               " " + result.evaluation.dump());
+    if (options.progress)
+      options.progress("variation " + std::to_string(i) + " (" + variation.base +
+                       "): " + outcome.status + " " + result.evaluation.dump());
     bench.outcomes.push_back(outcome);
   }
   bench.correct_fraction = bench.scored > 0 ? static_cast<double>(correct) / bench.scored : 0.0;

@@ -53,7 +53,8 @@ struct VariationOutcome {
   /// "ok"; "infeasible" when the robot could not execute its action from any of the base poses
   /// tried (such a variation is reported but not scored); "failed" when the episode failed.
   std::string status;
-  int base_moves = 0;  ///< Robot base poses tried beyond the scenario's own.
+  int base_moves = 0;     ///< Robot base poses tried beyond the scenario's own.
+  bool recorded = false;  ///< Its frames were read from VariationBenchOptions::recording_dir.
   /// Per movable joint, EstimateResult::evaluation's entry.
   nlohmann::json evaluation;
 };
@@ -69,15 +70,25 @@ struct VariationBenchmark {
   double max_q_error_fraction = 0.0;
 };
 
-/// Runs `count` variations drawn from `seed`, one after the other; `progress`, if set, gets a
-/// line per variation. With `scenario_dir`, each variation's resolved scenario (with the robot
-/// base that could reach) is written there as variation_<i>.yaml, so that `ipsim estimate`
-/// repeats it. `adjust`, if set, changes every variation before it runs (e.g. an estimator
-/// option to compare).
-VariationBenchmark BenchVariations(int count, std::uint64_t seed,
-                                   const std::function<void(const std::string&)>& progress = {},
-                                   const std::string& scenario_dir = "",
-                                   const std::function<void(Scenario*)>& adjust = {});
+/// How BenchVariations runs.
+struct VariationBenchOptions {
+  int count = 42;          ///< Variations, cycling through the three shipped scenarios.
+  std::uint64_t seed = 1;  ///< Of the sample.
+  /// If set, gets a line per variation.
+  std::function<void(const std::string&)> progress;
+  /// If not empty, each variation's resolved scenario (with the robot base that could reach) is
+  /// written there as variation_<i>.yaml, so that `ipsim estimate` repeats it.
+  std::string scenario_dir;
+  /// If not empty, each episode's recorded frames are kept there (a file per episode, named by
+  /// a hash of everything but the estimator's options) and read back instead of simulated and
+  /// rendered again: estimator options compare on the same frames at the estimator's own speed.
+  std::string recording_dir;
+  /// If set, changes every variation before it runs (e.g. an estimator option to compare).
+  std::function<void(Scenario*)> adjust;
+};
+
+/// Runs the variations of `options`, one after the other.
+VariationBenchmark BenchVariations(const VariationBenchOptions& options);
 
 /// {"benchmark": "variations", "correct_fraction": ..., "variations": [...]}.
 nlohmann::json ToJson(const VariationBenchmark& bench);

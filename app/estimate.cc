@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <stdexcept>
+#include <utility>
 
 #include "app/csv.h"
 #include "app/report.h"
@@ -212,57 +214,108 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
 
 namespace {
 
-/// Hands the backend's frames to the estimator, the robot's own pixels masked from its measured
-/// joint angles as on the real robot.
-class EstimatorObserver : public robot::EpisodeObserver {
+/// Hands the backend's frames, with the robot's own pixels masked from its measured joint angles
+/// as on the real robot, to `sink`.
+class FrameObserver : public robot::EpisodeObserver {
  public:
-  EstimatorObserver(estimator::ArticulationEstimator& estimator,
-                    robot::RobotSelfFilter* self_filter,
-                    std::vector<estimator::FrameEstimate>& frames)
-      : estimator_(estimator), self_filter_(self_filter), frames_(frames) {}
+  using Sink = std::function<void(const common::RgbdFrame&, const std::vector<std::uint8_t>&)>;
+  FrameObserver(robot::RobotSelfFilter* self_filter, Sink sink)
+      : self_filter_(self_filter), sink_(std::move(sink)) {}
 
   void OnStep(double, robot::Backend& backend) override {
     const std::optional<common::RgbdFrame> frame = backend.GetRgbdFrame();
     if (!frame) return;
-    const std::vector<std::uint8_t> robot_pixels =
-        self_filter_ ? self_filter_->Mask(backend.GetArmState().q, *frame)
-                     : std::vector<std::uint8_t>{};
-    frames_.push_back(
-        estimator_.ProcessFrame(*frame, robot_pixels.empty() ? nullptr : &robot_pixels));
+    sink_(*frame, self_filter_ ? self_filter_->Mask(backend.GetArmState().q, *frame)
+                               : std::vector<std::uint8_t>{});
   }
 
  private:
-  estimator::ArticulationEstimator& estimator_;
   robot::RobotSelfFilter* self_filter_;
-  std::vector<estimator::FrameEstimate>& frames_;
+  Sink sink_;
 };
 
-}  // namespace
+estimator::EstimatorOptions SeededEstimatorOptions(const Scenario& scenario) {
+  estimator::EstimatorOptions options = scenario.estimator;
+  options.bodies.seed = common::StreamSeed(scenario.seed, common::RandomStream::kRansac);
+  return options;
+}
 
-EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOptions& options) {
+/// Runs the scenario's episode with `sink` fed at the estimator's frame rate; returns the episode's
+/// status and message and the joints' outcomes through `recording` (its frames left to the sink).
+void RunEpisodeFrames(const Scenario& scenario, const EstimateOptions& options,
+                      const std::function<void(const common::CameraCalibration&)>& on_camera,
+                      const FrameObserver::Sink& sink, RecordedEpisode* recording) {
   if (!scenario.camera)
     throw std::invalid_argument(scenario.source_file + ": estimation needs world.camera");
   ScenarioEpisode episode(scenario);
   robot::Backend& backend = episode.backend();
-  const common::CameraCalibration camera = RequireCamera(backend, scenario.source_file);
-  estimator::EstimatorOptions estimator_options = scenario.estimator;
-  estimator_options.bodies.seed = common::StreamSeed(scenario.seed, common::RandomStream::kRansac);
-  estimator::ArticulationEstimator estimator(camera, estimator_options);
+  recording->camera = RequireCamera(backend, scenario.source_file);
+  on_camera(recording->camera);
   const std::unique_ptr<robot::RobotSelfFilter> self_filter =
       options.self_filter && scenario.robot_action
-          ? MakeSelfFilter(scenario.robot_action->robot, camera, backend.num_arm_joints(),
-                           scenario.source_file)
+          ? MakeSelfFilter(scenario.robot_action->robot, recording->camera,
+                           backend.num_arm_joints(), scenario.source_file)
           : nullptr;
+  FrameObserver frames(self_filter.get(), sink);
+  robot::EveryPeriod at_frame_rate(options.frame_rate > 0.0 ? 1.0 / options.frame_rate : 0.0,
+                                   frames);
+  const robot::EpisodeResult run = episode.Run(backend, {&at_frame_rate});
+  recording->joints = episode.Result(run).joints;
+  recording->status = robot::ToString(run.status);
+  recording->message = run.message;
+}
+
+}  // namespace
+
+EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOptions& options) {
+  std::optional<estimator::ArticulationEstimator> estimator;
   EstimateResult result;
   result.source = scenario.source_file;
-  EstimatorObserver estimate(estimator, self_filter.get(), result.frames);
-  robot::EveryPeriod at_frame_rate(options.frame_rate > 0.0 ? 1.0 / options.frame_rate : 0.0,
-                                   estimate);
-  const robot::EpisodeResult run = episode.Run(backend, {&at_frame_rate});
+  RecordedEpisode episode;
+  RunEpisodeFrames(
+      scenario, options,
+      [&](const common::CameraCalibration& camera) {
+        estimator.emplace(camera, SeededEstimatorOptions(scenario));
+      },
+      [&](const common::RgbdFrame& frame, const std::vector<std::uint8_t>& robot_pixels) {
+        result.frames.push_back(
+            estimator->ProcessFrame(frame, robot_pixels.empty() ? nullptr : &robot_pixels));
+      },
+      &episode);
+  result.belief = estimator->CurrentBelief();
+  result.evaluation = Evaluate(scenario, episode.joints, result.belief);
+  result.episode_status = episode.status;
+  result.episode_message = episode.message;
+  return result;
+}
+
+RecordedEpisode RecordScenario(const Scenario& scenario, const EstimateOptions& options) {
+  RecordedEpisode recording;
+  RunEpisodeFrames(
+      scenario, options, [](const common::CameraCalibration&) {},
+      [&](const common::RgbdFrame& frame, const std::vector<std::uint8_t>& robot_pixels) {
+        recording.frames.push_back(frame);
+        recording.robot_pixels.push_back(robot_pixels);
+      },
+      &recording);
+  return recording;
+}
+
+EstimateResult EstimateFromRecording(const Scenario& scenario, const RecordedEpisode& recording) {
+  if (recording.robot_pixels.size() != recording.frames.size())
+    throw std::invalid_argument("a recorded episode needs one robot mask (maybe empty) per frame");
+  estimator::ArticulationEstimator estimator(recording.camera, SeededEstimatorOptions(scenario));
+  EstimateResult result;
+  result.source = scenario.source_file;
+  for (size_t i = 0; i < recording.frames.size(); ++i) {
+    const std::vector<std::uint8_t>& robot_pixels = recording.robot_pixels[i];
+    result.frames.push_back(estimator.ProcessFrame(recording.frames[i],
+                                                   robot_pixels.empty() ? nullptr : &robot_pixels));
+  }
   result.belief = estimator.CurrentBelief();
-  result.evaluation = Evaluate(scenario, episode.Result(run).joints, result.belief);
-  result.episode_status = robot::ToString(run.status);
-  result.episode_message = run.message;
+  result.evaluation = Evaluate(scenario, recording.joints, result.belief);
+  result.episode_status = recording.status;
+  result.episode_message = recording.message;
   return result;
 }
 

@@ -5,6 +5,7 @@
 /// scenario, and the files it writes (the estimate per frame as CSV, the final belief as JSON, the
 /// entropy-vs-motion series and a report with its plot).
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "app/scenario.h"
 #include "estimator/estimator.h"
 #include "robot/sim_backend.h"
+#include "world/simulation.h"
 
 namespace ipsim::app {
 
@@ -59,6 +61,27 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
 /// frames as they are rendered, then compares the final belief with the scenario's ground truth.
 /// Throws std::invalid_argument if the scenario has no robot action or no camera.
 EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOptions& options);
+
+/// What the estimator is handed in one simulated episode, kept so that estimators can run again on
+/// the same input without simulating and rendering it again.
+struct RecordedEpisode {
+  common::CameraCalibration camera;
+  std::vector<common::RgbdFrame> frames;  ///< At the estimator's frame rate.
+  /// Per frame, the robot's own pixels (1: robot) from the self-filter; empty where none is masked.
+  std::vector<std::vector<std::uint8_t>> robot_pixels;
+  std::vector<world::JointOutcome> joints;  ///< The simulator's ground truth, for the evaluation.
+  std::string status;                       ///< As EstimateResult::episode_status.
+  std::string message;                      ///< As EstimateResult::episode_message.
+};
+
+/// Runs the scenario's robot action as EstimateFromScenario does and keeps the frames the
+/// estimator would see. Throws as EstimateFromScenario.
+RecordedEpisode RecordScenario(const Scenario& scenario, const EstimateOptions& options);
+
+/// The estimator (scenario.estimator, seeded from scenario.seed) over a recorded episode of
+/// `scenario`, compared with its ground truth: the same result as EstimateFromScenario on the
+/// scenario that was recorded.
+EstimateResult EstimateFromRecording(const Scenario& scenario, const RecordedEpisode& recording);
 
 /// The belief as JSON: per joint its type probabilities and each type's parameters.
 nlohmann::json ToJson(const estimator::Belief& belief);

@@ -156,14 +156,22 @@ int BenchSimulateCommand(bool json, int nominal, int sampled, bool reference, in
 }
 
 int BenchVariationsCommand(bool json, int count, std::uint64_t seed, bool show_progress,
-                           const std::string& scenario_dir, int motion_features) {
-  std::function<void(const std::string&)> progress;
+                           const std::string& scenario_dir, const std::string& recording_dir,
+                           const std::vector<std::string>& settings) {
+  ipsim::app::VariationBenchOptions options;
+  options.count = count;
+  options.seed = seed;
   if (isatty(STDERR_FILENO) || show_progress)
-    progress = [](const std::string& line) { std::cerr << "bench variations: " << line << "\n"; };
-  const ipsim::app::VariationBenchmark bench = ipsim::app::BenchVariations(
-      count, seed, progress, scenario_dir, [motion_features](ipsim::app::Scenario* scenario) {
-        if (motion_features >= 0) scenario->estimator.features.motion_features = motion_features;
-      });
+    options.progress = [](const std::string& line) {
+      std::cerr << "bench variations: " << line << "\n";
+    };
+  options.scenario_dir = scenario_dir;
+  options.recording_dir = recording_dir;
+  if (!settings.empty())
+    options.adjust = [&settings](ipsim::app::Scenario* scenario) {
+      *scenario = ipsim::app::WithSettings(*scenario, settings);
+    };
+  const ipsim::app::VariationBenchmark bench = ipsim::app::BenchVariations(options);
   if (json) {
     std::cout << ToJson(bench).dump() << "\n";
     return kExitOk;
@@ -362,14 +370,20 @@ int main(int argc, char** argv) {
   bench_variations->add_option("--seed", variation_seed, "Seed of the variations");
   bench_variations->add_flag("--progress", variation_progress,
                              "Progress on stderr even when it is not a terminal");
-  int variation_motion_features = -1;
-  bench_variations->add_option("--motion-features", variation_motion_features,
-                               "estimator.features.motion_features for every variation "
-                               "(default: the scenarios' own)");
+  std::vector<std::string> variation_settings;
+  bench_variations->add_option("--set", variation_settings,
+                               "KEY=VALUE: a scenario setting for every variation, e.g. "
+                               "estimator.features.motion_features=300 (repeatable)");
   std::string variation_dir;
   bench_variations->add_option("--write-scenarios", variation_dir,
                                "Write each variation's scenario to this folder "
                                "(variation_<i>.yaml, for ipsim estimate)");
+  std::string variation_recordings;
+  bench_variations->add_option(
+      "--recordings", variation_recordings,
+      "Keep each episode's frames in this folder and read them back on later runs, so that "
+      "estimator changes compare on the same frames (delete it after a change of the world, "
+      "robot or sensors)");
 
   int frames = 200;
   CLI::App* bench_render =
@@ -430,7 +444,7 @@ int main(int argc, char** argv) {
     if (*bench_render) return BenchRenderCommand(json, frames);
     if (*bench_variations)
       return BenchVariationsCommand(json, variation_count, variation_seed, variation_progress,
-                                    variation_dir, variation_motion_features);
+                                    variation_dir, variation_recordings, variation_settings);
     if (*bench_estimate) return BenchEstimateCommand(json, estimate_frames);
     if (*estimate)
       return EstimateCommand(estimate_input, estimate_out, estimate_rate, estimate_robot);

@@ -633,4 +633,47 @@ std::string ToResolvedYaml(const Scenario& scenario) {
   return std::string(out.c_str()) + "\n";
 }
 
+Scenario WithSettings(const Scenario& scenario, const std::vector<std::string>& assignments) {
+  if (assignments.empty()) return scenario;
+  const std::string setting_source = "--set";
+  YAML::Node root = YAML::Load(ToResolvedYaml(scenario));
+  for (const std::string& assignment : assignments) {
+    const size_t equals = assignment.find('=');
+    if (equals == std::string::npos || equals == 0)
+      throw ScenarioError(setting_source, 1, 1, assignment, "a setting reads key.path=value");
+    const std::string path = assignment.substr(0, equals);
+    YAML::Node value;
+    try {
+      value = YAML::Load(assignment.substr(equals + 1));
+    } catch (const YAML::Exception& e) {
+      throw ScenarioError(setting_source, 1, 1, path, "malformed value: " + e.msg);
+    }
+    // Walk down the maps of the path (yaml-cpp nodes are handles: reset() moves the handle
+    // without assigning through it).
+    YAML::Node node = root;
+    size_t begin = 0;
+    while (true) {
+      const size_t dot = path.find('.', begin);
+      const std::string key = path.substr(begin, dot == std::string::npos ? dot : dot - begin);
+      if (key.empty() || !node.IsMap())
+        throw ScenarioError(setting_source, 1, 1, path, "no such key");
+      if (dot == std::string::npos) {
+        node[key] = value;
+        break;
+      }
+      YAML::Node child = node[key];
+      node.reset(child);
+      begin = dot + 1;
+    }
+  }
+  try {
+    return ParseScenario(YAML::Dump(root), scenario.source_file);
+  } catch (const ScenarioError& e) {
+    // The line and column are the generated text's: name the settings instead.
+    std::string settings = setting_source;
+    for (const std::string& assignment : assignments) settings += " " + assignment;
+    throw ScenarioError(settings, 1, 1, e.key_path(), e.message());
+  }
+}
+
 }  // namespace ipsim::app

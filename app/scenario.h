@@ -137,4 +137,10 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& file_nam
 /// becomes links and joints, file names become absolute). Loading it again gives the same run.
 std::string ToResolvedYaml(const Scenario& scenario);
 
+/// The scenario with settings changed, each "key.path=value" as a scenario file would set it (the
+/// value read as YAML: `estimator.features.motion_features=300`, `seed=7`). Throws ScenarioError
+/// naming the setting for an assignment without "=", an unknown key or a value the key cannot
+/// take.
+Scenario WithSettings(const Scenario& scenario, const std::vector<std::string>& assignments);
+
 }  // namespace ipsim::app

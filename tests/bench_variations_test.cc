@@ -4,9 +4,12 @@
 #include "app/bench_variations.h"
 
 #include <cmath>
+#include <filesystem>
+#include <optional>
 
 #include <gtest/gtest.h>
 
+#include "app/recorded_episode_io.h"
 #include "app/run.h"
 #include "test_support.h"
 
@@ -116,12 +119,17 @@ TEST(Variations, ARaisedObjectKeepsItsGraspAndTheRoomTakesTheLighting) {
 }
 
 TEST(Variations, ACiSizedSampleRunsThroughTheEstimator) {
-  // One variation of each shipped scenario: every one runs and every joint is scored.
-  const VariationBenchmark bench = BenchVariations(3, 1);
+  // One variation of each shipped scenario: every one runs and every joint is scored; run again
+  // on its recordings, it reads them back and scores the same.
+  VariationBenchOptions options;
+  options.count = 3;
+  options.recording_dir = testing::ScratchDir("variation_recordings").string();
+  const VariationBenchmark bench = BenchVariations(options);
   ASSERT_EQ(bench.outcomes.size(), 3u);
   for (const VariationOutcome& outcome : bench.outcomes) {
     EXPECT_EQ(outcome.status, "ok") << outcome.variation.base;
     EXPECT_FALSE(outcome.evaluation.empty()) << outcome.variation.base;
+    EXPECT_FALSE(outcome.recorded) << outcome.variation.base;
   }
   EXPECT_EQ(bench.scored, 4);  // The drawer, the door and the cabinet's two joints.
   const nlohmann::json json = ToJson(bench);
@@ -129,6 +137,84 @@ TEST(Variations, ACiSizedSampleRunsThroughTheEstimator) {
                           "max_point_error_m", "max_q_error_fraction"})
     EXPECT_TRUE(json.contains(key)) << key;
   EXPECT_EQ(json["variations"].size(), 3u);
+
+  const VariationBenchmark again = BenchVariations(options);
+  for (const VariationOutcome& outcome : again.outcomes)
+    EXPECT_TRUE(outcome.recorded) << outcome.variation.base;
+  EXPECT_EQ(ToJson(again).dump(), json.dump());
+}
+
+TEST(Variations, TheEstimateFromARecordingIsTheLiveEstimate) {
+  Variation v;
+  v.base = "drawer_estimate";
+  v.qvga = true;  // Small frames: the test stays quick.
+  const Scenario scenario = ApplyVariation(Shipped(v.base), v);
+  const EstimateResult live = EstimateFromScenario(scenario, {});
+  const RecordedEpisode recording = RecordScenario(scenario, {});
+  ASSERT_EQ(recording.frames.size(), live.frames.size());
+  ASSERT_EQ(recording.robot_pixels.size(), recording.frames.size());
+  const EstimateResult replayed = EstimateFromRecording(scenario, recording);
+  EXPECT_EQ(replayed.episode_status, live.episode_status);
+  EXPECT_EQ(replayed.evaluation.dump(), live.evaluation.dump());
+  EXPECT_EQ(ToJson(replayed.belief).dump(), ToJson(live.belief).dump());
+}
+
+RecordedEpisode SmallRecording() {
+  RecordedEpisode recording;
+  recording.camera.intrinsics.width = 4;
+  recording.camera.intrinsics.height = 2;
+  recording.camera.X_WC.p = {0.1, 0.2, 0.3};
+  for (int i = 0; i < 2; ++i) {
+    common::RgbdFrame frame;
+    frame.time = 0.04 * i;
+    frame.width = 4;
+    frame.height = 2;
+    frame.rgb.assign(24, static_cast<std::uint8_t>(10 + i));
+    frame.depth_m.assign(8, 1.5f);
+    frame.depth_m[3] = std::nanf("");
+    recording.frames.push_back(frame);
+    recording.robot_pixels.push_back(i == 0 ? std::vector<std::uint8_t>{}
+                                            : std::vector<std::uint8_t>(8, 1));
+  }
+  world::JointOutcome joint;
+  joint.name = "slide";
+  joint.final_q = 0.3;
+  joint.breakaway_time = 0.5;
+  recording.joints.push_back(joint);
+  recording.status = "ok";
+  return recording;
+}
+
+TEST(RecordedEpisodeFile, ReadsBackWhatWasWritten) {
+  const std::filesystem::path file = testing::ScratchDir("recorded_episode") / "a.rec";
+  const RecordedEpisode written = SmallRecording();
+  WriteRecordedEpisode(file, written);
+  const std::optional<RecordedEpisode> read = ReadRecordedEpisode(file);
+  ASSERT_TRUE(read.has_value());
+  EXPECT_EQ(read->camera.intrinsics.width, 4);
+  EXPECT_EQ(read->camera.X_WC.p, written.camera.X_WC.p);
+  ASSERT_EQ(read->frames.size(), 2u);
+  EXPECT_EQ(read->frames[1].rgb, written.frames[1].rgb);
+  EXPECT_TRUE(std::isnan(read->frames[0].depth_m[3]));
+  EXPECT_EQ(read->frames[1].depth_m[0], 1.5f);
+  EXPECT_EQ(read->robot_pixels, written.robot_pixels);
+  ASSERT_EQ(read->joints.size(), 1u);
+  EXPECT_EQ(read->joints[0].name, "slide");
+  EXPECT_EQ(read->joints[0].final_q, 0.3);
+  EXPECT_EQ(read->joints[0].breakaway_time, std::optional<double>(0.5));
+  EXPECT_EQ(read->status, "ok");
+}
+
+TEST(RecordedEpisodeFile, AMissingDamagedOrForeignFileReadsAsAbsent) {
+  const std::filesystem::path dir = testing::ScratchDir("recorded_episode_bad");
+  EXPECT_FALSE(ReadRecordedEpisode(dir / "none.rec").has_value());
+  testing::WriteFile(dir / "foreign.rec", "not a recording at all\n");
+  EXPECT_FALSE(ReadRecordedEpisode(dir / "foreign.rec").has_value());
+  // A file cut short (an interrupted copy) is damage.
+  WriteRecordedEpisode(dir / "whole.rec", SmallRecording());
+  const std::string bytes = testing::ReadFile(dir / "whole.rec");
+  testing::WriteFile(dir / "cut.rec", bytes.substr(0, bytes.size() / 2));
+  EXPECT_FALSE(ReadRecordedEpisode(dir / "cut.rec").has_value());
 }
 
 }  // namespace

@@ -132,5 +132,36 @@ golden: {dir: elsewhere, atol: 0.001}
   EXPECT_FALSE(std::filesystem::exists(dir / "run" / "report.html"));
 }
 
+TEST(Scenario, SettingsChangeWhatTheyNameAndNothingElse) {
+  const Scenario scenario = LoadScenario(ScenarioDir() + "/drawer_estimate.yaml");
+  const Scenario changed =
+      WithSettings(scenario, {"estimator.features.motion_features=300", "seed=7",
+                              "estimator.bodies.min_features_new_body=6"});
+  EXPECT_EQ(changed.estimator.features.motion_features, 300);
+  EXPECT_EQ(changed.estimator.bodies.min_features_new_body, 6);
+  EXPECT_EQ(changed.seed, 7u);
+  Scenario expected = changed;
+  expected.estimator = scenario.estimator;
+  expected.seed = scenario.seed;
+  EXPECT_EQ(ToResolvedYaml(expected), ToResolvedYaml(scenario));
+  EXPECT_EQ(ToResolvedYaml(WithSettings(scenario, {})), ToResolvedYaml(scenario));
+}
+
+TEST(Scenario, ABadSettingIsAScenarioErrorNamingIt) {
+  const Scenario scenario = LoadScenario(ScenarioDir() + "/drawer_estimate.yaml");
+  for (const std::string& bad : {std::string("estimator.features.motion_features"),  // No value.
+                                 std::string("estimator.features.no_such_option=1"),
+                                 std::string("estimator.features.motion_features=-3"),
+                                 std::string("estimator.features.motion_features=[1, 2"),
+                                 std::string("nothing.here.at_all=1")}) {
+    try {
+      WithSettings(scenario, {bad});
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find("--set"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ipsim::app
