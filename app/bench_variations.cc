@@ -22,6 +22,10 @@ namespace ipsim::app {
 namespace {
 
 constexpr double kDegree = M_PI / 180.0;
+// What a joint's estimate must meet (VariationBenchmark::meets_targets_fraction).
+constexpr double kTargetAxisErrorDeg = 2.0;
+constexpr double kTargetPointErrorM = 0.01;
+constexpr double kTargetQErrorFraction = 0.05;
 
 /// Uniform in [lo, hi) from a 64-bit engine, the same on every standard library.
 double Uniform(std::mt19937_64& random, double lo, double hi) {
@@ -286,14 +290,18 @@ VariationBenchmark BenchVariations(const VariationBenchOptions& options) {
   if (!options.recording_dir.empty()) std::filesystem::create_directories(options.recording_dir);
   VariationBenchmark bench;
   std::vector<double> axis_errors;
-  int correct = 0;
+  int correct = 0, meeting = 0;
   const std::vector<Variation> variations = SampleVariations(options.count, options.seed);
   for (size_t i = 0; i < variations.size(); ++i) {
+    if (!options.only.empty() && std::find(options.only.begin(), options.only.end(),
+                                           static_cast<int>(i)) == options.only.end())
+      continue;
     const Variation& variation = variations[i];
     const Scenario base = LoadScenario(ShippedScenarioDir() + "/" + variation.base + ".yaml");
     Scenario scenario = ApplyVariation(base, variation);
     if (options.adjust) options.adjust(&scenario);
     VariationOutcome outcome;
+    outcome.index = static_cast<int>(i);
     outcome.variation = variation;
     Eigen::Vector3d p_WT, front_W;
     WatchedPart(scenario, &p_WT, &front_W);
@@ -327,7 +335,7 @@ VariationBenchmark BenchVariations(const VariationBenchOptions& options) {
     outcome.status = result.episode_status;
     outcome.evaluation = result.evaluation;
     if (outcome.status == "ok") {
-      for (const auto& [joint, entry] : result.evaluation.items()) {
+      for (auto& [joint, entry] : outcome.evaluation.items()) {
         ++bench.scored;
         correct += entry.value("type_correct", false) ? 1 : 0;
         // A joint's errors are those of its true type's hypothesis wherever that is identified,
@@ -337,6 +345,14 @@ VariationBenchmark BenchVariations(const VariationBenchOptions& options) {
         bench.max_point_error_m = std::max(bench.max_point_error_m, Number(entry, "point_error_m"));
         bench.max_q_error_fraction = std::max(
             bench.max_q_error_fraction, std::abs(Number(entry, "q_error_fraction_of_travel")));
+        const bool meets =
+            entry.value("type_correct", false) && entry.contains("axis_error_deg") &&
+            Number(entry, "axis_error_deg") <= kTargetAxisErrorDeg &&
+            Number(entry, "point_error_m") <= kTargetPointErrorM &&
+            entry.contains("q_error_fraction_of_travel") &&
+            std::abs(Number(entry, "q_error_fraction_of_travel")) <= kTargetQErrorFraction;
+        entry["meets_targets"] = meets;
+        meeting += meets ? 1 : 0;
       }
     }
     if (options.progress)
@@ -345,6 +361,8 @@ VariationBenchmark BenchVariations(const VariationBenchOptions& options) {
     bench.outcomes.push_back(outcome);
   }
   bench.correct_fraction = bench.scored > 0 ? static_cast<double>(correct) / bench.scored : 0.0;
+  bench.meets_targets_fraction =
+      bench.scored > 0 ? static_cast<double>(meeting) / bench.scored : 0.0;
   if (!axis_errors.empty()) {
     std::sort(axis_errors.begin(), axis_errors.end());
     const size_t n = axis_errors.size();
@@ -361,7 +379,8 @@ nlohmann::json ToJson(const VariationBenchmark& bench) {
   for (const VariationOutcome& outcome : bench.outcomes) {
     const Variation& v = outcome.variation;
     infeasible += outcome.status == "infeasible";
-    variations.push_back({{"base", v.base},
+    variations.push_back({{"index", outcome.index},
+                          {"base", v.base},
                           {"camera_distance_m", v.camera_distance},
                           {"camera_azimuth_deg", v.camera_azimuth_deg},
                           {"camera_elevation_deg", v.camera_elevation_deg},
@@ -388,6 +407,7 @@ nlohmann::json ToJson(const VariationBenchmark& bench) {
           {"max_axis_error_deg", bench.max_axis_error_deg},
           {"max_point_error_m", bench.max_point_error_m},
           {"max_q_error_fraction", bench.max_q_error_fraction},
+          {"meets_targets_fraction", bench.meets_targets_fraction},
           {"variations", variations}};
 }
 

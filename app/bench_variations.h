@@ -49,6 +49,7 @@ Scenario ApplyVariation(const Scenario& base, const Variation& variation);
 
 /// The estimate of one variation.
 struct VariationOutcome {
+  int index = 0;  ///< Into the sample.
   Variation variation;
   /// "ok"; "infeasible" when the robot could not execute its action from any of the base poses
   /// tried (such a variation is reported but not scored); "failed" when the episode failed.
@@ -68,6 +69,9 @@ struct VariationBenchmark {
   double max_axis_error_deg = 0.0;
   double max_point_error_m = 0.0;  ///< Revolute joints' hinge lines.
   double max_q_error_fraction = 0.0;
+  /// Joints that meet every target at once: the right type, the axis within 2 degrees, a hinge
+  /// line within 1 cm, the final configuration within 5 % of the travel.
+  double meets_targets_fraction = 0.0;
 };
 
 /// How BenchVariations runs.
@@ -83,6 +87,8 @@ struct VariationBenchOptions {
   /// a hash of everything but the estimator's options) and read back instead of simulated and
   /// rendered again: estimator options compare on the same frames at the estimator's own speed.
   std::string recording_dir;
+  /// If not empty, only the variations of these indices (into the sample of `count`) run.
+  std::vector<int> only;
   /// If set, changes every variation before it runs (e.g. an estimator option to compare).
   std::function<void(Scenario*)> adjust;
 };

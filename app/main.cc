@@ -157,7 +157,7 @@ int BenchSimulateCommand(bool json, int nominal, int sampled, bool reference, in
 
 int BenchVariationsCommand(bool json, int count, std::uint64_t seed, bool show_progress,
                            const std::string& scenario_dir, const std::string& recording_dir,
-                           const std::vector<std::string>& settings) {
+                           const std::vector<std::string>& settings, const std::vector<int>& only) {
   ipsim::app::VariationBenchOptions options;
   options.count = count;
   options.seed = seed;
@@ -167,6 +167,7 @@ int BenchVariationsCommand(bool json, int count, std::uint64_t seed, bool show_p
     };
   options.scenario_dir = scenario_dir;
   options.recording_dir = recording_dir;
+  options.only = only;
   if (!settings.empty())
     options.adjust = [&settings](ipsim::app::Scenario* scenario) {
       *scenario = ipsim::app::WithSettings(*scenario, settings);
@@ -180,7 +181,9 @@ int BenchVariationsCommand(bool json, int count, std::uint64_t seed, bool show_p
             << " joints scored: correct type " << bench.correct_fraction * 100.0
             << " %, axis error median " << bench.median_axis_error_deg << " deg, max "
             << bench.max_axis_error_deg << " deg; hinge line max " << bench.max_point_error_m
-            << " m; q error max " << bench.max_q_error_fraction * 100.0 << " % of travel\n";
+            << " m; q error max " << bench.max_q_error_fraction * 100.0
+            << " % of travel; every target met by " << bench.meets_targets_fraction * 100.0
+            << " % of joints\n";
   return kExitOk;
 }
 
@@ -370,6 +373,12 @@ int main(int argc, char** argv) {
   bench_variations->add_option("--seed", variation_seed, "Seed of the variations");
   bench_variations->add_flag("--progress", variation_progress,
                              "Progress on stderr even when it is not a terminal");
+  std::vector<int> variation_only;
+  bench_variations
+      ->add_option("--only", variation_only,
+                   "Run only the variations of these indices (into the sample of --count)")
+      ->delimiter(',')
+      ->check(CLI::NonNegativeNumber);
   std::vector<std::string> variation_settings;
   bench_variations->add_option("--set", variation_settings,
                                "KEY=VALUE: a scenario setting for every variation, e.g. "
@@ -444,7 +453,8 @@ int main(int argc, char** argv) {
     if (*bench_render) return BenchRenderCommand(json, frames);
     if (*bench_variations)
       return BenchVariationsCommand(json, variation_count, variation_seed, variation_progress,
-                                    variation_dir, variation_recordings, variation_settings);
+                                    variation_dir, variation_recordings, variation_settings,
+                                    variation_only);
     if (*bench_estimate) return BenchEstimateCommand(json, estimate_frames);
     if (*estimate)
       return EstimateCommand(estimate_input, estimate_out, estimate_rate, estimate_robot);

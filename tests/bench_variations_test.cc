@@ -134,7 +134,7 @@ TEST(Variations, ACiSizedSampleRunsThroughTheEstimator) {
   EXPECT_EQ(bench.scored, 4);  // The drawer, the door and the cabinet's two joints.
   const nlohmann::json json = ToJson(bench);
   for (const char* key : {"correct_fraction", "median_axis_error_deg", "max_axis_error_deg",
-                          "max_point_error_m", "max_q_error_fraction"})
+                          "max_point_error_m", "max_q_error_fraction", "meets_targets_fraction"})
     EXPECT_TRUE(json.contains(key)) << key;
   EXPECT_EQ(json["variations"].size(), 3u);
 
