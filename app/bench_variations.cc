@@ -10,6 +10,7 @@
 #include <random>
 #include <stdexcept>
 
+#include <yaml-cpp/yaml.h>
 #include <Eigen/Geometry>
 
 #include "common/camera.h"
@@ -206,11 +207,12 @@ std::vector<Eigen::Vector3d> BaseShifts(const Eigen::Vector3d& front_W) {
 /// do not change what the camera sees), so that a change of anything else records anew.
 std::string RecordingFileName(const Scenario& scenario) {
   Scenario key = scenario;
-  key.estimator = estimator::EstimatorOptions{};
-  key.name.clear();
   key.source_file.clear();
+  YAML::Node root = YAML::Load(ToResolvedYaml(key));
+  root.remove("name");
+  root.remove("estimator");
   std::uint64_t hash = 0xcbf29ce484222325ull;  // FNV-1a, 64 bits.
-  for (const unsigned char c : ToResolvedYaml(key)) hash = (hash ^ c) * 0x100000001b3ull;
+  for (const unsigned char c : YAML::Dump(root)) hash = (hash ^ c) * 0x100000001b3ull;
   char name[32];
   std::snprintf(name, sizeof name, "%016llx.rec", static_cast<unsigned long long>(hash));
   return name;

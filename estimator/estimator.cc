@@ -374,8 +374,9 @@ bool ArticulationEstimator::MovedTogether(int a, int b) const {
   // relative pose stayed within kStill and kStillAngle of the latest.
   constexpr double kMoved = 0.03, kStill = 0.005, kStillAngle = 0.02;
   constexpr size_t kFrames = 10;
-  const std::vector<std::pair<double, Eigen::Isometry3d>> poses_a = bodies_.RecentPoses(a);
-  const std::vector<std::pair<double, Eigen::Isometry3d>> poses_b = bodies_.RecentPoses(b);
+  const int frames = options_.bodies.history_frames;
+  const std::vector<std::pair<double, Eigen::Isometry3d>> poses_a = bodies_.RecentPoses(a, frames);
+  const std::vector<std::pair<double, Eigen::Isometry3d>> poses_b = bodies_.RecentPoses(b, frames);
   if (poses_a.size() < kFrames || poses_b.size() < kFrames) return false;
   const size_t n = std::min(poses_a.size(), poses_b.size());
   const auto at = [](const auto& poses, size_t k) -> const auto& {

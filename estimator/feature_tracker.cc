@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include <Eigen/Eigenvalues>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
@@ -93,6 +94,9 @@ class FeatureTracker::Impl {
       options_.min_distance_px = options.min_distance_px * std::sqrt(scale);
       options_.block_size = odd(options.block_size, 3);
       options_.lk_window_px = odd(options.lk_window_px, 5);
+      if (options.normal_window_radius_px > 0)
+        options_.normal_window_radius_px =
+            std::max(2, static_cast<int>(std::lround(options.normal_window_radius_px * scale)));
     }
     // See the class comment: one OpenCV thread keeps the results bit-identical between runs.
     cv::setNumThreads(1);
@@ -300,6 +304,8 @@ class FeatureTracker::Impl {
   void Lift(const common::RgbdFrame& frame, TrackedFeature& f) const {
     f.has_depth = false;
     f.p_CF.setZero();
+    f.has_normal = false;
+    f.n_CF.setZero();
     const int r = options_.depth_window_radius_px;
     const int u0 = static_cast<int>(std::lround(f.pixel.x()));
     const int v0 = static_cast<int>(std::lround(f.pixel.y()));
@@ -322,6 +328,70 @@ class FeatureTracker::Impl {
     f.p_CF = Eigen::Vector3d((f.pixel.x() - camera_.cx) / camera_.fx * z,
                              (f.pixel.y() - camera_.cy) / camera_.fy * z, z);
     f.has_depth = true;
+    FitNormal(frame, u0, v0, z, f);
+  }
+
+  /// The normal of the plane through the depth around pixel (u0, v0) that lies within
+  /// depth_consistency_m of the feature's depth z (the part it is on, not what lies behind an
+  /// edge), if that patch is large and flat enough.
+  void FitNormal(const common::RgbdFrame& frame, int u0, int v0, double z,
+                 TrackedFeature& f) const {
+    f.has_normal = false;
+    f.n_CF.setZero();
+    f.normal_sigma = 0.0;
+    const int r = options_.normal_window_radius_px;
+    if (r <= 0) return;
+    std::vector<Eigen::Vector3d>& points = normal_points_;
+    points.clear();
+    int total = 0;
+    for (int v = v0 - r; v <= v0 + r; ++v)
+      for (int u = u0 - r; u <= u0 + r; ++u) {
+        ++total;
+        if (u < 0 || v < 0 || u >= frame.width || v >= frame.height) continue;
+        const float d = frame.depth_m[static_cast<size_t>(v) * frame.width + u];
+        if (!(std::isfinite(d) && d > 0.0f) || std::abs(d - z) > options_.depth_consistency_m)
+          continue;
+        points.emplace_back((u - camera_.cx) / camera_.fx * d, (v - camera_.cy) / camera_.fy * d,
+                            d);
+      }
+    if (points.size() < 6 || points.size() < options_.depth_min_consistent_fraction * total) return;
+    // A plane through the patch, then again through the points within 2.5 of its thickness: the
+    // other face of an edge that the depth window let in (a drawer front's side) is left out.
+    Eigen::Vector3d n = Eigen::Vector3d::Zero(), mean = Eigen::Vector3d::Zero();
+    Eigen::Vector3d spread = Eigen::Vector3d::Zero();
+    std::size_t count = points.size();
+    for (int pass = 0; pass < 2; ++pass) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+      count = 0;
+      for (const Eigen::Vector3d& p : points) {
+        if (pass > 0 && std::abs((p - mean).dot(n)) > 2.5 * spread(0)) continue;
+        sum += p;
+        outer += p * p.transpose();
+        ++count;
+      }
+      if (count < 6) return;
+      mean = sum / static_cast<double>(count);
+      const Eigen::Matrix3d scatter = outer / static_cast<double>(count) - mean * mean.transpose();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+      if (eigen.info() != Eigen::Success) return;
+      // Eigenvalues ascending: thickness along the normal, then the patch's two extents.
+      spread = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+      n = eigen.eigenvectors().col(0).normalized();
+      if (!(spread(1) > 0.0)) return;
+    }
+    if (count < options_.depth_min_consistent_fraction * total ||
+        spread(0) > options_.normal_max_flatness * spread(1))
+      return;
+    if (n.dot(f.p_CF) > 0.0) n = -n;
+    f.n_CF = n;
+    // A structured-light camera's depth errors are shared by neighbouring pixels (its disparity
+    // is matched over windows): about a 3 x 3 block counts as one sample.
+    constexpr double kPixelsPerIndependentSample = 9.0;
+    f.normal_sigma = std::max(options_.normal_min_sigma_rad,
+                              spread(0) / (spread(1) * std::sqrt(static_cast<double>(count) /
+                                                                 kPixelsPerIndependentSample)));
+    f.has_normal = n.allFinite();
   }
 
   common::CameraIntrinsics camera_;
@@ -331,9 +401,10 @@ class FeatureTracker::Impl {
   cv::Mat grey_, eigen_, dilated_;
   bool eigen_ready_ = false;  // eigen_ and dilated_ are the current frame's.
   double max_eigen_ = 0.0;
-  std::vector<float> reference_depth_;    // The first frame's depth.
-  std::vector<std::uint8_t> changed_;     // Pixels whose depth has changed since.
-  const std::uint8_t* ignore_ = nullptr;  // The current frame's, during Track().
+  std::vector<float> reference_depth_;                  // The first frame's depth.
+  std::vector<std::uint8_t> changed_;                   // Pixels whose depth has changed since.
+  const std::uint8_t* ignore_ = nullptr;                // The current frame's, during Track().
+  mutable std::vector<Eigen::Vector3d> normal_points_;  // FitNormal's scratch space.
   int next_id_ = 0;
 };
 

@@ -22,6 +22,12 @@ struct TrackedFeature {
   Eigen::Vector3d p_CF{0, 0, 0};  ///< Position in the camera frame C, metres; zeros without depth.
   bool has_depth = false;         ///< Whether p_CF is a measurement (valid, consistent depth).
   int age = 0;                    ///< Frames tracked since detection (0 in the detection frame).
+  /// The surface's unit normal at the feature in C, towards the camera, fitted to the depth
+  /// around it; zeros without one. It tells how the surface is turned where the points alone do
+  /// not (features along one edge of a part say nothing of its turn about that edge).
+  Eigen::Vector3d n_CF{0, 0, 0};
+  bool has_normal = false;    ///< Whether n_CF is a measurement (has_depth, and a flat patch).
+  double normal_sigma = 0.0;  ///< n_CF's standard deviation per axis from its fit, rad.
 };
 
 /// Parameters of FeatureTracker. The defaults suit 640x480 frames of a Kinect-like camera.
@@ -62,7 +68,7 @@ struct FeatureTrackerOptions {
   /// Features kept, beyond max_features and outside the buckets' caps, where the depth has
   /// changed since the first frame: a part that moves shows there first, however small it
   /// looks, and the static scene cannot take its share. 0 turns this off.
-  int motion_features = 0;
+  int motion_features = 100;
   /// A pixel has changed once its depth differs from the first frame's by more than this, m.
   double motion_depth_change_m = 0.01;
   /// Shi–Tomasi averaging block, pixels (odd).
@@ -91,6 +97,17 @@ struct FeatureTrackerOptions {
   /// median, metres: a window straddling a depth discontinuity has no single depth.
   double depth_consistency_m = 0.03;
   double depth_min_consistent_fraction = 0.8;
+  /// The surface normal is fitted to the depth within this radius of the pixel (a square window,
+  /// at reference_width_px; 0: no normals), over the pixels within depth_consistency_m of the
+  /// feature's depth, which must be at least depth_min_consistent_fraction of the window...
+  int normal_window_radius_px = 6;
+  /// ...and flat: the patch's thickness along the normal (the smallest principal deviation, the
+  /// depth noise mostly) at most this fraction of its extent across (the middle one). The
+  /// normal's standard deviation is the thickness over the extent and the square root of the
+  /// patch's independent samples (a ninth of its pixels: neighbouring depths share their
+  /// errors), at least normal_min_sigma_rad.
+  double normal_max_flatness = 0.6;
+  double normal_min_sigma_rad = 0.02;
 
   /// Declares every field once, for the scenario reader and writer and the docs.
   template <typename Archive>
@@ -173,6 +190,19 @@ struct FeatureTrackerOptions {
     a->Visit(Field("depth_min_consistent_fraction", &depth_min_consistent_fraction)
                  .InRange(0.0, 1.0)
                  .Doc("Fraction of the valid depths that must be consistent."));
+    a->Visit(Field("normal_window_radius_px", &normal_window_radius_px)
+                 .Unit("px")
+                 .NonNegative()
+                 .Doc("Radius of the depth window a feature's surface normal is fitted to "
+                      "(0: no normals)."));
+    a->Visit(Field("normal_max_flatness", &normal_max_flatness)
+                 .Positive()
+                 .Doc("A normal's patch may be at most this thick along it, relative to its "
+                      "extent."));
+    a->Visit(Field("normal_min_sigma_rad", &normal_min_sigma_rad)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Floor of a surface normal's standard deviation."));
   }
 };
 

@@ -53,6 +53,9 @@ RigidBodyTracker::RigidBodyTracker(RigidBodyTrackerOptions options) : options_(o
   Require(o.min_features_new_body >= 3, "min_features_new_body must be at least 3");
   Require(o.min_motion_to_segment_m >= 0, "min_motion_to_segment_m must not be negative");
   Require(o.history_frames >= 2, "history_frames must be at least 2");
+  Require(o.rebuild_frames >= 2, "rebuild_frames must be at least 2");
+  Require(o.normal_sigma_rad > 0 && o.normal_inlier_threshold_rad > 0,
+          "normal_sigma_rad and normal_inlier_threshold_rad must be positive");
   Require(o.frames_to_assign >= 1 && o.frames_to_assign < o.history_frames,
           "frames_to_assign must be in [1, history_frames)");
   Require(o.min_features_update >= 3, "min_features_update must be at least 3");
@@ -72,11 +75,16 @@ RigidBodyTracker::RigidBodyTracker(RigidBodyTrackerOptions options) : options_(o
 
 const std::vector<RigidBodyEstimate>& RigidBodyTracker::bodies() const { return bodies_; }
 
-std::vector<std::pair<double, Eigen::Isometry3d>> RigidBodyTracker::RecentPoses(int body_id) const {
+int RigidBodyTracker::KeptFrames() const {
+  return std::max(options_.history_frames, options_.rebuild_frames);
+}
+
+std::vector<std::pair<double, Eigen::Isometry3d>> RigidBodyTracker::RecentPoses(
+    int body_id, int max_frames) const {
   Require(body_id >= 0 && body_id < static_cast<int>(bodies_.size()), "unknown body");
-  const int H = options_.history_frames;
+  const int H = KeptFrames();
   std::vector<std::pair<double, Eigen::Isometry3d>> poses;
-  for (int lag = H - 1; lag >= 0; --lag) {
+  for (int lag = std::min(H, max_frames > 0 ? max_frames : H) - 1; lag >= 0; --lag) {
     if (frame_ - lag < 0) continue;
     const size_t slot = static_cast<size_t>((frame_ - lag) % H);
     if (const std::optional<Eigen::Isometry3d>& X = body_states_[body_id].history[slot])
@@ -94,6 +102,7 @@ void RigidBodyTracker::Merge(int absorbed, int kept) {
     if (f.body != absorbed) continue;
     f.body = kept;
     f.p_BF = X_KA * f.p_BF;
+    if (f.n_BF) f.n_BF = X_KA.linear() * *f.n_BF;
     f.outlier_frames = 0;
   }
   for (const int id : bodies_[absorbed].feature_ids) bodies_[kept].feature_ids.push_back(id);
@@ -183,7 +192,13 @@ void RigidBodyTracker::Correct(int body, const std::vector<TrackedFeature>& feat
     Eigen::Vector3d p_BF, p_CF;
     Eigen::Matrix3d information;
   };
+  // A surface normal n_CF = R_CB n_BF: it turns with the body, whatever the features' layout.
+  struct NormalMeasurement {
+    Eigen::Vector3d n_BF, n_CF;
+    double information;  // Per axis, 1/rad².
+  };
   std::vector<Measurement> measurements;
+  std::vector<NormalMeasurement> normals;
   for (const TrackedFeature& f : features) {
     if (!f.has_depth) continue;
     const FeatureState& s = feature_states_.at(f.id);
@@ -192,6 +207,11 @@ void RigidBodyTracker::Correct(int body, const std::vector<TrackedFeature>& feat
     // shrinking with the number of observations averaged into it.
     const Eigen::Matrix3d R = MeasurementCovariance(f.p_CF) * (1.0 + 1.0 / s.refinements);
     measurements.push_back({s.p_BF, f.p_CF, R.inverse()});
+    if (f.has_normal && s.n_BF) {
+      const double variance = options_.normal_sigma_rad * options_.normal_sigma_rad +
+                              s.n_BF_sigma * s.n_BF_sigma + f.normal_sigma * f.normal_sigma;
+      normals.push_back({*s.n_BF, f.n_CF, 1.0 / variance});
+    }
   }
   if (static_cast<int>(measurements.size()) < options_.min_features_update) return;
 
@@ -202,6 +222,10 @@ void RigidBodyTracker::Correct(int body, const std::vector<TrackedFeature>& feat
   const double c2 = options_.inlier_threshold_m * options_.inlier_threshold_m;
   const double gate2 = options_.measurement_gate_sigma * options_.measurement_gate_sigma;
   std::vector<double> weights(measurements.size(), 1.0);
+  const double normal_c2 =
+      options_.normal_inlier_threshold_rad * options_.normal_inlier_threshold_rad;
+  std::vector<double> normal_weights(normals.size(), 0.0);
+  for (size_t i = 0; i < normals.size(); ++i) normal_weights[i] = normals[i].information;
   // Gauss–Newton on the MAP cost |Log(X_pred⁻¹ X)|²_P⁻¹ + Σ w |p_CF - X p_BF|²_R⁻¹ with X =
   // X_i Exp(ε). First iteratively reweighted with Cauchy weights w = 1 / (1 + r²/c²), which
   // tolerate a poor prediction (a part that starts moving) while the features that left the body
@@ -222,6 +246,17 @@ void RigidBodyTracker::Correct(int body, const std::vector<TrackedFeature>& feat
         A.noalias() += JtW * J;
         g.noalias() += JtW * r;
       }
+      for (size_t i = 0; i < normals.size(); ++i) {
+        const NormalMeasurement& m = normals[i];
+        const Eigen::Vector3d r = m.n_CF - X.linear() * m.n_BF;
+        const double w =
+            gated ? normal_weights[i] : m.information / (1.0 + r.squaredNorm() / normal_c2);
+        if (w == 0.0) continue;
+        // d(R Exp(ω) n)/dω = -R [n]x; a normal says nothing of the position.
+        const Eigen::Matrix3d J = -X.linear() * Skew(m.n_BF);
+        A.topLeftCorner<3, 3>().noalias() += w * J.transpose() * J;
+        g.head<3>().noalias() += w * J.transpose() * r;
+      }
       const Vector6d epsilon = A.ldlt().solve(g);
       if (!epsilon.allFinite()) return false;
       X = X * ExpSE3(epsilon);
@@ -235,6 +270,11 @@ void RigidBodyTracker::Correct(int body, const std::vector<TrackedFeature>& feat
     const Eigen::Vector3d r = measurements[i].p_CF - X * measurements[i].p_BF;
     weights[i] = r.dot(measurements[i].information * r) < gate2 ? 1.0 : 0.0;
     inliers += weights[i] > 0 ? 1 : 0;
+  }
+  for (size_t i = 0; i < normals.size(); ++i) {
+    const Eigen::Vector3d r = normals[i].n_CF - X.linear() * normals[i].n_BF;
+    normal_weights[i] =
+        r.squaredNorm() * normals[i].information < gate2 ? normals[i].information : 0.0;
   }
   // Too few within the gate: the Cauchy fit stands.
   if (inliers >= options_.min_features_update && !solve(true)) return;
@@ -252,7 +292,8 @@ void RigidBodyTracker::Correct(int body, const std::vector<TrackedFeature>& feat
 std::optional<double> RigidBodyTracker::HistoryResidual(const FeatureState& f, int body) const {
   if (body_states_[body].retired) return std::nullopt;
   const int H = options_.history_frames;
-  const auto slot = [H](std::int64_t frame) { return static_cast<size_t>(frame % H); };
+  const int kept = KeptFrames();
+  const auto slot = [kept](std::int64_t frame) { return static_cast<size_t>(frame % kept); };
   const std::optional<Eigen::Vector3d>& p_now = f.history[slot(frame_)];
   const std::optional<Eigen::Isometry3d>& X_now = body_states_[body].history[slot(frame_)];
   if (!p_now || !X_now) return std::nullopt;
@@ -268,9 +309,14 @@ std::optional<double> RigidBodyTracker::HistoryResidual(const FeatureState& f, i
   return std::nullopt;
 }
 
-void RigidBodyTracker::Join(FeatureState& f, int body, const Eigen::Vector3d& p_CF) {
+void RigidBodyTracker::Join(FeatureState& f, int body, const TrackedFeature& feature) {
   f.body = body;
-  f.p_BF = bodies_[body].X_CB.inverse() * p_CF;
+  f.p_BF = bodies_[body].X_CB.inverse() * feature.p_CF;
+  f.n_BF = std::nullopt;
+  if (feature.has_normal) {
+    f.n_BF = bodies_[body].X_CB.linear().transpose() * feature.n_CF;
+    f.n_BF_sigma = feature.normal_sigma;
+  }
   f.refinements = 1;
   f.outlier_frames = 0;
 }
@@ -350,7 +396,7 @@ void RigidBodyTracker::AssignAndReassign(const std::vector<TrackedFeature>& feat
       } else {
         body = nearest_body(f.p_CF, all);
       }
-      Join(s, body, f.p_CF);
+      Join(s, body, f);
       continue;
     }
     // A feature that left its body's fit: moves to another body that explains its recent motion
@@ -360,7 +406,7 @@ void RigidBodyTracker::AssignAndReassign(const std::vector<TrackedFeature>& feat
     int target = -1;
     for (int c : fits)
       if (c != s.body && (target < 0 || residual[c] < residual[target])) target = c;
-    if (target >= 0) Join(s, target, f.p_CF);
+    if (target >= 0) Join(s, target, f);
   }
 }
 
@@ -368,7 +414,8 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
                                double dt) {
   const RigidBodyTrackerOptions& o = options_;
   const int H = o.history_frames;
-  const auto slot = [H](std::int64_t frame) { return static_cast<size_t>(frame % H); };
+  const int kept = KeptFrames();
+  const auto slot = [kept](std::int64_t frame) { return static_cast<size_t>(frame % kept); };
   const int n_parents = static_cast<int>(bodies_.size());
   for (int parent = 0; parent < n_parents; ++parent) {
     // Candidates: features of `parent` that left its fit. Their motion relative to the parent is
@@ -471,8 +518,7 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
         if (2 * explained > static_cast<int>(best.size())) existing = c;
       }
       if (existing >= 0) {
-        for (int i : best)
-          Join(feature_states_.at(candidates[i]->id), existing, candidates[i]->p_CF);
+        for (int i : best) Join(feature_states_.at(candidates[i]->id), existing, *candidates[i]);
         continue;
       }
 
@@ -500,7 +546,7 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
       // Its past poses, from where its features were in the history window (so that history
       // tests can judge other features against it at once), and from the last step its velocity.
       BodyState state;
-      state.history.assign(H, std::nullopt);
+      state.history.assign(kept, std::nullopt);
       state.history[slot(frame_)] = body.X_CB;
       // Its features' positions in B are fixed; where they were `lag` frames ago gives its pose
       // then. Few or clustered features pin its position but not its orientation (a 5-cm patch
@@ -539,7 +585,7 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
       // stops at the first frame where fewer than half of them fit its pose within
       // kRebuildInlierFactor inlier thresholds, and a minority that does not is left out of it.
       constexpr double kRebuildInlierFactor = 2.0;
-      for (int lag = 1; lag < H && frame_ - lag >= 0; ++lag) {
+      for (int lag = 1; lag < kept && frame_ - lag >= 0; ++lag) {
         std::vector<Eigen::Vector3d> then, now;
         for (int i : best) {
           const std::optional<Eigen::Vector3d>& p =
@@ -568,7 +614,7 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
       }
       bodies_.push_back(body);
       body_states_.push_back(std::move(state));
-      for (int i : best) Join(feature_states_.at(candidates[i]->id), id, candidates[i]->p_CF);
+      for (int i : best) Join(feature_states_.at(candidates[i]->id), id, *candidates[i]);
     }
   }
 }
@@ -586,7 +632,7 @@ void RigidBodyTracker::Update(double time, const std::vector<TrackedFeature>& fe
   const double dt = frame_ < 0 ? 0.0 : time - last_time_;
   ++frame_;
   last_time_ = time;
-  const int H = options_.history_frames;
+  const int H = KeptFrames();
   const size_t slot = static_cast<size_t>(frame_ % H);
   if (frame_times_.empty()) frame_times_.assign(H, 0.0);
   frame_times_[slot] = time;

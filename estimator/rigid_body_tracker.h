@@ -61,6 +61,10 @@ struct RigidBodyTrackerOptions {
   /// Frames of feature positions and body poses kept to judge which body explains a feature's
   /// recent motion (reassignment and the assignment of new features).
   int history_frames = 20;
+  /// Frames a new body's poses are rebuilt over, back from where it was found to where its
+  /// features were not yet on it (the part at rest, however late it was found), and that
+  /// RecentPoses reaches back. At least history_frames are kept.
+  int rebuild_frames = 75;
   /// New features join a body after this many frames with depth (their motion tells which).
   int frames_to_assign = 3;
   /// A body is updated only with at least this many measurements; otherwise it only predicts.
@@ -95,6 +99,13 @@ struct RigidBodyTrackerOptions {
   /// more than the depth noise that averaging removes (the update already weighs the noise of a
   /// feature's first observation).
   int feature_refinement_frames = 1;
+  /// Noise of a feature's measured surface normal (TrackedFeature::n_CF) about where its body
+  /// turns the normal it had on joining, added to both's own (TrackedFeature::normal_sigma), per
+  /// axis, rad: what the fits do not know (a patch not quite the same as the feature moves). And
+  /// the residual, rad, at which the robust stage of the update halves its weight (a normal
+  /// across an edge, or on a curved patch).
+  double normal_sigma_rad = 0.02;
+  double normal_inlier_threshold_rad = 0.2;
   /// Only observations within this of where the body puts the feature refine its place.
   double refinement_threshold_m = 0.004;
   /// Standard deviations of a new body's prior, added to what its features say (rad, m).
@@ -134,6 +145,9 @@ struct RigidBodyTrackerOptions {
     a->Visit(Field("history_frames", &history_frames)
                  .AtLeast(2)
                  .Doc("Frames of history that judge which body explains a feature."));
+    a->Visit(Field("rebuild_frames", &rebuild_frames)
+                 .AtLeast(2)
+                 .Doc("Frames a new body's poses are rebuilt back over (to its rest)."));
     a->Visit(Field("frames_to_assign", &frames_to_assign)
                  .AtLeast(1)
                  .Doc("Frames with depth before a new feature joins a body."));
@@ -182,6 +196,14 @@ struct RigidBodyTrackerOptions {
     a->Visit(Field("feature_refinement_frames", &feature_refinement_frames)
                  .AtLeast(1)
                  .Doc("Inlier observations averaged into a feature's position in its body."));
+    a->Visit(Field("normal_sigma_rad", &normal_sigma_rad)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Noise of a feature's surface normal about where its body turns it."));
+    a->Visit(Field("normal_inlier_threshold_rad", &normal_inlier_threshold_rad)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("Normal residual at which the robust update halves its weight."));
     a->Visit(Field("refinement_threshold_m", &refinement_threshold_m)
                  .Unit("m")
                  .Positive()
@@ -228,11 +250,12 @@ class RigidBodyTracker {
   /// All bodies, index = id; body 0 exists from the first Update on.
   const std::vector<RigidBodyEstimate>& bodies() const;
 
-  /// The poses X_CB body `body_id` had over the last history_frames frames, oldest first, with
-  /// their times. A new body's poses before its creation are reconstructed from its features'
-  /// positions then, so they reach back to before it started moving. Throws
-  /// std::invalid_argument for an unknown body.
-  std::vector<std::pair<double, Eigen::Isometry3d>> RecentPoses(int body_id) const;
+  /// The poses X_CB body `body_id` had over the last max_frames frames (0: all kept, the larger
+  /// of history_frames and rebuild_frames), oldest first, with their times. A new body's poses
+  /// before its creation are rebuilt from its features' positions then, so they reach back to
+  /// before it started moving. Throws std::invalid_argument for an unknown body.
+  std::vector<std::pair<double, Eigen::Isometry3d>> RecentPoses(int body_id,
+                                                                int max_frames = 0) const;
 
   /// Moves every feature of body `absorbed` to body `kept`, at the place in `kept` where the two
   /// bodies' poses now put it: the joint level found them one part. `absorbed` stays, without
@@ -252,6 +275,8 @@ class RigidBodyTracker {
   struct FeatureState {
     int body = -1;
     Eigen::Vector3d p_BF = Eigen::Vector3d::Zero();  // In its body.
+    std::optional<Eigen::Vector3d> n_BF;             // Its surface normal in its body...
+    double n_BF_sigma = 0.0;                         // ...and that normal's noise, rad.
     int refinements = 0;                             // Observations averaged into p_BF.
     int outlier_frames = 0;  // Consecutive frames outside the inlier threshold.
     int depth_frames = 0;    // Frames seen with depth.
@@ -270,6 +295,7 @@ class RigidBodyTracker {
     bool retired = false;  // Merged into another body: it takes no features any more.
   };
 
+  int KeptFrames() const;  // Length of the ring buffers.
   Matrix6d MeasurementFreeCovariance() const;
   Eigen::Matrix3d MeasurementCovariance(const Eigen::Vector3d& p_CF) const;
   void Predict(int body, double dt);
@@ -279,7 +305,7 @@ class RigidBodyTracker {
   std::optional<double> HistoryResidual(const FeatureState& f, int body) const;
   void AssignAndReassign(const std::vector<TrackedFeature>& features);
   void Segment(const std::vector<TrackedFeature>& features, double time, double dt);
-  void Join(FeatureState& f, int body, const Eigen::Vector3d& p_CF);
+  void Join(FeatureState& f, int body, const TrackedFeature& feature);
 
   RigidBodyTrackerOptions options_;
   std::vector<RigidBodyEstimate> bodies_;

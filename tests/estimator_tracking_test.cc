@@ -312,6 +312,47 @@ TEST(FeatureTrackerTest, LiftsFeaturesWithTheRegisteredDepth) {
   }
 }
 
+TEST(FeatureTrackerTest, FitsTheSurfaceNormalOfTheFeaturesPatch) {
+  // The wall turned by 30 degrees about the vertical, and a box in front of part of it: each
+  // feature's normal is that of the surface it lies on, towards the camera, also beside the box's
+  // edge (the wall behind an edge is not part of the patch).
+  const common::CameraIntrinsics k = Intrinsics(640, 480);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.5236, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  SceneBox wall = Background();
+  wall.X_CM = [R](int) {
+    Eigen::Isometry3d X = Translated({0.0, 0.0, 1.6});
+    X.linear() = R;
+    return X;
+  };
+  SceneBox box = {{0.3, 0.3, 0.1}, Look(sensors::RenderMesh::kLabel, 0.1f), [](int) {
+                    return Translated({0.15, 0.0, 1.0});
+                  }};
+  for (const bool noise : {false, true}) {
+    SCOPED_TRACE(noise ? "depth noise" : "exact depth");
+    SyntheticScene scene(k, {wall, box}, noise);
+    FeatureTracker tracker(k);
+    const std::vector<TrackedFeature>& features = tracker.Track(scene.View(0));
+    const Eigen::Vector3d n_wall = -R.col(2), n_box = -Eigen::Vector3d::UnitZ();
+    int on_wall = 0, on_box = 0, outside = 0;
+    for (const TrackedFeature& f : features) {
+      if (!f.has_normal) continue;
+      ASSERT_TRUE(f.has_depth);
+      EXPECT_NEAR(f.n_CF.norm(), 1.0, 1e-9);
+      EXPECT_LT(f.n_CF.dot(f.p_CF), 0.0);  // Towards the camera.
+      const bool box_front = std::abs(f.p_CF.z() - 0.95) < 0.01;
+      const Eigen::Vector3d& expected = box_front ? n_box : n_wall;
+      const double error = std::acos(std::clamp(f.n_CF.dot(expected), -1.0, 1.0));
+      EXPECT_LT(error, 0.2) << f.p_CF.transpose();
+      outside += error > 3.0 * f.normal_sigma ? 1 : 0;
+      (box_front ? on_box : on_wall) += 1;
+    }
+    EXPECT_GT(on_wall, 50);
+    EXPECT_GT(on_box, 5);
+    // Nearly all within three of their own standard deviations.
+    EXPECT_LE(outside, (on_wall + on_box) / 50);
+  }
+}
+
 TEST(FeatureTrackerTest, KeepsFeaturesWithoutDepthForTwoDimensionalTrackingOnly) {
   const common::CameraIntrinsics k = Intrinsics(320, 240);
   SyntheticScene scene(k, {Background()}, false);
@@ -653,6 +694,91 @@ TEST(RigidBodyTrackerTest, RebuiltPosesLeaveOutWhereItsFeaturesWereNotYetOnThePa
     rebuilt += time < created;
   }
   EXPECT_GT(rebuilt, 0);
+}
+
+// A door leaf seen along its free edge: its features lie in a thin vertical strip, so their
+// points hardly tell its turn about the (vertical) hinge from a sideways slide. Their surface
+// normals turn with the leaf, and with them the body turns as the leaf does.
+double TurnErrorOfALeafSeenAlongItsEdge(bool with_normals) {
+  common::SplitMix64 rng(11);
+  const std::vector<Eigen::Vector3d> background = Cloud(rng, 100, {0, 0, 1.5}, {1.5, 1.0, 0.05});
+  const std::vector<Eigen::Vector3d> strip = Cloud(rng, 20, {0.3, 0.0, 1.0}, {0.05, 0.6, 0.002});
+  const Eigen::Vector3d hinge(0.0, 0.0, 1.0);  // The strip is 0.3 m from the hinge line.
+  constexpr double kTurnPerFrame = 0.02;
+  constexpr double kPositionNoise = 0.003, kNormalNoise = 0.03;
+  const auto motion = [&](int k) {
+    Eigen::Isometry3d X = Translated(hinge);
+    X.rotate(Eigen::AngleAxisd(kTurnPerFrame * std::max(0, k - 2), Eigen::Vector3d::UnitY()));
+    return X * Translated(-hinge);
+  };
+  const auto noise = [&rng](double sigma) {
+    const double x = common::StandardNormal(rng), y = common::StandardNormal(rng),
+                 z = common::StandardNormal(rng);
+    return Eigen::Vector3d(sigma * x, sigma * y, sigma * z);
+  };
+  RigidBodyTracker tracker;
+  constexpr int kFrames = 40;
+  for (int k = 0; k < kFrames; ++k) {
+    std::vector<TrackedFeature> features = Features(background, {strip}, {motion(k)});
+    for (TrackedFeature& f : features) {
+      const bool on_strip = f.id >= static_cast<int>(background.size());
+      if (on_strip) f.p_CF += noise(kPositionNoise);
+      f.has_normal = with_normals;
+      const Eigen::Matrix3d R = on_strip ? Eigen::Matrix3d(motion(k).linear())
+                                         : Eigen::Matrix3d(Eigen::Matrix3d::Identity());
+      f.n_CF = (R * Eigen::Vector3d(0, 0, -1) + noise(kNormalNoise)).normalized();
+      f.normal_sigma = kNormalNoise;
+    }
+    tracker.Update(k / kFrameRate, features);
+  }
+  EXPECT_GE(tracker.bodies().size(), 2u);
+  if (tracker.bodies().size() < 2) return M_PI;
+  // The turn the body tracked from where it was found to now, against the leaf's.
+  const double found = tracker.bodies()[1].created_time;
+  std::optional<std::pair<double, Eigen::Isometry3d>> start;
+  for (const auto& pose : tracker.RecentPoses(1))
+    if (!start && pose.first >= found - 1e-9) start = pose;
+  const int first = static_cast<int>(std::lround(start->first * kFrameRate));
+  const Eigen::Matrix3d turned =
+      tracker.bodies()[1].X_CB.linear() * start->second.linear().transpose();
+  const Eigen::Matrix3d truth = motion(kFrames - 1).linear() * motion(first).linear().transpose();
+  return Eigen::AngleAxisd(turned * truth.transpose()).angle();
+}
+
+TEST(RigidBodyTrackerTest, NormalsGiveTheTurnOfAPartSeenAlongOneEdge) {
+  const double with_normals = TurnErrorOfALeafSeenAlongItsEdge(true);
+  const double without = TurnErrorOfALeafSeenAlongItsEdge(false);
+  std::printf("turn error over 0.68 rad tracked: %.4f rad with normals, %.4f rad without\n",
+              with_normals, without);
+  EXPECT_LT(with_normals, 0.02);
+  EXPECT_GT(without, 2.0 * with_normals);
+}
+
+TEST(RigidBodyTrackerTest, RebuiltPosesReachBackBeyondTheJudgingWindow) {
+  // The judging window (history_frames) is short, the part found a few frames after it started
+  // moving; the rebuild reaches back rebuild_frames, to the part's rest.
+  common::SplitMix64 rng(13);
+  const std::vector<Eigen::Vector3d> background = Cloud(rng, 100, {0, 0, 1.5}, {1.5, 1.0, 0.05});
+  const std::vector<Eigen::Vector3d> part = Cloud(rng, 30, {0.1, 0.0, 1.0}, {0.3, 0.2, 0.05});
+  constexpr int kMovingFrom = 12;
+  const auto motion = [](int k) {
+    return Translated({0.0, 0.0, -0.004 * std::max(0, k - kMovingFrom)});
+  };
+  RigidBodyTrackerOptions options;
+  options.history_frames = 6;
+  options.frames_to_assign = 2;
+  options.rebuild_frames = 30;
+  RigidBodyTracker tracker(options);
+  int k = 0;
+  for (; tracker.bodies().size() < 2 && k < 40; ++k)
+    tracker.Update(k / kFrameRate, Features(background, {part}, {motion(k)}));
+  ASSERT_EQ(tracker.bodies().size(), 2u);
+  const std::vector<std::pair<double, Eigen::Isometry3d>> poses = tracker.RecentPoses(1);
+  EXPECT_GT(poses.size(), static_cast<size_t>(options.history_frames));
+  // The oldest rebuilt pose is at rest: the part moved from it as it did from its rest.
+  const Eigen::Isometry3d moved = poses.back().second * poses.front().second.inverse();
+  EXPECT_NEAR(moved.translation().z(), motion(k - 1).translation().z(), 0.002);
+  EXPECT_LT(poses.front().first, kMovingFrom / kFrameRate);
 }
 
 TEST(RigidBodyTrackerTest, MergeMovesEveryFeatureToTheKeptBodyWhereItIsNow) {
