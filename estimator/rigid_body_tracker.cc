@@ -663,8 +663,14 @@ void RigidBodyTracker::Update(double time, const std::vector<TrackedFeature>& fe
   // The rest of the frame works on the features with a usable depth only (has_depth cleared on
   // a private copy where the caller's p_CF is not finite).
   std::vector<TrackedFeature> usable = features;
-  for (TrackedFeature& f : usable)
+  for (TrackedFeature& f : usable) {
     if (!(f.has_depth && f.p_CF.allFinite() && f.p_CF.z() > 0)) f.has_depth = false;
+    // A normal counts only with a depth, finite, of unit length and with a positive noise.
+    if (!(f.has_normal && f.has_depth && f.n_CF.allFinite() &&
+          std::abs(f.n_CF.norm() - 1.0) < 1e-3 && std::isfinite(f.normal_sigma) &&
+          f.normal_sigma > 0.0))
+      f.has_normal = false;
+  }
 
   const int n_bodies = static_cast<int>(bodies_.size());
   for (int b = 0; b < n_bodies; ++b) {

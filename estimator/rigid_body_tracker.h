@@ -225,11 +225,13 @@ struct RigidBodyTrackerOptions {
 /// (body-frame) perturbation. Prediction: constant body twist, or the joint level's prediction
 /// fused in (SetMotionPrediction). Update: its supporting features are point measurements
 /// p_CF = X_CB p_BF, where p_BF was fixed (refined over the first few frames) when the feature
-/// joined B; Cauchy weights on the residuals reject outliers. After the update, features that no
-/// longer fit their body move to the body that explains their recent motion; those that no body
-/// explains and that moved coherently by min_motion_to_segment_m relative to their body found a
-/// new body, found by RANSAC over 3-point Kabsch hypotheses. Features without depth never enter
-/// any estimate. Deterministic: the only randomness is RANSAC's SplitMix64 stream of the seed.
+/// joined B, and, where the feature has one, its surface normal n_CF = R_CB n_BF (which sees a
+/// turn about a line of features); Cauchy weights on the residuals reject outliers. After the
+/// update, features that no longer fit their body move to the body that explains their recent
+/// motion; those that no body explains and that moved coherently by min_motion_to_segment_m
+/// relative to their body found a new body, found by RANSAC over 3-point Kabsch hypotheses.
+/// Features without depth never enter any estimate. Deterministic: the only randomness is RANSAC's
+/// SplitMix64 stream of the seed.
 class RigidBodyTracker {
  public:
   /// Throws std::invalid_argument for options outside their domain.

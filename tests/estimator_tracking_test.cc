@@ -570,7 +570,7 @@ TEST(RigidBodyTrackerTest, MotionPredictionIsFusedWhenTheFeaturesAreGone) {
   EXPECT_TRUE(AllFinite(tracker.bodies()));
 }
 
-TEST(RigidBodyTrackerTest, IgnoresNonFiniteAndMissingDepth) {
+TEST(RigidBodyTrackerTest, IgnoresNonFiniteAndMissingDepthAndNormals) {
   common::SplitMix64 rng(9);
   const std::vector<Eigen::Vector3d> background = Cloud(rng, 60, {0, 0, 1.5}, {1.5, 1.0, 0.05});
   RigidBodyTracker tracker;
@@ -578,10 +578,18 @@ TEST(RigidBodyTrackerTest, IgnoresNonFiniteAndMissingDepth) {
     std::vector<TrackedFeature> features = Features(background, {}, {});
     for (size_t i = 0; i < features.size(); i += 3) features[i].p_CF.z() = std::nan("");
     for (size_t i = 1; i < features.size(); i += 3) features[i].has_depth = false;
+    // The rest carry normals, some of them not finite or not of unit length.
+    for (size_t i = 2; i < features.size(); i += 3) {
+      features[i].has_normal = true;
+      features[i].normal_sigma = 0.03;
+      features[i].n_CF = i % 2 ? Eigen::Vector3d(0, 0, -1) : Eigen::Vector3d(std::nan(""), 0, 1);
+      if (i % 5 == 0) features[i].n_CF *= 3.0;
+    }
     tracker.Update(k / kFrameRate, features);
   }
   ASSERT_EQ(tracker.bodies().size(), 1u);
   EXPECT_EQ(tracker.bodies()[0].feature_ids.size(), 20u);
+  EXPECT_LT(tracker.bodies()[0].X_CB.translation().norm(), 1e-9);
   EXPECT_TRUE(AllFinite(tracker.bodies()));
   EXPECT_THROW(tracker.Update(0.0, {}), std::invalid_argument);  // Time went back.
   std::vector<TrackedFeature> twins = Features(background, {}, {});
