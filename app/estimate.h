@@ -75,7 +75,8 @@ struct RecordedEpisode {
 };
 
 /// Runs the scenario's robot action as EstimateFromScenario does and keeps the frames the
-/// estimator would see. Throws as EstimateFromScenario.
+/// estimator would see, all in memory (about 2.4 MB per 640x480 frame: some 0.4 GB for a 6-s
+/// episode at 25 Hz). Throws as EstimateFromScenario.
 RecordedEpisode RecordScenario(const Scenario& scenario, const EstimateOptions& options);
 
 /// The estimator (scenario.estimator, seeded from scenario.seed) over a recorded episode of
