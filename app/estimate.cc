@@ -234,6 +234,23 @@ class FrameObserver : public robot::EpisodeObserver {
   Sink sink_;
 };
 
+/// The estimate of one frame, the robot's pixels (none where `robot_pixels` is empty) ignored.
+estimator::FrameEstimate ProcessFrame(estimator::ArticulationEstimator& estimator,
+                                      const common::RgbdFrame& frame,
+                                      const std::vector<std::uint8_t>& robot_pixels) {
+  return estimator.ProcessFrame(frame, robot_pixels.empty() ? nullptr : &robot_pixels);
+}
+
+/// The final belief, its evaluation against the episode's ground truth and how the episode
+/// ended, into `result`.
+void Conclude(const Scenario& scenario, const estimator::ArticulationEstimator& estimator,
+              const RecordedEpisode& episode, EstimateResult* result) {
+  result->belief = estimator.CurrentBelief();
+  result->evaluation = Evaluate(scenario, episode.joints, result->belief);
+  result->episode_status = episode.status;
+  result->episode_message = episode.message;
+}
+
 estimator::EstimatorOptions SeededEstimatorOptions(const Scenario& scenario) {
   estimator::EstimatorOptions options = scenario.estimator;
   options.bodies.seed = common::StreamSeed(scenario.seed, common::RandomStream::kRansac);
@@ -278,14 +295,10 @@ EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOpti
         estimator.emplace(camera, SeededEstimatorOptions(scenario));
       },
       [&](const common::RgbdFrame& frame, const std::vector<std::uint8_t>& robot_pixels) {
-        result.frames.push_back(
-            estimator->ProcessFrame(frame, robot_pixels.empty() ? nullptr : &robot_pixels));
+        result.frames.push_back(ProcessFrame(*estimator, frame, robot_pixels));
       },
       &episode);
-  result.belief = estimator->CurrentBelief();
-  result.evaluation = Evaluate(scenario, episode.joints, result.belief);
-  result.episode_status = episode.status;
-  result.episode_message = episode.message;
+  Conclude(scenario, *estimator, episode, &result);
   return result;
 }
 
@@ -307,15 +320,10 @@ EstimateResult EstimateFromRecording(const Scenario& scenario, const RecordedEpi
   estimator::ArticulationEstimator estimator(recording.camera, SeededEstimatorOptions(scenario));
   EstimateResult result;
   result.source = scenario.source_file;
-  for (size_t i = 0; i < recording.frames.size(); ++i) {
-    const std::vector<std::uint8_t>& robot_pixels = recording.robot_pixels[i];
-    result.frames.push_back(estimator.ProcessFrame(recording.frames[i],
-                                                   robot_pixels.empty() ? nullptr : &robot_pixels));
-  }
-  result.belief = estimator.CurrentBelief();
-  result.evaluation = Evaluate(scenario, recording.joints, result.belief);
-  result.episode_status = recording.status;
-  result.episode_message = recording.message;
+  for (size_t i = 0; i < recording.frames.size(); ++i)
+    result.frames.push_back(
+        ProcessFrame(estimator, recording.frames[i], recording.robot_pixels[i]));
+  Conclude(scenario, estimator, recording, &result);
   return result;
 }
 
