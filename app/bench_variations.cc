@@ -413,4 +413,51 @@ nlohmann::json ToJson(const VariationBenchmark& bench) {
           {"variations", variations}};
 }
 
+std::string ToTable(const VariationBenchmark& bench) {
+  std::string table;
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "%3s %-16s %-7s %5s %4s %4s %4s %5s %3s  %-12s %-9s %-9s %7s %8s %6s %s\n", "#",
+                "base", "camera", "d_m", "az", "el", "yaw", "width", "mir", "joint", "true",
+                "estimated", "axis_deg", "hinge_m", "q_%", "targets");
+  table += line;
+  auto format = [](const nlohmann::json& entry, const char* key, const char* format, double scale) {
+    if (!entry.contains(key) || !entry[key].is_number()) return std::string("-");
+    char text[32];
+    std::snprintf(text, sizeof text, format, scale * entry[key].get<double>());
+    return std::string(text);
+  };
+  for (const VariationOutcome& outcome : bench.outcomes) {
+    const Variation& v = outcome.variation;
+    char head[160];
+    std::snprintf(head, sizeof head, "%3d %-16s %-7s %5.2f %+4.0f %4.0f %+4.0f %5.2f %3s",
+                  outcome.index, v.base.c_str(), v.qvga ? "320x240" : "640x480", v.camera_distance,
+                  v.camera_azimuth_deg, v.camera_elevation_deg, v.object_yaw_deg, v.width_scale,
+                  v.hinge_mirrored ? "yes" : "no");
+    if (outcome.status != "ok") {
+      table += std::string(head) + "  " + outcome.status + "\n";
+      continue;
+    }
+    for (const auto& [joint, entry] : outcome.evaluation.items()) {
+      std::snprintf(line, sizeof line, "%s  %-12s %-9s %-9s %7s %8s %6s %s\n", head, joint.c_str(),
+                    entry.value("true_type", "?").c_str(), entry.value("type", "?").c_str(),
+                    format(entry, "axis_error_deg", "%.2f", 1.0).c_str(),
+                    format(entry, "point_error_m", "%.3f", 1.0).c_str(),
+                    format(entry, "q_error_fraction_of_travel", "%.0f", 100.0).c_str(),
+                    entry.value("meets_targets", false) ? "met" : "missed");
+      table += line;
+    }
+  }
+  std::snprintf(
+      line, sizeof line,
+      "%zu variations, %d joints scored: correct type %.1f %%, axis error median %.2f deg, "
+      "max %.2f deg; hinge line max %.3f m; q error max %.0f %% of travel; every target "
+      "met by %.1f %% of joints\n",
+      bench.outcomes.size(), bench.scored, 100.0 * bench.correct_fraction,
+      bench.median_axis_error_deg, bench.max_axis_error_deg, bench.max_point_error_m,
+      100.0 * bench.max_q_error_fraction, 100.0 * bench.meets_targets_fraction);
+  table += line;
+  return table;
+}
+
 }  // namespace ipsim::app

@@ -99,4 +99,10 @@ VariationBenchmark BenchVariations(const VariationBenchOptions& options);
 /// {"benchmark": "variations", "correct_fraction": ..., "variations": [...]}.
 nlohmann::json ToJson(const VariationBenchmark& bench);
 
+/// The benchmark as a text table, a row per scored joint (a variation that was not scored gets
+/// one row with its status): the variation's camera and object, the true and the estimated type,
+/// the axis, hinge-line and configuration errors, and whether every target is met; then the
+/// summary line.
+std::string ToTable(const VariationBenchmark& bench);
+
 }  // namespace ipsim::app

@@ -177,13 +177,7 @@ int BenchVariationsCommand(bool json, int count, std::uint64_t seed, bool show_p
     std::cout << ToJson(bench).dump() << "\n";
     return kExitOk;
   }
-  std::cout << bench.outcomes.size() << " variations, " << bench.scored
-            << " joints scored: correct type " << bench.correct_fraction * 100.0
-            << " %, axis error median " << bench.median_axis_error_deg << " deg, max "
-            << bench.max_axis_error_deg << " deg; hinge line max " << bench.max_point_error_m
-            << " m; q error max " << bench.max_q_error_fraction * 100.0
-            << " % of travel; every target met by " << bench.meets_targets_fraction * 100.0
-            << " % of joints\n";
+  std::cout << ipsim::app::ToTable(bench);
   return kExitOk;
 }
 

@@ -144,6 +144,46 @@ TEST(Variations, ACiSizedSampleRunsThroughTheEstimator) {
   EXPECT_EQ(ToJson(again).dump(), json.dump());
 }
 
+TEST(Variations, TheTableHasARowPerScoredJointAndOnePerUnscoredVariation) {
+  VariationBenchmark bench;
+  VariationOutcome door;
+  door.index = 4;
+  door.variation.base = "door_estimate";
+  door.variation.qvga = true;
+  door.status = "ok";
+  door.evaluation["door_hinge"] = {{"true_type", "revolute"},
+                                   {"type", "revolute"},
+                                   {"axis_error_deg", 0.5},
+                                   {"point_error_m", 0.012},
+                                   {"q_error_fraction_of_travel", -0.03},
+                                   {"meets_targets", false}};
+  VariationOutcome drawer;
+  drawer.index = 5;
+  drawer.variation.base = "drawer_estimate";
+  drawer.status = "ok";
+  drawer.evaluation["drawer_slide"] = {{"true_type", "prismatic"}, {"type", "rigid"}};
+  VariationOutcome unreachable;
+  unreachable.index = 6;
+  unreachable.variation.base = "cabinet_demo";
+  unreachable.status = "infeasible";
+  bench.outcomes = {door, drawer, unreachable};
+  bench.scored = 2;
+  bench.correct_fraction = 0.5;
+
+  const std::string table = ToTable(bench);
+  std::vector<std::string> lines;
+  for (size_t start = 0, end; (end = table.find('\n', start)) != std::string::npos; start = end + 1)
+    lines.push_back(table.substr(start, end - start));
+  ASSERT_EQ(lines.size(), 5u) << table;  // Header, three rows, summary.
+  EXPECT_NE(lines[1].find("320x240"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[1].find("0.012"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[1].find(" -3 "), std::string::npos) << lines[1];  // Per cent of travel.
+  EXPECT_NE(lines[1].find("missed"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[2].find("rigid"), std::string::npos) << lines[2];
+  EXPECT_NE(lines[3].find("infeasible"), std::string::npos) << lines[3];
+  EXPECT_NE(lines[4].find("correct type 50.0 %"), std::string::npos) << lines[4];
+}
+
 TEST(Variations, TheEstimateFromARecordingIsTheLiveEstimate) {
   Variation v;
   v.base = "drawer_estimate";
