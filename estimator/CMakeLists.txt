@@ -18,6 +18,7 @@ add_library(ipsim_estimator
   rigid_alignment.cc
   rigid_body_tracker.cc
   belief.cc
+  friction_estimator.cc
   estimator.cc
 )
 target_include_directories(ipsim_estimator PUBLIC ${IPSIM_SOURCE_ROOT})

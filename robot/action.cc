@@ -1,5 +1,6 @@
 #include "robot/action.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -63,10 +64,33 @@ world::HandCommand PlanAction(const Action& action, const common::JointModel& be
   command.times.push_back(t);
   command.X_WH.push_back(action.X_WG);
   const double dq = MoveTarget(belief) - belief.q;
+  // The two slow pulls cover at most a tenth of the move; a revolute joint's speed is the grasp's
+  // along its arc.
+  double dq_take_up = 0.0;
+  if (timing.take_up > 0.0) {
+    double lever = 1.0;
+    if (belief.type == common::JointType::kRevolute)
+      lever =
+          std::max(1e-3, (action.X_WG.p - belief.point_W).cross(belief.axis_W.normalized()).norm());
+    const double pull = std::copysign(
+        std::min(timing.take_up_speed * timing.take_up / lever, 0.05 * std::abs(dq)), dq);
+    t += timing.take_up;
+    command.times.push_back(t);
+    command.X_WH.push_back(JointMotion(belief, pull) * action.X_WG);
+    if (timing.take_up_pause > 0.0) {
+      t += timing.take_up_pause;
+      command.times.push_back(t);
+      command.X_WH.push_back(command.X_WH.back());
+    }
+    t += timing.take_up;
+    dq_take_up = 2.0 * pull;
+    command.times.push_back(t);
+    command.X_WH.push_back(JointMotion(belief, dq_take_up) * action.X_WG);
+  }
   for (int k = 1; k <= timing.move_knots; ++k) {
     const double s = static_cast<double>(k) / timing.move_knots;
     command.times.push_back(t + s * timing.move);
-    command.X_WH.push_back(JointMotion(belief, s * dq) * action.X_WG);
+    command.X_WH.push_back(JointMotion(belief, dq_take_up + s * (dq - dq_take_up)) * action.X_WG);
   }
   t += timing.move;
   if (timing.hold > 0.0) {

@@ -36,6 +36,14 @@ struct ActionTiming {
   double hold = 0.1;      ///< Seconds at the end, hand still closed.
   double pressure = 1.0;  ///< Actuation pressure when closed, [0, 1].
   int move_knots = 12;    ///< Waypoints of the move (an arc for revolute joints).
+  /// Seconds of each of two slow pulls before the move, with a pause between them (0: none).
+  /// The first takes up the grasp's slack and moves the part off its stop; in the pause the part
+  /// comes to rest, held by its stiction; in the second the load on the resting part builds up
+  /// slowly enough for the wrist sensor to see the force at which it breaks away, which a pull at
+  /// full speed hides in the arm's jerk (and a part leaving its stop shares with the stop).
+  double take_up = 0.0;
+  double take_up_pause = 0.3;    ///< Seconds between the two slow pulls.
+  double take_up_speed = 0.004;  ///< Speed of the grasp in a slow pull, m/s (along the arc).
 
   /// Declares every field once, for the scenario reader and writer and the docs.
   template <typename Archive>
@@ -56,10 +64,26 @@ struct ActionTiming {
     a->Visit(Field("move_knots", &move_knots)
                  .AtLeast(1)
                  .Doc("Waypoints of the move (an arc for revolute joints)."));
+    a->Visit(Field("take_up", &take_up)
+                 .Unit("s")
+                 .NonNegative()
+                 .Doc("Each of two slow pulls before the move, so that the wrist sees the "
+                      "break-away force; 0: none."));
+    a->Visit(Field("take_up_pause", &take_up_pause)
+                 .Unit("s")
+                 .NonNegative()
+                 .Doc("Pause between the two slow pulls, in which the part comes to rest."));
+    a->Visit(Field("take_up_speed", &take_up_speed)
+                 .Unit("m/s")
+                 .Positive()
+                 .Doc("Speed of the grasp during the take-up (along the arc for a revolute "
+                      "joint)."));
   }
 
   /// Total duration of the plan, seconds.
-  double Duration() const { return reach + close + move + hold; }
+  double Duration() const {
+    return reach + close + (take_up > 0.0 ? 2.0 * take_up + take_up_pause : 0.0) + move + hold;
+  }
 };
 
 /// A hook grasp of a bar (a handle) of radius `bar_radius` centred at p_W_bar with its axis along

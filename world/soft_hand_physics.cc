@@ -25,6 +25,40 @@ Inertial PalmInertial(const SoftHandDescription& hand) {
   return palm;
 }
 
+Inertial HandInertialStraight(const SoftHandDescription& hand) {
+  const Inertial palm = PalmInertial(hand);
+  double mass = palm.mass;
+  Eigen::Vector3d moment = palm.mass * palm.p_LoLcm_L;
+  for (const FingerChain& chain : FingerChains(hand)) {
+    const Inertial segment = SegmentInertial(hand, chain);
+    Eigen::Vector3d p_HSo = Eigen::Vector3d::Zero();  // At angle 0 the frames only translate.
+    for (int s = 0; s < hand.segments; ++s) {
+      p_HSo += SegmentJointLocation(hand, chain, s);
+      mass += segment.mass;
+      moment += segment.mass * (p_HSo + segment.p_LoLcm_L);
+    }
+  }
+  Inertial whole;
+  whole.mass = mass;
+  whole.p_LoLcm_L = moment / mass;
+  // The rotational inertia is not needed by its users; a point-mass sum keeps it honest.
+  whole.I_Lcm_L.setZero();
+  auto add = [&](double m, const Eigen::Vector3d& p, const Eigen::Matrix3d& I) {
+    const Eigen::Vector3d d = p - whole.p_LoLcm_L;
+    whole.I_Lcm_L += I + m * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+  };
+  add(palm.mass, palm.p_LoLcm_L, palm.I_Lcm_L);
+  for (const FingerChain& chain : FingerChains(hand)) {
+    const Inertial segment = SegmentInertial(hand, chain);
+    Eigen::Vector3d p_HSo = Eigen::Vector3d::Zero();
+    for (int s = 0; s < hand.segments; ++s) {
+      p_HSo += SegmentJointLocation(hand, chain, s);
+      add(segment.mass, p_HSo + segment.p_LoLcm_L, segment.I_Lcm_L);
+    }
+  }
+  return whole;
+}
+
 std::vector<FingerChain> FingerChains(const SoftHandDescription& hand) {
   std::vector<FingerChain> chains;
   for (int f = 0; f < hand.fingers; ++f)

@@ -20,6 +20,10 @@ namespace ipsim::world {
 /// The palm's inertia in the hand frame H: a box behind the contact face.
 Inertial PalmInertial(const SoftHandDescription& hand);
 
+/// The whole hand's mass and centre of mass in H with its fingers straight (joint angles 0): what
+/// a wrist sensor carries besides the load. (Curled fingers move the centre by a few millimetres.)
+Inertial HandInertialStraight(const SoftHandDescription& hand);
+
 /// One finger (or the thumb) as a chain of segments on pin joints.
 struct FingerChain {
   /// Position of the chain's root along x_H, metres.

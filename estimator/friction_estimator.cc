@@ -1,0 +1,423 @@
+#include "estimator/friction_estimator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+namespace ipsim::estimator {
+namespace {
+
+void Require(bool condition, const char* message) {
+  if (!condition) throw std::invalid_argument(std::string("FrictionEstimator: ") + message);
+}
+
+bool Finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+/// The working force and the hand's motion along one joint at one sample.
+struct JointSample {
+  double time = 0.0;
+  double tau = 0.0;    // Working force along (or torque about) the joint, N or N m.
+  double speed = 0.0;  // Hand's q̇ along the joint, m/s or rad/s.
+  double accel = 0.0;  // Its q̈.
+  double lever = 1.0;  // Metres per unit q at the hand (1 for prismatic).
+};
+
+/// The median of `values` (copied).
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  const size_t mid = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + mid, values.end());
+  return values[mid];
+}
+
+/// Inverse-variance fusion of the measured Gaussians of `parts`.
+FrictionGaussian Fuse(const std::vector<FrictionGaussian>& parts, double prior_std) {
+  double information = 0.0, weighted = 0.0;
+  for (const FrictionGaussian& g : parts) {
+    if (!g.measured || !(g.std > 0.0)) continue;
+    information += 1.0 / (g.std * g.std);
+    weighted += g.mean / (g.std * g.std);
+  }
+  FrictionGaussian fused;
+  if (information <= 0.0) {
+    fused.std = prior_std;
+    return fused;
+  }
+  fused.mean = weighted / information;
+  fused.std = std::sqrt(1.0 / information);
+  fused.measured = true;
+  return fused;
+}
+
+/// `axis` turned by `angle` about the unit `about`.
+Eigen::Vector3d Turned(const Eigen::Vector3d& axis, const Eigen::Vector3d& about, double angle) {
+  return Eigen::AngleAxisd(angle, about) * axis;
+}
+
+}  // namespace
+
+FrictionEstimator::FrictionEstimator(HandInertia hand, FrictionEstimatorOptions options)
+    : hand_(std::move(hand)), options_(std::move(options)) {
+  Require(std::isfinite(hand_.mass_kg) && hand_.mass_kg >= 0.0, "the hand's mass must be >= 0");
+  Require(Finite(hand_.p_SC) && Finite(hand_.g_W), "the hand's centre and gravity must be finite");
+  Require(options_.offset_samples >= 1, "offset_samples must be at least 1");
+  Require(options_.motion_fit_half_window >= 1, "motion_fit_half_window must be at least 1");
+  Require(options_.force_smoothing_samples >= 1 && options_.force_smoothing_samples % 2 == 1,
+          "force_smoothing_samples must be odd and positive");
+  Require(options_.correlated_samples >= 1, "correlated_samples must be at least 1");
+  Require(options_.sliding_speed > 0.0 && options_.max_sliding_acceleration > 0.0 &&
+              options_.outlier_sigma > 0.0 && options_.force_noise_std > 0.0 &&
+              options_.torque_noise_std > 0.0 && options_.prior_std > 0.0 &&
+              options_.prior_std_revolute > 0.0,
+          "speeds, accelerations, noises and spreads must be positive");
+  Require((options_.force_range.array() > 0.0).all() && (options_.torque_range.array() > 0.0).all(),
+          "the sensor's ranges must be positive");
+}
+
+void FrictionEstimator::BeginInteraction() { interactions_.emplace_back(); }
+
+void FrictionEstimator::Add(const WristSample& sample) {
+  ++num_samples_;
+  const common::Wrench& w = sample.wrench;
+  const bool finite = std::isfinite(sample.time) && sample.X_WS.R.allFinite() &&
+                      Finite(sample.X_WS.p) && Finite(w.force_S) && Finite(w.torque_S);
+  // A channel at the end of its range reads the range, not the load.
+  const bool saturated =
+      finite && ((w.force_S.cwiseAbs().array() >= 0.999 * options_.force_range.array()).any() ||
+                 (w.torque_S.cwiseAbs().array() >= 0.999 * options_.torque_range.array()).any());
+  if (!finite || saturated || sample.time < last_time_) {
+    ++num_dropped_;
+    return;
+  }
+  last_time_ = sample.time;
+  if (interactions_.empty()) BeginInteraction();
+  Interaction& interaction = interactions_.back();
+  const Eigen::Vector3d weight_W = hand_.mass_kg * hand_.g_W;
+  if (!interaction.offset_known) {
+    interaction.offset_readings.push_back(w);
+    interaction.offset_poses.push_back(sample.X_WS);
+    if (static_cast<int>(interaction.offset_readings.size()) < options_.offset_samples) return;
+    // Free and at rest, the sensor reads the hand's weight; what it reads beyond is its offset.
+    Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
+    for (size_t k = 0; k < interaction.offset_readings.size(); ++k) {
+      const Eigen::Vector3d weight_S = interaction.offset_poses[k].R.transpose() * weight_W;
+      force += interaction.offset_readings[k].force_S - weight_S;
+      torque += interaction.offset_readings[k].torque_S - hand_.p_SC.cross(weight_S);
+    }
+    const double n = static_cast<double>(interaction.offset_readings.size());
+    interaction.force_offset_S = force / n;
+    interaction.torque_offset_S = torque / n;
+    interaction.offset_known = true;
+    return;
+  }
+  Point point;
+  point.time = sample.time;
+  point.p_WS = sample.X_WS.p;
+  point.f_raw_W = sample.X_WS.R * (w.force_S - interaction.force_offset_S);
+  point.m_raw_W = sample.X_WS.R * (w.torque_S - interaction.torque_offset_S);
+  point.p_SC_W = sample.X_WS.R * hand_.p_SC;
+  interaction.points.push_back(point);
+  const int half = options_.motion_fit_half_window;
+  const int n = static_cast<int>(interaction.points.size());
+  if (n >= 2 * half + 1) FitMotion(&interaction, static_cast<size_t>(n - 1 - half));
+}
+
+void FrictionEstimator::FitMotion(Interaction* interaction, size_t index) const {
+  // p(t) = p0 + v dt + a dt^2 / 2 by least squares over the window around `index`.
+  const int half = options_.motion_fit_half_window;
+  std::vector<Point>& points = interaction->points;
+  const double t0 = points[index].time;
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d right = Eigen::Matrix3d::Zero();  // Rows: the three basis functions.
+  for (size_t k = index - half; k <= index + half; ++k) {
+    const double dt = points[k].time - t0;
+    const Eigen::Vector3d basis(1.0, dt, 0.5 * dt * dt);
+    normal += basis * basis.transpose();
+    right += basis * points[k].p_WS.transpose();
+  }
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(normal);
+  if (!lu.isInvertible()) return;
+  const Eigen::Matrix3d coefficients = lu.solve(right);
+  points[index].v_WS = coefficients.row(1).transpose();
+  points[index].a_WS = coefficients.row(2).transpose();
+  points[index].fitted = true;
+}
+
+FrictionEstimator::Part FrictionEstimator::EstimateInteraction(
+    const Interaction& interaction, const common::JointModel& joint) const {
+  Part part;
+  const bool revolute = joint.type == common::JointType::kRevolute;
+  const Eigen::Vector3d u = joint.axis_W.normalized();
+  // The wrench on the object, the hand's weight and inertia taken out, projected on the joint.
+  std::vector<JointSample> samples;
+  samples.reserve(interaction.points.size());
+  // The hand touches from the first of contact_samples samples in a row above contact_force.
+  int above = 0;
+  size_t first_contact = interaction.points.size();
+  for (size_t k = 0; k < interaction.points.size(); ++k) {
+    const Point& point = interaction.points[k];
+    if (!point.fitted) continue;
+    const Eigen::Vector3d force = hand_.mass_kg * (hand_.g_W - point.a_WS) - point.f_raw_W;
+    above = force.norm() > options_.contact_force ? above + 1 : 0;
+    if (above >= options_.contact_samples) {
+      first_contact = k + 1 - static_cast<size_t>(options_.contact_samples);
+      break;
+    }
+  }
+  for (size_t k = first_contact; k < interaction.points.size(); ++k) {
+    const Point& point = interaction.points[k];
+    if (!point.fitted) continue;
+    const Eigen::Vector3d inertial = hand_.mass_kg * (hand_.g_W - point.a_WS);
+    const Eigen::Vector3d force = inertial - point.f_raw_W;
+    const Eigen::Vector3d torque_S = point.p_SC_W.cross(inertial) - point.m_raw_W;
+    JointSample s;
+    s.time = point.time;
+    if (revolute) {
+      const Eigen::Vector3d r = point.p_WS - joint.point_W;
+      const Eigen::Vector3d r_perp = r - r.dot(u) * u;
+      s.lever = std::max(r_perp.norm(), 1e-3);
+      s.tau = u.dot(torque_S + r.cross(force));
+      s.speed = u.dot(r_perp.cross(point.v_WS)) / (s.lever * s.lever);
+      s.accel = u.dot(r_perp.cross(point.a_WS)) / (s.lever * s.lever);
+    } else {
+      s.tau = u.dot(force);
+      s.speed = u.dot(point.v_WS);
+      s.accel = u.dot(point.a_WS);
+    }
+    samples.push_back(s);
+  }
+  part.samples = static_cast<int>(samples.size());
+  const int min_samples = 3 * options_.correlated_samples;
+  if (part.samples < min_samples) {
+    part.note = "too few wrist samples";
+    return part;
+  }
+  // The direction the hand moved the joint in, and the working force in that direction.
+  double travel = 0.0;
+  for (size_t k = 1; k < samples.size(); ++k)
+    travel += samples[k].speed * (samples[k].time - samples[k - 1].time);
+  const double direction = travel >= 0.0 ? 1.0 : -1.0;
+  // A median of three removes the contact's single-sample spikes, then a moving mean the arm's
+  // vibration.
+  std::vector<double> despiked(samples.size());
+  for (size_t k = 0; k < samples.size(); ++k) {
+    if (k == 0 || k + 1 == samples.size()) {
+      despiked[k] = samples[k].tau;
+      continue;
+    }
+    double a = samples[k - 1].tau, b = samples[k].tau, c = samples[k + 1].tau;
+    despiked[k] = std::max(std::min(a, b), std::min(std::max(a, b), c));
+  }
+  const int smoothing = options_.force_smoothing_samples;
+  std::vector<double> tau(samples.size());
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const size_t lo = k >= static_cast<size_t>(smoothing / 2) ? k - smoothing / 2 : 0;
+    const size_t hi = std::min(samples.size() - 1, k + smoothing / 2);
+    double sum = 0.0;
+    for (size_t j = lo; j <= hi; ++j) sum += despiked[j];
+    tau[k] = direction * sum / static_cast<double>(hi - lo + 1);
+  }
+  double lever_typical = 1.0;
+  if (revolute) {
+    std::vector<double> levers;
+    for (const JointSample& s : samples) levers.push_back(s.lever);
+    lever_typical = Median(levers);
+  }
+  // The noise of one smoothed working force.
+  const double noise =
+      (revolute ? std::hypot(options_.force_noise_std * lever_typical, options_.torque_noise_std)
+                : options_.force_noise_std) /
+      std::sqrt(static_cast<double>(smoothing));
+
+  // Kinetic friction (and damping, and the inertia moved) over the sliding samples.
+  std::vector<size_t> sliding;
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const double speed = direction * samples[k].speed * samples[k].lever;
+    if (speed > options_.sliding_speed &&
+        std::abs(samples[k].accel) * samples[k].lever <= options_.max_sliding_acceleration)
+      sliding.push_back(k);
+  }
+  if (static_cast<int>(sliding.size()) < min_samples) {
+    part.note = "the joint did not slide";
+  } else {
+    std::vector<double> speeds;
+    for (size_t k : sliding) speeds.push_back(direction * samples[k].speed);
+    double mean_speed = 0.0, speed_var = 0.0;
+    for (double v : speeds) mean_speed += v / speeds.size();
+    for (double v : speeds) speed_var += (v - mean_speed) * (v - mean_speed) / speeds.size();
+    // Damping is told from kinetic friction only by speeds that differ.
+    const bool with_damping = std::sqrt(speed_var) > 0.25 * mean_speed;
+    const int columns = with_damping ? 3 : 2;
+    Eigen::MatrixXd A(sliding.size(), columns);
+    Eigen::VectorXd b(sliding.size());
+    for (size_t i = 0; i < sliding.size(); ++i) {
+      const JointSample& s = samples[sliding[i]];
+      A(i, 0) = 1.0;
+      A(i, 1) = direction * s.accel;
+      if (with_damping) A(i, 2) = direction * s.speed;
+      b(i) = tau[sliding[i]];
+    }
+    Eigen::VectorXd weights = Eigen::VectorXd::Ones(sliding.size());
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(columns);
+    double sigma = noise;
+    for (int iteration = 0; iteration < 6; ++iteration) {
+      const Eigen::MatrixXd AtW = A.transpose() * weights.asDiagonal();
+      x = (AtW * A).ldlt().solve(AtW * b);
+      const Eigen::VectorXd residual = b - A * x;
+      std::vector<double> magnitudes;
+      for (int i = 0; i < residual.size(); ++i) magnitudes.push_back(std::abs(residual(i)));
+      sigma = std::max(1.4826 * Median(magnitudes), noise);
+      for (int i = 0; i < residual.size(); ++i)
+        weights(i) = std::abs(residual(i)) <= options_.outlier_sigma * sigma ? 1.0 : 0.0;
+    }
+    const double used = weights.sum();
+    if (used < min_samples) {
+      part.note = "the sliding samples disagree";
+    } else {
+      const Eigen::MatrixXd covariance = sigma * sigma * options_.correlated_samples *
+                                         (A.transpose() * weights.asDiagonal() * A).inverse();
+      part.kinetic = {x(0), std::sqrt(covariance(0, 0)), true};
+      part.inertia = x(1);
+      if (with_damping) part.damping = {x(2), std::sqrt(covariance(2, 2)), true};
+    }
+  }
+
+  // Stiction: a part at rest that the hand loads breaks away when the working force reaches
+  // it. Break-aways are looked for after each rest of the hand (rest_samples in a row slower than
+  // creep_speed) under its pull, up to where the hand slides (sliding_speed): the largest smoothed
+  // working force there, if it rises above the kinetic level.
+  const double level = (part.kinetic.measured ? part.kinetic.mean : 0.0) + 3.0 * noise;
+  const double inertia = part.kinetic.measured ? std::max(part.inertia, 0.0) : 0.0;
+  std::vector<double> peaks, steps;
+  size_t k = 0;
+  while (k < samples.size()) {
+    // The next rest.
+    size_t rest_begin = k;
+    while (rest_begin < samples.size() &&
+           std::abs(samples[rest_begin].speed * samples[rest_begin].lever) >= options_.creep_speed)
+      ++rest_begin;
+    size_t rest_end = rest_begin;
+    while (rest_end < samples.size() &&
+           std::abs(samples[rest_end].speed * samples[rest_end].lever) < options_.creep_speed)
+      ++rest_end;
+    if (rest_begin >= samples.size()) break;
+    k = rest_end;
+    if (static_cast<int>(rest_end - rest_begin) < options_.rest_samples) continue;
+    // Only a part held against the hand's pull rests on its stiction alone: one the hand presses
+    // (against its stop, say) shares the load with what holds it.
+    std::vector<double> resting(tau.begin() + (rest_begin + rest_end) / 2, tau.begin() + rest_end);
+    if (!(Median(resting) > 0.0)) continue;
+    // The hand held by a part at rest hardly moves, however its command runs on: the window
+    // ends where the hand slides at full speed, not where it rests again.
+    size_t end = rest_end;
+    while (end < samples.size() &&
+           direction * samples[end].speed * samples[end].lever <= options_.sliding_speed)
+      ++end;
+    k = std::max(k, end);
+    // The load less what accelerates the part: a part at rest does not accelerate, and one that
+    // has broken away is loaded by its kinetic friction only.
+    auto held = [&](size_t j) { return tau[j] - inertia * direction * samples[j].accel; };
+    size_t peak = rest_begin;
+    for (size_t j = rest_begin; j < end; ++j)
+      if (held(j) > held(peak)) peak = j;
+    if (!(held(peak) > level)) continue;
+    peaks.push_back(held(peak));
+    // The peak may fall between two samples: half the last rise is the sampling's share.
+    steps.push_back(peak > 0 ? 0.5 * std::abs(held(peak) - held(peak - 1)) : 0.0);
+  }
+  if (peaks.empty()) {
+    if (part.note.empty()) part.note = "no break-away from rest seen";
+  } else {
+    double mean = 0.0, spread = 0.0, step = 0.0;
+    for (size_t i = 0; i < peaks.size(); ++i) {
+      mean += peaks[i] / peaks.size();
+      step = std::max(step, steps[i]);
+    }
+    for (double p : peaks) spread += (p - mean) * (p - mean) / peaks.size();
+    // The largest of noisy samples lies some two standard deviations of the noise above the
+    // load it measures: that bias counts as spread.
+    part.stiction = {mean, std::sqrt(4.0 * noise * noise + step * step + spread), true};
+  }
+  return part;
+}
+
+FrictionEstimate FrictionEstimator::Estimate(const common::JointModel& joint, double axis_std,
+                                             const Eigen::Vector3d& point_std) const {
+  FrictionEstimate estimate;
+  const bool revolute = joint.type == common::JointType::kRevolute;
+  const double prior = revolute ? options_.prior_std_revolute : options_.prior_std;
+  estimate.stiction.std = estimate.kinetic.std = estimate.damping.std = prior;
+  if (joint.type != common::JointType::kPrismatic && !revolute) {
+    estimate.note = "not a prismatic or revolute joint";
+    return estimate;
+  }
+  if (!joint.axis_W.allFinite() || joint.axis_W.norm() < 1e-9 || !joint.point_W.allFinite()) {
+    estimate.note = "the joint's axis is not defined";
+    return estimate;
+  }
+  // The joints the axis and point uncertainty allow: one step of a standard deviation each way
+  // about two normals of the axis (and along each axis for the point).
+  const Eigen::Vector3d u = joint.axis_W.normalized();
+  const Eigen::Vector3d n1 = u.unitOrthogonal(), n2 = u.cross(n1);
+  std::vector<std::pair<common::JointModel, common::JointModel>> perturbed;
+  if (axis_std > 0.0)
+    for (const Eigen::Vector3d& n : {n1, n2}) {
+      common::JointModel plus = joint, minus = joint;
+      plus.axis_W = Turned(u, n, axis_std);
+      minus.axis_W = Turned(u, n, -axis_std);
+      perturbed.emplace_back(plus, minus);
+    }
+  if (revolute)
+    for (int i = 0; i < 3; ++i)
+      if (point_std(i) > 0.0) {
+        common::JointModel plus = joint, minus = joint;
+        plus.point_W(i) += point_std(i);
+        minus.point_W(i) -= point_std(i);
+        perturbed.emplace_back(plus, minus);
+      }
+
+  std::vector<FrictionGaussian> stictions, kinetics, dampings;
+  double inertia_weighted = 0.0, inertia_weight = 0.0;
+  std::vector<std::string> notes;
+  for (const Interaction& interaction : interactions_) {
+    Part part = EstimateInteraction(interaction, joint);
+    estimate.samples += part.samples;
+    // The geometry's share of the spread: half the change between the two sides of each step.
+    for (const auto& [plus, minus] : perturbed) {
+      const Part p = EstimateInteraction(interaction, plus);
+      const Part m = EstimateInteraction(interaction, minus);
+      auto widen = [](FrictionGaussian* g, const FrictionGaussian& a, const FrictionGaussian& b) {
+        if (g->measured && a.measured && b.measured)
+          g->std = std::hypot(g->std, 0.5 * (a.mean - b.mean));
+      };
+      widen(&part.stiction, p.stiction, m.stiction);
+      widen(&part.kinetic, p.kinetic, m.kinetic);
+      widen(&part.damping, p.damping, m.damping);
+    }
+    if (part.kinetic.measured || part.stiction.measured) ++estimate.interactions;
+    stictions.push_back(part.stiction);
+    kinetics.push_back(part.kinetic);
+    dampings.push_back(part.damping);
+    if (part.kinetic.measured) {
+      const double w = 1.0 / (part.kinetic.std * part.kinetic.std);
+      inertia_weighted += w * part.inertia;
+      inertia_weight += w;
+    }
+    if (!part.note.empty() && std::find(notes.begin(), notes.end(), part.note) == notes.end())
+      notes.push_back(part.note);
+  }
+  estimate.stiction = Fuse(stictions, prior);
+  estimate.kinetic = Fuse(kinetics, prior);
+  estimate.damping = Fuse(dampings, prior);
+  estimate.inertia = inertia_weight > 0.0 ? inertia_weighted / inertia_weight : 0.0;
+  if (interactions_.empty()) notes.push_back("no wrist samples");
+  for (const std::string& note : notes) estimate.note += (estimate.note.empty() ? "" : "; ") + note;
+  if (estimate.stiction.measured && estimate.kinetic.measured) estimate.note.clear();
+  return estimate;
+}
+
+}  // namespace ipsim::estimator
