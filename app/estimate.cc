@@ -21,6 +21,7 @@
 #include "robot/self_filter.h"
 #include "robot/sim_backend.h"
 #include "robot/wam_kinematics.h"
+#include "world/soft_hand_physics.h"
 #include "world/urdf_import.h"
 
 namespace ipsim::app {
@@ -134,6 +135,19 @@ nlohmann::json EvaluateJoint(const world::ArticulatedObject& object, int joint_i
   }
   if (evaluation.contains("q_error") && travel > 0.0)
     evaluation["q_error_fraction_of_travel"] = evaluation["q_error"].get<double>() / travel;
+  // The dynamic part, against the joint's true friction (the estimate's sign is the load's, so
+  // the magnitudes compare).
+  auto friction = [&](const char* name, double truth, const estimator::FrictionGaussian& g) {
+    const std::string key(name);
+    evaluation[key + "_true"] = truth;
+    evaluation[key + "_measured"] = g.measured;
+    evaluation[key + "_estimated"] = g.mean;
+    evaluation[key + "_std"] = g.std;
+    if (truth > 0.0 && g.measured) evaluation[key + "_error_fraction"] = (g.mean - truth) / truth;
+  };
+  friction("stiction", joint.friction.stiction, estimate->stiction);
+  friction("kinetic", joint.friction.kinetic, estimate->kinetic);
+  evaluation["friction_note"] = estimate->friction_note;
   return evaluation;
 }
 
@@ -234,6 +248,49 @@ class FrameObserver : public robot::EpisodeObserver {
   Sink sink_;
 };
 
+/// Hands the wrist sensor's reading, with the sensor frame placed by the arm's kinematics at its
+/// measured joint angles, to `sink` at every step.
+class WristObserver : public robot::EpisodeObserver {
+ public:
+  using Sink = std::function<void(const estimator::WristSample&)>;
+  WristObserver(const robot::SimRobotDescription& robot, Sink sink)
+      : arm_(world::ReadUrdf(robot.arm_urdf)),
+        kinematics_(arm_, arm_.links.front().name, robot.flange_link),
+        X_WA_(robot.X_WA),
+        X_FS_(robot.X_FH),
+        sink_(std::move(sink)) {}
+
+  void OnStep(double time, robot::Backend& backend) override {
+    estimator::WristSample sample;
+    sample.time = time;
+    sample.X_WS = X_WA_ * kinematics_.ForwardKinematics(backend.GetArmState().q) * X_FS_;
+    sample.wrench = backend.GetWristWrench();
+    sink_(sample);
+  }
+
+ private:
+  world::ArticulatedObject arm_;
+  robot::ArmKinematics kinematics_;
+  common::Pose X_WA_, X_FS_;
+  Sink sink_;
+};
+
+/// The hand that the scenario's robot carries on its wrist sensor, as the estimator needs it.
+std::optional<estimator::HandInertia> ScenarioHand(const Scenario& scenario) {
+  if (!scenario.robot_action) return std::nullopt;
+  const world::Inertial hand = world::HandInertialStraight(scenario.robot_action->robot.hand);
+  estimator::HandInertia inertia;
+  inertia.mass_kg = hand.mass;
+  inertia.p_SC = hand.p_LoLcm_L;
+  inertia.g_W = scenario.simulation.gravity_W;
+  return inertia;
+}
+
+/// An estimator for `scenario`'s camera frames, told of the robot's hand if it has one; the
+/// interaction starts with the episode (the arm at rest, the hand free).
+void StartEstimator(const Scenario& scenario, const common::CameraCalibration& camera,
+                    std::optional<estimator::ArticulationEstimator>* estimator);
+
 /// The estimate of one frame, the robot's pixels (none where `robot_pixels` is empty) ignored.
 estimator::FrameEstimate ProcessFrame(estimator::ArticulationEstimator& estimator,
                                       const common::RgbdFrame& frame,
@@ -257,11 +314,21 @@ estimator::EstimatorOptions SeededEstimatorOptions(const Scenario& scenario) {
   return options;
 }
 
+void StartEstimator(const Scenario& scenario, const common::CameraCalibration& camera,
+                    std::optional<estimator::ArticulationEstimator>* estimator) {
+  estimator->emplace(camera, SeededEstimatorOptions(scenario));
+  if (const std::optional<estimator::HandInertia> hand = ScenarioHand(scenario)) {
+    (*estimator)->SetHand(*hand);
+    (*estimator)->BeginInteraction();
+  }
+}
+
 /// Runs the scenario's episode with `sink` fed at the estimator's frame rate; returns the episode's
 /// status and message and the joints' outcomes through `recording` (its frames left to the sink).
 void RunEpisodeFrames(const Scenario& scenario, const EstimateOptions& options,
                       const std::function<void(const common::CameraCalibration&)>& on_camera,
-                      const FrameObserver::Sink& sink, RecordedEpisode* recording) {
+                      const FrameObserver::Sink& sink, const WristObserver::Sink& wrist_sink,
+                      RecordedEpisode* recording) {
   if (!scenario.camera)
     throw std::invalid_argument(scenario.source_file + ": estimation needs world.camera");
   ScenarioEpisode episode(scenario);
@@ -276,7 +343,15 @@ void RunEpisodeFrames(const Scenario& scenario, const EstimateOptions& options,
   FrameObserver frames(self_filter.get(), sink);
   robot::EveryPeriod at_frame_rate(options.frame_rate > 0.0 ? 1.0 / options.frame_rate : 0.0,
                                    frames);
-  const robot::EpisodeResult run = episode.Run(backend, {&at_frame_rate});
+  // The wrist first: a frame's estimate sees the readings up to its own step.
+  std::optional<WristObserver> wrist;
+  std::vector<robot::EpisodeObserver*> observers;
+  if (scenario.robot_action) {
+    wrist.emplace(scenario.robot_action->robot, wrist_sink);
+    observers.push_back(&*wrist);
+  }
+  observers.push_back(&at_frame_rate);
+  const robot::EpisodeResult run = episode.Run(backend, observers);
   recording->joints = episode.Result(run).joints;
   recording->status = robot::ToString(run.status);
   recording->message = run.message;
@@ -292,12 +367,12 @@ EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOpti
   RunEpisodeFrames(
       scenario, options,
       [&](const common::CameraCalibration& camera) {
-        estimator.emplace(camera, SeededEstimatorOptions(scenario));
+        StartEstimator(scenario, camera, &estimator);
       },
       [&](const common::RgbdFrame& frame, const std::vector<std::uint8_t>& robot_pixels) {
         result.frames.push_back(ProcessFrame(*estimator, frame, robot_pixels));
       },
-      &episode);
+      [&](const estimator::WristSample& sample) { estimator->AddWristSample(sample); }, &episode);
   Conclude(scenario, *estimator, episode, &result);
   return result;
 }
@@ -310,20 +385,27 @@ RecordedEpisode RecordScenario(const Scenario& scenario, const EstimateOptions& 
         recording.frames.push_back(frame);
         recording.robot_pixels.push_back(robot_pixels);
       },
-      &recording);
+      [&](const estimator::WristSample& sample) { recording.wrist.push_back(sample); }, &recording);
   return recording;
 }
 
 EstimateResult EstimateFromRecording(const Scenario& scenario, const RecordedEpisode& recording) {
   if (recording.robot_pixels.size() != recording.frames.size())
     throw std::invalid_argument("a recorded episode needs one robot mask (maybe empty) per frame");
-  estimator::ArticulationEstimator estimator(recording.camera, SeededEstimatorOptions(scenario));
+  std::optional<estimator::ArticulationEstimator> estimator;
+  StartEstimator(scenario, recording.camera, &estimator);
   EstimateResult result;
   result.source = scenario.source_file;
-  for (size_t i = 0; i < recording.frames.size(); ++i)
+  size_t next_sample = 0;
+  for (size_t i = 0; i < recording.frames.size(); ++i) {
+    // The readings up to the frame's step, as the live estimate gets them.
+    while (next_sample < recording.wrist.size() &&
+           recording.wrist[next_sample].time <= recording.frames[i].time)
+      estimator->AddWristSample(recording.wrist[next_sample++]);
     result.frames.push_back(
-        ProcessFrame(estimator, recording.frames[i], recording.robot_pixels[i]));
-  Conclude(scenario, estimator, recording, &result);
+        ProcessFrame(*estimator, recording.frames[i], recording.robot_pixels[i]));
+  }
+  Conclude(scenario, *estimator, recording, &result);
   return result;
 }
 
@@ -369,6 +451,14 @@ nlohmann::json ToJson(const estimator::Belief& belief) {
           {"range", {joint.revolute_q_min, joint.revolute_q_max}},
       };
     }
+    auto gaussian = [](const estimator::FrictionGaussian& g) {
+      return nlohmann::json{{"mean", g.mean}, {"std", g.std}, {"measured", g.measured}};
+    };
+    j["friction"] = {{"stiction", gaussian(joint.stiction)},
+                     {"kinetic", gaussian(joint.kinetic)},
+                     {"damping", gaussian(joint.damping)},
+                     {"entropy", joint.friction_entropy},
+                     {"note", joint.friction_note}};
     joints.push_back(j);
   }
   return {{"time", belief.time}, {"entropy", belief.Entropy()}, {"joints", joints}};

@@ -42,7 +42,9 @@ struct EstimateResult {
   estimator::Belief belief;  ///< After the last frame.
   /// For a scenario: per movable joint of the object, keyed by its name, {"true_type", "type",
   /// "type_probability", "type_correct", "axis_error_deg", "point_error_m" (revolute),
-  /// "q_true", "q_estimated", "q_error", "q_error_fraction_of_travel", "travel"}. For a log:
+  /// "q_true", "q_estimated", "q_error", "q_error_fraction_of_travel", "travel",
+  /// "stiction_true", "stiction_estimated", "stiction_std", "stiction_error_fraction" and the
+  /// same for "kinetic", "friction_note"}. For a log:
   /// null, or {"log_error"} when the log was damaged.
   nlohmann::json evaluation;
   /// For a scenario: how its episode ended ("ok", "infeasible", "failed"), and why if not ok.
@@ -69,6 +71,9 @@ struct RecordedEpisode {
   std::vector<common::RgbdFrame> frames;  ///< At the estimator's frame rate.
   /// Per frame, the robot's own pixels (1: robot) from the self-filter; empty where none is masked.
   std::vector<std::vector<std::uint8_t>> robot_pixels;
+  /// The wrist sensor's readings at every control step, with the sensor's pose from the measured
+  /// arm state; empty without a robot.
+  std::vector<estimator::WristSample> wrist;
   std::vector<world::JointOutcome> joints;  ///< The simulator's ground truth, for the evaluation.
   std::string status;                       ///< As EstimateResult::episode_status.
   std::string message;                      ///< As EstimateResult::episode_message.

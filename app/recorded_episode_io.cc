@@ -14,7 +14,7 @@
 namespace ipsim::app {
 namespace {
 
-constexpr char kMagic[8] = {'I', 'P', 'S', 'R', 'E', 'C', '0', '1'};
+constexpr char kMagic[8] = {'I', 'P', 'S', 'R', 'E', 'C', '0', '2'};
 // Sizes above these are damage, not recordings: they bound what a damaged file can allocate.
 constexpr std::uint64_t kMaxElements = std::uint64_t{1} << 32;
 
@@ -135,6 +135,13 @@ void WriteRecordedEpisode(const std::filesystem::path& path, const RecordedEpiso
       w.Array(i < recording.robot_pixels.size() ? recording.robot_pixels[i]
                                                 : std::vector<std::uint8_t>{});
     }
+    w.Value<std::uint64_t>(recording.wrist.size());
+    for (const estimator::WristSample& sample : recording.wrist) {
+      w.Value(sample.time);
+      WritePose(w, sample.X_WS);
+      for (int i = 0; i < 3; ++i) w.Value(sample.wrench.force_S[i]);
+      for (int i = 0; i < 3; ++i) w.Value(sample.wrench.torque_S[i]);
+    }
     w.Value<std::uint64_t>(recording.joints.size());
     for (const world::JointOutcome& joint : recording.joints) {
       w.String(joint.name);
@@ -182,6 +189,16 @@ std::optional<RecordedEpisode> ReadRecordedEpisode(const std::filesystem::path& 
         (mask != 0 && mask != pixels))
       return std::nullopt;
     recording.frames.push_back(std::move(frame));
+  }
+  const std::uint64_t num_samples = r.Count();
+  for (std::uint64_t i = 0; i < num_samples && r.ok(); ++i) {
+    estimator::WristSample sample;
+    sample.time = r.Value<double>();
+    sample.X_WS = ReadPose(r);
+    for (int j = 0; j < 3; ++j) sample.wrench.force_S[j] = r.Value<double>();
+    for (int j = 0; j < 3; ++j) sample.wrench.torque_S[j] = r.Value<double>();
+    sample.wrench.time = sample.time;
+    recording.wrist.push_back(sample);
   }
   const std::uint64_t num_joints = r.Count();
   for (std::uint64_t i = 0; i < num_joints && r.ok(); ++i) {

@@ -1,5 +1,6 @@
 #include "estimator/belief.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Cholesky>
@@ -10,7 +11,7 @@ namespace ipsim::estimator {
 
 double Belief::Entropy() const {
   double entropy = 0.0;
-  for (const JointBelief& joint : joints) entropy += joint.entropy;
+  for (const JointBelief& joint : joints) entropy += joint.entropy + joint.friction_entropy;
   return entropy;
 }
 
@@ -67,6 +68,13 @@ JointSample SampleJoint(const JointBelief& belief, common::SplitMix64& rng) {
     joint.X_PJ.p = point;
     joint.q0 = belief.revolute_q + belief.revolute_q_std * common::StandardNormal(rng);
   }
+  // After the kinematic draws, so that those do not depend on whether friction was measured.
+  auto draw = [&rng](const FrictionGaussian& g) {
+    return g.mean + g.std * common::StandardNormal(rng);
+  };
+  joint.friction.stiction = std::max(0.0, draw(belief.stiction));
+  joint.friction.kinetic = std::clamp(draw(belief.kinetic), 0.0, joint.friction.stiction);
+  joint.friction.damping = std::max(0.0, draw(belief.damping));
   sample.joint = joint;
   return sample;
 }

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "common/random.h"
+#include "estimator/friction_estimator.h"
 #include "estimator/joint_model_estimator.h"
 #include "world/articulated_object.h"
 
@@ -50,6 +51,14 @@ struct JointBelief {
 
   double entropy = 0.0;  ///< Nats, as JointEstimate::entropy.
   int num_measurements = 0;
+  /// The dynamic part (FrictionEstimator, for the most probable type): the load that breaks the
+  /// joint away from rest, the friction while it slides and its viscous damping (N or N m, N s/m
+  /// or N m s/rad). Only the joint the hand moved (the belief's first) is measured; the others,
+  /// and a joint without wrist samples, keep the wide prior, and friction_note says why.
+  FrictionGaussian stiction, kinetic, damping;
+  std::string friction_note;
+  /// Nats: the differential entropy of the three friction Gaussians (part of Belief::Entropy()).
+  double friction_entropy = 0.0;
   /// The largest displacement of the child from its first observation (m, rad).
   double motion_translation = 0.0;
   double motion_rotation = 0.0;
@@ -60,7 +69,8 @@ struct Belief {
   double time = 0.0;
   std::vector<JointBelief> joints;
 
-  /// The belief's entropy, nats: the sum of its joints' (independent) entropies; 0 with no joint.
+  /// The belief's entropy, nats: the sum of its joints' (independent) kinematic and friction
+  /// entropies; 0 with no joint.
   double Entropy() const;
 };
 
@@ -70,8 +80,9 @@ struct JointSample {
   common::JointType type = common::JointType::kRigid;
   /// Set for prismatic and revolute samples: a joint whose parent is the world-fixed environment
   /// link and whose frame J sits at the sampled axis (for revolute on the sampled point), with
-  /// axis_J the sampled axis and q0 the sampled configuration. Shapes and friction are left at
-  /// their defaults until the estimator estimates them.
+  /// axis_J the sampled axis and q0 the sampled configuration, and friction drawn from the
+  /// belief's Gaussians (stiction and damping clamped at 0, kinetic friction into [0, stiction]).
+  /// Shapes are left at their defaults until the estimator estimates them.
   std::optional<world::Joint> joint;
 };
 

@@ -474,7 +474,75 @@ Belief ArticulationEstimator::MakeBelief(double time, const PairEstimates& estim
                      if (moved(a) != moved(b)) return moved(a);
                      return support[a.child_body] > support[b.child_body];
                    });
+  for (size_t i = 0; i < belief.joints.size(); ++i) {
+    if (i == 0 && friction_)
+      EstimateFriction(&belief.joints[i]);
+    else
+      KeepFrictionPrior(&belief.joints[i], friction_ ? "not the joint the hand moved"
+                                                     : "no hand description for the wrist");
+  }
   return belief;
+}
+
+namespace {
+
+/// The differential entropy of a Gaussian of standard deviation `std`, nats.
+double GaussianEntropy(double std) { return 0.5 * std::log(2.0 * M_PI * M_E * std * std); }
+
+}  // namespace
+
+void ArticulationEstimator::KeepFrictionPrior(JointBelief* joint, const std::string& note) const {
+  const double prior = joint->most_probable == common::JointType::kRevolute
+                           ? options_.friction.prior_std_revolute
+                           : options_.friction.prior_std;
+  joint->stiction = joint->kinetic = joint->damping = FrictionGaussian{0.0, prior, false};
+  joint->friction_note = note;
+  joint->friction_entropy = 3.0 * GaussianEntropy(prior);
+}
+
+void ArticulationEstimator::EstimateFriction(JointBelief* joint) const {
+  common::JointModel model;
+  model.type = joint->most_probable;
+  double axis_std = 0.0;
+  Eigen::Vector3d point_std = Eigen::Vector3d::Zero();
+  if (model.type == common::JointType::kPrismatic && joint->prismatic_valid) {
+    model.axis_W = joint->prismatic_axis_W;
+    axis_std = std::sqrt(std::max(
+        0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(joint->prismatic_axis_covariance)
+                 .eigenvalues()
+                 .maxCoeff()));
+  } else if (model.type == common::JointType::kRevolute && joint->revolute_valid) {
+    model.axis_W = joint->revolute_axis_W;
+    model.point_W = joint->revolute_point_W;
+    axis_std = std::sqrt(std::max(
+        0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(joint->revolute_axis_covariance)
+                 .eigenvalues()
+                 .maxCoeff()));
+    point_std = joint->revolute_point_std;
+  } else {
+    KeepFrictionPrior(joint, "not a prismatic or revolute joint (yet)");
+    return;
+  }
+  const FrictionEstimate estimate = friction_->Estimate(model, axis_std, point_std);
+  joint->stiction = estimate.stiction;
+  joint->kinetic = estimate.kinetic;
+  joint->damping = estimate.damping;
+  joint->friction_note = estimate.note;
+  joint->friction_entropy = GaussianEntropy(estimate.stiction.std) +
+                            GaussianEntropy(estimate.kinetic.std) +
+                            GaussianEntropy(estimate.damping.std);
+}
+
+void ArticulationEstimator::SetHand(const HandInertia& hand) {
+  friction_.emplace(hand, options_.friction);
+}
+
+void ArticulationEstimator::BeginInteraction() {
+  if (friction_) friction_->BeginInteraction();
+}
+
+void ArticulationEstimator::AddWristSample(const WristSample& sample) {
+  if (friction_) friction_->Add(sample);
 }
 
 Belief ArticulationEstimator::CurrentBelief() const { return belief_; }

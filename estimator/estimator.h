@@ -8,6 +8,8 @@
 /// calibration), never the simulator's ground truth.
 
 #include <map>
+#include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -17,6 +19,7 @@
 #include "common/rgbd_frame.h"
 #include "estimator/belief.h"
 #include "estimator/feature_tracker.h"
+#include "estimator/friction_estimator.h"
 #include "estimator/joint_model_estimator.h"
 #include "estimator/rigid_body_tracker.h"
 
@@ -27,6 +30,7 @@ struct EstimatorOptions {
   FeatureTrackerOptions features;
   RigidBodyTrackerOptions bodies;
   JointModelOptions joints;
+  FrictionEstimatorOptions friction;
   /// Whether the joint level's prediction of a body's pose is fed back as its motion model.
   bool feed_back_joint_prediction = true;
   /// Standard deviations of that fed-back prediction ([ω; v] tangent, rad and m).
@@ -50,6 +54,7 @@ struct EstimatorOptions {
     a->Visit(Field("features", &features).Doc("Level 1: feature tracking."));
     a->Visit(Field("bodies", &bodies).Doc("Level 2: rigid-body tracking."));
     a->Visit(Field("joints", &joints).Doc("Level 3: joint models per body pair."));
+    a->Visit(Field("friction", &friction).Doc("Stiction and friction from the wrist wrench."));
     a->Visit(Field("feed_back_joint_prediction", &feed_back_joint_prediction)
                  .Doc("Feed the joint level's prediction back as the bodies' motion model."));
     a->Visit(Field("prediction_rotation_sigma", &prediction_rotation_sigma)
@@ -112,6 +117,19 @@ class ArticulationEstimator {
   FrameEstimate ProcessFrame(const common::RgbdFrame& frame,
                              const std::vector<std::uint8_t>* ignore = nullptr);
 
+  /// The hand between the wrist sensor and the object (the robot's description): from now on the
+  /// wrist samples estimate the friction of the joint the hand moves. Without it the belief's
+  /// friction stays at the prior.
+  void SetHand(const HandInertia& hand);
+
+  /// The hand is free of the object and at rest now: a new interaction starts (see
+  /// FrictionEstimator::BeginInteraction). Ignored without SetHand.
+  void BeginInteraction();
+
+  /// One wrist reading with the sensor's pose then; it enters the belief of the next frame.
+  /// Ignored without SetHand; unusable samples are dropped (FrictionEstimator::Add).
+  void AddWristSample(const WristSample& sample);
+
   /// The belief after the latest frame.
   Belief CurrentBelief() const;
 
@@ -147,6 +165,9 @@ class ArticulationEstimator {
   bool MovedTogether(int a, int b) const;
   void FeedBackPredictions(double time);
   Belief MakeBelief(double time, const PairEstimates& estimates) const;
+  /// The friction of `joint` (its most probable type) from the wrist samples so far.
+  void EstimateFriction(JointBelief* joint) const;
+  void KeepFrictionPrior(JointBelief* joint, const std::string& note) const;
   JointBelief ToWorld(int parent, int child, const PairState& pair,
                       const JointEstimate& estimate) const;
 
@@ -161,6 +182,7 @@ class ArticulationEstimator {
   std::map<int, double> first_time_;
   /// Joint estimators per (parent body id, child body id).
   std::map<std::pair<int, int>, PairState> pairs_;
+  std::optional<FrictionEstimator> friction_;
   double last_time_ = -1e300;
   Belief belief_;  ///< After the latest frame.
 };

@@ -39,6 +39,7 @@ world:
     arm_urdf: robots/wam7.urdf         # Barrett WAM, 7 DoF (libbarrett DH and inertias)
     base_pose: {xyz: [0.1, 0.2, 0.4]}  # on the hinge side, below the handle
     q0: [0.0, 0.6, 0.0, 1.6, 0.0, -0.6, 0.0]   # rad
+    ft_sensor: {}                      # the wrist wrench through the ATI Gamma model (offset, noise, counts)
     hand_mount: {xyz: [0.0, 0.0, 0.063]}       # F/T sensor (33 mm) + palm (30 mm) on the flange
   camera:                              # an Asus-Xtion-like RGB-D camera
     pose: {xyz: [-0.25, 0.75, 1.3], rotation: [[-0.5633368246415097, -0.4446140822365632, 0.6963978316162103], [-0.8262273428075476, 0.30314596516129305, -0.4748167033746888], [0.0, -0.8428646639190462, -0.5381255971579807]]}   # front left, above, looking at the door
@@ -53,7 +54,8 @@ action:
     bar_axis: [0, 0, -1]               # fingers point towards the hinge
     approach: [1, 0, 0]
     bar_radius: 0.01
-  timing: {reach: 0.3, close: 0.3, move: 1.5, hold: 0.1, pressure: 1.0}
+  timing: {reach: 0.3, close: 0.3, move: 1.5, hold: 0.1, pressure: 1.0}   # s, s, s, s, [0, 1]
+  command_period: 0.002                # set points at the arm's 500 Hz: the wrist wrench at its rate
   transfer_time: 1.0
 simulation:
   report_interval: 0.02

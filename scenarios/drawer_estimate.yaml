@@ -44,6 +44,7 @@ world:
     arm_urdf: robots/wam7.urdf         # Barrett WAM, 7 DoF (libbarrett DH and inertias)
     base_pose: {xyz: [0.1, -0.2, 0.4]} # beside the cabinet's axis, below the handle
     q0: [0.0, 0.6, 0.0, 1.6, 0.0, -0.6, 0.0]   # rad
+    ft_sensor: {}                      # the wrist wrench through the ATI Gamma model (offset, noise, counts)
     hand_mount: {xyz: [0.0, 0.0, 0.063]}       # F/T sensor (33 mm) + palm (30 mm) on the flange
   camera:                              # an Asus-Xtion-like RGB-D camera
     pose: {xyz: [0.1, 0.75, 1.25], rotation: [[-0.6616216370868463, -0.3939727856304223, 0.6379986312846814], [-0.7498378553650926, 0.3476230461444902, -0.5629399687806012], [0.0, -0.8508487891346095, -0.5254106375285611]]}   # front left, above, looking at the drawer
@@ -58,6 +59,7 @@ action:
     approach: [1, 0, 0]                # into the cabinet
     bar_radius: 0.01
   timing: {reach: 0.3, close: 0.3, move: 1.2, hold: 0.1, pressure: 1.0}   # s, s, s, s, [0, 1]
+  command_period: 0.002                # set points at the arm's 500 Hz: the wrist wrench at its rate
   transfer_time: 1.0                   # s from the arm's start pose to the pre-grasp pose
 simulation:
   gravity: [0, 0, -9.81]             # m/s^2

@@ -221,6 +221,13 @@ RecordedEpisode SmallRecording() {
   joint.final_q = 0.3;
   joint.breakaway_time = 0.5;
   recording.joints.push_back(joint);
+  estimator::WristSample sample;
+  sample.time = 0.002;
+  sample.X_WS.p = Eigen::Vector3d(0.9, -0.2, 0.7);
+  sample.wrench.force_S = Eigen::Vector3d(0.1, -2.1, 0.4);
+  sample.wrench.torque_S = Eigen::Vector3d(0.01, 0.0, -0.02);
+  recording.wrist = {sample, sample};
+  recording.wrist[1].time = 0.004;
   recording.status = "ok";
   return recording;
 }
@@ -238,6 +245,11 @@ TEST(RecordedEpisodeFile, ReadsBackWhatWasWritten) {
   EXPECT_TRUE(std::isnan(read->frames[0].depth_m[3]));
   EXPECT_EQ(read->frames[1].depth_m[0], 1.5f);
   EXPECT_EQ(read->robot_pixels, written.robot_pixels);
+  ASSERT_EQ(read->wrist.size(), 2u);
+  EXPECT_EQ(read->wrist[1].time, 0.004);
+  EXPECT_EQ(read->wrist[0].X_WS.p, written.wrist[0].X_WS.p);
+  EXPECT_EQ(read->wrist[0].wrench.force_S, written.wrist[0].wrench.force_S);
+  EXPECT_EQ(read->wrist[0].wrench.torque_S, written.wrist[0].wrench.torque_S);
   ASSERT_EQ(read->joints.size(), 1u);
   EXPECT_EQ(read->joints[0].name, "slide");
   EXPECT_EQ(read->joints[0].final_q, 0.3);

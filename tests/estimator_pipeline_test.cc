@@ -271,6 +271,34 @@ TEST(EstimatorPipeline, RejectsAFrameOfTheWrongSize) {
                std::invalid_argument);
 }
 
+// The friction of a sampled joint follows the belief's Gaussians, clamped to what a joint can
+// have: stiction and damping at least 0, kinetic friction between 0 and the stiction.
+TEST(BeliefSampling, DrawsFrictionFromItsGaussians) {
+  JointBelief joint;
+  joint.probabilities = {0.0, 1.0, 0.0, 0.0};
+  joint.prismatic_valid = true;
+  joint.stiction = {2.9, 0.2, true};
+  joint.kinetic = {1.0, 0.1, true};
+  joint.damping = {0.0, 0.05, false};
+  common::SplitMix64 rng(3);
+  double stiction = 0.0, kinetic = 0.0, stiction2 = 0.0;
+  constexpr int kSamples = 2000;
+  for (int k = 0; k < kSamples; ++k) {
+    const estimator::JointSample sample = estimator::SampleJoint(joint, rng);
+    ASSERT_TRUE(sample.joint.has_value());
+    const world::JointFriction& f = sample.joint->friction;
+    EXPECT_GE(f.kinetic, 0.0);
+    EXPECT_LE(f.kinetic, f.stiction);
+    EXPECT_GE(f.damping, 0.0);
+    stiction += f.stiction / kSamples;
+    stiction2 += f.stiction * f.stiction / kSamples;
+    kinetic += f.kinetic / kSamples;
+  }
+  EXPECT_NEAR(stiction, 2.9, 0.02);
+  EXPECT_NEAR(std::sqrt(stiction2 - stiction * stiction), 0.2, 0.02);
+  EXPECT_NEAR(kinetic, 1.0, 0.01);
+}
+
 // Objects sampled from a belief, as the selector will: types in proportion to their
 // probabilities, axes spread as their covariance says, the same samples for the same seed.
 TEST(BeliefSampling, DrawsTypesAndAxesAsTheBeliefSays) {
@@ -428,6 +456,11 @@ TEST(EstimatorScenario, DrawerOpenedByTheRobotIsEstimated) {
   ExpectFinite(result.frames);
   ExpectAccurate(result.evaluation, 0.0);
   EXPECT_GT(ExpectEntropyFallsFromZeroMotion(result.frames, 0.05), 1.0);
+  // The wrist (the F/T model on: offset, noise, counts) measures the drawer's kinetic friction.
+  const nlohmann::json& drawer = result.evaluation.at("drawer_slide");
+  SCOPED_TRACE(drawer.dump(2));
+  EXPECT_TRUE(drawer.at("kinetic_measured").get<bool>());
+  EXPECT_LE(std::abs(drawer.at("kinetic_error_fraction").get<double>()), 0.1);
 }
 
 TEST(EstimatorScenario, DoorOpenedByTheRobotIsEstimated) {
