@@ -6,12 +6,15 @@
 #include "app/estimate.h"
 #include "app/run.h"
 #include "app/scenario.h"
+#include "common/random.h"
+#include "estimator/friction_estimator.h"
 #include "robot/action.h"
 #include "sensors/depth_noise.h"
 #include "sensors/rgbd_renderer.h"
 #include "sensors/room.h"
 #include "sensors/scene_meshes.h"
 #include "world/hand_object_simulation.h"
+#include "world/soft_hand_physics.h"
 
 namespace ipsim::app {
 
@@ -131,6 +134,45 @@ EstimatorBenchmark BenchEstimate(int frames) {
       belief.joints.empty()
           ? 1.0
           : belief.joints[0].probabilities[static_cast<int>(belief.joints[0].most_probable)];
+
+  // The friction estimate per frame: the hand on the drawer's handle, at rest and then pulling
+  // it at kSpeed against 1 N, the wrist read at 500 Hz.
+  const world::Inertial hand = world::HandInertialStraight(scenario.robot_action->robot.hand);
+  estimator::HandInertia inertia{hand.mass, hand.p_LoLcm_L, scenario.simulation.gravity_W};
+  estimator::FrictionEstimator friction(inertia);
+  friction.BeginInteraction();
+  const common::Pose X_WJ = world::JointFrameInWorld(object, world::LinkPosesAtRest(object),
+                                                     scenario.robot_action->joint_index);
+  common::JointModel model;
+  model.type = joint.type;
+  model.axis_W = X_WJ.R * joint.axis_J;
+  model.point_W = X_WJ.p;
+  const Eigen::Vector3d p_W_handle = scenario.robot_action->action.X_WG.p;
+  common::SplitMix64 rng(1);
+  constexpr double kWristRate = 500.0;
+  int sample = 0;
+  for (int k = 0; k < frames; ++k) {
+    for (; sample / kWristRate <= k / kRate; ++sample) {
+      const double t = sample / kWristRate;
+      const double pull_start = 0.5;  // The hand rests free first.
+      const double q = std::max(0.0, kSpeed * (t - pull_start));
+      estimator::WristSample s;
+      s.time = t;
+      s.X_WS.p = p_W_handle + q * model.axis_W;
+      const Eigen::Vector3d reading_W =
+          hand.mass * scenario.simulation.gravity_W + (q > 0.0 ? 1.0 : 0.0) * model.axis_W;
+      s.wrench.force_S = reading_W;
+      for (int i = 0; i < 3; ++i) s.wrench.force_S(i) += 0.05 * common::StandardNormal(rng);
+      friction.Add(s);
+    }
+    const auto begin = std::chrono::steady_clock::now();
+    friction.Estimate(model, 0.02, Eigen::Vector3d::Constant(0.005));
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+    bench.friction_ms_mean += ms / std::max(1, frames);
+    bench.friction_ms_max = std::max(bench.friction_ms_max, ms);
+  }
+  bench.wrist_samples = sample;
   return bench;
 }
 

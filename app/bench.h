@@ -47,11 +47,18 @@ struct EstimatorBenchmark {
   double mean_features_3d = 0.0;
   std::string final_type;  ///< The belief's most probable type after the last frame.
   double final_probability = 0.0;
+  /// The friction estimate a frame's belief makes (FrictionEstimator::Estimate on the wrist
+  /// samples so far, 500 Hz, with the axis and point uncertainty), milliseconds: mean and
+  /// largest over the frames.
+  double friction_ms_mean = 0.0;
+  double friction_ms_max = 0.0;
+  int wrist_samples = 0;  ///< At the last frame.
 };
 
 /// Renders `frames` 640 x 480 RGB-D frames (depth noise on) of drawer_estimate's camera view of
 /// the drawer opening at 0.25 m/s in its room, without the robot, then times the estimator over
-/// them.
+/// them; and times the friction estimate of each frame on a 500 Hz wrist stream of a hand pulling
+/// the drawer (its weight and a 1 N friction on the sensor, noise of the F/T model).
 EstimatorBenchmark BenchEstimate(int frames);
 
 }  // namespace ipsim::app

@@ -275,7 +275,10 @@ int BenchEstimateCommand(bool json, int frames) {
                                 {"mean_features", bench.mean_features},
                                 {"mean_features_3d", bench.mean_features_3d},
                                 {"final_type", bench.final_type},
-                                {"final_probability", bench.final_probability}}
+                                {"final_probability", bench.final_probability},
+                                {"friction_ms_per_frame_mean", bench.friction_ms_mean},
+                                {"friction_ms_per_frame_max", bench.friction_ms_max},
+                                {"wrist_samples", bench.wrist_samples}}
                      .dump()
               << "\n";
     return kExitOk;
@@ -284,7 +287,10 @@ int BenchEstimateCommand(bool json, int frames) {
             << " frames of 640x480 RGB-D, one thread: " << bench.fps << " frames per second\n"
             << "  features per frame: " << bench.mean_features << " (" << bench.mean_features_3d
             << " with depth)\n  final belief: " << bench.final_type
-            << " (p = " << bench.final_probability << ")\n";
+            << " (p = " << bench.final_probability
+            << ")\n  friction estimate per frame: " << bench.friction_ms_mean << " ms mean, "
+            << bench.friction_ms_max << " ms at most (" << bench.wrist_samples
+            << " wrist samples at 500 Hz)\n";
   return kExitOk;
 }
 

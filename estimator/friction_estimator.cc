@@ -359,25 +359,24 @@ FrictionEstimate FrictionEstimator::Estimate(const common::JointModel& joint, do
     estimate.note = "the joint's axis is not defined";
     return estimate;
   }
-  // The joints the axis and point uncertainty allow: one step of a standard deviation each way
-  // about two normals of the axis (and along each axis for the point).
+  // The joints the axis and point uncertainty allow: one standard deviation's step about each of
+  // two normals of the axis (and along each axis for the point). One-sided: the estimate is
+  // smooth in them, and each step costs a whole estimate.
   const Eigen::Vector3d u = joint.axis_W.normalized();
   const Eigen::Vector3d n1 = u.unitOrthogonal(), n2 = u.cross(n1);
-  std::vector<std::pair<common::JointModel, common::JointModel>> perturbed;
+  std::vector<common::JointModel> perturbed;
   if (axis_std > 0.0)
     for (const Eigen::Vector3d& n : {n1, n2}) {
-      common::JointModel plus = joint, minus = joint;
-      plus.axis_W = Turned(u, n, axis_std);
-      minus.axis_W = Turned(u, n, -axis_std);
-      perturbed.emplace_back(plus, minus);
+      common::JointModel turned = joint;
+      turned.axis_W = Turned(u, n, axis_std);
+      perturbed.push_back(turned);
     }
   if (revolute)
     for (int i = 0; i < 3; ++i)
       if (point_std(i) > 0.0) {
-        common::JointModel plus = joint, minus = joint;
-        plus.point_W(i) += point_std(i);
-        minus.point_W(i) -= point_std(i);
-        perturbed.emplace_back(plus, minus);
+        common::JointModel shifted = joint;
+        shifted.point_W(i) += point_std(i);
+        perturbed.push_back(shifted);
       }
 
   std::vector<FrictionGaussian> stictions, kinetics, dampings;
@@ -386,17 +385,17 @@ FrictionEstimate FrictionEstimator::Estimate(const common::JointModel& joint, do
   for (const Interaction& interaction : interactions_) {
     Part part = EstimateInteraction(interaction, joint);
     estimate.samples += part.samples;
-    // The geometry's share of the spread: half the change between the two sides of each step.
-    for (const auto& [plus, minus] : perturbed) {
-      const Part p = EstimateInteraction(interaction, plus);
-      const Part m = EstimateInteraction(interaction, minus);
-      auto widen = [](FrictionGaussian* g, const FrictionGaussian& a, const FrictionGaussian& b) {
-        if (g->measured && a.measured && b.measured)
-          g->std = std::hypot(g->std, 0.5 * (a.mean - b.mean));
+    // The geometry's share of the spread: the change that each step makes.
+    const Part nominal = part;
+    for (const common::JointModel& other : perturbed) {
+      const Part p = EstimateInteraction(interaction, other);
+      auto widen = [](FrictionGaussian* g, const FrictionGaussian& at,
+                      const FrictionGaussian& step) {
+        if (g->measured && step.measured) g->std = std::hypot(g->std, step.mean - at.mean);
       };
-      widen(&part.stiction, p.stiction, m.stiction);
-      widen(&part.kinetic, p.kinetic, m.kinetic);
-      widen(&part.damping, p.damping, m.damping);
+      widen(&part.stiction, nominal.stiction, p.stiction);
+      widen(&part.kinetic, nominal.kinetic, p.kinetic);
+      widen(&part.damping, nominal.damping, p.damping);
     }
     if (part.kinetic.measured || part.stiction.measured) ++estimate.interactions;
     stictions.push_back(part.stiction);
