@@ -179,6 +179,52 @@ nlohmann::json Evaluate(const Scenario& scenario, const std::vector<world::Joint
 
 nlohmann::json Vector(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+/// The hand that `robot` carries on its wrist sensor, as the estimator needs it.
+estimator::HandInertia RobotHand(const robot::SimRobotDescription& robot,
+                                 const Eigen::Vector3d& g_W) {
+  const world::Inertial hand = world::HandInertialStraight(robot.hand);
+  return {hand.mass, hand.p_LoLcm_L, g_W};
+}
+
+/// A log's wrist readings as estimator samples: each with the sensor frame placed by the robot's
+/// arm kinematics at the arm state recorded at its time or last before it (none before the first
+/// arm state).
+class WristFromLog {
+ public:
+  WristFromLog(const robot::SimRobotDescription& robot, const sensors::InteractionLog& log)
+      : arm_(world::ReadUrdf(robot.arm_urdf)),
+        kinematics_(arm_, arm_.links.front().name, robot.flange_link),
+        X_WA_(robot.X_WA),
+        X_FS_(robot.X_FH),
+        log_(log) {}
+
+  /// Adds the readings up to `time` (inclusive) not added yet.
+  void FeedUpTo(double time, estimator::ArticulationEstimator* estimator) {
+    for (; next_wrench_ < log_.wrenches.size() && log_.wrenches[next_wrench_].time <= time;
+         ++next_wrench_) {
+      const common::Wrench& wrench = log_.wrenches[next_wrench_];
+      while (next_state_ < log_.arm_states.size() &&
+             log_.arm_states[next_state_].time <= wrench.time)
+        ++next_state_;
+      if (next_state_ == 0) continue;
+      const common::ArmState& state = log_.arm_states[next_state_ - 1];
+      if (state.q.size() != kinematics_.num_joints()) continue;
+      estimator::WristSample sample;
+      sample.time = wrench.time;
+      sample.X_WS = X_WA_ * kinematics_.ForwardKinematics(state.q) * X_FS_;
+      sample.wrench = wrench;
+      estimator->AddWristSample(sample);
+    }
+  }
+
+ private:
+  world::ArticulatedObject arm_;
+  robot::ArmKinematics kinematics_;
+  common::Pose X_WA_, X_FS_;
+  const sensors::InteractionLog& log_;
+  size_t next_wrench_ = 0, next_state_ = 0;
+};
+
 }  // namespace
 
 EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& options) {
@@ -196,9 +242,18 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
           : nullptr;
   EstimateResult result;
   result.source = path;
+  // With the robot known, its wrist readings (each with the arm state recorded with it or last
+  // before it) estimate the friction too.
+  std::optional<WristFromLog> wrist;
+  if (options.recorded_robot) {
+    wrist.emplace(*options.recorded_robot, backend.log());
+    estimator.SetHand(RobotHand(*options.recorded_robot, Eigen::Vector3d(0.0, 0.0, -9.81)));
+    estimator.BeginInteraction();
+  }
   const double period = options.frame_rate > 0.0 ? 1.0 / options.frame_rate : 0.0;
   double next_time = -1e300;
   for (const common::RgbdFrame& record : backend.log().rgbd_frames) {
+    if (wrist) wrist->FeedUpTo(record.time, &estimator);
     if (record.time < next_time - 1e-9) continue;
     try {
       backend.AdvanceTo(std::max(record.time, backend.Now()));
@@ -278,12 +333,7 @@ class WristObserver : public robot::EpisodeObserver {
 /// The hand that the scenario's robot carries on its wrist sensor, as the estimator needs it.
 std::optional<estimator::HandInertia> ScenarioHand(const Scenario& scenario) {
   if (!scenario.robot_action) return std::nullopt;
-  const world::Inertial hand = world::HandInertialStraight(scenario.robot_action->robot.hand);
-  estimator::HandInertia inertia;
-  inertia.mass_kg = hand.mass;
-  inertia.p_SC = hand.p_LoLcm_L;
-  inertia.g_W = scenario.simulation.gravity_W;
-  return inertia;
+  return RobotHand(scenario.robot_action->robot, scenario.simulation.gravity_W);
 }
 
 /// An estimator for `scenario`'s camera frames, told of the robot's hand if it has one; the

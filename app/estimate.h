@@ -29,7 +29,9 @@ struct EstimateOptions {
   /// estimator sees a frame.
   bool self_filter = true;
   /// The robot that recorded a log (its arm, base pose, flange and hand mount): when set, its
-  /// pixels are masked from the log's arm states, as in a live run. A log does not say which
+  /// pixels are masked from the log's arm states, as in a live run, and its wrist readings (with
+  /// the sensor placed by the arm's kinematics at the recorded states, the hand's weight from its
+  /// description, gravity -9.81 m/s^2 along z) estimate the friction. A log does not say which
   /// robot recorded it.
   std::optional<robot::SimRobotDescription> recorded_robot;
 };

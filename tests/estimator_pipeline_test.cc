@@ -408,6 +408,18 @@ TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
   EXPECT_GT(differ, 0);
   ASSERT_FALSE(filtered.belief.joints.empty());
   EXPECT_EQ(filtered.belief.joints.front().most_probable, common::JointType::kPrismatic);
+  // A log without wrist records leaves the friction at its wide prior, and says why: without
+  // the robot, that there is no hand; with it, that there were no samples.
+  for (const app::EstimateResult* result : {&whole, &filtered}) {
+    const estimator::JointBelief& joint = result->belief.joints.front();
+    EXPECT_FALSE(joint.kinetic.measured);
+    EXPECT_FALSE(joint.stiction.measured);
+    EXPECT_EQ(joint.kinetic.std, estimator::FrictionEstimatorOptions().prior_std);
+    EXPECT_FALSE(joint.friction_note.empty());
+  }
+  EXPECT_NE(whole.belief.joints.front().friction_note.find("no hand"), std::string::npos);
+  EXPECT_NE(filtered.belief.joints.front().friction_note.find("samples"), std::string::npos)
+      << filtered.belief.joints.front().friction_note;
 
   // The output directory: per-frame CSV, the belief, the entropy against motion from the prior.
   app::WriteEstimate(whole, (dir / "estimate").string());
