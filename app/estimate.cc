@@ -186,17 +186,35 @@ estimator::HandInertia RobotHand(const robot::SimRobotDescription& robot,
   return {hand.mass, hand.p_LoLcm_L, g_W};
 }
 
-/// A log's wrist readings as estimator samples: each with the sensor frame placed by the robot's
-/// arm kinematics at the arm state recorded at its time or last before it (none before the first
-/// arm state).
-class WristFromLog {
+/// Where the robot's wrist sensor is at a measured arm state: the arm's kinematics (from its
+/// URDF), its base in the world and the sensor's mount on the flange.
+class WristPlacement {
  public:
-  WristFromLog(const robot::SimRobotDescription& robot, const sensors::InteractionLog& log)
+  explicit WristPlacement(const robot::SimRobotDescription& robot)
       : arm_(world::ReadUrdf(robot.arm_urdf)),
         kinematics_(arm_, arm_.links.front().name, robot.flange_link),
         X_WA_(robot.X_WA),
-        X_FS_(robot.X_FH),
-        log_(log) {}
+        X_FS_(robot.X_FH) {}
+  WristPlacement(const WristPlacement&) = delete;
+  WristPlacement& operator=(const WristPlacement&) = delete;
+
+  int num_joints() const { return kinematics_.num_joints(); }
+  common::Pose X_WS(const Eigen::VectorXd& q) const {
+    return X_WA_ * kinematics_.ForwardKinematics(q) * X_FS_;
+  }
+
+ private:
+  world::ArticulatedObject arm_;  // Before kinematics_, which is built from it.
+  robot::ArmKinematics kinematics_;
+  common::Pose X_WA_, X_FS_;
+};
+
+/// A log's wrist readings as estimator samples: each with the sensor placed at the arm state
+/// recorded at its time or last before it (none before the first arm state).
+class WristFromLog {
+ public:
+  WristFromLog(const robot::SimRobotDescription& robot, const sensors::InteractionLog& log)
+      : placement_(robot), log_(log) {}
 
   /// Adds the readings up to `time` (inclusive) not added yet.
   void FeedUpTo(double time, estimator::ArticulationEstimator* estimator) {
@@ -208,19 +226,13 @@ class WristFromLog {
         ++next_state_;
       if (next_state_ == 0) continue;
       const common::ArmState& state = log_.arm_states[next_state_ - 1];
-      if (state.q.size() != kinematics_.num_joints()) continue;
-      estimator::WristSample sample;
-      sample.time = wrench.time;
-      sample.X_WS = X_WA_ * kinematics_.ForwardKinematics(state.q) * X_FS_;
-      sample.wrench = wrench;
-      estimator->AddWristSample(sample);
+      if (state.q.size() != placement_.num_joints()) continue;
+      estimator->AddWristSample({wrench.time, placement_.X_WS(state.q), wrench});
     }
   }
 
  private:
-  world::ArticulatedObject arm_;
-  robot::ArmKinematics kinematics_;
-  common::Pose X_WA_, X_FS_;
+  WristPlacement placement_;
   const sensors::InteractionLog& log_;
   size_t next_wrench_ = 0, next_state_ = 0;
 };
@@ -309,24 +321,14 @@ class WristObserver : public robot::EpisodeObserver {
  public:
   using Sink = std::function<void(const estimator::WristSample&)>;
   WristObserver(const robot::SimRobotDescription& robot, Sink sink)
-      : arm_(world::ReadUrdf(robot.arm_urdf)),
-        kinematics_(arm_, arm_.links.front().name, robot.flange_link),
-        X_WA_(robot.X_WA),
-        X_FS_(robot.X_FH),
-        sink_(std::move(sink)) {}
+      : placement_(robot), sink_(std::move(sink)) {}
 
   void OnStep(double time, robot::Backend& backend) override {
-    estimator::WristSample sample;
-    sample.time = time;
-    sample.X_WS = X_WA_ * kinematics_.ForwardKinematics(backend.GetArmState().q) * X_FS_;
-    sample.wrench = backend.GetWristWrench();
-    sink_(sample);
+    sink_({time, placement_.X_WS(backend.GetArmState().q), backend.GetWristWrench()});
   }
 
  private:
-  world::ArticulatedObject arm_;
-  robot::ArmKinematics kinematics_;
-  common::Pose X_WA_, X_FS_;
+  WristPlacement placement_;
   Sink sink_;
 };
 
