@@ -74,7 +74,8 @@ JointSample SampleJoint(const JointBelief& belief, common::SplitMix64& rng) {
   };
   joint.friction.stiction = std::max(0.0, draw(belief.stiction));
   joint.friction.kinetic = std::clamp(draw(belief.kinetic), 0.0, joint.friction.stiction);
-  joint.friction.damping = std::max(0.0, draw(belief.damping));
+  // Damping not told apart from the kinetic friction is held by it.
+  joint.friction.damping = belief.damping.measured ? std::max(0.0, draw(belief.damping)) : 0.0;
   sample.joint = joint;
   return sample;
 }

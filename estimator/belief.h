@@ -81,7 +81,8 @@ struct JointSample {
   /// Set for prismatic and revolute samples: a joint whose parent is the world-fixed environment
   /// link and whose frame J sits at the sampled axis (for revolute on the sampled point), with
   /// axis_J the sampled axis and q0 the sampled configuration, and friction drawn from the
-  /// belief's Gaussians (stiction and damping clamped at 0, kinetic friction into [0, stiction]).
+  /// belief's Gaussians (stiction clamped at 0, kinetic friction into [0, stiction], damping at
+  /// 0 and only where it was measured: otherwise the kinetic friction holds it).
   /// Shapes are left at their defaults until the estimator estimates them.
   std::optional<world::Joint> joint;
 };

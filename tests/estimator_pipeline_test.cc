@@ -272,7 +272,8 @@ TEST(EstimatorPipeline, RejectsAFrameOfTheWrongSize) {
 }
 
 // The friction of a sampled joint follows the belief's Gaussians, clamped to what a joint can
-// have: stiction and damping at least 0, kinetic friction between 0 and the stiction.
+// have: stiction at least 0, kinetic friction between 0 and the stiction, and no damping where
+// none was measured.
 TEST(BeliefSampling, DrawsFrictionFromItsGaussians) {
   JointBelief joint;
   joint.probabilities = {0.0, 1.0, 0.0, 0.0};
@@ -289,7 +290,7 @@ TEST(BeliefSampling, DrawsFrictionFromItsGaussians) {
     const world::JointFriction& f = sample.joint->friction;
     EXPECT_GE(f.kinetic, 0.0);
     EXPECT_LE(f.kinetic, f.stiction);
-    EXPECT_GE(f.damping, 0.0);
+    EXPECT_EQ(f.damping, 0.0);  // Not measured: the kinetic friction holds it.
     stiction += f.stiction / kSamples;
     stiction2 += f.stiction * f.stiction / kSamples;
     kinetic += f.kinetic / kSamples;
