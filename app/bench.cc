@@ -14,7 +14,6 @@
 #include "sensors/room.h"
 #include "sensors/scene_meshes.h"
 #include "world/hand_object_simulation.h"
-#include "world/soft_hand_physics.h"
 
 namespace ipsim::app {
 
@@ -137,9 +136,9 @@ EstimatorBenchmark BenchEstimate(int frames) {
 
   // The friction estimate per frame: the hand on the drawer's handle, at rest and then pulling
   // it at kSpeed against 1 N, the wrist read at 500 Hz.
-  const world::Inertial hand = world::HandInertialStraight(scenario.robot_action->robot.hand);
-  estimator::HandInertia inertia{hand.mass, hand.p_LoLcm_L, scenario.simulation.gravity_W};
-  estimator::FrictionEstimator friction(inertia);
+  const estimator::HandInertia hand =
+      WristHand(scenario.robot_action->robot, scenario.simulation.gravity_W);
+  estimator::FrictionEstimator friction(hand);
   friction.BeginInteraction();
   const common::Pose X_WJ = world::JointFrameInWorld(object, world::LinkPosesAtRest(object),
                                                      scenario.robot_action->joint_index);
@@ -160,7 +159,7 @@ EstimatorBenchmark BenchEstimate(int frames) {
       s.time = t;
       s.X_WS.p = p_W_handle + q * model.axis_W;
       const Eigen::Vector3d reading_W =
-          hand.mass * scenario.simulation.gravity_W + (q > 0.0 ? 1.0 : 0.0) * model.axis_W;
+          hand.mass_kg * hand.g_W + (q > 0.0 ? 1.0 : 0.0) * model.axis_W;
       s.wrench.force_S = reading_W;
       for (int i = 0; i < 3; ++i) s.wrench.force_S(i) += 0.05 * common::StandardNormal(rng);
       friction.Add(s);

@@ -179,13 +179,6 @@ nlohmann::json Evaluate(const Scenario& scenario, const std::vector<world::Joint
 
 nlohmann::json Vector(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-/// The hand that `robot` carries on its wrist sensor, as the estimator needs it.
-estimator::HandInertia RobotHand(const robot::SimRobotDescription& robot,
-                                 const Eigen::Vector3d& g_W) {
-  const world::Inertial hand = world::HandInertialStraight(robot.hand);
-  return {hand.mass, hand.p_LoLcm_L, g_W};
-}
-
 /// Where the robot's wrist sensor is at a measured arm state: the arm's kinematics (from its
 /// URDF), its base in the world and the sensor's mount on the flange.
 class WristPlacement {
@@ -239,6 +232,12 @@ class WristFromLog {
 
 }  // namespace
 
+estimator::HandInertia WristHand(const robot::SimRobotDescription& robot,
+                                 const Eigen::Vector3d& g_W) {
+  const world::Inertial hand = world::HandInertialStraight(robot.hand);
+  return {hand.mass, hand.p_LoLcm_L, g_W};
+}
+
 EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& options) {
   robot::ReplayBackend backend{fs::path(path)};
   // Damage before the first frame (records that contradict the header, a truncation) is bad
@@ -259,7 +258,7 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
   std::optional<WristFromLog> wrist;
   if (options.recorded_robot) {
     wrist.emplace(*options.recorded_robot, backend.log());
-    estimator.SetHand(RobotHand(*options.recorded_robot, Eigen::Vector3d(0.0, 0.0, -9.81)));
+    estimator.SetHand(WristHand(*options.recorded_robot, Eigen::Vector3d(0.0, 0.0, -9.81)));
     estimator.BeginInteraction();
   }
   const double period = options.frame_rate > 0.0 ? 1.0 / options.frame_rate : 0.0;
@@ -335,13 +334,8 @@ class WristObserver : public robot::EpisodeObserver {
 /// The hand that the scenario's robot carries on its wrist sensor, as the estimator needs it.
 std::optional<estimator::HandInertia> ScenarioHand(const Scenario& scenario) {
   if (!scenario.robot_action) return std::nullopt;
-  return RobotHand(scenario.robot_action->robot, scenario.simulation.gravity_W);
+  return WristHand(scenario.robot_action->robot, scenario.simulation.gravity_W);
 }
-
-/// An estimator for `scenario`'s camera frames, told of the robot's hand if it has one; the
-/// interaction starts with the episode (the arm at rest, the hand free).
-void StartEstimator(const Scenario& scenario, const common::CameraCalibration& camera,
-                    std::optional<estimator::ArticulationEstimator>* estimator);
 
 /// The estimate of one frame, the robot's pixels (none where `robot_pixels` is empty) ignored.
 estimator::FrameEstimate ProcessFrame(estimator::ArticulationEstimator& estimator,
@@ -366,6 +360,8 @@ estimator::EstimatorOptions SeededEstimatorOptions(const Scenario& scenario) {
   return options;
 }
 
+/// An estimator for `scenario`'s camera frames, told of the robot's hand if it has one; the
+/// interaction starts with the episode (the arm at rest, the hand free).
 void StartEstimator(const Scenario& scenario, const common::CameraCalibration& camera,
                     std::optional<estimator::ArticulationEstimator>* estimator) {
   estimator->emplace(camera, SeededEstimatorOptions(scenario));

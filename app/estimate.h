@@ -54,6 +54,11 @@ struct EstimateResult {
   std::string episode_message;
 };
 
+/// The hand that `robot` carries on its wrist sensor, as the friction estimate needs it (fingers
+/// straight), under gravity g_W.
+estimator::HandInertia WristHand(const robot::SimRobotDescription& robot,
+                                 const Eigen::Vector3d& g_W);
+
 /// Runs the estimator over the RGB-D frames of the interaction log at `path` (read through
 /// robot::ReplayBackend), with the robot's pixels masked when options.recorded_robot is set. Throws
 /// sensors::LogFormatError if the log's header is unreadable and std::runtime_error if the log has

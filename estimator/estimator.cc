@@ -490,6 +490,12 @@ namespace {
 /// The differential entropy of a Gaussian of standard deviation `std`, nats.
 double GaussianEntropy(double std) { return 0.5 * std::log(2.0 * M_PI * M_E * std * std); }
 
+/// The largest standard deviation of a tangent covariance on S², rad.
+double LargestStd(const Eigen::Matrix2d& covariance) {
+  return std::sqrt(std::max(
+      0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(covariance).eigenvalues().maxCoeff()));
+}
+
 }  // namespace
 
 void ArticulationEstimator::KeepFrictionPrior(JointBelief* joint, const std::string& note) const {
@@ -508,17 +514,11 @@ void ArticulationEstimator::EstimateFriction(JointBelief* joint) const {
   Eigen::Vector3d point_std = Eigen::Vector3d::Zero();
   if (model.type == common::JointType::kPrismatic && joint->prismatic_valid) {
     model.axis_W = joint->prismatic_axis_W;
-    axis_std = std::sqrt(std::max(
-        0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(joint->prismatic_axis_covariance)
-                 .eigenvalues()
-                 .maxCoeff()));
+    axis_std = LargestStd(joint->prismatic_axis_covariance);
   } else if (model.type == common::JointType::kRevolute && joint->revolute_valid) {
     model.axis_W = joint->revolute_axis_W;
     model.point_W = joint->revolute_point_W;
-    axis_std = std::sqrt(std::max(
-        0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(joint->revolute_axis_covariance)
-                 .eigenvalues()
-                 .maxCoeff()));
+    axis_std = LargestStd(joint->revolute_axis_covariance);
     point_std = joint->revolute_point_std;
   } else {
     KeepFrictionPrior(joint, "not a prismatic or revolute joint (yet)");

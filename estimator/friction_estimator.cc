@@ -142,9 +142,20 @@ void FrictionEstimator::FitMotion(Interaction* interaction, size_t index) const 
   const Eigen::FullPivLU<Eigen::Matrix3d> lu(normal);
   if (!lu.isInvertible()) return;
   const Eigen::Matrix3d coefficients = lu.solve(right);
-  points[index].v_WS = coefficients.row(1).transpose();
-  points[index].a_WS = coefficients.row(2).transpose();
-  points[index].fitted = true;
+  Point& point = points[index];
+  point.v_WS = coefficients.row(1).transpose();
+  point.a_WS = coefficients.row(2).transpose();
+  // What does not depend on the joint is worked out once: the wrench on the object...
+  const Eigen::Vector3d inertial = hand_.mass_kg * (hand_.g_W - point.a_WS);
+  point.force_W = inertial - point.f_raw_W;
+  point.torque_W = point.p_SC_W.cross(inertial) - point.m_raw_W;
+  point.fitted = true;
+  // ...and the touch.
+  if (interaction->first_contact != static_cast<size_t>(-1)) return;
+  interaction->above_contact_force =
+      point.force_W.norm() > options_.contact_force ? interaction->above_contact_force + 1 : 0;
+  if (interaction->above_contact_force >= options_.contact_samples)
+    interaction->first_contact = index + 1 - static_cast<size_t>(options_.contact_samples);
 }
 
 FrictionEstimator::Part FrictionEstimator::EstimateInteraction(
@@ -155,32 +166,17 @@ FrictionEstimator::Part FrictionEstimator::EstimateInteraction(
   // The wrench on the object, the hand's weight and inertia taken out, projected on the joint.
   std::vector<JointSample> samples;
   samples.reserve(interaction.points.size());
-  // The hand touches from the first of contact_samples samples in a row above contact_force.
-  int above = 0;
-  size_t first_contact = interaction.points.size();
-  for (size_t k = 0; k < interaction.points.size(); ++k) {
+  for (size_t k = interaction.first_contact; k < interaction.points.size(); ++k) {
     const Point& point = interaction.points[k];
     if (!point.fitted) continue;
-    const Eigen::Vector3d force = hand_.mass_kg * (hand_.g_W - point.a_WS) - point.f_raw_W;
-    above = force.norm() > options_.contact_force ? above + 1 : 0;
-    if (above >= options_.contact_samples) {
-      first_contact = k + 1 - static_cast<size_t>(options_.contact_samples);
-      break;
-    }
-  }
-  for (size_t k = first_contact; k < interaction.points.size(); ++k) {
-    const Point& point = interaction.points[k];
-    if (!point.fitted) continue;
-    const Eigen::Vector3d inertial = hand_.mass_kg * (hand_.g_W - point.a_WS);
-    const Eigen::Vector3d force = inertial - point.f_raw_W;
-    const Eigen::Vector3d torque_S = point.p_SC_W.cross(inertial) - point.m_raw_W;
+    const Eigen::Vector3d& force = point.force_W;
     JointSample s;
     s.time = point.time;
     if (revolute) {
       const Eigen::Vector3d r = point.p_WS - joint.point_W;
       const Eigen::Vector3d r_perp = r - r.dot(u) * u;
       s.lever = std::max(r_perp.norm(), 1e-3);
-      s.tau = u.dot(torque_S + r.cross(force));
+      s.tau = u.dot(point.torque_W + r.cross(force));
       s.speed = u.dot(r_perp.cross(point.v_WS)) / (s.lever * s.lever);
       s.accel = u.dot(r_perp.cross(point.a_WS)) / (s.lever * s.lever);
     } else {

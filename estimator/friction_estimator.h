@@ -222,8 +222,10 @@ class FrictionEstimator {
     Eigen::Vector3d f_raw_W = Eigen::Vector3d::Zero();  // Reading less offset, in W.
     Eigen::Vector3d m_raw_W = Eigen::Vector3d::Zero();  // About S's origin.
     Eigen::Vector3d p_SC_W = Eigen::Vector3d::Zero();   // Hand centre of mass from S, in W.
-    // From the quadratic fit (valid once `fitted`).
+    // From the quadratic fit, and the wrench the hand applies to the object with its weight and
+    // inertia taken out (force, and torque about S's origin, in W); valid once `fitted`.
     Eigen::Vector3d v_WS = Eigen::Vector3d::Zero(), a_WS = Eigen::Vector3d::Zero();
+    Eigen::Vector3d force_W = Eigen::Vector3d::Zero(), torque_W = Eigen::Vector3d::Zero();
     bool fitted = false;
   };
   struct Interaction {
@@ -233,6 +235,10 @@ class FrictionEstimator {
     bool offset_known = false;
     Eigen::Vector3d force_offset_S = Eigen::Vector3d::Zero();
     Eigen::Vector3d torque_offset_S = Eigen::Vector3d::Zero();
+    // The touch: fitted points in a row above contact_force so far, and the first point of the
+    // first such run of contact_samples (the largest size_t until there is one).
+    int above_contact_force = 0;
+    size_t first_contact = static_cast<size_t>(-1);
   };
   struct Part {
     FrictionGaussian stiction, kinetic, damping;
