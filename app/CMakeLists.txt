@@ -29,6 +29,8 @@ add_library(ipsim_app
   bench_simulate.cc
   bench_variations.cc
   estimate.cc
+  shape_evaluation.cc
+  shape_picture.cc
   estimate_joint.cc
   recorded_episode_io.cc
 )

@@ -10,9 +10,12 @@
 #include <utility>
 
 #include "app/csv.h"
+#include "app/png_io.h"
 #include "app/report.h"
 #include "app/run.h"
 #include "app/scenario_episode.h"
+#include "app/shape_evaluation.h"
+#include "app/shape_picture.h"
 #include "common/random_streams.h"
 #include "estimator/lie.h"
 #include "robot/action_executor.h"
@@ -151,28 +154,97 @@ nlohmann::json EvaluateJoint(const world::ArticulatedObject& object, int joint_i
   return evaluation;
 }
 
+/// The first and the last frame the estimator saw (null without frames), with the robot's
+/// pixels in each.
+struct EndFrames {
+  common::CameraCalibration camera;
+  const common::RgbdFrame* first = nullptr;
+  const std::vector<std::uint8_t>* first_robot_pixels = nullptr;
+  const common::RgbdFrame* last = nullptr;
+  const std::vector<std::uint8_t>* last_robot_pixels = nullptr;
+};
+
+/// The scenario's object as the run left it, with which belief joint is which true joint.
+struct TruthAtEnd {
+  /// Per joint of the object, its outcome (none for a rigid joint).
+  std::vector<const world::JointOutcome*> outcome_of;
+  std::vector<common::Pose> X_WL, X_WL_rest;  ///< Link poses at the end and at rest.
+  std::vector<int> movable;                   ///< The object's movable joints.
+  std::vector<int> match;  ///< Per movable joint, the belief joint's index or -1.
+};
+
+TruthAtEnd CompareTruth(const world::ArticulatedObject& object,
+                        const std::vector<world::JointOutcome>& outcomes,
+                        const estimator::Belief& belief) {
+  TruthAtEnd truth;
+  truth.outcome_of.assign(object.joints.size(), nullptr);
+  std::vector<double> q_final;
+  for (size_t j = 0; j < object.joints.size(); ++j) {
+    for (const world::JointOutcome& outcome : outcomes)
+      if (outcome.name == object.joints[j].name) truth.outcome_of[j] = &outcome;
+    q_final.push_back(truth.outcome_of[j] ? truth.outcome_of[j]->final_q : object.joints[j].q0);
+  }
+  truth.X_WL = world::LinkPoses(object, q_final);
+  truth.X_WL_rest = world::LinkPosesAtRest(object);
+  truth.movable = object.MovableJoints();
+  truth.match = MatchBeliefJoints(object, truth.movable, truth.X_WL_rest, belief);
+  return truth;
+}
+
 /// Scores the belief against every movable joint of the scenario's object, keyed by the joint's
 /// name. Only the command line sees both: the estimator never does.
 nlohmann::json Evaluate(const Scenario& scenario, const std::vector<world::JointOutcome>& outcomes,
                         const estimator::Belief& belief) {
   const world::ArticulatedObject& object = scenario.object;
-  // Each joint's outcome (none for a rigid joint), and the configuration the run ended in.
-  std::vector<const world::JointOutcome*> outcome_of(object.joints.size(), nullptr);
-  std::vector<double> q_final;
-  for (size_t j = 0; j < object.joints.size(); ++j) {
-    for (const world::JointOutcome& outcome : outcomes)
-      if (outcome.name == object.joints[j].name) outcome_of[j] = &outcome;
-    q_final.push_back(outcome_of[j] ? outcome_of[j]->final_q : object.joints[j].q0);
-  }
-  const std::vector<common::Pose> X_WL = world::LinkPoses(object, q_final);
-  const std::vector<common::Pose> X_WL_rest = world::LinkPosesAtRest(object);
-  const std::vector<int> movable = object.MovableJoints();
-  const std::vector<int> match = MatchBeliefJoints(object, movable, X_WL_rest, belief);
+  const TruthAtEnd truth = CompareTruth(object, outcomes, belief);
   nlohmann::json evaluation = nlohmann::json::object();
-  for (size_t t = 0; t < movable.size(); ++t) {
-    const int j = movable[t];
-    evaluation[object.joints[j].name] = EvaluateJoint(
-        object, j, X_WL, outcome_of[j], match[t] >= 0 ? &belief.joints[match[t]] : nullptr);
+  for (size_t t = 0; t < truth.movable.size(); ++t) {
+    const int j = truth.movable[t];
+    evaluation[object.joints[j].name] =
+        EvaluateJoint(object, j, truth.X_WL, truth.outcome_of[j],
+                      truth.match[t] >= 0 ? &belief.joints[truth.match[t]] : nullptr);
+  }
+  return evaluation;
+}
+
+/// Scores the belief's meshes against the true links they belong to (the moving part of each
+/// matched joint, and its parent for the environment), keyed by link name, from what the camera
+/// saw in the first and the last frame.
+nlohmann::json EvaluateLinks(const Scenario& scenario,
+                             const std::vector<world::JointOutcome>& outcomes,
+                             const estimator::Belief& belief, const EndFrames& frames) {
+  const world::ArticulatedObject& object = scenario.object;
+  const TruthAtEnd truth = CompareTruth(object, outcomes, belief);
+  nlohmann::json evaluation = nlohmann::json::object();
+  auto shape_of = [&](int body) -> const estimator::BodyShape* {
+    for (const estimator::BodyShape& shape : belief.shapes)
+      if (shape.body == body) return &shape;
+    return nullptr;
+  };
+  auto evaluate = [&](int link, int body) {
+    const std::string& name = object.links[link].name;
+    if (evaluation.contains(name)) return;
+    nlohmann::json entry;
+    entry["body"] = body;
+    const estimator::BodyShape* shape = shape_of(body);
+    if (shape && frames.first && frames.last) {
+      const std::vector<LinkView> views{
+          {frames.first, frames.first_robot_pixels, truth.X_WL_rest[link]},
+          {frames.last, frames.last_robot_pixels, truth.X_WL[link]}};
+      entry.update(EvaluateLinkShape(object.links[link], truth.X_WL[link], shape->mesh_W,
+                                     frames.camera, views));
+      entry["shape_note"] = shape->note;
+    } else {
+      entry["shape_note"] = "no shape reconstructed";
+    }
+    evaluation[name] = entry;
+  };
+  for (size_t t = 0; t < truth.movable.size(); ++t) {
+    if (truth.match[t] < 0) continue;
+    const world::Joint& joint = object.joints[truth.movable[t]];
+    const estimator::JointBelief& estimate = belief.joints[truth.match[t]];
+    evaluate(object.FindLink(joint.child), estimate.child_body);
+    if (estimate.parent_body == 0) evaluate(object.FindLink(joint.parent), 0);
   }
   return evaluation;
 }
@@ -284,11 +356,14 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
     }
     result.frames.push_back(
         estimator.ProcessFrame(*frame, robot_pixels.empty() ? nullptr : &robot_pixels));
+    result.last_frame = *frame;
     next_time = frame->time + period;
   }
   if (backend.log_error() && !result.evaluation.contains("log_error"))
     result.evaluation["log_error"] = backend.log_error()->what();
   result.belief = estimator.CurrentBelief();
+  result.belief.shapes = estimator.ReconstructShapes();
+  if (!result.frames.empty()) result.camera = camera;
   return result;
 }
 
@@ -347,9 +422,15 @@ estimator::FrameEstimate ProcessFrame(estimator::ArticulationEstimator& estimato
 /// The final belief, its evaluation against the episode's ground truth and how the episode
 /// ended, into `result`.
 void Conclude(const Scenario& scenario, const estimator::ArticulationEstimator& estimator,
-              const RecordedEpisode& episode, EstimateResult* result) {
+              const RecordedEpisode& episode, const EndFrames& frames, EstimateResult* result) {
   result->belief = estimator.CurrentBelief();
+  result->belief.shapes = estimator.ReconstructShapes();
   result->evaluation = Evaluate(scenario, episode.joints, result->belief);
+  result->link_evaluation = EvaluateLinks(scenario, episode.joints, result->belief, frames);
+  if (frames.last) {
+    result->camera = frames.camera;
+    result->last_frame = *frames.last;
+  }
   result->episode_status = episode.status;
   result->episode_message = episode.message;
 }
@@ -412,6 +493,9 @@ EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOpti
   EstimateResult result;
   result.source = scenario.source_file;
   RecordedEpisode episode;
+  // The first and the latest frame, for what of the object the camera saw.
+  common::RgbdFrame first, last;
+  std::vector<std::uint8_t> first_robot, last_robot;
   RunEpisodeFrames(
       scenario, options,
       [&](const common::CameraCalibration& camera) {
@@ -419,9 +503,17 @@ EstimateResult EstimateFromScenario(const Scenario& scenario, const EstimateOpti
       },
       [&](const common::RgbdFrame& frame, const std::vector<std::uint8_t>& robot_pixels) {
         result.frames.push_back(ProcessFrame(*estimator, frame, robot_pixels));
+        if (result.frames.size() == 1) {
+          first = frame;
+          first_robot = robot_pixels;
+        }
+        last = frame;
+        last_robot = robot_pixels;
       },
       [&](const estimator::WristSample& sample) { estimator->AddWristSample(sample); }, &episode);
-  Conclude(scenario, *estimator, episode, &result);
+  EndFrames frames{episode.camera};
+  if (!result.frames.empty()) frames = {episode.camera, &first, &first_robot, &last, &last_robot};
+  Conclude(scenario, *estimator, episode, frames, &result);
   return result;
 }
 
@@ -453,8 +545,16 @@ EstimateResult EstimateFromRecording(const Scenario& scenario, const RecordedEpi
     result.frames.push_back(
         ProcessFrame(*estimator, recording.frames[i], recording.robot_pixels[i]));
   }
-  Conclude(scenario, *estimator, recording, &result);
+  EndFrames frames{recording.camera};
+  if (!recording.frames.empty())
+    frames = {recording.camera, &recording.frames.front(), &recording.robot_pixels.front(),
+              &recording.frames.back(), &recording.robot_pixels.back()};
+  Conclude(scenario, *estimator, recording, frames, &result);
   return result;
+}
+
+std::string ShapeFileName(int body) {
+  return body == 0 ? "environment.ply" : "body_" + std::to_string(body) + ".ply";
 }
 
 nlohmann::json ToJson(const estimator::Belief& belief) {
@@ -509,7 +609,21 @@ nlohmann::json ToJson(const estimator::Belief& belief) {
                      {"note", joint.friction_note}};
     joints.push_back(j);
   }
-  return {{"time", belief.time}, {"entropy", belief.Entropy()}, {"joints", joints}};
+  nlohmann::json shapes = nlohmann::json::array();
+  for (const estimator::BodyShape& shape : belief.shapes) {
+    nlohmann::json entry{{"body", shape.body},
+                         {"points", shape.num_points},
+                         {"keyframes", shape.num_keyframes},
+                         {"vertices", shape.mesh_W.vertices.size()},
+                         {"triangles", shape.mesh_W.triangles.size()}};
+    if (!shape.mesh_W.triangles.empty())
+      entry["mesh"] = "shapes/" + ShapeFileName(shape.body);
+    else
+      entry["note"] = shape.note;
+    shapes.push_back(entry);
+  }
+  return {
+      {"time", belief.time}, {"entropy", belief.Entropy()}, {"joints", joints}, {"shapes", shapes}};
 }
 
 void WriteEstimate(const EstimateResult& result, const std::string& out_dir) {
@@ -542,7 +656,15 @@ void WriteEstimate(const EstimateResult& result, const std::string& out_dir) {
     belief["frames"] = result.frames.size();
     if (!result.episode_status.empty()) belief["episode_status"] = result.episode_status;
     if (!result.evaluation.is_null()) belief["evaluation"] = result.evaluation;
+    if (!result.link_evaluation.is_null()) belief["link_evaluation"] = result.link_evaluation;
     WriteTextFile(staging / "belief.json", belief.dump(2) + "\n");
+    bool any_mesh = false;
+    for (const estimator::BodyShape& shape : result.belief.shapes) {
+      if (shape.mesh_W.triangles.empty()) continue;
+      fs::create_directories(staging / "shapes");
+      world::WriteMesh((staging / "shapes" / ShapeFileName(shape.body)).string(), shape.mesh_W);
+      any_mesh = true;
+    }
     ReportInput report;
     report.title = "estimate: " + fs::path(result.source).filename().string();
     report.summary = &belief;
@@ -550,6 +672,19 @@ void WriteEstimate(const EstimateResult& result, const std::string& out_dir) {
     report.xy_figures.push_back({"Belief entropy against observed motion (paper, Fig. 3)",
                                  "motion [m, rotation counted as its arc at 0.4 m]",
                                  "entropy [nats]", entropy_motion});
+    if (result.camera && !result.last_frame.rgb.empty()) {
+      const fs::path camera_png = staging / "last_frame.png";
+      WriteRgbPng(camera_png.string(), result.last_frame.width, result.last_frame.height,
+                  result.last_frame.rgb);
+      report.images.push_back({"The camera's last frame", camera_png.string()});
+      if (any_mesh) {
+        const common::RgbdFrame picture = RenderShapes(*result.camera, result.belief.shapes);
+        const fs::path shapes_png = staging / "shapes" / "shapes.png";
+        WriteRgbPng(shapes_png.string(), picture.width, picture.height, picture.rgb);
+        report.images.push_back({"The reconstructed meshes from the same camera (environment grey)",
+                                 shapes_png.string()});
+      }
+    }
     WriteReport((staging / "report.html").string(), report);
   });
 }

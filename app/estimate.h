@@ -49,6 +49,15 @@ struct EstimateResult {
   /// same for "kinetic", "friction_note"}. For a log:
   /// null, or {"log_error"} when the log was damaged.
   nlohmann::json evaluation;
+  /// For a scenario: per true link that a belief joint's bodies stand for (the moving part and,
+  /// for the environment, its parent), keyed by the link's name, {"body", "shape_mean_distance_m",
+  /// "shape_coverage", "shape_coverage_by_shape", "mesh_vertices", "mesh_triangles",
+  /// "shape_note"} (EvaluateLinkShape); null for a log.
+  nlohmann::json link_evaluation;
+  /// The camera the frames came from and the last frame it gave (for the report's pictures);
+  /// unset without frames.
+  std::optional<common::CameraCalibration> camera;
+  common::RgbdFrame last_frame;
   /// For a scenario: how its episode ended ("ok", "infeasible", "failed"), and why if not ok.
   std::string episode_status;
   std::string episode_message;
@@ -96,12 +105,18 @@ RecordedEpisode RecordScenario(const Scenario& scenario, const EstimateOptions& 
 /// scenario that was recorded.
 EstimateResult EstimateFromRecording(const Scenario& scenario, const RecordedEpisode& recording);
 
-/// The belief as JSON: per joint its type probabilities and each type's parameters.
+/// The file name of tracked body `body`'s mesh in a run directory's shapes/ folder:
+/// environment.ply for the environment (0), body_<id>.ply for a moving body.
+std::string ShapeFileName(int body);
+
+/// The belief as JSON: per joint its type probabilities and each type's parameters; per tracked
+/// body its mesh's size and file (shapes/..., see ShapeFileName) or why it has none.
 nlohmann::json ToJson(const estimator::Belief& belief);
 
 /// Writes `out_dir` (replacing it): estimate.csv (a row per frame), belief.json (the final
-/// belief and the evaluation), entropy_motion.csv (entropy against observed motion) and
-/// report.html (the entropy-vs-motion plot and the per-frame type probabilities).
+/// belief and the evaluation), shapes/*.ply (the bodies' meshes, in W where they ended),
+/// entropy_motion.csv (entropy against observed motion) and report.html (the entropy-vs-motion plot
+/// and the per-frame type probabilities).
 void WriteEstimate(const EstimateResult& result, const std::string& out_dir);
 
 }  // namespace ipsim::app

@@ -1,7 +1,9 @@
 #include "app/report.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -103,9 +105,43 @@ table.json th { background: #f2f4f7; font-weight: 600; white-space: nowrap; }
 table.json table.json { margin: 0; width: 100%; }
 span.value { font-family: ui-monospace, "SFMono-Regular", Menlo, Consolas, monospace; }
 span.empty { color: #999; }
+div.images { display: flex; flex-wrap: wrap; gap: 1em; margin: 1em 0; }
+div.images figure { margin: 0; }
+div.images img { max-width: 100%; width: 480px; border: 1px solid #ddd; border-radius: 4px; }
 pre.yaml { background: #fff; border: 1px solid #ddd; border-radius: 6px; padding: 1em;
   overflow-x: auto; font-size: 0.88em; line-height: 1.35; }
 )";
+
+/// The bytes of `data` in base64 (RFC 4648, with padding), for data URIs.
+std::string Base64(const std::string& data) {
+  static constexpr char kDigits[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((data.size() + 2) / 3 * 4);
+  for (size_t i = 0; i < data.size(); i += 3) {
+    const size_t n = std::min<size_t>(3, data.size() - i);
+    std::uint32_t chunk = 0;
+    for (size_t k = 0; k < 3; ++k)
+      chunk = (chunk << 8) | (k < n ? static_cast<unsigned char>(data[i + k]) : 0u);
+    for (size_t k = 0; k < 4; ++k) out += k <= n ? kDigits[(chunk >> (18 - 6 * k)) & 0x3f] : '=';
+  }
+  return out;
+}
+
+void AppendImages(const std::vector<ReportImage>& images, std::string* html) {
+  if (images.empty()) return;
+  *html += "<div class=\"images\">\n";
+  for (const ReportImage& image : images) {
+    std::ifstream file(image.png_file, std::ios::binary);
+    if (!file) throw std::runtime_error(image.png_file + ": cannot read image for the report");
+    const std::string bytes((std::istreambuf_iterator<char>(file)),
+                            std::istreambuf_iterator<char>());
+    *html += "<figure><img alt=\"" + HtmlEscape(image.caption) + "\" src=\"data:image/png;base64," +
+             Base64(bytes) + "\"><figcaption>" + HtmlEscape(image.caption) +
+             "</figcaption></figure>\n";
+  }
+  *html += "</div>\n";
+}
 
 std::string BuildReport(const ReportInput& input) {
   const std::string title = input.title.empty() ? "ipsim run" : input.title;
@@ -139,6 +175,7 @@ std::string BuildReport(const ReportInput& input) {
   } else {
     html += "<p class=\"note\">No summary.</p>\n";
   }
+  AppendImages(input.images, &html);
   html += "</section>\n";
 
   html += "<section id=\"figures\">\n<h2>Time series</h2>\n";

@@ -21,6 +21,12 @@ struct XyFigure {
   world::TimeSeries series;
 };
 
+/// A picture in a report: a PNG file, embedded into the page (a data URI), with its caption.
+struct ReportImage {
+  std::string caption;
+  std::string png_file;  ///< Read when the report is written.
+};
+
 /// What a report shows.
 struct ReportInput {
   std::string title;          ///< E.g. the scenario name.
@@ -28,13 +34,15 @@ struct ReportInput {
   const nlohmann::json* summary = nullptr;    ///< summary.json, shown as a table.
   const world::TimeSeries* series = nullptr;  ///< Plotted as inline SVG figures.
   std::vector<XyFigure> xy_figures;           ///< Plotted after the time series.
+  std::vector<ReportImage> images;            ///< Shown side by side after the summary.
 };
 
 /// Writes `report.html` to `path`: the title, the summary as a table, one inline-SVG figure per
 /// group of channels (joint positions "q_*", joint velocities "qdot_*", applied force "f_*"; any
 /// other column group by the prefix before its first '_'), each against time "t", with axes, tick
 /// labels, units and a legend; then the scenario text. No external resources (no scripts, fonts
-/// or images from elsewhere). Throws std::runtime_error if the file cannot be written.
+/// or images from elsewhere: images are embedded). Throws std::runtime_error if the file cannot
+/// be written or an image cannot be read.
 void WriteReport(const std::string& path, const ReportInput& input);
 
 }  // namespace ipsim::app

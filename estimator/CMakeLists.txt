@@ -6,6 +6,10 @@ foreach(module core imgproc video)
   list(APPEND IPSIM_OPENCV_LIBRARIES ${IPSIM_OPENCV_${module}})
 endforeach()
 
+# Shape reconstruction meshes with CGAL; its jet smoothing solves with Eigen, which CGAL uses
+# where CGAL_EIGEN3_ENABLED is defined.
+find_package(CGAL REQUIRED)
+
 # The estimator: features -> rigid bodies -> joints, their belief and its entropy. OpenCV stays
 # inside the .cc files of the feature tracker so that users of the estimator only pay for Eigen.
 add_library(ipsim_estimator
@@ -19,8 +23,10 @@ add_library(ipsim_estimator
   rigid_body_tracker.cc
   belief.cc
   friction_estimator.cc
+  shape_reconstructor.cc
   estimator.cc
 )
 target_include_directories(ipsim_estimator PUBLIC ${IPSIM_SOURCE_ROOT})
-target_link_libraries(ipsim_estimator PUBLIC ipsim_world_model ipsim_flags PRIVATE ${IPSIM_OPENCV_LIBRARIES})
+target_link_libraries(ipsim_estimator PUBLIC ipsim_world_model ipsim_flags PRIVATE ${IPSIM_OPENCV_LIBRARIES} CGAL::CGAL)
+target_compile_definitions(ipsim_estimator PRIVATE CGAL_EIGEN3_ENABLED)
 target_include_directories(ipsim_estimator SYSTEM PRIVATE ${IPSIM_OPENCV_INCLUDE_DIR})

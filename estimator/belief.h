@@ -16,6 +16,7 @@
 #include "common/random.h"
 #include "estimator/friction_estimator.h"
 #include "estimator/joint_model_estimator.h"
+#include "estimator/shape_reconstructor.h"
 #include "world/articulated_object.h"
 
 namespace ipsim::estimator {
@@ -68,6 +69,9 @@ struct JointBelief {
 struct Belief {
   double time = 0.0;
   std::vector<JointBelief> joints;
+  /// The tracked bodies' meshes (ArticulationEstimator::ReconstructShapes), the environment
+  /// first; empty in the per-frame beliefs.
+  std::vector<BodyShape> shapes;
 
   /// The belief's entropy, nats: the sum of its joints' (independent) kinematic and friction
   /// entropies; 0 with no joint.

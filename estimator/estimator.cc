@@ -67,7 +67,8 @@ ArticulationEstimator::ArticulationEstimator(const common::CameraCalibration& ca
       X_WC_(camera.X_WC.ToIsometry()),
       options_(std::move(options)),
       features_(camera.intrinsics, options_.features),
-      bodies_(options_.bodies) {}
+      bodies_(options_.bodies),
+      shapes_(camera, options_.shapes) {}
 
 FrameEstimate ArticulationEstimator::ProcessFrame(const common::RgbdFrame& frame,
                                                   const std::vector<std::uint8_t>* ignore) {
@@ -106,6 +107,7 @@ FrameEstimate ArticulationEstimator::ProcessFrame(const common::RgbdFrame& frame
   // Merging moves features between bodies but leaves every pair's joint level as it is.
   const PairEstimates estimates = EstimatePairs();
   MergeSplitParts(estimates);
+  shapes_.AddFrame(frame, ignore, bodies_, features);
 
   estimate.num_bodies = static_cast<int>(bodies_.bodies().size());
   belief_ = MakeBelief(frame.time, estimates);
@@ -547,5 +549,9 @@ void ArticulationEstimator::AddWristSample(const WristSample& sample) {
 }
 
 Belief ArticulationEstimator::CurrentBelief() const { return belief_; }
+
+std::vector<BodyShape> ArticulationEstimator::ReconstructShapes() const {
+  return shapes_.Reconstruct(bodies_.bodies());
+}
 
 }  // namespace ipsim::estimator

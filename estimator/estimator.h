@@ -22,6 +22,7 @@
 #include "estimator/friction_estimator.h"
 #include "estimator/joint_model_estimator.h"
 #include "estimator/rigid_body_tracker.h"
+#include "estimator/shape_reconstructor.h"
 
 namespace ipsim::estimator {
 
@@ -31,6 +32,7 @@ struct EstimatorOptions {
   RigidBodyTrackerOptions bodies;
   JointModelOptions joints;
   FrictionEstimatorOptions friction;
+  ShapeOptions shapes;
   /// Whether the joint level's prediction of a body's pose is fed back as its motion model.
   bool feed_back_joint_prediction = true;
   /// Standard deviations of that fed-back prediction ([ω; v] tangent, rad and m).
@@ -55,6 +57,8 @@ struct EstimatorOptions {
     a->Visit(Field("bodies", &bodies).Doc("Level 2: rigid-body tracking."));
     a->Visit(Field("joints", &joints).Doc("Level 3: joint models per body pair."));
     a->Visit(Field("friction", &friction).Doc("Stiction and friction from the wrist wrench."));
+    a->Visit(
+        Field("shapes", &shapes).Doc("Link shapes from the depth points that move with them."));
     a->Visit(Field("feed_back_joint_prediction", &feed_back_joint_prediction)
                  .Doc("Feed the joint level's prediction back as the bodies' motion model."));
     a->Visit(Field("prediction_rotation_sigma", &prediction_rotation_sigma)
@@ -130,8 +134,13 @@ class ArticulationEstimator {
   /// Ignored without SetHand; unusable samples are dropped (FrictionEstimator::Add).
   void AddWristSample(const WristSample& sample);
 
-  /// The belief after the latest frame.
+  /// The belief after the latest frame. Its shapes are empty: meshing costs far more than a
+  /// frame, so it happens only on request (ReconstructShapes).
   Belief CurrentBelief() const;
+
+  /// The meshes of the environment (first) and of every moving body, from the depth points
+  /// gathered so far, placed where the bodies are now.
+  std::vector<BodyShape> ReconstructShapes() const;
 
   /// The rigid bodies tracked now (body 0 is the environment), in the camera frame.
   const std::vector<RigidBodyEstimate>& bodies() const { return bodies_.bodies(); }
@@ -183,6 +192,7 @@ class ArticulationEstimator {
   /// Joint estimators per (parent body id, child body id).
   std::map<std::pair<int, int>, PairState> pairs_;
   std::optional<FrictionEstimator> friction_;
+  ShapeReconstructor shapes_;
   double last_time_ = -1e300;
   Belief belief_;  ///< After the latest frame.
 };

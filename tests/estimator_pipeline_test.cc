@@ -462,6 +462,16 @@ void ExpectAccurate(const nlohmann::json& evaluations, double max_point_error) {
   }
 }
 
+/// The moving link's mesh lies on the true link and covers what the camera saw of it.
+void ExpectShape(const app::EstimateResult& result, const std::string& link, double min_coverage) {
+  SCOPED_TRACE(result.link_evaluation.dump(2));
+  ASSERT_TRUE(result.link_evaluation.contains(link));
+  const nlohmann::json& shape = result.link_evaluation.at(link);
+  ASSERT_TRUE(shape.contains("shape_mean_distance_m"));
+  EXPECT_LE(shape.at("shape_mean_distance_m").get<double>(), 0.005);
+  EXPECT_GE(shape.at("shape_coverage").get<double>(), min_coverage);
+}
+
 TEST(EstimatorScenario, DrawerOpenedByTheRobotIsEstimated) {
   const app::Scenario scenario =
       app::LoadScenario(testing::ScenarioDir() + "/drawer_estimate.yaml");
@@ -474,6 +484,14 @@ TEST(EstimatorScenario, DrawerOpenedByTheRobotIsEstimated) {
   SCOPED_TRACE(drawer.dump(2));
   EXPECT_TRUE(drawer.at("kinetic_measured").get<bool>());
   EXPECT_LE(std::abs(drawer.at("kinetic_error_fraction").get<double>()), 0.1);
+  ExpectShape(result, "drawer", 0.6);
+  // The bar handle (the drawer link's sixth shape), hidden by the fingers during the pull, is
+  // part of the mesh from where the camera saw it at rest and around the fingers.
+  const nlohmann::json& by_shape =
+      result.link_evaluation.at("drawer").at("shape_coverage_by_shape");
+  ASSERT_EQ(by_shape.size(), 8u);
+  ASSERT_FALSE(by_shape[5].is_null());
+  EXPECT_GE(by_shape[5].get<double>(), 0.4);
 }
 
 TEST(EstimatorScenario, DoorOpenedByTheRobotIsEstimated) {
@@ -482,6 +500,7 @@ TEST(EstimatorScenario, DoorOpenedByTheRobotIsEstimated) {
   ExpectFinite(result.frames);
   ExpectAccurate(result.evaluation, 0.01);
   EXPECT_GT(ExpectEntropyFallsFromZeroMotion(result.frames, 0.05), 1.0);
+  ExpectShape(result, "door", 0.8);
 }
 
 }  // namespace

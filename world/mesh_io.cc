@@ -41,6 +41,31 @@ TriangleMesh ReadMesh(const std::string& file, const Eigen::Vector3d& scale) {
   return mesh;
 }
 
+void WriteMesh(const std::string& file, const TriangleMesh& mesh) {
+  using Point = CGAL::Simple_cartesian<double>::Point_3;
+  std::vector<Point> points;
+  points.reserve(mesh.vertices.size());
+  for (const Eigen::Vector3d& v : mesh.vertices) points.emplace_back(v.x(), v.y(), v.z());
+  std::vector<std::vector<std::size_t>> polygons;
+  polygons.reserve(mesh.triangles.size());
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k)
+      if (t[k] < 0 || t[k] >= static_cast<int>(points.size()))
+        throw std::invalid_argument("mesh for '" + file + "' has a face with vertex " +
+                                    std::to_string(t[k]) + " of " + std::to_string(points.size()));
+    polygons.push_back({static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]),
+                        static_cast<std::size_t>(t[2])});
+  }
+  bool written = false;
+  try {
+    written = CGAL::IO::write_polygon_soup(
+        file, points, polygons, CGAL::parameters::use_binary_mode(false).stream_precision(9));
+  } catch (const std::exception& e) {
+    throw std::runtime_error("mesh file '" + file + "' cannot be written: " + e.what());
+  }
+  if (!written) throw std::runtime_error("mesh file '" + file + "' cannot be written");
+}
+
 MeshBounds ReadMeshBounds(const std::string& file, const Eigen::Vector3d& scale) {
   const TriangleMesh mesh = ReadMesh(file, scale);
   MeshBounds bounds{mesh.vertices.front(), mesh.vertices.front()};

@@ -26,6 +26,11 @@ struct TriangleMesh {
 /// std::runtime_error naming the file if it is missing, unreadable or has no faces.
 TriangleMesh ReadMesh(const std::string& file, const Eigen::Vector3d& scale);
 
+/// Writes `mesh` to `file` as ASCII (PLY, OBJ, OFF or STL by the extension; 9 significant
+/// digits). Throws std::runtime_error naming the file if it cannot be written, and
+/// std::invalid_argument for a triangle with a vertex index out of range.
+void WriteMesh(const std::string& file, const TriangleMesh& mesh);
+
 /// The bounds of ReadMesh(file, scale).
 MeshBounds ReadMeshBounds(const std::string& file, const Eigen::Vector3d& scale);
 

@@ -1,0 +1,429 @@
+#include "estimator/shape_reconstructor.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <iterator>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+
+#include <CGAL/Advancing_front_surface_reconstruction.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/jet_smooth_point_set.h>
+
+namespace ipsim::estimator {
+
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using CgalPoint = Kernel::Point_3;
+
+/// The advancing front's default priority (the smallest Delaunay sphere of a candidate), with
+/// candidates that have an edge longer than the limit refused: the points are a surface seen from
+/// one side with holes where it was hidden, and the front must not bridge the holes.
+struct EdgeLimitedPriority {
+  double max_edge_squared = 0.0;
+
+  template <typename AdvancingFront, typename CellHandle>
+  double operator()(const AdvancingFront& front, CellHandle& cell, const int& index) const {
+    for (int i = 1; i < 4; ++i) {
+      for (int j = i + 1; j < 4; ++j) {
+        const CgalPoint& a = cell->vertex((index + i) % 4)->point();
+        const CgalPoint& b = cell->vertex((index + j) % 4)->point();
+        if (CGAL::squared_distance(a, b) > max_edge_squared) return front.infinity();
+      }
+    }
+    return front.smallest_radius_delaunay_sphere(cell, index);
+  }
+};
+
+bool Ignored(const std::vector<std::uint8_t>& ignore, std::size_t pixel) {
+  return !ignore.empty() && ignore[pixel] != 0;
+}
+
+/// The point of pixel (u, v) at depth z, in C.
+Eigen::Vector3d BackProject(const common::CameraIntrinsics& camera, int u, int v, double z) {
+  return {(u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy, z};
+}
+
+}  // namespace
+
+ShapeReconstructor::ShapeReconstructor(const common::CameraCalibration& camera,
+                                       ShapeOptions options)
+    : intrinsics_(camera.intrinsics), X_WC_(camera.X_WC.ToIsometry()), options_(options) {}
+
+std::int64_t ShapeReconstructor::CellKey(const Eigen::Vector3d& p) const {
+  // 21 bits per axis: ±4 km at a 4-mm cell, far beyond anything a camera sees.
+  constexpr std::int64_t kOffset = 1 << 20;
+  const auto index = [&](double x) {
+    return std::clamp<std::int64_t>(
+        static_cast<std::int64_t>(std::floor(x / options_.voxel_m)) + kOffset, 0, 2 * kOffset - 1);
+  };
+  return (index(p.x()) << 42) | (index(p.y()) << 21) | index(p.z());
+}
+
+bool ShapeReconstructor::IsKeyframe(const BodyCloud& cloud, const Eigen::Isometry3d& X_CB) const {
+  if (cloud.num_keyframes == 0) return true;
+  const Eigen::Isometry3d X_last_now = cloud.X_CB_last_keyframe.inverse() * X_CB;
+  const double angle = Eigen::AngleAxisd(X_last_now.linear()).angle();
+  return X_last_now.translation().norm() >= options_.keyframe_translation_m ||
+         angle >= options_.keyframe_rotation_rad;
+}
+
+std::vector<float> ShapeReconstructor::StridedDepth(const common::RgbdFrame& frame,
+                                                    const std::vector<std::uint8_t>& ignore) const {
+  const int stride = options_.pixel_stride;
+  std::vector<float> depth;
+  depth.reserve(static_cast<std::size_t>((frame.width + stride - 1) / stride) *
+                ((frame.height + stride - 1) / stride));
+  for (int v = 0; v < frame.height; v += stride) {
+    for (int u = 0; u < frame.width; u += stride) {
+      const std::size_t pixel = static_cast<std::size_t>(v) * frame.width + u;
+      depth.push_back(Ignored(ignore, pixel) ? std::numeric_limits<float>::quiet_NaN()
+                                             : frame.depth_m[pixel]);
+    }
+  }
+  return depth;
+}
+
+void ShapeReconstructor::AddFrame(const common::RgbdFrame& frame,
+                                  const std::vector<std::uint8_t>* ignore,
+                                  const RigidBodyTracker& tracker,
+                                  const std::vector<TrackedFeature>& features) {
+  const std::vector<RigidBodyEstimate>& bodies = tracker.bodies();
+  if (!options_.enabled) return;
+  const std::vector<std::uint8_t> no_ignore;
+  const std::vector<std::uint8_t>& mask = ignore ? *ignore : no_ignore;
+  if (!has_reference_) {
+    reference_ = frame;
+    reference_ignore_ = mask;
+    has_reference_ = true;
+  }
+  latest_ = frame;
+  latest_ignore_ = mask;
+
+  // The moving bodies that reached a keyframe, with their supporting features' positions.
+  struct Keyframe {
+    int body;
+    Eigen::Isometry3d X_BC;
+    Eigen::Vector3d p_BCo;  // The camera's position in B.
+  };
+  std::vector<Keyframe> keyframes;
+  std::map<int, int> keyframe_of_body;
+  for (const RigidBodyEstimate& body : bodies) {
+    if (body.id == 0) continue;
+    BodyCloud& cloud = clouds_[body.id];
+    if (!IsKeyframe(cloud, body.X_CB)) continue;
+    if (cloud.num_keyframes == 0) {
+      // The rebuilt poses start at rest if their oldest two agree: the part held still from
+      // then back to the reference frame (parts do not move by themselves).
+      const std::vector<std::pair<double, Eigen::Isometry3d>> poses = tracker.RecentPoses(body.id);
+      if (poses.size() >= 2) {
+        const Eigen::Isometry3d step = poses[0].second.inverse() * poses[1].second;
+        cloud.has_rest_pose =
+            step.translation().norm() < 0.003 && Eigen::AngleAxisd(step.linear()).angle() < 0.01;
+        cloud.X_CB_rest = poses[0].second;
+      }
+    }
+    cloud.X_CB_last_keyframe = body.X_CB;
+    ++cloud.num_keyframes;
+    if (cloud.keyframe_depths.size() == kMaxKeyframeDepths) {
+      // Thin to every second one, so that the kept ones still span the whole motion.
+      std::vector<KeyframeDepth> thinned;
+      for (std::size_t i = 0; i < cloud.keyframe_depths.size(); i += 2)
+        thinned.push_back(std::move(cloud.keyframe_depths[i]));
+      cloud.keyframe_depths = std::move(thinned);
+    }
+    cloud.keyframe_depths.push_back({body.X_CB, StridedDepth(frame, mask)});
+    keyframe_of_body[body.id] = static_cast<int>(keyframes.size());
+    keyframes.push_back({body.id, body.X_CB.inverse(), body.X_CB.inverse().translation()});
+  }
+  if (keyframes.empty()) return;
+  std::map<int, int> body_of_feature;
+  for (const RigidBodyEstimate& body : bodies)
+    for (int id : body.feature_ids) body_of_feature[id] = body.id;
+  // Supporting features of every moving body, so a changed pixel can be told whose it is.
+  std::vector<std::pair<Eigen::Vector3d, int>> moving_features;
+  for (const TrackedFeature& feature : features) {
+    if (!feature.has_depth) continue;
+    const auto found = body_of_feature.find(feature.id);
+    if (found == body_of_feature.end() || found->second == 0) continue;
+    moving_features.emplace_back(feature.p_CF, found->second);
+  }
+  if (moving_features.empty()) return;
+
+  const double max_feature_distance_squared =
+      options_.max_feature_distance_m * options_.max_feature_distance_m;
+  const int stride = options_.pixel_stride;
+  for (int v = 0; v < frame.height; v += stride) {
+    for (int u = 0; u < frame.width; u += stride) {
+      const std::size_t pixel = static_cast<std::size_t>(v) * frame.width + u;
+      const float z = frame.depth_m[pixel];
+      const float z_reference = reference_.depth_m[pixel];
+      if (!std::isfinite(z) || Ignored(mask, pixel)) continue;
+      // Nearer than the first frame showed, or seen where the first frame saw nothing.
+      if (std::isfinite(z_reference) &&
+          !(z < z_reference - (options_.change_threshold_m +
+                               options_.change_threshold_per_m2 * z_reference * z_reference)))
+        continue;
+      const Eigen::Vector3d p_C = BackProject(intrinsics_, u, v, z);
+      double best = max_feature_distance_squared;
+      int best_body = 0;
+      for (const auto& [p_CF, body] : moving_features) {
+        const double d = (p_CF - p_C).squaredNorm();
+        if (d < best) {
+          best = d;
+          best_body = body;
+        }
+      }
+      const auto keyframe = keyframe_of_body.find(best_body);
+      if (keyframe == keyframe_of_body.end()) continue;
+      const Keyframe& k = keyframes[keyframe->second];
+      const Eigen::Vector3d p_B = k.X_BC * p_C;
+      BodyCloud& cloud = clouds_[k.body];
+      Cell& cell = cloud.cells[CellKey(p_B)];
+      cell.sum += p_B;
+      cell.view_sum += k.p_BCo;
+      ++cell.count;
+      if (cell.last_keyframe != cloud.num_keyframes) {
+        cell.last_keyframe = cloud.num_keyframes;
+        ++cell.keyframes;
+      }
+    }
+  }
+}
+
+std::vector<Eigen::Vector3d> ShapeReconstructor::StaticPoints_C() const {
+  std::vector<Eigen::Vector3d> points;
+  const int stride = options_.pixel_stride;
+  for (int v = 0; v < reference_.height; v += stride) {
+    for (int u = 0; u < reference_.width; u += stride) {
+      const std::size_t pixel = static_cast<std::size_t>(v) * reference_.width + u;
+      const float z = reference_.depth_m[pixel];
+      const float z_latest = latest_.depth_m[pixel];
+      if (!std::isfinite(z) || !std::isfinite(z_latest) || Ignored(reference_ignore_, pixel) ||
+          Ignored(latest_ignore_, pixel) || std::abs(z - z_latest) >= options_.change_threshold_m)
+        continue;
+      points.push_back(BackProject(intrinsics_, u, v, z));
+    }
+  }
+  return points;
+}
+
+std::vector<Eigen::Vector3d> ShapeReconstructor::RestPoints_B(
+    const BodyCloud& cloud, const std::vector<Eigen::Vector3d>& kept_B) const {
+  std::vector<Eigen::Vector3d> points;
+  if (!has_reference_ || !cloud.has_rest_pose || kept_B.empty()) return points;
+  // Near the kept points: within the 27 coarse cells around one of them.
+  constexpr double kNear = 0.03;
+  const auto coarse = [](const Eigen::Vector3d& p) {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / kNear)),
+                           static_cast<int>(std::floor(p.y() / kNear)),
+                           static_cast<int>(std::floor(p.z() / kNear)));
+  };
+  const auto key = [](const Eigen::Vector3i& c) {
+    return (static_cast<std::int64_t>(c.x() + (1 << 20)) << 42) |
+           (static_cast<std::int64_t>(c.y() + (1 << 20)) << 21) |
+           static_cast<std::int64_t>(c.z() + (1 << 20));
+  };
+  std::map<std::int64_t, bool> occupied;
+  for (const Eigen::Vector3d& p : kept_B) {
+    const Eigen::Vector3i c = coarse(p);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) occupied[key(c + Eigen::Vector3i(dx, dy, dz))] = true;
+  }
+  const int stride = options_.pixel_stride;
+  const int strided_width = (reference_.width + stride - 1) / stride;
+  const int strided_height = (reference_.height + stride - 1) / stride;
+  const double tau = options_.change_threshold_m;
+  const Eigen::Isometry3d X_BC_rest = cloud.X_CB_rest.inverse();
+  for (int v = 0; v < reference_.height; v += stride) {
+    for (int u = 0; u < reference_.width; u += stride) {
+      const std::size_t pixel = static_cast<std::size_t>(v) * reference_.width + u;
+      const float z = reference_.depth_m[pixel];
+      if (!std::isfinite(z) || Ignored(reference_ignore_, pixel)) continue;
+      // What stayed in place by the latest frame is not the part (it has moved away).
+      const float z_latest = latest_.depth_m[pixel];
+      if (std::isfinite(z_latest) && !Ignored(latest_ignore_, pixel) &&
+          std::abs(z_latest - z) < tau)
+        continue;
+      const Eigen::Vector3d p_B = X_BC_rest * BackProject(intrinsics_, u, v, z);
+      if (!occupied.count(key(coarse(p_B)))) continue;
+      // Judged by the keyframes: none may see through where the part carried the point; and
+      // where one sees it there, one must also show it gone from where it was (a surface that
+      // the motion maps onto itself, as the floor under a turning door, proves nothing).
+      // A point hidden at every keyframe (behind the hand) is kept.
+      const std::size_t reference_strided =
+          static_cast<std::size_t>(v / stride) * strided_width + u / stride;
+      bool seen_through = false, seen_carried = false, seen_moved = false;
+      for (const KeyframeDepth& keyframe : cloud.keyframe_depths) {
+        const Eigen::Vector3d p_C = keyframe.X_CB * p_B;
+        if (p_C.z() <= intrinsics_.near) continue;
+        const Eigen::Vector2d uv = intrinsics_.Project(p_C) / stride;
+        const int su = static_cast<int>(std::lround(uv.x()));
+        const int sv = static_cast<int>(std::lround(uv.y()));
+        if (su < 0 || sv < 0 || su >= strided_width || sv >= strided_height) continue;
+        const float seen = keyframe.depth_m[static_cast<std::size_t>(sv) * strided_width + su];
+        if (!std::isfinite(seen)) continue;
+        if (seen > p_C.z() + tau) {
+          seen_through = true;
+          break;
+        }
+        if (std::abs(seen - p_C.z()) < tau) {
+          seen_carried = true;
+          const float there_before = keyframe.depth_m[reference_strided];
+          if (std::isfinite(there_before) && std::abs(there_before - z) >= tau) seen_moved = true;
+        }
+      }
+      if (!seen_through && (!seen_carried || seen_moved)) points.push_back(p_B);
+    }
+  }
+  return points;
+}
+
+std::vector<BodyShape> ShapeReconstructor::Reconstruct(
+    const std::vector<RigidBodyEstimate>& bodies) const {
+  const double max_edge = options_.max_edge_cells * options_.voxel_m;
+  auto mesh_points = [&](std::vector<Eigen::Vector3d> points, std::vector<Eigen::Vector3d> views,
+                         BodyShape* shape) {
+    shape->num_points = static_cast<int>(points.size());
+    if (shape->num_points < options_.min_points) {
+      shape->note = "too few points for a mesh (" + std::to_string(shape->num_points) + " of " +
+                    std::to_string(options_.min_points) + ")";
+      return;
+    }
+    shape->mesh_W = ReconstructSurface(points, views, options_.smoothing_neighbors, max_edge);
+    if (shape->mesh_W.triangles.empty()) {
+      shape->mesh_W = {};
+      shape->note = "the points span no surface";
+    }
+  };
+
+  std::vector<BodyShape> shapes;
+  BodyShape environment;
+  environment.body = 0;
+  std::vector<Eigen::Vector3d> moving_points_C;  // Where the moving parts are now.
+  for (const RigidBodyEstimate& body : bodies) {
+    if (body.id == 0) continue;
+    BodyShape shape;
+    shape.body = body.id;
+    const auto cloud = clouds_.find(body.id);
+    if (!options_.enabled) {
+      shape.note = "shapes are not gathered (estimator.shapes.enabled is false)";
+    } else if (cloud == clouds_.end()) {
+      shape.note = "too few points for a mesh (0 of " + std::to_string(options_.min_points) + ")";
+    } else {
+      shape.num_keyframes = cloud->second.num_keyframes;
+      const Eigen::Isometry3d X_WB = X_WC_ * body.X_CB;
+      // The cells seen at enough keyframes, then the part's rest in the reference frame
+      // averaged into cells of its own (seen once, they are judged by RestPoints_B instead).
+      std::map<std::int64_t, Cell> cells;
+      std::vector<Eigen::Vector3d> kept_B;
+      for (const auto& [key, cell] : cloud->second.cells) {
+        if (cell.keyframes < options_.min_keyframes_per_cell) continue;
+        cells[key] = cell;
+        kept_B.push_back(cell.sum / cell.count);
+      }
+      const Eigen::Vector3d p_BCo_rest = cloud->second.X_CB_rest.inverse().translation();
+      for (const Eigen::Vector3d& p_B : RestPoints_B(cloud->second, kept_B)) {
+        Cell& cell = cells[CellKey(p_B)];
+        cell.sum += p_B;
+        cell.view_sum += p_BCo_rest;
+        ++cell.count;
+      }
+      std::vector<Eigen::Vector3d> points, views;
+      for (const auto& [key, cell] : cells) {
+        const Eigen::Vector3d p_B = cell.sum / cell.count;
+        points.push_back(X_WB * p_B);
+        views.push_back(X_WB * (cell.view_sum / cell.count));
+        moving_points_C.push_back(body.X_CB * p_B);
+      }
+      mesh_points(std::move(points), std::move(views), &shape);
+    }
+    shapes.push_back(std::move(shape));
+  }
+
+  if (!options_.enabled) {
+    environment.note = "shapes are not gathered (estimator.shapes.enabled is false)";
+  } else if (!has_reference_) {
+    environment.note = "no frame seen";
+  } else if (moving_points_C.empty()) {
+    environment.note = "no moving part to mesh the environment around";
+  } else {
+    // Cells of the environment's points, kept where a moving part's point is within the margin.
+    Eigen::AlignedBox3d near_parts;
+    for (const Eigen::Vector3d& p : moving_points_C) near_parts.extend(p);
+    near_parts.min().array() -= options_.environment_margin_m;
+    near_parts.max().array() += options_.environment_margin_m;
+    std::map<std::int64_t, Cell> cells;
+    for (const Eigen::Vector3d& p_C : StaticPoints_C()) {
+      if (!near_parts.contains(p_C)) continue;
+      Cell& cell = cells[CellKey(p_C)];
+      cell.sum += p_C;
+      ++cell.count;
+    }
+    std::vector<Eigen::Vector3d> points, views;
+    const Eigen::Vector3d p_WCo = X_WC_.translation();
+    for (const auto& [key, cell] : cells) {
+      points.push_back(X_WC_ * (cell.sum / cell.count));
+      views.push_back(p_WCo);
+    }
+    environment.num_keyframes = 1;
+    mesh_points(std::move(points), std::move(views), &environment);
+  }
+  shapes.insert(shapes.begin(), std::move(environment));
+  return shapes;
+}
+
+world::TriangleMesh ReconstructSurface(const std::vector<Eigen::Vector3d>& points,
+                                       const std::vector<Eigen::Vector3d>& view_points,
+                                       int smoothing_neighbors, double max_edge_m) {
+  if (points.size() != view_points.size())
+    throw std::invalid_argument("ReconstructSurface: one view point per point is needed");
+  world::TriangleMesh mesh;
+  if (points.size() < 3) return mesh;
+  std::vector<CgalPoint> cgal_points;
+  cgal_points.reserve(points.size());
+  for (const Eigen::Vector3d& p : points) cgal_points.emplace_back(p.x(), p.y(), p.z());
+  if (smoothing_neighbors > 0 && static_cast<int>(points.size()) > smoothing_neighbors)
+    CGAL::jet_smooth_point_set<CGAL::Sequential_tag>(
+        cgal_points, static_cast<unsigned int>(smoothing_neighbors));
+  std::vector<std::array<std::size_t, 3>> facets;
+  CGAL::advancing_front_surface_reconstruction(cgal_points.begin(), cgal_points.end(),
+                                               std::back_inserter(facets),
+                                               EdgeLimitedPriority{max_edge_m * max_edge_m});
+  mesh.vertices.reserve(cgal_points.size());
+  for (const CgalPoint& p : cgal_points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
+  for (const std::array<std::size_t, 3>& f : facets) {
+    const Eigen::Vector3d& a = mesh.vertices[f[0]];
+    const Eigen::Vector3d& b = mesh.vertices[f[1]];
+    const Eigen::Vector3d& c = mesh.vertices[f[2]];
+    if ((b - a).norm() > max_edge_m || (c - b).norm() > max_edge_m || (a - c).norm() > max_edge_m)
+      continue;
+    const Eigen::Vector3d view = (view_points[f[0]] + view_points[f[1]] + view_points[f[2]]) / 3.0;
+    const Eigen::Vector3d normal = (b - a).cross(c - a);
+    Eigen::Vector3i triangle(static_cast<int>(f[0]), static_cast<int>(f[1]),
+                             static_cast<int>(f[2]));
+    if (normal.dot(view - (a + b + c) / 3.0) < 0.0) std::swap(triangle[1], triangle[2]);
+    mesh.triangles.push_back(triangle);
+  }
+  // Only vertices that a triangle uses.
+  std::vector<int> new_index(mesh.vertices.size(), -1);
+  std::vector<Eigen::Vector3d> used;
+  for (Eigen::Vector3i& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      int& index = new_index[t[k]];
+      if (index < 0) {
+        index = static_cast<int>(used.size());
+        used.push_back(mesh.vertices[t[k]]);
+      }
+      t[k] = index;
+    }
+  }
+  mesh.vertices = std::move(used);
+  return mesh;
+}
+
+}  // namespace ipsim::estimator

@@ -1,0 +1,197 @@
+#pragma once
+
+/// @file
+/// The geometric part of the estimator (the paper's reference [20]): the depth points that move
+/// with each tracked rigid body, gathered in the body's own frame over the frames, and a triangle
+/// mesh reconstructed from them with CGAL's advancing-front surface reconstruction. The static
+/// environment around the moving parts (the cabinet's front) is meshed from the depth it showed
+/// throughout.
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "common/camera.h"
+#include "common/name_value.h"
+#include "common/rgbd_frame.h"
+#include "estimator/feature_tracker.h"
+#include "estimator/rigid_body_tracker.h"
+#include "world/mesh_io.h"
+
+namespace ipsim::estimator {
+
+/// Parameters of ShapeReconstructor. Distances in metres, angles in radians.
+struct ShapeOptions {
+  /// Whether depth points are gathered at all (off: no link has a mesh).
+  bool enabled = true;
+  /// Every this-many pixel along a row and a column is looked at.
+  int pixel_stride = 2;
+  /// A pixel shows a moving part where it is at least change_threshold_m +
+  /// change_threshold_per_m2 z² nearer the camera than in the first frame (a part moving into
+  /// view covers what was behind it; what it uncovers lies farther and belongs to the
+  /// environment). The quadratic part keeps the depth noise of far surfaces out: some three
+  /// standard deviations of a structured-light camera's.
+  double change_threshold_m = 0.01;
+  double change_threshold_per_m2 = 0.006;
+  /// A moving part's points are gathered only at its keyframes: when it moved this far or turned
+  /// this much relative to the camera since its last keyframe. Static points seen at successive
+  /// keyframes then fall into different cells of the part's frame and never pile up.
+  double keyframe_translation_m = 0.005;
+  double keyframe_rotation_rad = 0.02;
+  /// A changed pixel goes to the moving body with the nearest supporting feature, if one lies
+  /// within this.
+  double max_feature_distance_m = 0.25;
+  /// Edge of the cells that points are averaged in.
+  double voxel_m = 0.004;
+  /// A cell of a moving part is kept if points fell into it at this many of its keyframes.
+  int min_keyframes_per_cell = 2;
+  /// The environment is meshed within this of the moving parts' points.
+  double environment_margin_m = 0.12;
+  /// Fewest points (kept cells) for a mesh; fewer give no mesh, with the reason.
+  int min_points = 60;
+  /// Neighbours of CGAL's jet smoothing of the points before meshing (0: no smoothing).
+  int smoothing_neighbors = 12;
+  /// Triangles with an edge longer than this many cell edges are not part of the surface.
+  double max_edge_cells = 3.5;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("enabled", &enabled).Doc("Gather depth points and mesh the links."));
+    a->Visit(Field("pixel_stride", &pixel_stride)
+                 .AtLeast(1)
+                 .Doc("Every this-many pixel along a row and a column is looked at."));
+    a->Visit(Field("change_threshold_m", &change_threshold_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("A pixel this much nearer than in the first frame shows a moving part."));
+    a->Visit(Field("change_threshold_per_m2", &change_threshold_per_m2)
+                 .Unit("1/m")
+                 .NonNegative()
+                 .Doc("... plus this times the depth squared (the depth noise of far surfaces)."));
+    a->Visit(
+        Field("keyframe_translation_m", &keyframe_translation_m)
+            .Unit("m")
+            .Positive()
+            .Doc("A part's points are gathered when it moved this far since its last keyframe."));
+    a->Visit(Field("keyframe_rotation_rad", &keyframe_rotation_rad)
+                 .Unit("rad")
+                 .Positive()
+                 .Doc("... or turned this much."));
+    a->Visit(Field("max_feature_distance_m", &max_feature_distance_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("A changed pixel joins the body of the nearest feature within this."));
+    a->Visit(Field("voxel_m", &voxel_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Edge of the cells points are averaged in."));
+    a->Visit(Field("min_keyframes_per_cell", &min_keyframes_per_cell)
+                 .AtLeast(1)
+                 .Doc("A moving part's cell is kept if points fell in it at this many keyframes."));
+    a->Visit(Field("environment_margin_m", &environment_margin_m)
+                 .Unit("m")
+                 .NonNegative()
+                 .Doc("The environment is meshed within this of the moving parts."));
+    a->Visit(Field("min_points", &min_points)
+                 .AtLeast(3)
+                 .Doc("Fewest points for a mesh; fewer give none, with the reason."));
+    a->Visit(Field("smoothing_neighbors", &smoothing_neighbors)
+                 .NonNegative()
+                 .Doc("Neighbours of the jet smoothing before meshing (0: none)."));
+    a->Visit(Field("max_edge_cells", &max_edge_cells)
+                 .Positive()
+                 .Doc("Longest triangle edge of the surface, in cell edges."));
+  }
+};
+
+/// The shape of one tracked body.
+struct BodyShape {
+  int body = 0;  ///< Tracked body id (0: the static environment).
+  /// The surface in the world frame W, where the body is at the time of the reconstruction; its
+  /// triangles face the camera (outward normals by the mesh convention). Empty without a mesh.
+  world::TriangleMesh mesh_W;
+  int num_points = 0;     ///< Points (averaged cells) the mesh was built from.
+  int num_keyframes = 0;  ///< Keyframes that contributed (1 for the environment).
+  /// Empty with a mesh; otherwise why there is none (too few points, not gathered).
+  std::string note;
+};
+
+/// Gathers the depth points of every tracked body, frame by frame, and meshes them on request.
+class ShapeReconstructor {
+ public:
+  ShapeReconstructor(const common::CameraCalibration& camera, ShapeOptions options);
+
+  /// Takes one frame's depth (the robot's pixels, nonzero in `ignore` when given, left out) with
+  /// the bodies and features the tracker has after it. The first frame is the reference that
+  /// tells moving parts from the environment; a new body's poses rebuilt back to its rest place
+  /// its part of the reference too.
+  void AddFrame(const common::RgbdFrame& frame, const std::vector<std::uint8_t>* ignore,
+                const RigidBodyTracker& tracker, const std::vector<TrackedFeature>& features);
+
+  /// The meshes of the moving bodies in `bodies` (placed where they are now) and of the
+  /// environment near them (id 0, first), each with its reason where it has none.
+  std::vector<BodyShape> Reconstruct(const std::vector<RigidBodyEstimate>& bodies) const;
+
+ private:
+  /// Points that fell into one cell of a body's frame.
+  struct Cell {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Vector3d view_sum = Eigen::Vector3d::Zero();  ///< Camera positions, body frame.
+    int count = 0;
+    int keyframes = 0;
+    int last_keyframe = -1;
+  };
+  /// A keyframe's depth (every pixel_stride-th pixel; NaN on the robot) and the body's pose.
+  struct KeyframeDepth {
+    Eigen::Isometry3d X_CB;
+    std::vector<float> depth_m;
+  };
+  struct BodyCloud {
+    std::map<std::int64_t, Cell> cells;
+    Eigen::Isometry3d X_CB_last_keyframe = Eigen::Isometry3d::Identity();
+    int num_keyframes = 0;
+    /// The body's pose when the reference frame was taken, if its rebuilt poses reach its rest.
+    bool has_rest_pose = false;
+    Eigen::Isometry3d X_CB_rest = Eigen::Isometry3d::Identity();
+    /// Some of its keyframes (thinned to at most kMaxKeyframeDepths, spread over the motion).
+    std::vector<KeyframeDepth> keyframe_depths;
+  };
+  static constexpr std::size_t kMaxKeyframeDepths = 16;
+
+  std::int64_t CellKey(const Eigen::Vector3d& p) const;
+  bool IsKeyframe(const BodyCloud& cloud, const Eigen::Isometry3d& X_CB) const;
+  /// The first frame's points that stayed where they were in the latest frame, in C.
+  std::vector<Eigen::Vector3d> StaticPoints_C() const;
+  /// The points, in B, of the reference frame that show `cloud`'s body at rest: they moved away
+  /// by the latest frame, lie near the body's kept points `kept_B`, and no keyframe sees through
+  /// where the body would have carried them.
+  std::vector<Eigen::Vector3d> RestPoints_B(const BodyCloud& cloud,
+                                            const std::vector<Eigen::Vector3d>& kept_B) const;
+  /// The strided depth of `frame` with the ignored pixels NaN.
+  std::vector<float> StridedDepth(const common::RgbdFrame& frame,
+                                  const std::vector<std::uint8_t>& ignore) const;
+
+  common::CameraIntrinsics intrinsics_;
+  Eigen::Isometry3d X_WC_;
+  ShapeOptions options_;
+  common::RgbdFrame reference_, latest_;
+  std::vector<std::uint8_t> reference_ignore_, latest_ignore_;
+  bool has_reference_ = false;
+  std::map<int, BodyCloud> clouds_;
+};
+
+/// A triangle mesh through `points` by CGAL's advancing-front surface reconstruction, smoothed
+/// first (smoothing_neighbors), with triangles longer than max_edge_m dropped and each triangle
+/// turned to face `view_points[i]` of its vertices (where the points were seen from). Throws
+/// std::invalid_argument when the two vectors differ in size.
+world::TriangleMesh ReconstructSurface(const std::vector<Eigen::Vector3d>& points,
+                                       const std::vector<Eigen::Vector3d>& view_points,
+                                       int smoothing_neighbors, double max_edge_m);
+
+}  // namespace ipsim::estimator

@@ -1,0 +1,145 @@
+// The shape part of the estimator: surface reconstruction from points, the per-body gathering of
+// depth points, and the mesh files a run directory holds.
+
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "common/camera.h"
+#include "common/random.h"
+#include "estimator/rigid_body_tracker.h"
+#include "estimator/shape_reconstructor.h"
+#include "world/mesh_io.h"
+
+namespace ipsim {
+namespace {
+
+/// Points on the square [0, 0.2]² of the plane z = 1 m, 4 mm apart, with noise of `sigma`.
+std::vector<Eigen::Vector3d> NoisyPlane(double sigma, std::uint64_t seed) {
+  common::SplitMix64 rng(seed);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 50; ++i)
+    for (int j = 0; j < 50; ++j)
+      points.emplace_back(0.004 * i, 0.004 * j, 1.0 + sigma * common::StandardNormal(rng));
+  return points;
+}
+
+TEST(ShapeReconstruction, MeshesANoisyPlaneFacingItsViewer) {
+  const std::vector<Eigen::Vector3d> points = NoisyPlane(0.001, 3);
+  const std::vector<Eigen::Vector3d> views(points.size(), Eigen::Vector3d(0.1, 0.1, 0.0));
+  const world::TriangleMesh mesh = estimator::ReconstructSurface(points, views, 12, 0.014);
+  ASSERT_GT(mesh.triangles.size(), 4000u);  // A full grid has 2 * 49 * 49 = 4802.
+  double area = 0.0;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[t[0]];
+    const Eigen::Vector3d n = (mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a);
+    area += 0.5 * n.norm();
+    // Every triangle faces the viewer (at z = 0), and no edge bridges beyond the limit.
+    EXPECT_LT(n.z(), 0.0);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_LE((mesh.vertices[t[k]] - mesh.vertices[t[(k + 1) % 3]]).norm(), 0.014);
+  }
+  EXPECT_NEAR(area, 0.196 * 0.196, 0.1 * 0.196 * 0.196);
+  // Smoothing pulls the vertices towards the plane: their spread is below the noise's.
+  double squares = 0.0;
+  for (const Eigen::Vector3d& v : mesh.vertices) squares += (v.z() - 1.0) * (v.z() - 1.0);
+  EXPECT_LT(std::sqrt(squares / mesh.vertices.size()), 0.001);
+}
+
+TEST(ShapeReconstruction, LeavesAGapWiderThanTheEdgeLimitOpen) {
+  std::vector<Eigen::Vector3d> points;
+  for (const Eigen::Vector3d& p : NoisyPlane(0.0, 1))
+    if (p.x() < 0.08 || p.x() > 0.12) points.push_back(p);
+  const std::vector<Eigen::Vector3d> views(points.size(), Eigen::Vector3d::Zero());
+  const world::TriangleMesh mesh = estimator::ReconstructSurface(points, views, 0, 0.014);
+  ASSERT_FALSE(mesh.triangles.empty());
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const double x =
+        (mesh.vertices[t[0]].x() + mesh.vertices[t[1]].x() + mesh.vertices[t[2]].x()) / 3;
+    EXPECT_TRUE(x < 0.08 || x > 0.12) << x;
+  }
+}
+
+TEST(ShapeReconstruction, FewOrMismatchedPointsGiveNoMeshOrAnError) {
+  EXPECT_TRUE(estimator::ReconstructSurface({Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()},
+                                            {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ()}, 0,
+                                            0.01)
+                  .triangles.empty());
+  EXPECT_THROW(estimator::ReconstructSurface({Eigen::Vector3d::Zero()}, {}, 0, 0.01),
+               std::invalid_argument);
+}
+
+/// A 64 x 48 frame of a wall at `depth` everywhere.
+common::RgbdFrame Wall(double time, float depth) {
+  common::RgbdFrame frame;
+  frame.time = time;
+  frame.width = 64;
+  frame.height = 48;
+  frame.rgb.assign(64 * 48 * 3, 128);
+  frame.depth_m.assign(64 * 48, depth);
+  return frame;
+}
+
+TEST(ShapeReconstruction, ABodyWithoutPointsHasNoMeshAndSaysWhy) {
+  common::CameraCalibration camera;
+  camera.intrinsics = {64, 48, 50.0, 50.0, 31.5, 23.5};
+  estimator::ShapeReconstructor shapes(camera, {});
+  estimator::RigidBodyTracker tracker;
+  tracker.Update(0.0, {});
+  shapes.AddFrame(Wall(0.0, 1.0f), nullptr, tracker, {});
+  // A frame without any depth, then one of a body the tracker never saw points of.
+  common::RgbdFrame empty = Wall(0.1, std::nanf(""));
+  tracker.Update(0.1, {});
+  shapes.AddFrame(empty, nullptr, tracker, {});
+  estimator::RigidBodyEstimate ghost;
+  ghost.id = 1;
+  const std::vector<estimator::BodyShape> result =
+      shapes.Reconstruct({tracker.bodies().front(), ghost});
+  ASSERT_EQ(result.size(), 2u);
+  EXPECT_EQ(result[0].body, 0);
+  EXPECT_TRUE(result[0].mesh_W.triangles.empty());
+  EXPECT_FALSE(result[0].note.empty());
+  EXPECT_EQ(result[1].body, 1);
+  EXPECT_TRUE(result[1].mesh_W.triangles.empty());
+  EXPECT_NE(result[1].note.find("too few points"), std::string::npos) << result[1].note;
+}
+
+TEST(ShapeReconstruction, DisabledGathersNothingAndSaysSo) {
+  common::CameraCalibration camera;
+  camera.intrinsics = {64, 48, 50.0, 50.0, 31.5, 23.5};
+  estimator::ShapeOptions options;
+  options.enabled = false;
+  estimator::ShapeReconstructor shapes(camera, options);
+  estimator::RigidBodyTracker tracker;
+  tracker.Update(0.0, {});
+  shapes.AddFrame(Wall(0.0, 1.0f), nullptr, tracker, {});
+  const std::vector<estimator::BodyShape> result = shapes.Reconstruct(tracker.bodies());
+  ASSERT_EQ(result.size(), 1u);
+  EXPECT_NE(result[0].note.find("not gathered"), std::string::npos) << result[0].note;
+}
+
+TEST(MeshFiles, APlyWrittenReadsBackTheSame) {
+  world::TriangleMesh mesh;
+  mesh.vertices = {{0, 0, 0}, {0.1, 0, 0}, {0, 0.1, 0}, {0.123456789, 0.2, -0.3}};
+  mesh.triangles = {{0, 1, 2}, {1, 3, 2}};
+  const std::string file =
+      (std::filesystem::temp_directory_path() / "ipsim_mesh_test.ply").string();
+  world::WriteMesh(file, mesh);
+  const world::TriangleMesh back = world::ReadMesh(file, Eigen::Vector3d::Ones());
+  std::filesystem::remove(file);
+  ASSERT_EQ(back.vertices.size(), mesh.vertices.size());
+  ASSERT_EQ(back.triangles.size(), mesh.triangles.size());
+  for (size_t i = 0; i < mesh.vertices.size(); ++i)
+    EXPECT_LT((back.vertices[i] - mesh.vertices[i]).norm(), 1e-8);
+  for (size_t i = 0; i < mesh.triangles.size(); ++i)
+    EXPECT_EQ(back.triangles[i], mesh.triangles[i]);
+  mesh.triangles.push_back({0, 1, 7});
+  EXPECT_THROW(world::WriteMesh(file, mesh), std::invalid_argument);
+  EXPECT_THROW(world::WriteMesh("/nonexistent-folder/x.ply", world::TriangleMesh{{{0, 0, 0}}, {}}),
+               std::runtime_error);
+}
+
+}  // namespace
+}  // namespace ipsim
