@@ -79,7 +79,7 @@ std::vector<SurfacePoint> SampleLinkSurface(const world::Link& link, double spac
         }
     } else {
       const auto& mesh_file = std::get<world::Mesh>(shape.geometry);
-      const world::TriangleMesh mesh = world::ReadMesh(mesh_file.file, mesh_file.scale);
+      const world::TriangleMesh mesh = world::LoadMesh(mesh_file);
       for (const Eigen::Vector3i& t : mesh.triangles) {
         const Eigen::Vector3d& a = mesh.vertices[t[0]];
         const Eigen::Vector3d& b = mesh.vertices[t[1]];
@@ -115,7 +115,7 @@ double DistanceToLinkSurface(const world::Link& link, const Eigen::Vector3d& p_L
       distance = std::min(distance, std::abs(CylinderSignedDistance(*cylinder, p_G)));
     } else {
       const auto& mesh_file = std::get<world::Mesh>(shape.geometry);
-      const world::ContactMesh mesh(world::ReadMesh(mesh_file.file, mesh_file.scale));
+      const world::ContactMesh mesh(world::LoadMesh(mesh_file));
       Eigen::Vector3d closest, normal;
       mesh.ClosestPoint(p_G, &closest, &normal);
       distance = std::min(distance, (closest - p_G).norm());

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <memory>
 
 #include <Eigen/Cholesky>
 
 #include "estimator/lie.h"
+#include "world/mesh_io.h"
 
 namespace ipsim::estimator {
 
@@ -59,6 +62,8 @@ JointSample SampleJoint(const JointBelief& belief, common::SplitMix64& rng) {
     joint.axis_J = RetractS2(belief.prismatic_axis_W, Draw2(belief.prismatic_axis_covariance, rng));
     joint.X_PJ.p = belief.p_WChild_first;
     joint.q0 = belief.prismatic_q + belief.prismatic_q_std * common::StandardNormal(rng);
+    joint.limits = common::JointLimits{std::min(belief.prismatic_q_min, joint.q0),
+                                       std::max(belief.prismatic_q_max, joint.q0)};
   } else {
     joint.type = common::JointType::kRevolute;
     joint.axis_J = RetractS2(belief.revolute_axis_W, Draw2(belief.revolute_axis_covariance, rng));
@@ -67,17 +72,95 @@ JointSample SampleJoint(const JointBelief& belief, common::SplitMix64& rng) {
       point[k] += belief.revolute_point_std[k] * common::StandardNormal(rng);
     joint.X_PJ.p = point;
     joint.q0 = belief.revolute_q + belief.revolute_q_std * common::StandardNormal(rng);
+    joint.limits = common::JointLimits{std::min(belief.revolute_q_min, joint.q0),
+                                       std::max(belief.revolute_q_max, joint.q0)};
   }
   // After the kinematic draws, so that those do not depend on whether friction was measured.
   auto draw = [&rng](const FrictionGaussian& g) {
     return g.mean + g.std * common::StandardNormal(rng);
   };
-  joint.friction.stiction = std::max(0.0, draw(belief.stiction));
-  joint.friction.kinetic = std::clamp(draw(belief.kinetic), 0.0, joint.friction.stiction);
+  // Kinetic friction first: an unmeasured stiction (its wide prior) must not wipe out a measured
+  // kinetic friction, and a joint holds at least what it resists while sliding.
+  joint.friction.kinetic = std::max(0.0, draw(belief.kinetic));
+  joint.friction.stiction = std::max(joint.friction.kinetic, draw(belief.stiction));
   // Damping not told apart from the kinetic friction is held by it.
   joint.friction.damping = belief.damping.measured ? std::max(0.0, draw(belief.damping)) : 0.0;
   sample.joint = joint;
   return sample;
+}
+
+namespace {
+
+/// The link shape of a reconstructed mesh given in W, expressed in the link frame at X_WL.
+std::vector<world::Shape> MeshShapes(const BodyShape* shape, const common::Pose& X_WL) {
+  if (shape == nullptr || shape->mesh_W.triangles.empty()) return {};
+  auto mesh_L = std::make_shared<world::TriangleMesh>(shape->mesh_W);
+  const common::Pose X_LW = X_WL.inverse();
+  for (Eigen::Vector3d& v : mesh_L->vertices) v = X_LW * v;
+  world::Mesh mesh;
+  mesh.file = "reconstructed body " + std::to_string(shape->body);
+  mesh.data = std::move(mesh_L);
+  world::Shape link_shape;
+  link_shape.geometry = mesh;
+  return {link_shape};
+}
+
+}  // namespace
+
+world::ArticulatedObject SampleObject(const Belief& belief, std::uint64_t seed,
+                                      const ObjectSampleOptions& options) {
+  auto shape_of = [&](int body) -> const BodyShape* {
+    for (const BodyShape& shape : belief.shapes)
+      if (shape.body == body) return &shape;
+    return nullptr;
+  };
+  world::ArticulatedObject object;
+  object.name = "sampled";
+  world::Link environment;
+  environment.name = "body_0";
+  environment.shapes = MeshShapes(shape_of(0), common::Pose());
+  environment.inertial = world::InertialFromShapes(20.0, environment.shapes);
+  object.links.push_back(environment);
+  // Where each included body is in W at its sampled configuration, for its children's frames.
+  std::map<int, common::Pose> X_WB;
+  X_WB[0] = common::Pose();
+  for (size_t j = 0; j < belief.joints.size(); ++j) {
+    const JointBelief& joint_belief = belief.joints[j];
+    if (X_WB.count(joint_belief.child_body)) continue;  // One joint per child.
+    common::SplitMix64 rng(common::DeriveSeed(seed, j));
+    JointSample sample = SampleJoint(joint_belief, rng);
+    if (sample.type == common::JointType::kDisconnected) continue;
+    world::Joint joint;
+    if (sample.joint) {
+      joint = *sample.joint;
+    } else {
+      joint.name = "joint_" + std::to_string(joint_belief.parent_body) + "_" +
+                   std::to_string(joint_belief.child_body);
+      joint.type = common::JointType::kRigid;
+      joint.parent = "body_" + std::to_string(joint_belief.parent_body);
+      joint.child = "body_" + std::to_string(joint_belief.child_body);
+    }
+    // The joint frame was drawn in W; a parent that is not part of the object leaves the child
+    // on the environment.
+    const auto parent = X_WB.find(joint_belief.parent_body);
+    const common::Pose X_WP = parent != X_WB.end() ? parent->second : common::Pose();
+    if (parent == X_WB.end()) joint.parent = "body_0";
+    const common::Pose X_WJ = joint.X_PJ;
+    joint.X_PJ = X_WP.inverse() * X_WJ;
+    common::Pose X_JL;
+    if (joint.type == common::JointType::kPrismatic) X_JL.p = joint.q0 * joint.axis_J;
+    if (joint.type == common::JointType::kRevolute)
+      X_JL.R = Eigen::AngleAxisd(joint.q0, joint.axis_J).toRotationMatrix();
+    const common::Pose X_WL = X_WJ * X_JL;
+    world::Link link;
+    link.name = joint.child;
+    link.shapes = MeshShapes(shape_of(joint_belief.child_body), X_WL);
+    link.inertial = world::InertialFromShapes(options.link_mass, link.shapes);
+    X_WB[joint_belief.child_body] = X_WL;
+    object.links.push_back(std::move(link));
+    object.joints.push_back(std::move(joint));
+  }
+  return object;
 }
 
 }  // namespace ipsim::estimator

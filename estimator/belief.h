@@ -84,10 +84,10 @@ struct JointSample {
   common::JointType type = common::JointType::kRigid;
   /// Set for prismatic and revolute samples: a joint whose parent is the world-fixed environment
   /// link and whose frame J sits at the sampled axis (for revolute on the sampled point), with
-  /// axis_J the sampled axis and q0 the sampled configuration, and friction drawn from the
-  /// belief's Gaussians (stiction clamped at 0, kinetic friction into [0, stiction], damping at
-  /// 0 and only where it was measured: otherwise the kinetic friction holds it).
-  /// Shapes are left at their defaults until the estimator estimates them.
+  /// axis_J the sampled axis and q0 the sampled configuration, its observed range as limits, and
+  /// friction drawn from the belief's Gaussians (kinetic friction clamped at 0, stiction at the
+  /// kinetic friction, damping at 0 and only where it was measured: otherwise the kinetic
+  /// friction holds it).
   std::optional<world::Joint> joint;
 };
 
@@ -95,5 +95,21 @@ struct JointSample {
 /// (axis by retraction on S² of a tangent draw, point and configuration additively), with draws
 /// from `rng` only, so a fixed seed gives a fixed sample.
 JointSample SampleJoint(const JointBelief& belief, common::SplitMix64& rng);
+
+/// The assumptions that complete a sampled object where the belief says nothing.
+struct ObjectSampleOptions {
+  /// Mass of every moving link, kg; its inertia is that of a uniform solid box filling the
+  /// mesh's bounds (world::InertialFromShapes). The camera does not see mass.
+  double link_mass = 2.0;
+};
+
+/// A whole articulated object drawn from `belief`, that the world simulates directly: the
+/// environment as the root link "body_0" (welded at the world origin, so its frame is W) with
+/// the environment's mesh, and per belief joint a SampleJoint draw (from stream
+/// DeriveSeed(seed, joint index)) with its child link "body_<id>" carrying the body's mesh in the
+/// link frame, placed at the sampled configuration. A rigid draw welds the child where it is
+/// now; a disconnected one leaves it out. Links without a mesh have no shapes.
+world::ArticulatedObject SampleObject(const Belief& belief, std::uint64_t seed,
+                                      const ObjectSampleOptions& options = {});
 
 }  // namespace ipsim::estimator

@@ -139,7 +139,7 @@ std::vector<LinkRenderMesh> MeshesOfLink(const world::Link& link, const Appearan
           } else if constexpr (std::is_same_v<T, world::Cylinder>) {
             return CylinderMesh(geometry.radius, geometry.length, cylinder_sides, appearance);
           } else {
-            const world::TriangleMesh file = world::ReadMesh(geometry.file, geometry.scale);
+            const world::TriangleMesh file = world::LoadMesh(geometry);
             RenderMesh out = WithAppearance(appearance);
             out.vertices.reserve(file.vertices.size());
             for (const Eigen::Vector3d& v : file.vertices) out.vertices.push_back(v.cast<float>());

@@ -11,6 +11,7 @@
 #include "app/estimate.h"
 #include "app/scenario.h"
 #include "common/camera.h"
+#include "estimator/belief.h"
 #include "estimator/estimator.h"
 #include "estimator/joint_model_estimator.h"
 #include "estimator/lie.h"
@@ -21,6 +22,7 @@
 #include "sensors/room.h"
 #include "sensors/scene_meshes.h"
 #include "tests/test_support.h"
+#include "world/simulation.h"
 #include "world/urdf_import.h"
 
 namespace ipsim {
@@ -472,6 +474,64 @@ void ExpectShape(const app::EstimateResult& result, const std::string& link, dou
   EXPECT_GE(shape.at("shape_coverage").get<double>(), min_coverage);
 }
 
+/// How far the first movable joint of `object` moves when a spring (500 N/m, at most 40 N)
+/// hooked at p_W, where `link` is at its initial configuration, is drawn `pull_m` along
+/// `direction_W` in 1 s and held for 0.5 s.
+double PulledDisplacement(const world::ArticulatedObject& object, const std::string& link,
+                          const Eigen::Vector3d& p_W, const Eigen::Vector3d& direction_W,
+                          double pull_m) {
+  const std::vector<common::Pose> X_WL = world::LinkPosesAtRest(object);
+  world::PulledSpring spring;
+  spring.link = link;
+  spring.p_LoP_L = X_WL[object.FindLink(link)].inverse() * p_W;
+  spring.stiffness = 500.0;
+  spring.max_force = 40.0;
+  spring.times = {0.0, 1.0, 1.5};
+  spring.p_WA = {p_W, p_W + pull_m * direction_W, p_W + pull_m * direction_W};
+  world::SimulationSettings settings;
+  settings.duration = 1.5;
+  const world::SimulationResult result = world::Simulate(object, {spring}, settings);
+  EXPECT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
+  const int joint = object.MovableJoints().front();
+  return result.joints.front().final_q - object.joints[joint].q0;
+}
+
+/// Objects sampled from the final belief, closed to where their observed range began and pulled
+/// at the handle along the believed axis, move as the true object does under the same pull.
+void ExpectSampledObjectsMoveAsTheTrueOne(const app::Scenario& scenario,
+                                          const app::EstimateResult& result,
+                                          const Eigen::Vector3d& p_W_handle_at_rest,
+                                          double pull_m) {
+  ASSERT_FALSE(result.belief.joints.empty());
+  const estimator::JointBelief& joint = result.belief.joints.front();
+  ASSERT_TRUE(joint.prismatic_valid);
+  const Eigen::Vector3d direction_W = joint.prismatic_axis_W * (joint.prismatic_q >= 0 ? 1 : -1);
+  const world::ArticulatedObject& truth = scenario.object;
+  const double true_dq = PulledDisplacement(truth, truth.joints.front().child, p_W_handle_at_rest,
+                                            direction_W, pull_m);
+  EXPECT_GT(std::abs(true_dq), 0.5 * pull_m);
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    world::ArticulatedObject sample = estimator::SampleObject(result.belief, seed);
+    EXPECT_EQ(world::Validate(sample), "");
+    ASSERT_EQ(sample.MovableJoints().size(), 1u);
+    world::Joint& sampled = sample.joints[sample.MovableJoints().front()];
+    ASSERT_TRUE(sampled.limits.has_value());
+    // Back to the start of the observed range, the handle with it.
+    const std::vector<common::Pose> X_WL_now = world::LinkPosesAtRest(sample);
+    const common::Pose X_LW_now = X_WL_now[sample.FindLink(sampled.child)].inverse();
+    const Eigen::Vector3d p_L_handle =
+        X_LW_now * (p_W_handle_at_rest + std::abs(joint.prismatic_q) * direction_W);
+    sampled.q0 = joint.prismatic_q >= 0 ? sampled.limits->lower : sampled.limits->upper;
+    const Eigen::Vector3d p_W_handle =
+        world::LinkPosesAtRest(sample)[sample.FindLink(sampled.child)] * p_L_handle;
+    const double sampled_dq =
+        PulledDisplacement(sample, sampled.child, p_W_handle, direction_W, pull_m);
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    EXPECT_NEAR(std::abs(sampled_dq), std::abs(true_dq), 0.1 * std::abs(true_dq))
+        << "sampled " << sampled_dq << " true " << true_dq;
+  }
+}
+
 TEST(EstimatorScenario, DrawerOpenedByTheRobotIsEstimated) {
   const app::Scenario scenario =
       app::LoadScenario(testing::ScenarioDir() + "/drawer_estimate.yaml");
@@ -492,6 +552,7 @@ TEST(EstimatorScenario, DrawerOpenedByTheRobotIsEstimated) {
   ASSERT_EQ(by_shape.size(), 8u);
   ASSERT_FALSE(by_shape[5].is_null());
   EXPECT_GE(by_shape[5].get<double>(), 0.4);
+  ExpectSampledObjectsMoveAsTheTrueOne(scenario, result, Eigen::Vector3d(0.94, 0.0, 0.675), 0.2);
 }
 
 TEST(EstimatorScenario, DoorOpenedByTheRobotIsEstimated) {

@@ -5,6 +5,7 @@
 /// inertia, joints with kinematic and frictional parameters. It is a plain value type so that the
 /// world can simulate it, the estimator can fill it in and the selector can sample it.
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <variant>
@@ -30,10 +31,16 @@ struct Cylinder {
   double length = 0.1;   ///< Metres, along z.
 };
 
-/// A triangle mesh read from a file (Wavefront OBJ, STL or VTK polydata).
+struct TriangleMesh;
+
+/// A triangle mesh read from a file (Wavefront OBJ, OFF, PLY or STL), or held in memory (a mesh
+/// the estimator reconstructed; LoadMesh of mesh_io.h reads either).
 struct Mesh {
   std::string file;                                 ///< Absolute path once resolved.
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();  ///< Applied to the file's vertices.
+  /// The mesh itself, in the shape's frame, when it comes from no file (`file` then only names
+  /// it); scale applies to it too. Shared: sampled objects reuse one reconstruction.
+  std::shared_ptr<const TriangleMesh> data;
 };
 
 /// One of the geometric primitives a link's shape is made of.

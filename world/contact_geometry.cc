@@ -358,7 +358,7 @@ std::vector<ContactShape> ContactShapesOf(const Link& link) {
     } else {
       const auto& mesh = std::get<Mesh>(shape.geometry);
       contact.kind = Kind::kMesh;
-      contact.mesh = std::make_shared<const ContactMesh>(ReadMesh(mesh.file, mesh.scale));
+      contact.mesh = std::make_shared<const ContactMesh>(LoadMesh(mesh));
     }
     shapes.push_back(contact);
   }

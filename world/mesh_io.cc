@@ -41,6 +41,14 @@ TriangleMesh ReadMesh(const std::string& file, const Eigen::Vector3d& scale) {
   return mesh;
 }
 
+TriangleMesh LoadMesh(const Mesh& mesh) {
+  if (!mesh.data) return ReadMesh(mesh.file, mesh.scale);
+  TriangleMesh scaled = *mesh.data;
+  for (Eigen::Vector3d& v : scaled.vertices) v = v.cwiseProduct(mesh.scale);
+  if (scaled.triangles.empty()) throw std::runtime_error("mesh '" + mesh.file + "' has no faces");
+  return scaled;
+}
+
 void WriteMesh(const std::string& file, const TriangleMesh& mesh) {
   using Point = CGAL::Simple_cartesian<double>::Point_3;
   std::vector<Point> points;

@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "world/articulated_object.h"
+
 namespace ipsim::world {
 
 /// The axis-aligned bounds of a mesh's vertices, in the mesh's own frame.
@@ -30,6 +32,10 @@ TriangleMesh ReadMesh(const std::string& file, const Eigen::Vector3d& scale);
 /// digits). Throws std::runtime_error naming the file if it cannot be written, and
 /// std::invalid_argument for a triangle with a vertex index out of range.
 void WriteMesh(const std::string& file, const TriangleMesh& mesh);
+
+/// A link shape's mesh: its in-memory data if it has any, else ReadMesh(file, scale); scaled
+/// either way. Throws what ReadMesh throws.
+TriangleMesh LoadMesh(const Mesh& mesh);
 
 /// The bounds of ReadMesh(file, scale).
 MeshBounds ReadMeshBounds(const std::string& file, const Eigen::Vector3d& scale);
