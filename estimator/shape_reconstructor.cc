@@ -93,14 +93,29 @@ void ShapeReconstructor::AddFrame(const common::RgbdFrame& frame,
                                   const std::vector<TrackedFeature>& features) {
   const std::vector<RigidBodyEstimate>& bodies = tracker.bodies();
   if (!options_.enabled) return;
+  const std::size_t pixels = static_cast<std::size_t>(intrinsics_.width) * intrinsics_.height;
+  if (frame.width != intrinsics_.width || frame.height != intrinsics_.height ||
+      frame.depth_m.size() != pixels)
+    throw std::invalid_argument("shape reconstruction: a frame not of the camera's size");
+  if (ignore && !ignore->empty() && ignore->size() != pixels)
+    throw std::invalid_argument("shape reconstruction: a robot mask not of the camera's size");
   const std::vector<std::uint8_t> no_ignore;
   const std::vector<std::uint8_t>& mask = ignore ? *ignore : no_ignore;
+  // Only the depth is kept of the reference and the latest frame.
+  auto depth_only = [](const common::RgbdFrame& f) {
+    common::RgbdFrame depth;
+    depth.time = f.time;
+    depth.width = f.width;
+    depth.height = f.height;
+    depth.depth_m = f.depth_m;
+    return depth;
+  };
   if (!has_reference_) {
-    reference_ = frame;
+    reference_ = depth_only(frame);
     reference_ignore_ = mask;
     has_reference_ = true;
   }
-  latest_ = frame;
+  latest_ = depth_only(frame);
   latest_ignore_ = mask;
 
   // The moving bodies that reached a keyframe, with their supporting features' positions.

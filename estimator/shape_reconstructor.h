@@ -130,7 +130,8 @@ class ShapeReconstructor {
   /// Takes one frame's depth (the robot's pixels, nonzero in `ignore` when given, left out) with
   /// the bodies and features the tracker has after it. The first frame is the reference that
   /// tells moving parts from the environment; a new body's poses rebuilt back to its rest place
-  /// its part of the reference too.
+  /// its part of the reference too. Throws std::invalid_argument for a frame or mask not of the
+  /// camera's size.
   void AddFrame(const common::RgbdFrame& frame, const std::vector<std::uint8_t>* ignore,
                 const RigidBodyTracker& tracker, const std::vector<TrackedFeature>& features);
 
@@ -180,7 +181,7 @@ class ShapeReconstructor {
   common::CameraIntrinsics intrinsics_;
   Eigen::Isometry3d X_WC_;
   ShapeOptions options_;
-  common::RgbdFrame reference_, latest_;
+  common::RgbdFrame reference_, latest_;  ///< Their depth only.
   std::vector<std::uint8_t> reference_ignore_, latest_ignore_;
   bool has_reference_ = false;
   std::map<int, BodyCloud> clouds_;

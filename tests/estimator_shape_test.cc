@@ -106,6 +106,19 @@ TEST(ShapeReconstruction, ABodyWithoutPointsHasNoMeshAndSaysWhy) {
   EXPECT_NE(result[1].note.find("too few points"), std::string::npos) << result[1].note;
 }
 
+TEST(ShapeReconstruction, RejectsAFrameOrMaskOfTheWrongSize) {
+  common::CameraCalibration camera;
+  camera.intrinsics = {64, 48, 50.0, 50.0, 31.5, 23.5};
+  estimator::ShapeReconstructor shapes(camera, {});
+  estimator::RigidBodyTracker tracker;
+  tracker.Update(0.0, {});
+  common::RgbdFrame small = Wall(0.0, 1.0f);
+  small.width = 32;
+  EXPECT_THROW(shapes.AddFrame(small, nullptr, tracker, {}), std::invalid_argument);
+  const std::vector<std::uint8_t> mask(10, 0);
+  EXPECT_THROW(shapes.AddFrame(Wall(0.0, 1.0f), &mask, tracker, {}), std::invalid_argument);
+}
+
 TEST(ShapeReconstruction, DisabledGathersNothingAndSaysSo) {
   common::CameraCalibration camera;
   camera.intrinsics = {64, 48, 50.0, 50.0, 31.5, 23.5};
