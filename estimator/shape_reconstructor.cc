@@ -8,8 +8,9 @@
 #include <stdexcept>
 #include <utility>
 
-#include <CGAL/Advancing_front_surface_reconstruction.h>
+#include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
 #include <CGAL/jet_smooth_point_set.h>
 
 namespace ipsim::estimator {
@@ -19,24 +20,10 @@ namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using CgalPoint = Kernel::Point_3;
 
-/// The advancing front's default priority (the smallest Delaunay sphere of a candidate), with
-/// candidates that have an edge longer than the limit refused: the points are a surface seen from
-/// one side with holes where it was hidden, and the front must not bridge the holes.
-struct EdgeLimitedPriority {
-  double max_edge_squared = 0.0;
-
-  template <typename AdvancingFront, typename CellHandle>
-  double operator()(const AdvancingFront& front, CellHandle& cell, const int& index) const {
-    for (int i = 1; i < 4; ++i) {
-      for (int j = i + 1; j < 4; ++j) {
-        const CgalPoint& a = cell->vertex((index + i) % 4)->point();
-        const CgalPoint& b = cell->vertex((index + j) % 4)->point();
-        if (CGAL::squared_distance(a, b) > max_edge_squared) return front.infinity();
-      }
-    }
-    return front.smallest_radius_delaunay_sphere(cell, index);
-  }
-};
+using VertexBase = CGAL::Triangulation_vertex_base_with_info_3<std::size_t, Kernel>;
+using Delaunay = CGAL::Delaunay_triangulation_3<
+    Kernel, CGAL::Triangulation_data_structure_3<VertexBase,
+                                                 CGAL::Delaunay_triangulation_cell_base_3<Kernel>>>;
 
 bool Ignored(const std::vector<std::uint8_t>& ignore, std::size_t pixel) {
   return !ignore.empty() && ignore[pixel] != 0;
@@ -398,17 +385,88 @@ world::TriangleMesh ReconstructSurface(const std::vector<Eigen::Vector3d>& point
   if (points.size() != view_points.size())
     throw std::invalid_argument("ReconstructSurface: one view point per point is needed");
   world::TriangleMesh mesh;
-  if (points.size() < 3) return mesh;
+  if (points.size() < 4) return mesh;
   std::vector<CgalPoint> cgal_points;
   cgal_points.reserve(points.size());
   for (const Eigen::Vector3d& p : points) cgal_points.emplace_back(p.x(), p.y(), p.z());
   if (smoothing_neighbors > 0 && static_cast<int>(points.size()) > smoothing_neighbors)
     CGAL::jet_smooth_point_set<CGAL::Sequential_tag>(
         cgal_points, static_cast<unsigned int>(smoothing_neighbors));
+  // The surface is made of the triangles of the alpha complex at an alpha of half the longest
+  // edge, squared: the dangling ones (no solid tetrahedron on either side), and of the boundary
+  // of its solid parts (where the noisy sheet of points is thick enough for flat tetrahedra) the
+  // side that faces where the points were seen from, so that a sheet gives one layer. The
+  // complex is classified here from the Delaunay tetrahedralization (unique for points in
+  // general position, and CGAL builds it in a fixed order) by geometry alone; CGAL's
+  // Alpha_shape_3 and its advancing front order ties by memory address, and gave a few other
+  // triangles in every process. Sorted, the output is the same in every process.
+  std::vector<std::pair<CgalPoint, std::size_t>> indexed;
+  indexed.reserve(cgal_points.size());
+  for (std::size_t i = 0; i < cgal_points.size(); ++i) indexed.emplace_back(cgal_points[i], i);
+  const Delaunay delaunay(indexed.begin(), indexed.end());
+  if (delaunay.dimension() < 3) return mesh;  // Coplanar points: no tetrahedra to classify.
+  const double alpha = 0.25 * max_edge_m * max_edge_m;
+  // Every construction takes its points in the order of their indices: the rounding of a
+  // circumsphere depends on the order of its points, and a facet comes from either of its cells.
+  auto solid = [&](const Delaunay::Cell_handle& cell) {
+    if (delaunay.is_infinite(cell)) return false;
+    std::array<std::size_t, 4> v;
+    for (int k = 0; k < 4; ++k) v[k] = cell->vertex(k)->info();
+    std::sort(v.begin(), v.end());
+    return CGAL::squared_radius(cgal_points[v[0]], cgal_points[v[1]], cgal_points[v[2]],
+                                cgal_points[v[3]]) <= alpha;
+  };
   std::vector<std::array<std::size_t, 3>> facets;
-  CGAL::advancing_front_surface_reconstruction(cgal_points.begin(), cgal_points.end(),
-                                               std::back_inserter(facets),
-                                               EdgeLimitedPriority{max_edge_m * max_edge_m});
+  for (auto f = delaunay.finite_facets_begin(); f != delaunay.finite_facets_end(); ++f) {
+    const Delaunay::Cell_handle cell = f->first;
+    const int opposite = f->second;
+    const Delaunay::Cell_handle neighbour = cell->neighbor(opposite);
+    const bool cell_solid = solid(cell), neighbour_solid = solid(neighbour);
+    if (cell_solid && neighbour_solid) continue;  // Buried inside a solid part.
+    std::array<std::size_t, 3> facet;
+    for (int k = 0; k < 3; ++k) facet[k] = cell->vertex((opposite + 1 + k) % 4)->info();
+    std::sort(facet.begin(), facet.end());
+    const std::array<CgalPoint, 3> corner{cgal_points[facet[0]], cgal_points[facet[1]],
+                                          cgal_points[facet[2]]};
+    if (!cell_solid && !neighbour_solid) {
+      // Dangling: its own smallest sphere is within alpha and holds neither apex.
+      if (CGAL::squared_radius(corner[0], corner[1], corner[2]) > alpha) continue;
+      const CgalPoint centre = CGAL::circumcenter(corner[0], corner[1], corner[2]);
+      const double radius2 = CGAL::squared_distance(centre, corner[0]);
+      bool attached = false;
+      for (const Delaunay::Cell_handle& side : {cell, neighbour}) {
+        if (delaunay.is_infinite(side)) continue;
+        const int apex = side == cell ? opposite : side->index(cell);
+        if (CGAL::squared_distance(side->vertex(apex)->point(), centre) < radius2) attached = true;
+      }
+      if (attached) continue;
+    } else {
+      // On a solid part's boundary: keep the side that faces the viewer. The normal comes
+      // from the sorted corners and its side from the exact orientation of `cell`'s apex, so
+      // that both cells of the facet decide alike.
+      const Eigen::Vector3d c0(corner[0].x(), corner[0].y(), corner[0].z());
+      const Eigen::Vector3d c1(corner[1].x(), corner[1].y(), corner[1].z());
+      const Eigen::Vector3d c2(corner[2].x(), corner[2].y(), corner[2].z());
+      Eigen::Vector3d towards_cell = (c1 - c0).cross(c2 - c0);
+      // A flat cell (its apex in the facet's plane) says nothing: ask the other side.
+      // An infinite cell has no apex to go by either.
+      CGAL::Orientation side =
+          delaunay.is_infinite(cell)
+              ? CGAL::ZERO
+              : CGAL::orientation(corner[0], corner[1], corner[2], cell->vertex(opposite)->point());
+      if (side == CGAL::ZERO && !delaunay.is_infinite(neighbour))
+        side = -CGAL::orientation(corner[0], corner[1], corner[2],
+                                  neighbour->vertex(neighbour->index(cell))->point());
+      if (side == CGAL::ZERO) continue;
+      if (side == CGAL::NEGATIVE) towards_cell = -towards_cell;
+      const Eigen::Vector3d view =
+          (view_points[facet[0]] + view_points[facet[1]] + view_points[facet[2]]) / 3.0;
+      // `cell` lies towards the viewer: keep when `cell` is the empty side.
+      if ((towards_cell.dot(view - (c0 + c1 + c2) / 3.0) > 0.0) == cell_solid) continue;
+    }
+    facets.push_back(facet);
+  }
+  std::sort(facets.begin(), facets.end());
   mesh.vertices.reserve(cgal_points.size());
   for (const CgalPoint& p : cgal_points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
   for (const std::array<std::size_t, 3>& f : facets) {

@@ -3,7 +3,8 @@
 /// @file
 /// The geometric part of the estimator (the paper's reference [20]): the depth points that move
 /// with each tracked rigid body, gathered in the body's own frame over the frames, and a triangle
-/// mesh reconstructed from them with CGAL's advancing-front surface reconstruction. The static
+/// mesh reconstructed from them (CGAL's jet smoothing and Delaunay tetrahedralization, an alpha
+/// complex classified by geometry alone). The static
 /// environment around the moving parts (the cabinet's front) is meshed from the depth it showed
 /// throughout.
 
@@ -187,10 +188,12 @@ class ShapeReconstructor {
   std::map<int, BodyCloud> clouds_;
 };
 
-/// A triangle mesh through `points` by CGAL's advancing-front surface reconstruction, smoothed
-/// first (smoothing_neighbors), with triangles longer than max_edge_m dropped and each triangle
-/// turned to face `view_points[i]` of its vertices (where the points were seen from). Throws
-/// std::invalid_argument when the two vectors differ in size.
+/// A triangle mesh through `points`: smoothed first (smoothing_neighbors), the triangles of
+/// their alpha complex at α = (max_edge_m / 2)² that dangle or bound a solid part on the side of
+/// the viewer, each turned to face `view_points[i]` of its vertices (where the points were seen
+/// from). The same points give the same mesh in any order and any process. Fewer than four
+/// points, or coplanar ones, give an empty mesh. Throws std::invalid_argument when the two
+/// vectors differ in size.
 world::TriangleMesh ReconstructSurface(const std::vector<Eigen::Vector3d>& points,
                                        const std::vector<Eigen::Vector3d>& view_points,
                                        int smoothing_neighbors, double max_edge_m);

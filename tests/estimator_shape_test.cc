@@ -1,6 +1,8 @@
 // The shape part of the estimator: surface reconstruction from points, the per-body gathering of
 // depth points, and the mesh files a run directory holds.
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <vector>
@@ -50,7 +52,7 @@ TEST(ShapeReconstruction, MeshesANoisyPlaneFacingItsViewer) {
 
 TEST(ShapeReconstruction, LeavesAGapWiderThanTheEdgeLimitOpen) {
   std::vector<Eigen::Vector3d> points;
-  for (const Eigen::Vector3d& p : NoisyPlane(0.0, 1))
+  for (const Eigen::Vector3d& p : NoisyPlane(0.0005, 1))
     if (p.x() < 0.08 || p.x() > 0.12) points.push_back(p);
   const std::vector<Eigen::Vector3d> views(points.size(), Eigen::Vector3d::Zero());
   const world::TriangleMesh mesh = estimator::ReconstructSurface(points, views, 0, 0.014);
@@ -60,6 +62,32 @@ TEST(ShapeReconstruction, LeavesAGapWiderThanTheEdgeLimitOpen) {
         (mesh.vertices[t[0]].x() + mesh.vertices[t[1]].x() + mesh.vertices[t[2]].x()) / 3;
     EXPECT_TRUE(x < 0.08 || x > 0.12) << x;
   }
+}
+
+TEST(ShapeReconstruction, IsTheSameWhateverTheOrderOfThePoints) {
+  // The surface depends on the geometry alone: reversed input gives the same triangles (as
+  // vertex positions), which a greedy or address-ordered mesher does not guarantee.
+  std::vector<Eigen::Vector3d> points = NoisyPlane(0.001, 5);
+  const std::vector<Eigen::Vector3d> views(points.size(), Eigen::Vector3d(0.1, 0.1, 0.0));
+  auto triangles = [&](const std::vector<Eigen::Vector3d>& input) {
+    const world::TriangleMesh mesh = estimator::ReconstructSurface(input, views, 0, 0.014);
+    std::vector<std::array<double, 9>> out;
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      std::array<Eigen::Vector3d, 3> c{mesh.vertices[t[0]], mesh.vertices[t[1]],
+                                       mesh.vertices[t[2]]};
+      std::sort(c.begin(), c.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+      });
+      out.push_back({c[0].x(), c[0].y(), c[0].z(), c[1].x(), c[1].y(), c[1].z(), c[2].x(), c[2].y(),
+                     c[2].z()});
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  const auto forward = triangles(points);
+  std::reverse(points.begin(), points.end());
+  EXPECT_FALSE(forward.empty());
+  EXPECT_EQ(triangles(points), forward);
 }
 
 TEST(ShapeReconstruction, FewOrMismatchedPointsGiveNoMeshOrAnError) {
