@@ -672,6 +672,27 @@ void WriteEstimate(const EstimateResult& result, const std::string& out_dir) {
     report.xy_figures.push_back({"Belief entropy against observed motion (paper, Fig. 3)",
                                  "motion [m, rotation counted as its arc at 0.4 m]",
                                  "entropy [nats]", entropy_motion});
+    // The friction estimates against the truth, for a scenario.
+    std::vector<plot::IntervalRow> friction_rows;
+    if (result.evaluation.is_object()) {
+      for (const auto& [joint, entry] : result.evaluation.items()) {
+        if (!entry.is_object()) continue;
+        const bool revolute = entry.value("true_type", "") == "revolute";
+        for (const char* name : {"stiction", "kinetic"}) {
+          const std::string key(name);
+          if (!entry.contains(key + "_estimated")) continue;
+          friction_rows.push_back(
+              {joint + ": " + (key == "kinetic" ? "kinetic friction" : key) +
+                   (revolute ? " [N m]" : " [N]"),
+               entry.at(key + "_estimated").get<double>(), entry.at(key + "_std").get<double>(),
+               entry.at(key + "_true").get<double>(), entry.at(key + "_measured").get<bool>()});
+        }
+      }
+    }
+    if (!friction_rows.empty())
+      report.interval_figures.push_back(
+          {"Friction from the wrist F/T against the truth (grey: not measured, the prior)",
+           friction_rows});
     if (result.camera && !result.last_frame.rgb.empty()) {
       const fs::path camera_png = staging / "last_frame.png";
       WriteRgbPng(camera_png.string(), result.last_frame.width, result.last_frame.height,

@@ -411,4 +411,59 @@ void AppendFigure(const world::TimeSeries& series, int time_column, const Channe
   out += "</figure>\n";
 }
 
+void AppendIntervalFigure(const std::string& title, const std::vector<IntervalRow>& rows,
+                          std::string* html) {
+  constexpr double kRowHeight = 34, kLabelWidth = 250, kPlot = 360, kNumbers = 230;
+  double hi = 2.0;
+  for (const IntervalRow& row : rows)
+    if (row.truth > 0.0 && std::isfinite(row.estimate) && std::isfinite(row.std))
+      hi = std::max(hi, (std::abs(row.estimate) + 2.0 * row.std) / row.truth);
+  const Axis axis = MakeAxis(0.0, std::min(hi, 10.0), 6);
+  const double left = kLabelWidth, top = kMarginTop;
+  const double bottom = top + kRowHeight * std::max<size_t>(rows.size(), 1);
+  const double width = kLabelWidth + kPlot + kNumbers, height = bottom + kMarginBottom;
+  auto to_px = [&](double ratio) {
+    const double clamped = std::clamp(ratio, axis.lo, axis.hi);
+    return left + (clamped - axis.lo) / (axis.hi - axis.lo) * kPlot;
+  };
+  std::string& out = *html;
+  out += "<figure class=\"plot\">\n<figcaption>" + HtmlEscape(title) + "</figcaption>\n";
+  out += "<svg viewBox=\"0 0 " + Coord(width) + " " + Coord(height) + "\" width=\"" + Coord(width) +
+         "\" height=\"" + Coord(height) + "\" role=\"img\" aria-label=\"" + HtmlEscape(title) +
+         "\">\n";
+  out += "<rect class=\"frame\" x=\"" + Coord(left) + "\" y=\"" + Coord(top) + "\" width=\"" +
+         Coord(kPlot) + "\" height=\"" + Coord(bottom - top) + "\"/>\n<g class=\"ticks\">\n";
+  for (const auto& [value, label] : axis.ticks) {
+    const std::string px = Coord(to_px(value));
+    out += "<line x1=\"" + px + "\" y1=\"" + Coord(bottom) + "\" x2=\"" + px + "\" y2=\"" +
+           Coord(bottom + 5) + "\"/>\n<text x=\"" + px + "\" y=\"" + Coord(bottom + 18) +
+           "\" text-anchor=\"middle\">" + HtmlEscape(label) + "</text>\n";
+  }
+  out += "</g>\n<text class=\"axis-label\" x=\"" + Coord(left + kPlot / 2) + "\" y=\"" +
+         Coord(bottom + 40) + "\" text-anchor=\"middle\">estimate / truth (bar: ±2σ)</text>\n";
+  const std::string truth_px = Coord(to_px(1.0));
+  out += "<line x1=\"" + truth_px + "\" y1=\"" + Coord(top) + "\" x2=\"" + truth_px + "\" y2=\"" +
+         Coord(bottom) + "\" stroke=\"#2ca02c\" stroke-width=\"2\"/>\n";
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const IntervalRow& row = rows[i];
+    const double y = top + kRowHeight * (i + 0.5);
+    out += "<text x=\"" + Coord(left - 8) + "\" y=\"" + Coord(y) +
+           "\" text-anchor=\"end\" dy=\"0.35em\">" + HtmlEscape(row.label) + "</text>\n";
+    const std::string numbers = FormatFixed(row.estimate, 3) + " ± " + FormatFixed(row.std, 3) +
+                                " (true " + FormatFixed(row.truth, 3) + ")" +
+                                (row.measured ? "" : ", prior");
+    out += "<text x=\"" + Coord(left + kPlot + 8) + "\" y=\"" + Coord(y) + "\" dy=\"0.35em\">" +
+           HtmlEscape(numbers) + "</text>\n";
+    if (!(row.truth > 0.0) || !std::isfinite(row.estimate) || !std::isfinite(row.std)) continue;
+    const std::string colour = row.measured ? "#1f77b4" : "#999999";
+    const double ratio = std::abs(row.estimate) / row.truth;
+    const double spread = 2.0 * row.std / row.truth;
+    out += "<line x1=\"" + Coord(to_px(ratio - spread)) + "\" y1=\"" + Coord(y) + "\" x2=\"" +
+           Coord(to_px(ratio + spread)) + "\" y2=\"" + Coord(y) + "\" stroke=\"" + colour +
+           "\" stroke-width=\"3\"/>\n<circle cx=\"" + Coord(to_px(ratio)) + "\" cy=\"" + Coord(y) +
+           "\" r=\"5\" fill=\"" + colour + "\"/>\n";
+  }
+  out += "</svg>\n</figure>\n";
+}
+
 }  // namespace ipsim::app::plot

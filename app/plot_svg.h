@@ -36,6 +36,21 @@ std::vector<ChannelGroup> GroupChannels(const world::TimeSeries& series, int tim
 void AppendFigure(const world::TimeSeries& series, int time_column, const ChannelGroup& group,
                   std::string* html);
 
+/// One row of an interval figure: an estimate with its standard deviation against the truth.
+struct IntervalRow {
+  std::string label;      ///< E.g. "drawer_slide: kinetic friction [N]".
+  double estimate = 0.0;  ///< The estimate's mean.
+  double std = 0.0;       ///< Its standard deviation.
+  double truth = 0.0;     ///< The true value; rows with a truth not above 0 show no ratio.
+  bool measured = true;   ///< False: the estimate is its prior (drawn, but marked so).
+};
+
+/// Appends a <figure> with an inline <svg> of `rows`: per row the estimate and its ±2σ interval
+/// as multiples of the true value (1 = the truth, drawn as a vertical line), with the numbers
+/// written beside it.
+void AppendIntervalFigure(const std::string& title, const std::vector<IntervalRow>& rows,
+                          std::string* html);
+
 /// `text` with the five characters that HTML (and SVG) give a meaning escaped, so it shows
 /// verbatim.
 std::string HtmlEscape(std::string_view text);

@@ -16,6 +16,7 @@ namespace ipsim::app {
 namespace {
 
 using plot::AppendFigure;
+using plot::AppendIntervalFigure;
 using plot::Cell;
 using plot::ChannelGroup;
 using plot::FormatShortest;
@@ -176,6 +177,7 @@ std::string BuildReport(const ReportInput& input) {
     html += "<p class=\"note\">No summary.</p>\n";
   }
   AppendImages(input.images, &html);
+  for (const auto& [title, rows] : input.interval_figures) AppendIntervalFigure(title, rows, &html);
   html += "</section>\n";
 
   html += "<section id=\"figures\">\n<h2>Time series</h2>\n";

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "app/plot_svg.h"
 #include "world/time_series.h"
 
 namespace ipsim::app {
@@ -35,6 +36,8 @@ struct ReportInput {
   const world::TimeSeries* series = nullptr;  ///< Plotted as inline SVG figures.
   std::vector<XyFigure> xy_figures;           ///< Plotted after the time series.
   std::vector<ReportImage> images;            ///< Shown side by side after the summary.
+  /// Interval figures (estimates with their spread against the truth), after the images.
+  std::vector<std::pair<std::string, std::vector<plot::IntervalRow>>> interval_figures;
 };
 
 /// Writes `report.html` to `path`: the title, the summary as a table, one inline-SVG figure per

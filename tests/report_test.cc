@@ -301,5 +301,41 @@ TEST(ReportXyFigure, PlotsAgainstItsOwnAbscissaWithItsLabels) {
   EXPECT_EQ(html.find("time t [s]"), std::string::npos);
 }
 
+TEST(ReportIntervalFigure, DrawsEachEstimateWithItsSpreadAgainstTheTruth) {
+  std::string html;
+  plot::AppendIntervalFigure("Friction", {{"slide: kinetic friction [N]", 1.09, 0.02, 1.0, true},
+                                          {"slide: stiction [N]", 0.0, 5.0, 2.9, false},
+                                          {"unknown truth", 1.0, 0.1, 0.0, true}},
+                             &html);
+  EXPECT_EQ(CountOccurrences(html, "<svg"), 1u);
+  // A dot per row with a known truth; the prior's in grey, the measured one in blue.
+  EXPECT_EQ(CountOccurrences(html, "<circle"), 2u);
+  EXPECT_EQ(CountOccurrences(html, "fill=\"#999999\""), 1u);
+  EXPECT_EQ(CountOccurrences(html, "fill=\"#1f77b4\""), 1u);
+  EXPECT_NE(html.find("1.090 ± 0.020 (true 1.000)"), std::string::npos);
+  EXPECT_NE(html.find("0.000 ± 5.000 (true 2.900), prior"), std::string::npos);
+  EXPECT_NE(html.find("estimate / truth"), std::string::npos);
+}
+
+TEST(ReportImages, AreEmbeddedAndAMissingOneIsAnError) {
+  const fs::path dir = ipsim::testing::TempRoot() / "ipsim_report_images";
+  fs::create_directories(dir);
+  {
+    std::ofstream png(dir / "a.png", std::ios::binary);
+    png << "PNGDATA";
+  }
+  ReportInput input;
+  input.images.push_back({"a picture", (dir / "a.png").string()});
+  WriteReport((dir / "report.html").string(), input);
+  std::ifstream file(dir / "report.html", std::ios::binary);
+  const std::string html((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  // "PNGDATA" in base64.
+  EXPECT_NE(html.find("src=\"data:image/png;base64,UE5HREFUQQ==\""), std::string::npos);
+  EXPECT_NE(html.find("<figcaption>a picture</figcaption>"), std::string::npos);
+  input.images.push_back({"gone", (dir / "missing.png").string()});
+  EXPECT_THROW(WriteReport((dir / "report2.html").string(), input), std::runtime_error);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace ipsim::app
