@@ -310,7 +310,7 @@ estimator::HandInertia WristHand(const robot::SimRobotDescription& robot,
   return {hand.mass, hand.p_LoLcm_L, g_W};
 }
 
-EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& options) {
+EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& options_in) {
   robot::ReplayBackend backend{fs::path(path)};
   // Damage before the first frame (records that contradict the header, a truncation) is bad
   // input: the LogFormatError says where, rather than "no camera" for a log that had one.
@@ -318,12 +318,24 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
   const common::CameraCalibration camera = RequireCamera(backend, path);
   if (backend.log().rgbd_frames.empty())
     throw std::runtime_error(path + ": the log holds no RGB-D frames");
+  EstimateResult result;
+  // The robot as the caller names it, else as the log's header does.
+  EstimateOptions options = options_in;
+  if (!options.recorded_robot && !backend.log().header.robot.empty()) {
+    try {
+      options.recorded_robot =
+          ReadRobotDescription(backend.log().header.robot, path + ": header's robot");
+    } catch (const ScenarioError& e) {
+      // A log from another machine may name files that are not here: estimated unmasked.
+      result.evaluation["robot_note"] =
+          std::string("the header's robot is not usable, so the arm is not masked: ") + e.what();
+    }
+  }
   estimator::ArticulationEstimator estimator(camera, options.estimator);
   const std::unique_ptr<robot::RobotSelfFilter> self_filter =
       options.recorded_robot
           ? MakeSelfFilter(*options.recorded_robot, camera, backend.num_arm_joints(), path)
           : nullptr;
-  EstimateResult result;
   result.source = path;
   // With the robot known, its wrist readings (each with the arm state recorded with it or last
   // before it) estimate the friction too.

@@ -31,8 +31,10 @@ struct EstimateOptions {
   /// The robot that recorded a log (its arm, base pose, flange and hand mount): when set, its
   /// pixels are masked from the log's arm states, as in a live run, and its wrist readings (with
   /// the sensor placed by the arm's kinematics at the recorded states, the hand's weight from its
-  /// description, gravity -9.81 m/s^2 along z) estimate the friction. A log does not say which
-  /// robot recorded it.
+  /// description, gravity -9.81 m/s^2 along z) estimate the friction. Unset, the robot the log's
+  /// header names (sensors::LogHeader::robot, format 2) is used; a header robot that cannot be
+  /// read here (a URDF path of another machine) leaves the arm unmasked and says so in the
+  /// evaluation's "robot_note".
   std::optional<robot::SimRobotDescription> recorded_robot;
 };
 
@@ -47,7 +49,8 @@ struct EstimateResult {
   /// "q_true", "q_estimated", "q_error", "q_error_fraction_of_travel", "travel",
   /// "stiction_true", "stiction_estimated", "stiction_std", "stiction_error_fraction" and the
   /// same for "kinetic", "friction_note"}. For a log:
-  /// null, or {"log_error"} when the log was damaged.
+  /// null, or {"log_error"} when the log was damaged and {"robot_note"} when its header names a
+  /// robot that cannot be read here.
   nlohmann::json evaluation;
   /// For a scenario: per true link that a belief joint's bodies stand for (the moving part and,
   /// for the environment, its parent), keyed by the link's name, {"body", "shape_mean_distance_m",

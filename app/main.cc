@@ -420,7 +420,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   std::string estimate_robot;
   estimate->add_option("--robot", estimate_robot,
-                       "For a log: a scenario whose world.robot recorded it, to mask the arm");
+                       "For a log: a scenario whose world.robot recorded it, to mask the arm "
+                       "(overrides the robot the log's header names)");
 
   // `ipsim estimate-joint TRACK`: the joint-model level alone on a track file.
   std::string joint_track;

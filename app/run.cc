@@ -145,9 +145,11 @@ RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
   // set point of a robot action (command_period, 50 Hz by default), the RGB-D frames at
   // outputs.frame_rate and the hand commands as they change.
   ScenarioEpisode episode(scenario);
-  robot::RecordingBackend recorder(episode.backend(),
-                                   "ipsim run: scenario " + scenario.name + ", seed " +
-                                       std::to_string(scenario.seed) + ", simulated");
+  robot::RecordingBackend recorder(
+      episode.backend(),
+      "ipsim run: scenario " + scenario.name + ", seed " + std::to_string(scenario.seed) +
+          ", simulated",
+      scenario.robot_action ? RobotDescriptionYaml(scenario.robot_action->robot) : "");
   FrameGrabber grabber;
   robot::EveryPeriod frames_at_rate(
       scenario.outputs.frame_rate > 0.0 ? 1.0 / scenario.outputs.frame_rate : 0.0, grabber);

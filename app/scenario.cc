@@ -109,6 +109,32 @@ class ScenarioReader {
     return scenario;
   }
 
+  /// world.robot: the robot description, its URDF read to check the flange and the joints.
+  robot::SimRobotDescription ReadRobot(const Cursor& cursor) const {
+    robot::SimRobotDescription robot;
+    ReadConfig(cursor, base_dir_, &robot);
+    const Cursor arm_urdf = cursor.Child("arm_urdf");
+    if (!fs::is_regular_file(robot.arm_urdf))
+      arm_urdf.Fail("file '" + robot.arm_urdf + "' does not exist");
+    try {
+      const world::ArticulatedObject arm = world::ReadUrdf(robot.arm_urdf);
+      if (arm.FindLink(robot.flange_link) < 0)
+        cursor.Child("flange_link").Fail("no link '" + robot.flange_link + "' in the arm");
+      const size_t joints = arm.MovableJoints().size();
+      if (static_cast<size_t>(robot.q0.size()) != joints)
+        cursor.Child("q0").Fail("needs " + std::to_string(joints) + " joint angles");
+      if (robot.encoders && robot.encoders->counts_per_revolution.size() != joints) {
+        const Cursor encoders = cursor.Child("encoders");
+        (encoders.Has("counts_per_revolution") ? encoders.Child("counts_per_revolution") : encoders)
+            .Fail("needs " + std::to_string(joints) + " resolutions, one per arm joint");
+      }
+    } catch (const ScenarioError&) {
+      throw;
+    } catch (const std::exception& e) {
+      arm_urdf.Fail(e.what());
+    }
+    return robot;
+  }
  private:
   std::string Resolve(const Cursor& cursor) const {
     fs::path path(cursor.String());
@@ -353,31 +379,7 @@ class ScenarioReader {
     type.Fail("unknown interaction type '" + type.String() + "' (force, spring)");
   }
 
-  robot::SimRobotDescription ReadRobot(const Cursor& cursor) const {
-    robot::SimRobotDescription robot;
-    ReadConfig(cursor, base_dir_, &robot);
-    const Cursor arm_urdf = cursor.Child("arm_urdf");
-    if (!fs::is_regular_file(robot.arm_urdf))
-      arm_urdf.Fail("file '" + robot.arm_urdf + "' does not exist");
-    try {
-      const world::ArticulatedObject arm = world::ReadUrdf(robot.arm_urdf);
-      if (arm.FindLink(robot.flange_link) < 0)
-        cursor.Child("flange_link").Fail("no link '" + robot.flange_link + "' in the arm");
-      const size_t joints = arm.MovableJoints().size();
-      if (static_cast<size_t>(robot.q0.size()) != joints)
-        cursor.Child("q0").Fail("needs " + std::to_string(joints) + " joint angles");
-      if (robot.encoders && robot.encoders->counts_per_revolution.size() != joints) {
-        const Cursor encoders = cursor.Child("encoders");
-        (encoders.Has("counts_per_revolution") ? encoders.Child("counts_per_revolution") : encoders)
-            .Fail("needs " + std::to_string(joints) + " resolutions, one per arm joint");
-      }
-    } catch (const ScenarioError&) {
-      throw;
-    } catch (const std::exception& e) {
-      arm_urdf.Fail(e.what());
-    }
-    return robot;
-  }
+
 
   void ReadAction(const Cursor& cursor, const world::ArticulatedObject& object,
                   RobotAction* out) const {
@@ -585,6 +587,29 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& file_nam
   }
   scenario.source_file = fs::absolute(fs::path(file_name)).lexically_normal().string();
   return scenario;
+}
+
+std::string RobotDescriptionYaml(const robot::SimRobotDescription& robot) {
+  YAML::Emitter out;
+  EmitConfig(out, robot);
+  return out.c_str();
+}
+
+robot::SimRobotDescription ReadRobotDescription(const std::string& yaml_text,
+                                                const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source, e.mark.line + 1, e.mark.column + 1, "world.robot",
+                        "malformed YAML: " + e.msg);
+  }
+  try {
+    // Paths in a robot description are absolute: the base folder does not matter.
+    return ScenarioReader(source, fs::path("/")).ReadRobot(Cursor(root, "world.robot", &source));
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source, e.mark.line + 1, e.mark.column + 1, "world.robot", e.msg);
+  }
 }
 
 Scenario LoadScenario(const std::string& path) {

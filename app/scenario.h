@@ -129,6 +129,15 @@ class ScenarioError : public std::runtime_error {
 /// wrong type, a missing file or a physically impossible value.
 Scenario LoadScenario(const std::string& path);
 
+/// The robot description as the `world.robot` mapping of a resolved scenario (YAML, file paths
+/// absolute): what a log's header carries to name the robot that recorded it.
+std::string RobotDescriptionYaml(const robot::SimRobotDescription& robot);
+
+/// Reads back RobotDescriptionYaml's text; `source` names it in errors (e.g. "LOG: header"). Throws
+/// ScenarioError for malformed YAML, an unknown key, a missing URDF or one that does not match.
+robot::SimRobotDescription ReadRobotDescription(const std::string& yaml_text,
+                                                const std::string& source);
+
 /// Parses scenario text as if it were the file `file_name` (used in messages and to resolve
 /// relative paths). Throws ScenarioError as LoadScenario does.
 Scenario ParseScenario(const std::string& yaml_text, const std::string& file_name);

@@ -15,13 +15,15 @@ bool IsNew(const std::vector<Record>& records, double time) {
 
 }  // namespace
 
-RecordingBackend::RecordingBackend(Backend& inner, std::string metadata) : inner_(inner) {
+RecordingBackend::RecordingBackend(Backend& inner, std::string metadata, std::string robot)
+    : inner_(inner) {
   log_.header.num_arm_joints = inner.num_arm_joints();
   if (const std::optional<common::CameraCalibration> camera = inner.GetCameraCalibration()) {
     log_.header.camera = *camera;
   }
   log_.header.depth_encoding = sensors::DepthEncoding::kFloat32Metres;
   log_.header.metadata = std::move(metadata);
+  log_.header.robot = std::move(robot);
 }
 
 common::ArmState RecordingBackend::GetArmState() const {

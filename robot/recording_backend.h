@@ -28,9 +28,10 @@ class RecordingBackend : public Backend {
  public:
   /// Records the interaction with `inner`, which must outlive this. The log's header takes the
   /// joint count and the camera calibration from `inner` (default intrinsics and identity X_WC
-  /// without a camera, which a log without frames leaves unused), `metadata` as its free text
-  /// and float32 depth, which keeps the depth bit for bit.
-  RecordingBackend(Backend& inner, std::string metadata);
+  /// without a camera, which a log without frames leaves unused), `metadata` as its free text,
+  /// `robot` as the description of the robot (sensors::LogHeader::robot; empty: unknown) and
+  /// float32 depth, which keeps the depth bit for bit.
+  RecordingBackend(Backend& inner, std::string metadata, std::string robot = "");
 
   int num_arm_joints() const override { return inner_.num_arm_joints(); }
   double Now() const override { return inner_.Now(); }

@@ -167,9 +167,10 @@ std::optional<std::string> HeaderProblem(const LogHeader& h) {
       h.depth_encoding != DepthEncoding::kUint16Millimetres) {
     return "unknown depth encoding " + std::to_string(static_cast<int>(h.depth_encoding));
   }
-  if (h.metadata.size() > std::numeric_limits<std::uint32_t>::max() / 2) {
+  if (h.metadata.size() > std::numeric_limits<std::uint32_t>::max() / 4) {
     return "metadata too long";
   }
+  if (h.robot.size() > std::numeric_limits<std::uint32_t>::max() / 4) return "robot too long";
   return std::nullopt;
 }
 
@@ -253,6 +254,8 @@ std::vector<std::uint8_t> Encode(const LogHeader& h) {
   w.U8(static_cast<std::uint8_t>(h.depth_encoding));
   w.U32(static_cast<std::uint32_t>(h.metadata.size()));
   w.Bytes({reinterpret_cast<const std::uint8_t*>(h.metadata.data()), h.metadata.size()});
+  w.U32(static_cast<std::uint32_t>(h.robot.size()));
+  w.Bytes({reinterpret_cast<const std::uint8_t*>(h.robot.data()), h.robot.size()});
   return std::move(w.bytes());
 }
 
@@ -304,7 +307,7 @@ std::vector<std::uint8_t> Encode(const HandCommandRecord& r) {
 
 // ---- Decoding (structure only; RecordProblem checks the values).
 
-LogHeader DecodeHeader(std::span<const std::uint8_t> payload) {
+LogHeader DecodeHeader(std::span<const std::uint8_t> payload, std::uint32_t version) {
   PayloadReader r(payload);
   LogHeader h;
   h.num_arm_joints = r.I32();
@@ -322,6 +325,11 @@ LogHeader DecodeHeader(std::span<const std::uint8_t> payload) {
   const std::uint32_t length = r.U32();
   const auto text = r.Take(length);
   h.metadata.assign(text.begin(), text.end());
+  if (version >= 2) {
+    const std::uint32_t robot_length = r.U32();
+    const auto robot = r.Take(robot_length);
+    h.robot.assign(robot.begin(), robot.end());
+  }
   r.ExpectEnd();
   return h;
 }
@@ -557,7 +565,7 @@ LogReader::LogReader(const std::filesystem::path& path) : path_(path), last_time
     Fail(header_offset, "the first record is " + TypeName(type) + ", expected the log header");
   }
   try {
-    header_ = DecodeHeader(payload);
+    header_ = DecodeHeader(payload, version);
   } catch (const PayloadProblem& problem) {
     Fail(header_offset, "log header: " + problem.what);
   }

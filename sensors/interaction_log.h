@@ -28,7 +28,7 @@
 namespace ipsim::sensors {
 
 /// The format version this code writes and the newest it reads.
-inline constexpr std::uint32_t kLogFormatVersion = 1;
+inline constexpr std::uint32_t kLogFormatVersion = 2;
 
 /// How RGB-D records store depth in the file. Readers always return float metres.
 enum class DepthEncoding : std::uint8_t {
@@ -47,6 +47,9 @@ struct LogHeader {
   DepthEncoding depth_encoding = DepthEncoding::kFloat32Metres;
   /// Free text (UTF-8 by convention): where the recording came from, its converter, the scene.
   std::string metadata;
+  /// The robot that recorded the log: a scenario's `world.robot` mapping as YAML, file paths
+  /// absolute (format version 2 on); empty when unknown (a version-1 log, or one from elsewhere).
+  std::string robot;
 };
 
 /// One hand actuation command, pressure in [0, 1] of the hand's working pressure.

@@ -424,6 +424,43 @@ TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
   EXPECT_NE(filtered.belief.joints.front().friction_note.find("samples"), std::string::npos)
       << filtered.belief.joints.front().friction_note;
 
+  // A log whose header names its robot is masked without being told; one whose header names a
+  // robot whose files are not here is estimated unmasked, and says why.
+  auto copy_with_robot = [&](const std::string& robot, const std::filesystem::path& to) {
+    const sensors::LogReadResult read = sensors::ReadInteractionLog(log);
+    ASSERT_FALSE(read.error.has_value());
+    sensors::LogHeader named = read.log.header;
+    named.robot = robot;
+    sensors::LogWriter writer(to, named);
+    for (size_t k = 0; k < read.log.rgbd_frames.size(); ++k) {
+      writer.Append(read.log.arm_states[k]);
+      writer.Append(read.log.rgbd_frames[k]);
+    }
+    writer.Close();
+  };
+  copy_with_robot(app::RobotDescriptionYaml(recorder), dir / "named.log");
+  const app::EstimateResult named = app::EstimateFromLog((dir / "named.log").string(), options);
+  ASSERT_EQ(named.frames.size(), filtered.frames.size());
+  for (size_t k = 0; k < named.frames.size(); ++k)
+    EXPECT_EQ(named.frames[k].num_features_3d, filtered.frames[k].num_features_3d) << k;
+  ASSERT_FALSE(named.belief.joints.empty());
+  EXPECT_EQ(named.belief.joints.front().friction_note,
+            filtered.belief.joints.front().friction_note);
+  EXPECT_FALSE(named.evaluation.contains("robot_note"));
+  std::string elsewhere = app::RobotDescriptionYaml(recorder);
+  elsewhere.replace(elsewhere.find(recorder.arm_urdf), recorder.arm_urdf.size(),
+                    "/nowhere/wam7.urdf");
+  copy_with_robot(elsewhere, dir / "elsewhere.log");
+  const app::EstimateResult unmasked =
+      app::EstimateFromLog((dir / "elsewhere.log").string(), options);
+  ASSERT_TRUE(unmasked.evaluation.contains("robot_note"));
+  EXPECT_NE(unmasked.evaluation["robot_note"].get<std::string>().find("/nowhere/wam7.urdf"),
+            std::string::npos)
+      << unmasked.evaluation["robot_note"];
+  ASSERT_EQ(unmasked.frames.size(), whole.frames.size());
+  for (size_t k = 0; k < unmasked.frames.size(); ++k)
+    EXPECT_EQ(unmasked.frames[k].num_features_3d, whole.frames[k].num_features_3d) << k;
+
   // The output directory: per-frame CSV, the belief, the entropy against motion from the prior.
   app::WriteEstimate(whole, (dir / "estimate").string());
   for (const char* file : {"estimate.csv", "belief.json", "entropy_motion.csv", "report.html"})

@@ -77,6 +77,7 @@ constexpr int kJoints = 2;
 constexpr int kWidth = 2;
 constexpr int kHeight = 1;
 const std::string kMetadata = "fixture from docs/log-format.md";
+const std::string kRobot = "{arm_urdf: /robots/wam7.urdf, q0: [0.6, -1.6]}";
 
 LogHeader FixtureHeader(DepthEncoding encoding) {
   LogHeader h;
@@ -87,11 +88,12 @@ LogHeader FixtureHeader(DepthEncoding encoding) {
   h.camera.X_WC.p = {-0.6, 0.125, 0.9};
   h.depth_encoding = encoding;
   h.metadata = kMetadata;
+  h.robot = kRobot;
   return h;
 }
 
-// The same values written out by hand.
-Bytes HeaderPayload(std::uint8_t encoding) {
+// The same values written out by hand; a version-1 header ends after the metadata.
+Bytes HeaderPayload(std::uint8_t encoding, std::uint32_t version = 2) {
   Bytes p;
   PutI32(p, kJoints);
   PutI32(p, kWidth);
@@ -102,6 +104,10 @@ Bytes HeaderPayload(std::uint8_t encoding) {
   PutU8(p, encoding);
   PutU32(p, static_cast<std::uint32_t>(kMetadata.size()));
   p.insert(p.end(), kMetadata.begin(), kMetadata.end());
+  if (version >= 2) {
+    PutU32(p, static_cast<std::uint32_t>(kRobot.size()));
+    p.insert(p.end(), kRobot.begin(), kRobot.end());
+  }
   return p;
 }
 
@@ -160,12 +166,12 @@ Bytes HandCommandPayload() {
   return p;
 }
 
-/// The whole file: magic, version 1, the header record, the data records in the order wrench,
+/// The whole file: magic, version, the header record, the data records in the order wrench,
 /// arm state, RGB-D, hand command, and the end-of-log record counting them.
-Bytes FixtureFile(std::uint8_t encoding) {
+Bytes FixtureFile(std::uint8_t encoding, std::uint32_t version = 2) {
   Bytes file = {0x89, 0x49, 0x50, 0x53, 0x49, 0x4D, 0x0D, 0x0A};
-  PutU32(file, 1);
-  PutChunk(file, 1, HeaderPayload(encoding));
+  PutU32(file, version);
+  PutChunk(file, 1, HeaderPayload(encoding, version));
   PutChunk(file, 3, WrenchPayload());
   PutChunk(file, 4, ArmStatePayload());
   PutChunk(file, 2, encoding == 0 ? FloatFramePayload() : MillimetreFramePayload());
@@ -260,7 +266,8 @@ TEST(LogLayoutFixture, DocumentedCrcMatchesItsCheckValue) {
 
 TEST_P(LogLayout, PayloadLengthsAreTheDocumentedOnes) {
   // The "payload length" column of the record table, for w = 2, h = 1, n = 2, M = 31.
-  EXPECT_EQ(HeaderPayload(encoding_byte()).size(), 161 + kMetadata.size());
+  EXPECT_EQ(HeaderPayload(encoding_byte()).size(), 165 + kMetadata.size() + kRobot.size());
+  EXPECT_EQ(HeaderPayload(encoding_byte(), 1).size(), 161 + kMetadata.size());
   const size_t pixels = kWidth * kHeight;
   if (GetParam() == DepthEncoding::kFloat32Metres) {
     EXPECT_EQ(FloatFramePayload().size(), 16 + 3 * pixels + 4 * pixels);
@@ -298,6 +305,7 @@ TEST_P(LogLayout, ReaderReturnsExactlyTheFixturesValues) {
   ExpectBitEqual(log.header.camera.X_WC.p, expected_header.camera.X_WC.p);
   EXPECT_EQ(log.header.depth_encoding, GetParam());
   EXPECT_EQ(log.header.metadata, kMetadata);
+  EXPECT_EQ(log.header.robot, kRobot);
 
   ASSERT_EQ(log.wrenches.size(), 1u);
   const common::Wrench wrench = FixtureWrench();
@@ -331,6 +339,17 @@ TEST_P(LogLayout, ReaderReturnsExactlyTheFixturesValues) {
   ASSERT_EQ(log.hand_commands.size(), 1u);
   EXPECT_EQ(Bits(log.hand_commands[0].time), Bits(0.75));
   EXPECT_EQ(Bits(log.hand_commands[0].pressure), Bits(0.875));
+}
+
+TEST_P(LogLayout, AVersionOneLogReadsWithItsRobotUnknown) {
+  const fs::path path = FixturePath("read_v1_" + suffix() + ".log");
+  WriteBytes(path, FixtureFile(encoding_byte(), 1));
+  const LogReadResult result = ReadInteractionLog(path);
+  ASSERT_FALSE(result.error.has_value()) << result.error->what();
+  EXPECT_EQ(result.log.header.metadata, kMetadata);
+  EXPECT_TRUE(result.log.header.robot.empty());
+  EXPECT_EQ(result.log.wrenches.size(), 1u);
+  EXPECT_EQ(result.log.rgbd_frames.size(), 1u);
 }
 
 TEST_P(LogLayout, WriterProducesExactlyTheFixturesBytes) {

@@ -396,14 +396,14 @@ TEST(InteractionLogTest, WrongMagicAndFutureVersionAreClearErrors) {
   }
 
   bytes = good;
-  bytes[8] = 2;  // Version 2, little-endian.
+  bytes[8] = 3;  // Version 3, little-endian.
   WriteBytes(path, bytes);
   try {
     LogReader reader(path);
     ADD_FAILURE() << "future version accepted";
   } catch (const LogFormatError& e) {
     EXPECT_EQ(e.offset(), 8u);
-    EXPECT_NE(std::string(e.what()).find("format version 2 is not supported"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("format version 3 is not supported"), std::string::npos)
         << e.what();
   }
 
