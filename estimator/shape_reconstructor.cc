@@ -58,6 +58,55 @@ bool ShapeReconstructor::IsKeyframe(const BodyCloud& cloud, const Eigen::Isometr
          angle >= options_.keyframe_rotation_rad;
 }
 
+std::vector<std::uint8_t> ShapeReconstructor::StridedColor(const common::RgbdFrame& frame) const {
+  const int stride = options_.pixel_stride;
+  std::vector<std::uint8_t> rgb;
+  for (int v = 0; v < frame.height; v += stride)
+    for (int u = 0; u < frame.width; u += stride)
+      for (int c = 0; c < 3; ++c) rgb.push_back(frame.color(u, v, c));
+  return rgb;
+}
+
+bool ShapeReconstructor::MovedWithBody(const BodyCloud& cloud, const Eigen::Vector3d& p_B,
+                                       const Eigen::Vector3d& p_C, int u, int v,
+                                       const std::uint8_t* rgb) const {
+  if (!(options_.texture_shift_m > 0.0)) return false;
+  const int stride = options_.pixel_stride;
+  const int strided_width = (intrinsics_.width + stride - 1) / stride;
+  const int strided_height = (intrinsics_.height + stride - 1) / stride;
+  auto color_matches = [&](const std::vector<std::uint8_t>& colors, std::size_t index) {
+    int difference = 0;
+    for (int c = 0; c < 3; ++c) difference += std::abs(int(colors[3 * index + c]) - int(rgb[c]));
+    return difference <= options_.texture_color_tolerance;
+  };
+  auto tolerance = [&](double z) {
+    return options_.change_threshold_m + options_.change_threshold_per_m2 * z * z;
+  };
+  // The latest earlier keyframe (the last one is this frame's) from which it moved far enough.
+  for (std::size_t j = cloud.keyframe_depths.size() - 1; j-- > 0;) {
+    const KeyframeDepth& keyframe = cloud.keyframe_depths[j];
+    const Eigen::Vector3d p_C_then = keyframe.X_CB * p_B;
+    if ((p_C_then - p_C).norm() < options_.texture_shift_m) continue;
+    if (p_C_then.z() <= intrinsics_.near) return false;
+    const Eigen::Vector2d uv = intrinsics_.Project(p_C_then) / stride;
+    const int su = static_cast<int>(std::lround(uv.x()));
+    const int sv = static_cast<int>(std::lround(uv.y()));
+    if (su < 0 || sv < 0 || su >= strided_width || sv >= strided_height) return false;
+    const std::size_t carried = static_cast<std::size_t>(sv) * strided_width + su;
+    const float z_carried = keyframe.depth_m[carried];
+    if (!std::isfinite(z_carried) || std::abs(z_carried - p_C_then.z()) >= tolerance(z_carried) ||
+        !color_matches(keyframe.rgb, carried))
+      return false;
+    const std::size_t here = static_cast<std::size_t>(v / stride) * strided_width + u / stride;
+    const float z_here = keyframe.depth_m[here];
+    const bool static_matches = std::isfinite(z_here) &&
+                                std::abs(z_here - p_C.z()) < tolerance(p_C.z()) &&
+                                color_matches(keyframe.rgb, here);
+    return !static_matches;
+  }
+  return false;
+}
+
 std::vector<float> ShapeReconstructor::StridedDepth(const common::RgbdFrame& frame,
                                                     const std::vector<std::uint8_t>& ignore) const {
   const int stride = options_.pixel_stride;
@@ -137,7 +186,7 @@ void ShapeReconstructor::AddFrame(const common::RgbdFrame& frame,
         thinned.push_back(std::move(cloud.keyframe_depths[i]));
       cloud.keyframe_depths = std::move(thinned);
     }
-    cloud.keyframe_depths.push_back({body.X_CB, StridedDepth(frame, mask)});
+    cloud.keyframe_depths.push_back({body.X_CB, StridedDepth(frame, mask), StridedColor(frame)});
     keyframe_of_body[body.id] = static_cast<int>(keyframes.size());
     keyframes.push_back({body.id, body.X_CB.inverse(), body.X_CB.inverse().translation()});
   }
@@ -164,11 +213,13 @@ void ShapeReconstructor::AddFrame(const common::RgbdFrame& frame,
       const float z = frame.depth_m[pixel];
       const float z_reference = reference_.depth_m[pixel];
       if (!std::isfinite(z) || Ignored(mask, pixel)) continue;
-      // Nearer than the first frame showed, or seen where the first frame saw nothing.
-      if (std::isfinite(z_reference) &&
-          !(z < z_reference - (options_.change_threshold_m +
-                               options_.change_threshold_per_m2 * z_reference * z_reference)))
-        continue;
+      // Nearer than the first frame showed, or seen where the first frame saw nothing; else
+      // the texture must tell (below).
+      const bool nearer =
+          !std::isfinite(z_reference) ||
+          z < z_reference - (options_.change_threshold_m +
+                             options_.change_threshold_per_m2 * z_reference * z_reference);
+      if (!nearer && !(options_.texture_shift_m > 0.0)) continue;
       const Eigen::Vector3d p_C = BackProject(intrinsics_, u, v, z);
       double best = max_feature_distance_squared;
       int best_body = 0;
@@ -184,6 +235,7 @@ void ShapeReconstructor::AddFrame(const common::RgbdFrame& frame,
       const Keyframe& k = keyframes[keyframe->second];
       const Eigen::Vector3d p_B = k.X_BC * p_C;
       BodyCloud& cloud = clouds_[k.body];
+      if (!nearer && !MovedWithBody(cloud, p_B, p_C, u, v, &frame.rgb[3 * pixel])) continue;
       Cell& cell = cloud.cells[CellKey(p_B)];
       cell.sum += p_B;
       cell.view_sum += k.p_BCo;

@@ -46,6 +46,13 @@ struct ShapeOptions {
   /// A changed pixel goes to the moving body with the nearest supporting feature, if one lies
   /// within this.
   double max_feature_distance_m = 0.25;
+  /// A pixel that is not nearer than in the first frame (a surface sliding along itself: a
+  /// drawer's inside) is the part's if its texture moved with it: at an earlier keyframe where
+  /// the part carried it at least texture_shift_m away, the carried place matches its depth and
+  /// its colour within texture_color_tolerance (sum over R, G, B of the differences), and its
+  /// place now does not. 0: no such test.
+  double texture_shift_m = 0.02;
+  int texture_color_tolerance = 24;
   /// Edge of the cells that points are averaged in.
   double voxel_m = 0.004;
   /// A cell of a moving part is kept if points fell into it at this many of its keyframes.
@@ -88,6 +95,13 @@ struct ShapeOptions {
                  .Unit("m")
                  .Positive()
                  .Doc("A changed pixel joins the body of the nearest feature within this."));
+    a->Visit(Field("texture_shift_m", &texture_shift_m)
+                 .Unit("m")
+                 .NonNegative()
+                 .Doc("Shift after which a sliding surface's texture tells it moved (0: off)."));
+    a->Visit(Field("texture_color_tolerance", &texture_color_tolerance)
+                 .AtLeast(0)
+                 .Doc("Colour difference (sum over R, G, B) that still matches."));
     a->Visit(Field("voxel_m", &voxel_m)
                  .Unit("m")
                  .Positive()
@@ -149,10 +163,12 @@ class ShapeReconstructor {
     int keyframes = 0;
     int last_keyframe = -1;
   };
-  /// A keyframe's depth (every pixel_stride-th pixel; NaN on the robot) and the body's pose.
+  /// A keyframe's depth and colour (every pixel_stride-th pixel; depth NaN on the robot) and
+  /// the body's pose.
   struct KeyframeDepth {
     Eigen::Isometry3d X_CB;
     std::vector<float> depth_m;
+    std::vector<std::uint8_t> rgb;
   };
   struct BodyCloud {
     std::map<std::int64_t, Cell> cells;
@@ -175,6 +191,13 @@ class ShapeReconstructor {
   /// where the body would have carried them.
   std::vector<Eigen::Vector3d> RestPoints_B(const BodyCloud& cloud,
                                             const std::vector<Eigen::Vector3d>& kept_B) const;
+  /// Whether the point p_B, seen now at pixel (u, v) with colour `rgb`, moved with the body: at
+  /// an earlier keyframe where the body had carried it at least texture_shift_m away, its
+  /// carried place shows the same depth and colour, and its place now does not.
+  bool MovedWithBody(const BodyCloud& cloud, const Eigen::Vector3d& p_B, const Eigen::Vector3d& p_C,
+                     int u, int v, const std::uint8_t* rgb) const;
+  /// The strided colour of `frame`, three bytes a pixel.
+  std::vector<std::uint8_t> StridedColor(const common::RgbdFrame& frame) const;
   /// The strided depth of `frame` with the ignored pixels NaN.
   std::vector<float> StridedDepth(const common::RgbdFrame& frame,
                                   const std::vector<std::uint8_t>& ignore) const;
