@@ -511,58 +511,72 @@ void ExpectShape(const app::EstimateResult& result, const std::string& link, dou
   EXPECT_GE(shape.at("shape_coverage").get<double>(), min_coverage);
 }
 
+/// Where the believed joint carries the point p_W when it moves by s (m or rad, in the
+/// direction of its configuration's sign).
+Eigen::Vector3d Carry(const estimator::JointBelief& joint, const Eigen::Vector3d& p_W, double s) {
+  if (joint.most_probable == common::JointType::kPrismatic)
+    return p_W + s * (joint.prismatic_q >= 0 ? 1 : -1) * joint.prismatic_axis_W;
+  const double angle = s * (joint.revolute_q >= 0 ? 1 : -1);
+  return joint.revolute_point_W +
+         Eigen::AngleAxisd(angle, joint.revolute_axis_W) * (p_W - joint.revolute_point_W);
+}
+
 /// How far the first movable joint of `object` moves when a spring (500 N/m, at most 40 N)
-/// hooked at p_W, where `link` is at its initial configuration, is drawn `pull_m` along
-/// `direction_W` in 1 s and held for 0.5 s.
+/// hooked at p_W, where `link` is at its initial configuration, is drawn `pull` along the
+/// believed joint in 1 s (through 10 waypoints) and held for 0.5 s.
 double PulledDisplacement(const world::ArticulatedObject& object, const std::string& link,
-                          const Eigen::Vector3d& p_W, const Eigen::Vector3d& direction_W,
-                          double pull_m) {
+                          const Eigen::Vector3d& p_W, const estimator::JointBelief& joint,
+                          double pull) {
   const std::vector<common::Pose> X_WL = world::LinkPosesAtRest(object);
   world::PulledSpring spring;
   spring.link = link;
   spring.p_LoP_L = X_WL[object.FindLink(link)].inverse() * p_W;
   spring.stiffness = 500.0;
   spring.max_force = 40.0;
-  spring.times = {0.0, 1.0, 1.5};
-  spring.p_WA = {p_W, p_W + pull_m * direction_W, p_W + pull_m * direction_W};
+  for (int k = 0; k <= 10; ++k) {
+    spring.times.push_back(0.1 * k);
+    spring.p_WA.push_back(Carry(joint, p_W, pull * k / 10.0));
+  }
+  spring.times.push_back(1.5);
+  spring.p_WA.push_back(spring.p_WA.back());
   world::SimulationSettings settings;
   settings.duration = 1.5;
   const world::SimulationResult result = world::Simulate(object, {spring}, settings);
   EXPECT_EQ(result.status, world::SimulationStatus::kOk) << result.message;
-  const int joint = object.MovableJoints().front();
-  return result.joints.front().final_q - object.joints[joint].q0;
+  const int movable = object.MovableJoints().front();
+  return result.joints.front().final_q - object.joints[movable].q0;
 }
 
 /// Objects sampled from the final belief, closed to where their observed range began and pulled
-/// at the handle along the believed axis, move as the true object does under the same pull.
+/// at the handle along the believed joint, move as the true object does under the same pull.
 void ExpectSampledObjectsMoveAsTheTrueOne(const app::Scenario& scenario,
                                           const app::EstimateResult& result,
-                                          const Eigen::Vector3d& p_W_handle_at_rest,
-                                          double pull_m) {
+                                          const Eigen::Vector3d& p_W_handle_at_rest, double pull) {
   ASSERT_FALSE(result.belief.joints.empty());
   const estimator::JointBelief& joint = result.belief.joints.front();
-  ASSERT_TRUE(joint.prismatic_valid);
-  const Eigen::Vector3d direction_W = joint.prismatic_axis_W * (joint.prismatic_q >= 0 ? 1 : -1);
+  const bool prismatic = joint.most_probable == common::JointType::kPrismatic;
+  ASSERT_TRUE(prismatic ? joint.prismatic_valid : joint.revolute_valid);
+  const double q_now = std::abs(prismatic ? joint.prismatic_q : joint.revolute_q);
   const world::ArticulatedObject& truth = scenario.object;
-  const double true_dq = PulledDisplacement(truth, truth.joints.front().child, p_W_handle_at_rest,
-                                            direction_W, pull_m);
-  EXPECT_GT(std::abs(true_dq), 0.5 * pull_m);
+  const double true_dq =
+      PulledDisplacement(truth, truth.joints.front().child, p_W_handle_at_rest, joint, pull);
+  EXPECT_GT(std::abs(true_dq), 0.5 * pull);
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     world::ArticulatedObject sample = estimator::SampleObject(result.belief, seed);
     EXPECT_EQ(world::Validate(sample), "");
     ASSERT_EQ(sample.MovableJoints().size(), 1u);
     world::Joint& sampled = sample.joints[sample.MovableJoints().front()];
+    ASSERT_EQ(sampled.type, joint.most_probable);
     ASSERT_TRUE(sampled.limits.has_value());
     // Back to the start of the observed range, the handle with it.
     const std::vector<common::Pose> X_WL_now = world::LinkPosesAtRest(sample);
     const common::Pose X_LW_now = X_WL_now[sample.FindLink(sampled.child)].inverse();
-    const Eigen::Vector3d p_L_handle =
-        X_LW_now * (p_W_handle_at_rest + std::abs(joint.prismatic_q) * direction_W);
-    sampled.q0 = joint.prismatic_q >= 0 ? sampled.limits->lower : sampled.limits->upper;
+    const Eigen::Vector3d p_L_handle = X_LW_now * Carry(joint, p_W_handle_at_rest, q_now);
+    const double q_signed = prismatic ? joint.prismatic_q : joint.revolute_q;
+    sampled.q0 = q_signed >= 0 ? sampled.limits->lower : sampled.limits->upper;
     const Eigen::Vector3d p_W_handle =
         world::LinkPosesAtRest(sample)[sample.FindLink(sampled.child)] * p_L_handle;
-    const double sampled_dq =
-        PulledDisplacement(sample, sampled.child, p_W_handle, direction_W, pull_m);
+    const double sampled_dq = PulledDisplacement(sample, sampled.child, p_W_handle, joint, pull);
     SCOPED_TRACE("seed " + std::to_string(seed));
     EXPECT_NEAR(std::abs(sampled_dq), std::abs(true_dq), 0.1 * std::abs(true_dq))
         << "sampled " << sampled_dq << " true " << true_dq;
@@ -581,7 +595,7 @@ TEST(EstimatorScenario, DrawerOpenedByTheRobotIsEstimated) {
   SCOPED_TRACE(drawer.dump(2));
   EXPECT_TRUE(drawer.at("kinetic_measured").get<bool>());
   EXPECT_LE(std::abs(drawer.at("kinetic_error_fraction").get<double>()), 0.1);
-  ExpectShape(result, "drawer", 0.6);
+  ExpectShape(result, "drawer", 0.8);
   // The bar handle (the drawer link's sixth shape), hidden by the fingers during the pull, is
   // part of the mesh from where the camera saw it at rest and around the fingers.
   const nlohmann::json& by_shape =
@@ -599,6 +613,8 @@ TEST(EstimatorScenario, DoorOpenedByTheRobotIsEstimated) {
   ExpectAccurate(result.evaluation, 0.01);
   EXPECT_GT(ExpectEntropyFallsFromZeroMotion(result.frames, 0.05), 1.0);
   ExpectShape(result, "door", 0.8);
+  // The door's bar handle at rest (the door link's second shape, on its hinge frame).
+  ExpectSampledObjectsMoveAsTheTrueOne(scenario, result, Eigen::Vector3d(0.95, -0.17, 0.40), 0.6);
 }
 
 }  // namespace
