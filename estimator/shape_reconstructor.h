@@ -4,9 +4,8 @@
 /// The geometric part of the estimator (the paper's reference [20]): the depth points that move
 /// with each tracked rigid body, gathered in the body's own frame over the frames, and a triangle
 /// mesh reconstructed from them (CGAL's jet smoothing and Delaunay tetrahedralization, an alpha
-/// complex classified by geometry alone). The static
-/// environment around the moving parts (the cabinet's front) is meshed from the depth it showed
-/// throughout.
+/// complex classified by geometry alone). The static environment around the moving parts (the
+/// cabinet's front) is meshed from the depth it showed throughout.
 
 #include <cstdint>
 #include <map>
