@@ -291,7 +291,7 @@ VariationBenchmark BenchVariations(const VariationBenchOptions& options) {
   if (!options.scenario_dir.empty()) std::filesystem::create_directories(options.scenario_dir);
   if (!options.recording_dir.empty()) std::filesystem::create_directories(options.recording_dir);
   VariationBenchmark bench;
-  std::vector<double> axis_errors;
+  std::vector<double> axis_errors, coverages;
   int correct = 0, meeting = 0;
   const std::vector<Variation> variations = SampleVariations(options.count, options.seed);
   for (size_t i = 0; i < variations.size(); ++i) {
@@ -339,6 +339,22 @@ VariationBenchmark BenchVariations(const VariationBenchOptions& options) {
     if (outcome.status == "ok") {
       for (auto& [joint, entry] : outcome.evaluation.items()) {
         ++bench.scored;
+        const int joint_index = scenario.object.FindJoint(joint);
+        const std::string link =
+            joint_index >= 0 ? scenario.object.joints[joint_index].child : std::string();
+        const nlohmann::json* shape =
+            result.link_evaluation.is_object() && result.link_evaluation.contains(link)
+                ? &result.link_evaluation.at(link)
+                : nullptr;
+        if (shape && shape->contains("shape_mean_distance_m")) {
+          entry["shape_mean_distance_m"] = shape->at("shape_mean_distance_m");
+          entry["shape_coverage"] = shape->at("shape_coverage");
+          coverages.push_back(Number(*shape, "shape_coverage"));
+          bench.max_shape_mean_distance_m =
+              std::max(bench.max_shape_mean_distance_m, Number(*shape, "shape_mean_distance_m"));
+        } else {
+          ++bench.shapes_missing;
+        }
         correct += entry.value("type_correct", false) ? 1 : 0;
         // A joint's errors are those of its true type's hypothesis wherever that is identified,
         // also when another type is the most probable: a wrong type fails twice.
@@ -365,6 +381,12 @@ VariationBenchmark BenchVariations(const VariationBenchOptions& options) {
   bench.correct_fraction = bench.scored > 0 ? static_cast<double>(correct) / bench.scored : 0.0;
   bench.meets_targets_fraction =
       bench.scored > 0 ? static_cast<double>(meeting) / bench.scored : 0.0;
+  if (!coverages.empty()) {
+    std::sort(coverages.begin(), coverages.end());
+    const size_t n = coverages.size();
+    bench.median_shape_coverage =
+        n % 2 ? coverages[n / 2] : 0.5 * (coverages[n / 2 - 1] + coverages[n / 2]);
+  }
   if (!axis_errors.empty()) {
     std::sort(axis_errors.begin(), axis_errors.end());
     const size_t n = axis_errors.size();
@@ -410,16 +432,19 @@ nlohmann::json ToJson(const VariationBenchmark& bench) {
           {"max_point_error_m", bench.max_point_error_m},
           {"max_q_error_fraction", bench.max_q_error_fraction},
           {"meets_targets_fraction", bench.meets_targets_fraction},
+          {"median_shape_coverage", bench.median_shape_coverage},
+          {"max_shape_mean_distance_m", bench.max_shape_mean_distance_m},
+          {"shapes_missing", bench.shapes_missing},
           {"variations", variations}};
 }
 
 std::string ToTable(const VariationBenchmark& bench) {
   std::string table;
-  char line[320];
+  char line[400];
   std::snprintf(line, sizeof line,
-                "%3s %-16s %-7s %5s %4s %4s %4s %5s %3s  %-12s %-9s %-9s %7s %8s %6s %s\n", "#",
-                "base", "camera", "d_m", "az", "el", "yaw", "width", "mir", "joint", "true",
-                "estimated", "axis_deg", "hinge_m", "q_%", "targets");
+                "%3s %-16s %-7s %5s %4s %4s %4s %5s %3s  %-12s %-9s %-9s %7s %8s %6s %6s %5s %s\n",
+                "#", "base", "camera", "d_m", "az", "el", "yaw", "width", "mir", "joint", "true",
+                "estimated", "axis_deg", "hinge_m", "q_%", "mesh_mm", "cover", "targets");
   table += line;
   auto format = [](const nlohmann::json& entry, const char* key, const char* format, double scale) {
     if (!entry.contains(key) || !entry[key].is_number()) return std::string("-");
@@ -439,11 +464,14 @@ std::string ToTable(const VariationBenchmark& bench) {
       continue;
     }
     for (const auto& [joint, entry] : outcome.evaluation.items()) {
-      std::snprintf(line, sizeof line, "%s  %-12s %-9s %-9s %7s %8s %6s %s\n", head, joint.c_str(),
-                    entry.value("true_type", "?").c_str(), entry.value("type", "?").c_str(),
+      std::snprintf(line, sizeof line, "%s  %-12s %-9s %-9s %7s %8s %6s %6s %5s %s\n", head,
+                    joint.c_str(), entry.value("true_type", "?").c_str(),
+                    entry.value("type", "?").c_str(),
                     format(entry, "axis_error_deg", "%.2f", 1.0).c_str(),
                     format(entry, "point_error_m", "%.3f", 1.0).c_str(),
                     format(entry, "q_error_fraction_of_travel", "%.0f", 100.0).c_str(),
+                    format(entry, "shape_mean_distance_m", "%.1f", 1000.0).c_str(),
+                    format(entry, "shape_coverage", "%.2f", 1.0).c_str(),
                     entry.value("meets_targets", false) ? "met" : "missed");
       table += line;
     }
@@ -452,10 +480,12 @@ std::string ToTable(const VariationBenchmark& bench) {
       line, sizeof line,
       "%zu variations, %d joints scored: correct type %.1f %%, axis error median %.2f deg, "
       "max %.2f deg; hinge line max %.3f m; q error max %.0f %% of travel; every target "
-      "met by %.1f %% of joints\n",
+      "met by %.1f %% of joints; moving links' meshes: coverage median %.2f, mean distance "
+      "max %.1f mm, %d without a mesh\n",
       bench.outcomes.size(), bench.scored, 100.0 * bench.correct_fraction,
       bench.median_axis_error_deg, bench.max_axis_error_deg, bench.max_point_error_m,
-      100.0 * bench.max_q_error_fraction, 100.0 * bench.meets_targets_fraction);
+      100.0 * bench.max_q_error_fraction, 100.0 * bench.meets_targets_fraction,
+      bench.median_shape_coverage, 1000.0 * bench.max_shape_mean_distance_m, bench.shapes_missing);
   table += line;
   return table;
 }

@@ -56,7 +56,8 @@ struct VariationOutcome {
   std::string status;
   int base_moves = 0;     ///< Robot base poses tried beyond the scenario's own.
   bool recorded = false;  ///< Its frames were read from VariationBenchOptions::recording_dir.
-  /// Per movable joint, EstimateResult::evaluation's entry.
+  /// Per movable joint, EstimateResult::evaluation's entry, with its moving link's
+  /// "shape_mean_distance_m" and "shape_coverage" where the link has a mesh.
   nlohmann::json evaluation;
 };
 
@@ -72,6 +73,12 @@ struct VariationBenchmark {
   /// Joints that meet every target at once: the right type, the axis within 2 degrees, a hinge
   /// line within 1 cm, the final configuration within 5 % of the travel.
   double meets_targets_fraction = 0.0;
+  /// The moving links' meshes (EstimateResult::link_evaluation of each scored joint's child):
+  /// the median coverage and the largest mean distance over the joints whose link has a mesh,
+  /// and how many scored joints' links have none.
+  double median_shape_coverage = 0.0;
+  double max_shape_mean_distance_m = 0.0;
+  int shapes_missing = 0;
 };
 
 /// How BenchVariations runs.
