@@ -1,7 +1,9 @@
 // Writes the seed corpus of interaction_log_fuzzer: a few tiny logs (3 x 2 pixels, 3 joints) that
 // together hold every record type, both depth encodings, a log without the end-of-log record
 // and one without records. Usage: make_log_seeds DIR. The committed seeds fuzz/corpus/
-// interaction_log/*.log were written by it (in the fuzz build: build-fuzz/fuzz/make_log_seeds).
+// interaction_log/*.log were written by it (in the fuzz build: build-fuzz/fuzz/make_log_seeds);
+// the *_v1.log seeds are the same logs written by its format-1 version, which readers still
+// read.
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -19,6 +21,7 @@ LogHeader Header(DepthEncoding encoding) {
   LogHeader h = ipsim::testing::TinyLogHeader();
   h.depth_encoding = encoding;
   h.metadata = "fuzz seed";
+  h.robot = "{arm_urdf: /robots/wam7.urdf, q0: [0, 0.6, 0]}";
   return h;
 }
 
