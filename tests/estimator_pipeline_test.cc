@@ -22,6 +22,7 @@
 #include "sensors/room.h"
 #include "sensors/scene_meshes.h"
 #include "tests/test_support.h"
+#include "world/mesh_io.h"
 #include "world/simulation.h"
 #include "world/urdf_import.h"
 
@@ -353,6 +354,14 @@ TEST(BeliefSampling, DrawsTypesAndAxesAsTheBeliefSays) {
 
 // A recorded log (as a lab recording converted to the log format would be) through
 // robot::ReplayBackend; a damaged one is estimated up to the damage.
+/// How often `needle` occurs in `text`.
+size_t CountOf(const std::string& text, const std::string& needle) {
+  size_t count = 0;
+  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1))
+    ++count;
+  return count;
+}
+
 TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
   RenderedCabinet cabinet(FrontCamera());
   const auto q = cabinet.Opening({{"drawer_slide", 0.25, 0.2, 0.3}});
@@ -468,6 +477,22 @@ TEST(EstimatorLog, EstimatesARecordedDrawerAndStopsAtDamage) {
   const nlohmann::json belief =
       nlohmann::json::parse(testing::ReadFile(dir / "estimate" / "belief.json"));
   EXPECT_EQ(belief["joints"][0]["type"], "prismatic");
+  // The drawer's mesh is written where belief.json says, reads back as it was, and the report
+  // shows it beside the last camera frame.
+  const int drawer_body = belief["joints"][0]["child_body"].get<int>();
+  const nlohmann::json* drawer_shape = nullptr;
+  for (const nlohmann::json& shape : belief["shapes"])
+    if (shape["body"] == drawer_body) drawer_shape = &shape;
+  ASSERT_NE(drawer_shape, nullptr) << belief["shapes"].dump();
+  ASSERT_TRUE(drawer_shape->contains("mesh")) << drawer_shape->dump();
+  const world::TriangleMesh written =
+      world::ReadMesh((dir / "estimate" / drawer_shape->at("mesh").get<std::string>()).string(),
+                      Eigen::Vector3d::Ones());
+  EXPECT_EQ(written.triangles.size(), drawer_shape->at("triangles").get<size_t>());
+  EXPECT_TRUE(std::filesystem::exists(dir / "estimate" / "last_frame.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "estimate" / "shapes" / "shapes.png"));
+  EXPECT_EQ(CountOf(testing::ReadFile(dir / "estimate" / "report.html"), "data:image/png;base64,"),
+            2u);
   const std::string entropy_motion = testing::ReadFile(dir / "estimate" / "entropy_motion.csv");
   EXPECT_EQ(entropy_motion.rfind("motion,entropy\n0,", 0), 0u) << entropy_motion.substr(0, 80);
 
