@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <set>
 #include <stdexcept>
 #include <utility>
 
@@ -29,6 +30,20 @@ bool Ignored(const std::vector<std::uint8_t>& ignore, std::size_t pixel) {
   return !ignore.empty() && ignore[pixel] != 0;
 }
 
+/// A cell of edge `edge` (index per axis, from the origin) packed into one key: 21 bits per
+/// axis, ±4 km at a 4-mm cell, far beyond anything a camera sees.
+std::int64_t PackCell(const Eigen::Matrix<std::int64_t, 3, 1>& cell) {
+  constexpr std::int64_t kOffset = 1 << 20;
+  const auto bits = [](std::int64_t i) {
+    return std::clamp(i + kOffset, std::int64_t{0}, 2 * kOffset - 1);
+  };
+  return (bits(cell.x()) << 42) | (bits(cell.y()) << 21) | bits(cell.z());
+}
+
+Eigen::Matrix<std::int64_t, 3, 1> CellOf(const Eigen::Vector3d& p, double edge) {
+  return (p / edge).array().floor().cast<std::int64_t>();
+}
+
 /// The point of pixel (u, v) at depth z, in C.
 Eigen::Vector3d BackProject(const common::CameraIntrinsics& camera, int u, int v, double z) {
   return {(u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy, z};
@@ -38,16 +53,25 @@ Eigen::Vector3d BackProject(const common::CameraIntrinsics& camera, int u, int v
 
 ShapeReconstructor::ShapeReconstructor(const common::CameraCalibration& camera,
                                        ShapeOptions options)
-    : intrinsics_(camera.intrinsics), X_WC_(camera.X_WC.ToIsometry()), options_(options) {}
+    : intrinsics_(camera.intrinsics),
+      X_WC_(camera.X_WC.ToIsometry()),
+      options_(options),
+      strided_width_((camera.intrinsics.width + options.pixel_stride - 1) / options.pixel_stride),
+      strided_height_((camera.intrinsics.height + options.pixel_stride - 1) /
+                      options.pixel_stride) {}
 
 std::int64_t ShapeReconstructor::CellKey(const Eigen::Vector3d& p) const {
-  // 21 bits per axis: ±4 km at a 4-mm cell, far beyond anything a camera sees.
-  constexpr std::int64_t kOffset = 1 << 20;
-  const auto index = [&](double x) {
-    return std::clamp<std::int64_t>(
-        static_cast<std::int64_t>(std::floor(x / options_.voxel_m)) + kOffset, 0, 2 * kOffset - 1);
-  };
-  return (index(p.x()) << 42) | (index(p.y()) << 21) | index(p.z());
+  return PackCell(CellOf(p, options_.voxel_m));
+}
+
+bool ShapeReconstructor::StridedIndex(const Eigen::Vector3d& p_C, std::size_t* index) const {
+  if (p_C.z() <= intrinsics_.near) return false;
+  const Eigen::Vector2d uv = intrinsics_.Project(p_C) / options_.pixel_stride;
+  const int su = static_cast<int>(std::lround(uv.x()));
+  const int sv = static_cast<int>(std::lround(uv.y()));
+  if (su < 0 || sv < 0 || su >= strided_width_ || sv >= strided_height_) return false;
+  *index = static_cast<std::size_t>(sv) * strided_width_ + su;
+  return true;
 }
 
 bool ShapeReconstructor::IsKeyframe(const BodyCloud& cloud, const Eigen::Isometry3d& X_CB) const {
@@ -72,35 +96,27 @@ bool ShapeReconstructor::MovedWithBody(const BodyCloud& cloud, const Eigen::Vect
                                        const std::uint8_t* rgb) const {
   if (!(options_.texture_shift_m > 0.0)) return false;
   const int stride = options_.pixel_stride;
-  const int strided_width = (intrinsics_.width + stride - 1) / stride;
-  const int strided_height = (intrinsics_.height + stride - 1) / stride;
   auto color_matches = [&](const std::vector<std::uint8_t>& colors, std::size_t index) {
     int difference = 0;
     for (int c = 0; c < 3; ++c) difference += std::abs(int(colors[3 * index + c]) - int(rgb[c]));
     return difference <= options_.texture_color_tolerance;
-  };
-  auto tolerance = [&](double z) {
-    return options_.change_threshold_m + options_.change_threshold_per_m2 * z * z;
   };
   // The latest earlier keyframe (the last one is this frame's) from which it moved far enough.
   for (std::size_t j = cloud.keyframe_depths.size() - 1; j-- > 0;) {
     const KeyframeDepth& keyframe = cloud.keyframe_depths[j];
     const Eigen::Vector3d p_C_then = keyframe.X_CB * p_B;
     if ((p_C_then - p_C).norm() < options_.texture_shift_m) continue;
-    if (p_C_then.z() <= intrinsics_.near) return false;
-    const Eigen::Vector2d uv = intrinsics_.Project(p_C_then) / stride;
-    const int su = static_cast<int>(std::lround(uv.x()));
-    const int sv = static_cast<int>(std::lround(uv.y()));
-    if (su < 0 || sv < 0 || su >= strided_width || sv >= strided_height) return false;
-    const std::size_t carried = static_cast<std::size_t>(sv) * strided_width + su;
+    std::size_t carried = 0;
+    if (!StridedIndex(p_C_then, &carried)) return false;
     const float z_carried = keyframe.depth_m[carried];
-    if (!std::isfinite(z_carried) || std::abs(z_carried - p_C_then.z()) >= tolerance(z_carried) ||
+    if (!std::isfinite(z_carried) ||
+        std::abs(z_carried - p_C_then.z()) >= ChangeThreshold(z_carried) ||
         !color_matches(keyframe.rgb, carried))
       return false;
-    const std::size_t here = static_cast<std::size_t>(v / stride) * strided_width + u / stride;
+    const std::size_t here = static_cast<std::size_t>(v / stride) * strided_width_ + u / stride;
     const float z_here = keyframe.depth_m[here];
     const bool static_matches = std::isfinite(z_here) &&
-                                std::abs(z_here - p_C.z()) < tolerance(p_C.z()) &&
+                                std::abs(z_here - p_C.z()) < ChangeThreshold(p_C.z()) &&
                                 color_matches(keyframe.rgb, here);
     return !static_matches;
   }
@@ -111,8 +127,7 @@ std::vector<float> ShapeReconstructor::StridedDepth(const common::RgbdFrame& fra
                                                     const std::vector<std::uint8_t>& ignore) const {
   const int stride = options_.pixel_stride;
   std::vector<float> depth;
-  depth.reserve(static_cast<std::size_t>((frame.width + stride - 1) / stride) *
-                ((frame.height + stride - 1) / stride));
+  depth.reserve(static_cast<std::size_t>(strided_width_) * strided_height_);
   for (int v = 0; v < frame.height; v += stride) {
     for (int u = 0; u < frame.width; u += stride) {
       const std::size_t pixel = static_cast<std::size_t>(v) * frame.width + u;
@@ -216,9 +231,7 @@ void ShapeReconstructor::AddFrame(const common::RgbdFrame& frame,
       // Nearer than the first frame showed, or seen where the first frame saw nothing; else
       // the texture must tell (below).
       const bool nearer =
-          !std::isfinite(z_reference) ||
-          z < z_reference - (options_.change_threshold_m +
-                             options_.change_threshold_per_m2 * z_reference * z_reference);
+          !std::isfinite(z_reference) || z < z_reference - ChangeThreshold(z_reference);
       if (!nearer && !(options_.texture_shift_m > 0.0)) continue;
       const Eigen::Vector3d p_C = BackProject(intrinsics_, u, v, z);
       double best = max_feature_distance_squared;
@@ -271,26 +284,15 @@ std::vector<Eigen::Vector3d> ShapeReconstructor::RestPoints_B(
   if (!has_reference_ || !cloud.has_rest_pose || kept_B.empty()) return points;
   // Near the kept points: within the 27 coarse cells around one of them.
   constexpr double kNear = 0.03;
-  const auto coarse = [](const Eigen::Vector3d& p) {
-    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / kNear)),
-                           static_cast<int>(std::floor(p.y() / kNear)),
-                           static_cast<int>(std::floor(p.z() / kNear)));
-  };
-  const auto key = [](const Eigen::Vector3i& c) {
-    return (static_cast<std::int64_t>(c.x() + (1 << 20)) << 42) |
-           (static_cast<std::int64_t>(c.y() + (1 << 20)) << 21) |
-           static_cast<std::int64_t>(c.z() + (1 << 20));
-  };
-  std::map<std::int64_t, bool> occupied;
+  std::set<std::int64_t> occupied;
   for (const Eigen::Vector3d& p : kept_B) {
-    const Eigen::Vector3i c = coarse(p);
+    const Eigen::Matrix<std::int64_t, 3, 1> c = CellOf(p, kNear);
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) occupied[key(c + Eigen::Vector3i(dx, dy, dz))] = true;
+        for (int dz = -1; dz <= 1; ++dz)
+          occupied.insert(PackCell(c + Eigen::Matrix<std::int64_t, 3, 1>(dx, dy, dz)));
   }
   const int stride = options_.pixel_stride;
-  const int strided_width = (reference_.width + stride - 1) / stride;
-  const int strided_height = (reference_.height + stride - 1) / stride;
   const double tau = options_.change_threshold_m;
   const Eigen::Isometry3d X_BC_rest = cloud.X_CB_rest.inverse();
   for (int v = 0; v < reference_.height; v += stride) {
@@ -304,22 +306,19 @@ std::vector<Eigen::Vector3d> ShapeReconstructor::RestPoints_B(
           std::abs(z_latest - z) < tau)
         continue;
       const Eigen::Vector3d p_B = X_BC_rest * BackProject(intrinsics_, u, v, z);
-      if (!occupied.count(key(coarse(p_B)))) continue;
+      if (!occupied.count(PackCell(CellOf(p_B, kNear)))) continue;
       // Judged by the keyframes: none may see through where the part carried the point; and
       // where one sees it there, one must also show it gone from where it was (a surface that
       // the motion maps onto itself, as the floor under a turning door, proves nothing).
       // A point hidden at every keyframe (behind the hand) is kept.
       const std::size_t reference_strided =
-          static_cast<std::size_t>(v / stride) * strided_width + u / stride;
+          static_cast<std::size_t>(v / stride) * strided_width_ + u / stride;
       bool seen_through = false, seen_carried = false, seen_moved = false;
       for (const KeyframeDepth& keyframe : cloud.keyframe_depths) {
         const Eigen::Vector3d p_C = keyframe.X_CB * p_B;
-        if (p_C.z() <= intrinsics_.near) continue;
-        const Eigen::Vector2d uv = intrinsics_.Project(p_C) / stride;
-        const int su = static_cast<int>(std::lround(uv.x()));
-        const int sv = static_cast<int>(std::lround(uv.y()));
-        if (su < 0 || sv < 0 || su >= strided_width || sv >= strided_height) continue;
-        const float seen = keyframe.depth_m[static_cast<std::size_t>(sv) * strided_width + su];
+        std::size_t carried = 0;
+        if (!StridedIndex(p_C, &carried)) continue;
+        const float seen = keyframe.depth_m[carried];
         if (!std::isfinite(seen)) continue;
         if (seen > p_C.z() + tau) {
           seen_through = true;

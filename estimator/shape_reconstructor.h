@@ -182,6 +182,13 @@ class ShapeReconstructor {
   static constexpr std::size_t kMaxKeyframeDepths = 16;
 
   std::int64_t CellKey(const Eigen::Vector3d& p) const;
+  /// How much nearer or farther than before a surface at depth z must be to have changed.
+  double ChangeThreshold(double z) const {
+    return options_.change_threshold_m + options_.change_threshold_per_m2 * z * z;
+  }
+  /// The index into a strided image (KeyframeDepth) of the pixel that p_C projects to; false if
+  /// p_C is not in front of the camera or falls outside the image.
+  bool StridedIndex(const Eigen::Vector3d& p_C, std::size_t* index) const;
   bool IsKeyframe(const BodyCloud& cloud, const Eigen::Isometry3d& X_CB) const;
   /// The first frame's points that stayed where they were in the latest frame, in C.
   std::vector<Eigen::Vector3d> StaticPoints_C() const;
@@ -204,7 +211,8 @@ class ShapeReconstructor {
   common::CameraIntrinsics intrinsics_;
   Eigen::Isometry3d X_WC_;
   ShapeOptions options_;
-  common::RgbdFrame reference_, latest_;  ///< Their depth only.
+  int strided_width_ = 0, strided_height_ = 0;  ///< Of the strided images.
+  common::RgbdFrame reference_, latest_;        ///< Their depth only.
   std::vector<std::uint8_t> reference_ignore_, latest_ignore_;
   bool has_reference_ = false;
   std::map<int, BodyCloud> clouds_;
