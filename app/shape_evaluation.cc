@@ -104,9 +104,20 @@ std::vector<SurfacePoint> SampleLinkSurface(const world::Link& link, double spac
   return points;
 }
 
-double DistanceToLinkSurface(const world::Link& link, const Eigen::Vector3d& p_L) {
-  double distance = std::numeric_limits<double>::infinity();
+LinkSurfaceDistance::LinkSurfaceDistance(const world::Link& link) : link_(link) {
   for (const world::Shape& shape : link.shapes) {
+    const auto* mesh = std::get_if<world::Mesh>(&shape.geometry);
+    meshes_.push_back(mesh ? std::make_unique<const world::ContactMesh>(world::LoadMesh(*mesh))
+                           : nullptr);
+  }
+}
+
+LinkSurfaceDistance::~LinkSurfaceDistance() = default;
+
+double LinkSurfaceDistance::operator()(const Eigen::Vector3d& p_L) const {
+  double distance = std::numeric_limits<double>::infinity();
+  for (size_t s = 0; s < link_.shapes.size(); ++s) {
+    const world::Shape& shape = link_.shapes[s];
     const Eigen::Vector3d p_G = shape.X_LG.inverse() * p_L;
     if (const auto* box = std::get_if<world::Box>(&shape.geometry)) {
       distance =
@@ -114,10 +125,8 @@ double DistanceToLinkSurface(const world::Link& link, const Eigen::Vector3d& p_L
     } else if (const auto* cylinder = std::get_if<world::Cylinder>(&shape.geometry)) {
       distance = std::min(distance, std::abs(CylinderSignedDistance(*cylinder, p_G)));
     } else {
-      const auto& mesh_file = std::get<world::Mesh>(shape.geometry);
-      const world::ContactMesh mesh(world::LoadMesh(mesh_file));
       Eigen::Vector3d closest, normal;
-      mesh.ClosestPoint(p_G, &closest, &normal);
+      meshes_[s]->ClosestPoint(p_G, &closest, &normal);
       distance = std::min(distance, (closest - p_G).norm());
     }
   }
@@ -138,9 +147,10 @@ nlohmann::json EvaluateLinkShape(const world::Link& link, const common::Pose& X_
   world::TriangleMesh mesh_L = mesh_W;
   double distance_sum = 0.0;
   std::vector<double> distances;
+  const LinkSurfaceDistance distance_to_link(link);
   for (Eigen::Vector3d& v : mesh_L.vertices) {
     v = X_LW * v;
-    distances.push_back(DistanceToLinkSurface(link, v));
+    distances.push_back(distance_to_link(v));
     distance_sum += distances.back();
   }
   result["shape_mean_distance_m"] = distance_sum / static_cast<double>(mesh_L.vertices.size());

@@ -6,6 +6,7 @@
 /// Ground truth is used here, after the fact; the estimator never sees it.
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -15,6 +16,10 @@
 #include "common/rgbd_frame.h"
 #include "world/articulated_object.h"
 #include "world/mesh_io.h"
+
+namespace ipsim::world {
+class ContactMesh;
+}  // namespace ipsim::world
 
 namespace ipsim::app {
 
@@ -30,9 +35,24 @@ struct SurfacePoint {
 /// side and caps, meshes per triangle by area). Throws what ReadMesh throws.
 std::vector<SurfacePoint> SampleLinkSurface(const world::Link& link, double spacing);
 
-/// The distance from p_L to the nearest surface of any of `link`'s shapes (its absolute signed
-/// distance for boxes and cylinders, to the nearest triangle for meshes).
-double DistanceToLinkSurface(const world::Link& link, const Eigen::Vector3d& p_L);
+/// Distances to the surface of a link's shapes: the absolute signed distance for boxes and
+/// cylinders, the distance to the nearest triangle for meshes (whose trees are built once, on
+/// construction). `link` must outlive it.
+class LinkSurfaceDistance {
+ public:
+  /// Throws what world::LoadMesh throws.
+  explicit LinkSurfaceDistance(const world::Link& link);
+  ~LinkSurfaceDistance();
+  LinkSurfaceDistance(const LinkSurfaceDistance&) = delete;
+  LinkSurfaceDistance& operator=(const LinkSurfaceDistance&) = delete;
+
+  /// The distance from p_L (in the link frame) to the nearest surface of any of the shapes.
+  double operator()(const Eigen::Vector3d& p_L) const;
+
+ private:
+  const world::Link& link_;
+  std::vector<std::unique_ptr<const world::ContactMesh>> meshes_;  ///< Per shape; null if none.
+};
 
 /// A camera image of the link, for what of its surface the camera saw.
 struct LinkView {
@@ -42,7 +62,7 @@ struct LinkView {
 };
 
 /// Scores `mesh_W` (the reconstruction, where the link is at X_WL_now) against `link`:
-/// {"shape_mean_distance_m" (mean over the mesh's vertices of DistanceToLinkSurface), and their
+/// {"shape_mean_distance_m" (mean over the mesh's vertices of LinkSurfaceDistance), and their
 /// median "shape_median_distance_m" and the fraction farther than 1 cm "shape_far_fraction",
 /// "shape_coverage" (the fraction of the link's surface points facing the camera and matching the
 /// depth within 1 cm, not on the robot, in any of `views`, that lie within 1 cm of the mesh),
