@@ -193,10 +193,9 @@ TruthAtEnd CompareTruth(const world::ArticulatedObject& object,
 
 /// Scores the belief against every movable joint of the scenario's object, keyed by the joint's
 /// name. Only the command line sees both: the estimator never does.
-nlohmann::json Evaluate(const Scenario& scenario, const std::vector<world::JointOutcome>& outcomes,
+nlohmann::json Evaluate(const Scenario& scenario, const TruthAtEnd& truth,
                         const estimator::Belief& belief) {
   const world::ArticulatedObject& object = scenario.object;
-  const TruthAtEnd truth = CompareTruth(object, outcomes, belief);
   nlohmann::json evaluation = nlohmann::json::object();
   for (size_t t = 0; t < truth.movable.size(); ++t) {
     const int j = truth.movable[t];
@@ -210,11 +209,9 @@ nlohmann::json Evaluate(const Scenario& scenario, const std::vector<world::Joint
 /// Scores the belief's meshes against the true links they belong to (the moving part of each
 /// matched joint, and its parent for the environment), keyed by link name, from what the camera
 /// saw in the first and the last frame.
-nlohmann::json EvaluateLinks(const Scenario& scenario,
-                             const std::vector<world::JointOutcome>& outcomes,
+nlohmann::json EvaluateLinks(const Scenario& scenario, const TruthAtEnd& truth,
                              const estimator::Belief& belief, const EndFrames& frames) {
   const world::ArticulatedObject& object = scenario.object;
-  const TruthAtEnd truth = CompareTruth(object, outcomes, belief);
   nlohmann::json evaluation = nlohmann::json::object();
   auto shape_of = [&](int body) -> const estimator::BodyShape* {
     for (const estimator::BodyShape& shape : belief.shapes)
@@ -437,8 +434,9 @@ void Conclude(const Scenario& scenario, const estimator::ArticulationEstimator& 
               const RecordedEpisode& episode, const EndFrames& frames, EstimateResult* result) {
   result->belief = estimator.CurrentBelief();
   result->belief.shapes = estimator.ReconstructShapes();
-  result->evaluation = Evaluate(scenario, episode.joints, result->belief);
-  result->link_evaluation = EvaluateLinks(scenario, episode.joints, result->belief, frames);
+  const TruthAtEnd truth = CompareTruth(scenario.object, episode.joints, result->belief);
+  result->evaluation = Evaluate(scenario, truth, result->belief);
+  result->link_evaluation = EvaluateLinks(scenario, truth, result->belief, frames);
   if (frames.last) {
     result->camera = frames.camera;
     result->last_frame = *frames.last;

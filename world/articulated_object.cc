@@ -220,12 +220,7 @@ Inertial InertialFromShapes(double mass, const std::vector<Shape>& shapes) {
       solid = CylinderProperties(cylinder->radius, cylinder->length);
     } else {
       const auto& mesh = std::get<Mesh>(shape.geometry);
-      const TriangleMesh loaded = LoadMesh(mesh);
-      MeshBounds bounds{loaded.vertices.front(), loaded.vertices.front()};
-      for (const Eigen::Vector3d& v : loaded.vertices) {
-        bounds.min = bounds.min.cwiseMin(v);
-        bounds.max = bounds.max.cwiseMax(v);
-      }
+      const MeshBounds bounds = BoundsOf(LoadMesh(mesh));
       solid = BoxProperties(bounds.max - bounds.min);
       centre_G = (bounds.max + bounds.min) / 2.0;
     }

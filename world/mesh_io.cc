@@ -74,14 +74,18 @@ void WriteMesh(const std::string& file, const TriangleMesh& mesh) {
   if (!written) throw std::runtime_error("mesh file '" + file + "' cannot be written");
 }
 
-MeshBounds ReadMeshBounds(const std::string& file, const Eigen::Vector3d& scale) {
-  const TriangleMesh mesh = ReadMesh(file, scale);
+MeshBounds BoundsOf(const TriangleMesh& mesh) {
+  if (mesh.vertices.empty()) return {};
   MeshBounds bounds{mesh.vertices.front(), mesh.vertices.front()};
   for (const Eigen::Vector3d& v : mesh.vertices) {
     bounds.min = bounds.min.cwiseMin(v);
     bounds.max = bounds.max.cwiseMax(v);
   }
   return bounds;
+}
+
+MeshBounds ReadMeshBounds(const std::string& file, const Eigen::Vector3d& scale) {
+  return BoundsOf(ReadMesh(file, scale));
 }
 
 }  // namespace ipsim::world

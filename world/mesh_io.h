@@ -37,6 +37,9 @@ void WriteMesh(const std::string& file, const TriangleMesh& mesh);
 /// either way. Throws what ReadMesh throws.
 TriangleMesh LoadMesh(const Mesh& mesh);
 
+/// The axis-aligned bounds of `mesh`'s vertices; zeros for a mesh without vertices.
+MeshBounds BoundsOf(const TriangleMesh& mesh);
+
 /// The bounds of ReadMesh(file, scale).
 MeshBounds ReadMeshBounds(const std::string& file, const Eigen::Vector3d& scale);
 
