@@ -135,6 +135,7 @@ class ScenarioReader {
     }
     return robot;
   }
+
  private:
   std::string Resolve(const Cursor& cursor) const {
     fs::path path(cursor.String());
@@ -379,8 +380,6 @@ class ScenarioReader {
     type.Fail("unknown interaction type '" + type.String() + "' (force, spring)");
   }
 
-
-
   void ReadAction(const Cursor& cursor, const world::ArticulatedObject& object,
                   RobotAction* out) const {
     YamlReadArchive archive(cursor, base_dir_);
@@ -567,24 +566,33 @@ void EmitAction(YAML::Emitter& out, const RobotAction& action,
   out << YAML::EndMap;
 }
 
+/// `read` applied to the YAML document `text`, with yaml-cpp's errors (malformed YAML, and
+/// conversions that our checks did not anticipate) turned into ScenarioErrors at their place in
+/// `file`, under `key_path`.
+template <typename Read>
+auto ReadYamlText(const std::string& text, const std::string& file, const std::string& key_path,
+                  Read read) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(file, e.mark.line + 1, e.mark.column + 1, key_path,
+                        "malformed YAML: " + e.msg);
+  }
+  try {
+    return read(root);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(file, e.mark.line + 1, e.mark.column + 1, key_path, e.msg);
+  }
+}
+
 }  // namespace
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& file_name) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(file_name, e.mark.line + 1, e.mark.column + 1, "",
-                        "malformed YAML: " + e.msg);
-  }
   const fs::path base_dir = fs::absolute(fs::path(file_name)).parent_path();
-  Scenario scenario;
-  try {
-    scenario = ScenarioReader(file_name, base_dir).Read(root);
-  } catch (const YAML::Exception& e) {
-    // yaml-cpp conversions that our checks did not anticipate still get a location.
-    throw ScenarioError(file_name, e.mark.line + 1, e.mark.column + 1, "", e.msg);
-  }
+  Scenario scenario = ReadYamlText(yaml_text, file_name, "", [&](const YAML::Node& root) {
+    return ScenarioReader(file_name, base_dir).Read(root);
+  });
   scenario.source_file = fs::absolute(fs::path(file_name)).lexically_normal().string();
   return scenario;
 }
@@ -597,19 +605,10 @@ std::string RobotDescriptionYaml(const robot::SimRobotDescription& robot) {
 
 robot::SimRobotDescription ReadRobotDescription(const std::string& yaml_text,
                                                 const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(source, e.mark.line + 1, e.mark.column + 1, "world.robot",
-                        "malformed YAML: " + e.msg);
-  }
-  try {
+  return ReadYamlText(yaml_text, source, "world.robot", [&](const YAML::Node& root) {
     // Paths in a robot description are absolute: the base folder does not matter.
     return ScenarioReader(source, fs::path("/")).ReadRobot(Cursor(root, "world.robot", &source));
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(source, e.mark.line + 1, e.mark.column + 1, "world.robot", e.msg);
-  }
+  });
 }
 
 Scenario LoadScenario(const std::string& path) {
