@@ -30,6 +30,18 @@ Eigen::Vector2d Draw2(const Eigen::Matrix2d& covariance, common::SplitMix64& rng
   return ldlt.transpositionsP().transpose() * (L * d.asDiagonal() * z);
 }
 
+/// A rigid joint between the belief joint's bodies, named after them ("joint_<parent>_<child>",
+/// links "body_<id>"), its frame at W's origin.
+world::Joint NamedJoint(const JointBelief& belief) {
+  world::Joint joint;
+  joint.name =
+      "joint_" + std::to_string(belief.parent_body) + "_" + std::to_string(belief.child_body);
+  joint.type = common::JointType::kRigid;
+  joint.parent = "body_" + std::to_string(belief.parent_body);
+  joint.child = "body_" + std::to_string(belief.child_body);
+  return joint;
+}
+
 }  // namespace
 
 JointSample SampleJoint(const JointBelief& belief, common::SplitMix64& rng) {
@@ -52,11 +64,7 @@ JointSample SampleJoint(const JointBelief& belief, common::SplitMix64& rng) {
   if (sample.type != common::JointType::kPrismatic && sample.type != common::JointType::kRevolute)
     return sample;
 
-  world::Joint joint;
-  joint.name =
-      "joint_" + std::to_string(belief.parent_body) + "_" + std::to_string(belief.child_body);
-  joint.parent = "body_" + std::to_string(belief.parent_body);
-  joint.child = "body_" + std::to_string(belief.child_body);
+  world::Joint joint = NamedJoint(belief);
   if (sample.type == common::JointType::kPrismatic) {
     joint.type = common::JointType::kPrismatic;
     joint.axis_J = RetractS2(belief.prismatic_axis_W, Draw2(belief.prismatic_axis_covariance, rng));
@@ -130,16 +138,8 @@ world::ArticulatedObject SampleObject(const Belief& belief, std::uint64_t seed,
     common::SplitMix64 rng(common::DeriveSeed(seed, j));
     JointSample sample = SampleJoint(joint_belief, rng);
     if (sample.type == common::JointType::kDisconnected) continue;
-    world::Joint joint;
-    if (sample.joint) {
-      joint = *sample.joint;
-    } else {
-      joint.name = "joint_" + std::to_string(joint_belief.parent_body) + "_" +
-                   std::to_string(joint_belief.child_body);
-      joint.type = common::JointType::kRigid;
-      joint.parent = "body_" + std::to_string(joint_belief.parent_body);
-      joint.child = "body_" + std::to_string(joint_belief.child_body);
-    }
+    // A rigid draw welds the child where it is.
+    world::Joint joint = sample.joint ? *sample.joint : NamedJoint(joint_belief);
     // The joint frame was drawn in W; a parent that is not part of the object leaves the child
     // on the environment.
     const auto parent = X_WB.find(joint_belief.parent_body);
@@ -147,11 +147,7 @@ world::ArticulatedObject SampleObject(const Belief& belief, std::uint64_t seed,
     if (parent == X_WB.end()) joint.parent = "body_0";
     const common::Pose X_WJ = joint.X_PJ;
     joint.X_PJ = X_WP.inverse() * X_WJ;
-    common::Pose X_JL;
-    if (joint.type == common::JointType::kPrismatic) X_JL.p = joint.q0 * joint.axis_J;
-    if (joint.type == common::JointType::kRevolute)
-      X_JL.R = Eigen::AngleAxisd(joint.q0, joint.axis_J).toRotationMatrix();
-    const common::Pose X_WL = X_WJ * X_JL;
+    const common::Pose X_WL = X_WJ * world::JointMotion(joint, joint.q0);
     world::Link link;
     link.name = joint.child;
     link.shapes = MeshShapes(shape_of(joint_belief.child_body), X_WL);

@@ -253,6 +253,14 @@ Inertial InertialFromShapes(double mass, const std::vector<Shape>& shapes) {
   return inertial;
 }
 
+common::Pose JointMotion(const Joint& joint, double q) {
+  common::Pose X_JL;
+  if (joint.type == common::JointType::kPrismatic) X_JL.p = q * joint.axis_J;
+  if (joint.type == common::JointType::kRevolute)
+    X_JL.R = Eigen::AngleAxisd(q, joint.axis_J.normalized()).toRotationMatrix();
+  return X_JL;
+}
+
 std::vector<common::Pose> LinkPoses(const ArticulatedObject& object, const std::vector<double>& q) {
   if (q.size() != object.joints.size())
     throw std::invalid_argument("object '" + object.name + "' has " +
@@ -275,11 +283,7 @@ std::vector<common::Pose> LinkPoses(const ArticulatedObject& object, const std::
       if (parent < 0 || child < 0)
         throw std::invalid_argument("joint '" + joint.name + "' names a missing link");
       if (placed[parent] && !placed[child]) {
-        common::Pose X_JL;  // The joint's motion: the child frame in the joint frame.
-        if (joint.type == common::JointType::kPrismatic) X_JL.p = q[j] * joint.axis_J;
-        if (joint.type == common::JointType::kRevolute)
-          X_JL.R = Eigen::AngleAxisd(q[j], joint.axis_J.normalized()).toRotationMatrix();
-        X_WL[child] = X_WL[parent] * joint.X_PJ * X_JL;
+        X_WL[child] = X_WL[parent] * joint.X_PJ * JointMotion(joint, q[j]);
         placed[child] = true;
         progress = true;
       }

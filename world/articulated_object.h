@@ -159,6 +159,10 @@ std::string Validate(const ArticulatedObject& object);
 /// cylinders exactly, meshes by their bounding box), for links whose inertia is not given.
 Inertial InertialFromShapes(double mass, const std::vector<Shape>& shapes);
 
+/// X_JL(q), the joint's motion: its child's link frame in the joint frame at configuration q
+/// (metres or radians; the identity for a rigid joint).
+common::Pose JointMotion(const Joint& joint, double q);
+
 /// The world pose X_WL of every link of `object` (in link order) at the joint configurations
 /// q[j] (metres or radians; rigid joints ignore theirs): the root at X_WR and each child link
 /// frame at X_WP X_PJ X_JL(q). The one walk of the link tree, for rendering, planning and
