@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "estimator/entropy.h"
 #include "estimator/lie.h"
 
 namespace ipsim::estimator {
@@ -489,8 +490,13 @@ Belief ArticulationEstimator::MakeBelief(double time, const PairEstimates& estim
 
 namespace {
 
-/// The differential entropy of a Gaussian of standard deviation `std`, nats.
-double GaussianEntropy(double std) { return 0.5 * std::log(2.0 * M_PI * M_E * std * std); }
+/// The differential entropy of three independent Gaussians (the friction's), nats.
+double FrictionEntropy(double stiction_std, double kinetic_std, double damping_std) {
+  return GaussianEntropy(Eigen::Vector3d(stiction_std * stiction_std, kinetic_std * kinetic_std,
+                                         damping_std * damping_std)
+                             .asDiagonal()
+                             .toDenseMatrix());
+}
 
 /// The largest standard deviation of a tangent covariance on S², rad.
 double LargestStd(const Eigen::Matrix2d& covariance) {
@@ -506,7 +512,7 @@ void ArticulationEstimator::KeepFrictionPrior(JointBelief* joint, const std::str
                            : options_.friction.prior_std;
   joint->stiction = joint->kinetic = joint->damping = FrictionGaussian{0.0, prior, false};
   joint->friction_note = note;
-  joint->friction_entropy = 3.0 * GaussianEntropy(prior);
+  joint->friction_entropy = FrictionEntropy(prior, prior, prior);
 }
 
 void ArticulationEstimator::EstimateFriction(JointBelief* joint) const {
@@ -531,9 +537,8 @@ void ArticulationEstimator::EstimateFriction(JointBelief* joint) const {
   joint->kinetic = estimate.kinetic;
   joint->damping = estimate.damping;
   joint->friction_note = estimate.note;
-  joint->friction_entropy = GaussianEntropy(estimate.stiction.std) +
-                            GaussianEntropy(estimate.kinetic.std) +
-                            GaussianEntropy(estimate.damping.std);
+  joint->friction_entropy =
+      FrictionEntropy(estimate.stiction.std, estimate.kinetic.std, estimate.damping.std);
 }
 
 void ArticulationEstimator::SetHand(const HandInertia& hand) {
