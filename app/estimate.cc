@@ -353,7 +353,7 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
       result.evaluation["log_error"] = error.what();
       break;
     }
-    const std::optional<common::RgbdFrame> frame = backend.GetRgbdFrame();
+    std::optional<common::RgbdFrame> frame = backend.GetRgbdFrame();
     if (!frame || (!result.frames.empty() && frame->time <= result.frames.back().time)) continue;
     std::vector<std::uint8_t> robot_pixels;
     if (self_filter) {
@@ -365,8 +365,8 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
     }
     result.frames.push_back(
         estimator.ProcessFrame(*frame, robot_pixels.empty() ? nullptr : &robot_pixels));
-    result.last_frame = *frame;
     next_time = frame->time + period;
+    result.last_frame = std::move(*frame);  // Kept for the report; the frame is done with.
   }
   if (backend.log_error() && !result.evaluation.contains("log_error"))
     result.evaluation["log_error"] = backend.log_error()->what();
