@@ -222,6 +222,12 @@ double Number(const nlohmann::json& entry, const char* key) {
   return entry.contains(key) && entry[key].is_number() ? entry[key].get<double>() : 0.0;
 }
 
+/// The median of `sorted` (ascending, not empty): the mean of the middle two for an even count.
+double MedianOfSorted(const std::vector<double>& sorted) {
+  const size_t n = sorted.size();
+  return n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+}
+
 }  // namespace
 
 std::vector<Variation> SampleVariations(int count, std::uint64_t seed) {
@@ -383,15 +389,11 @@ VariationBenchmark BenchVariations(const VariationBenchOptions& options) {
       bench.scored > 0 ? static_cast<double>(meeting) / bench.scored : 0.0;
   if (!coverages.empty()) {
     std::sort(coverages.begin(), coverages.end());
-    const size_t n = coverages.size();
-    bench.median_shape_coverage =
-        n % 2 ? coverages[n / 2] : 0.5 * (coverages[n / 2 - 1] + coverages[n / 2]);
+    bench.median_shape_coverage = MedianOfSorted(coverages);
   }
   if (!axis_errors.empty()) {
     std::sort(axis_errors.begin(), axis_errors.end());
-    const size_t n = axis_errors.size();
-    bench.median_axis_error_deg =
-        n % 2 ? axis_errors[n / 2] : 0.5 * (axis_errors[n / 2 - 1] + axis_errors[n / 2]);
+    bench.median_axis_error_deg = MedianOfSorted(axis_errors);
     bench.max_axis_error_deg = axis_errors.back();
   }
   return bench;
