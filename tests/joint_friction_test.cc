@@ -125,6 +125,26 @@ TEST(StickSlipPrismatic, ComesToRestAndSticksAgain) {
   EXPECT_NEAR(Column(result, 300, "q_x"), Column(result, 400, "q_x"), 1e-12);
 }
 
+TEST(StickSlipPrismatic, AJointCreepingToAStopUnderALoadItsStictionHoldsSticks) {
+  // 5 N for 0.1 s, then exactly the kinetic force: the load and the kinetic friction cancel and
+  // the damping (20 N s/m on 2 kg) alone brakes, v(t) = v(0.1) exp(-10 (t - 0.1)). That reaches
+  // zero only in the limit; the joint must stick once it creeps, where the stiction holds the
+  // remaining 1 N.
+  ArticulatedObject slider = Slider();
+  slider.joints[0].friction.damping = 20.0;
+  const auto result = Simulate(slider,
+                               {Push("slide", Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
+                                     {0.0, 0.1, 0.1000001}, {5.0, 5.0, kKinetic})},
+                               Settings(3.0));
+  ASSERT_EQ(result.status, SimulationStatus::kOk) << result.message;
+  EXPECT_EQ(result.joints[0].breakaways, 1);
+  EXPECT_EQ(result.joints[0].rests, 1);
+  EXPECT_EQ(result.joints[0].final_qdot, 0.0);
+  const size_t last = result.series.rows.size() - 1;
+  EXPECT_NEAR(Column(result, last, "friction_x"), -kKinetic, 1e-9);
+  EXPECT_NEAR(Column(result, 200, "q_x"), Column(result, last, "q_x"), 1e-12);
+}
+
 TEST(StickSlipPrismatic, ReversedLoadAboveStictionSlidesBack) {
   const auto result = Simulate(Slider(),
                                {Push("slide", Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),

@@ -115,6 +115,12 @@ struct JointFriction {
   double kinetic = 0.0;
   /// Viscous damping, N s/m or N m s/rad.
   double damping = 0.0;
+
+  /// A sliding joint with stiction that slows below this speed (m/s, or rad/s) under a load the
+  /// stiction can hold comes to rest. Without it, a joint that creeps to a stop (a drawer pulled
+  /// through compliant fingers that relax) approaches zero speed without reaching it and never
+  /// sticks again.
+  static constexpr double kStickingSpeed = 1e-4;
 };
 
 /// A joint between a parent and a child link. The joint frame J is fixed in the parent at X_PJ;

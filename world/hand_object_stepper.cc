@@ -53,6 +53,7 @@ struct HandObjectStepper::Impl {
     bool Held() const { return stiction > 0.0 && direction == 0; }
   };
   std::vector<ObjectJoint> joints;
+  std::vector<bool> released;   // Per joint: broken away in the current step.
   std::vector<int> joint_slot;  // Per object joint: index into `joints`, or -1.
 
   struct BodyShape {
@@ -472,6 +473,8 @@ void HandObjectStepper::Impl::Step(double step) {
   command.At(t_new, &X_WT, &w_WT, &v_WT);
 
   v_next = v;
+  // A joint the stiction could not hold in this step slides on through it.
+  released.assign(joints.size(), false);
   for (int attempt = 0; attempt <= kMaxFrictionSwitches; ++attempt) {
     Solve(&v_next);
     if (attempt == kMaxFrictionSwitches) break;
@@ -482,12 +485,19 @@ void HandObjectStepper::Impl::Step(double step) {
         // The force the hold applies is what the joint's equation lacks.
         const double holding = residual[joint.v] / h;
         if (std::abs(holding) > joint.stiction) {
+          released[&joint - joints.data()] = true;
           joint.direction = holding > 0.0 ? -1 : 1;  // The load pushes against the hold.
           switched = true;
           ++stats.friction_transitions;
         }
       } else if (joint.direction * v_next[joint.v] < 0.0) {
         joint.direction = 0;  // It would reverse: it comes to rest within the step.
+        switched = true;
+        ++stats.friction_transitions;
+      } else if (!released[&joint - joints.data()] &&
+                 joint.direction * v_next[joint.v] < JointFriction::kStickingSpeed &&
+                 joint.direction * (v_next[joint.v] - v[joint.v]) < 0.0) {
+        joint.direction = 0;  // It slows to a creep: held if the stiction can.
         switched = true;
         ++stats.friction_transitions;
       }

@@ -82,6 +82,46 @@ class KineticFrictionForce : public SimTK::Force::Custom::Implementation {
   std::shared_ptr<Shared> shared_;
 };
 
+/// Holds a sliding joint that has slowed below JointFriction::kStickingSpeed, if its stiction
+/// can; the zero-speed event of StickSlipEvent then never fires for it.
+class SlowSlidingEvent : public SimTK::TriggeredEventHandler {
+ public:
+  explicit SlowSlidingEvent(std::shared_ptr<Shared> shared)
+      : SimTK::TriggeredEventHandler(SimTK::Stage::Velocity), shared_(std::move(shared)) {
+    getTriggerInfo().setTriggerOnRisingSignTransition(false);
+    getTriggerInfo().setTriggerOnFallingSignTransition(true);
+    getTriggerInfo().setRequiredLocalizationTimeWindow(1e-3);
+  }
+
+  SimTK::Real getValue(const SimTK::State& state) const override {
+    const int direction = shared_->Direction(state);
+    if (direction == 0) return 1.0;
+    return direction * shared_->Speed(state) - JointFriction::kStickingSpeed;
+  }
+
+  void handleEvent(SimTK::State& state, SimTK::Real, bool&) const override {
+    if (shared_->Direction(state) == 0) return;
+    const int direction = shared_->Direction(state);
+    const SimTK::Real speed = shared_->Speed(state);
+    shared_->mobod.setOneU(state, SimTK::MobilizerUIndex(0), 0.0);
+    shared_->hold.enable(state);
+    shared_->SetDirection(state, 0);
+    shared_->hold.getMatterSubsystem().getSystem().realize(state, SimTK::Stage::Acceleration);
+    if (std::abs(shared_->HoldingForce(state)) > shared_->stiction) {
+      // The stiction cannot hold it: it slides on as before, and the zero-speed event decides
+      // where it stops.
+      shared_->hold.disable(state);
+      shared_->SetDirection(state, direction);
+      shared_->mobod.setOneU(state, SimTK::MobilizerUIndex(0), speed);
+      return;
+    }
+    shared_->Record(state, false, 0);
+  }
+
+ private:
+  std::shared_ptr<Shared> shared_;
+};
+
 /// Watches the current phase's switching condition and performs the switch.
 class StickSlipEvent : public SimTK::TriggeredEventHandler {
  public:
@@ -136,6 +176,7 @@ StickSlipFriction::StickSlipFriction(SimTK::MultibodySystem& system,
   shared_->log = log;
   SimTK::Force::Custom(forces, new KineticFrictionForce(shared_));
   system.addEventHandler(new StickSlipEvent(shared_));
+  if (friction.stiction > 0.0) system.addEventHandler(new SlowSlidingEvent(shared_));
 }
 
 bool StickSlipFriction::IsSticking(const SimTK::State& state) const {
