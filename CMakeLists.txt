@@ -30,6 +30,7 @@ add_subdirectory(world)
 add_subdirectory(robot)
 add_subdirectory(sensors)
 add_subdirectory(estimator)
+add_subdirectory(selector)
 add_subdirectory(app)
 add_subdirectory(fuzz)
 

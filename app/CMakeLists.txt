@@ -33,10 +33,12 @@ add_library(ipsim_app
   shape_picture.cc
   estimate_joint.cc
   recorded_episode_io.cc
+  select.cc
+  bench_select.cc
 )
 target_include_directories(ipsim_app PUBLIC ${IPSIM_SOURCE_ROOT})
 target_link_libraries(ipsim_app PUBLIC ipsim_world ipsim_robot ipsim_robot_sim ipsim_self_filter ipsim_sensors ipsim_outputs
-                                ipsim_estimator yaml-cpp PRIVATE ZLIB::ZLIB)
+                                ipsim_estimator ipsim_selector yaml-cpp PRIVATE ZLIB::ZLIB)
 target_compile_definitions(ipsim_app PRIVATE IPSIM_SOURCE_ROOT="${IPSIM_SOURCE_ROOT}")
 
 add_executable(ipsim main.cc)

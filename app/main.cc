@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/bench.h"
+#include "app/bench_select.h"
 #include "app/bench_simulate.h"
 #include "app/bench_variations.h"
 #include "app/estimate.h"
@@ -20,6 +21,7 @@
 #include "app/run.h"
 #include "app/scenario.h"
 #include "app/schema_docs.h"
+#include "app/select.h"
 #include "common/parallel_for.h"
 #include "sensors/interaction_log.h"
 #include "sensors/render_benchmark.h"
@@ -264,6 +266,79 @@ int EstimateCommand(const std::string& input, const std::string& out_dir, double
   return kExitOk;
 }
 
+/// `ipsim select SCENARIO`: Algorithm 1 on the belief the scenario's demonstration gives.
+int SelectCommand(const std::string& input, const std::string& out_dir, const std::string& sampler,
+                  int models, int batches, int batch_size, int threads) {
+  const std::optional<ipsim::selector::SamplerKind> kind =
+      ipsim::selector::ParseSamplerKind(sampler);
+  if (!kind) {
+    std::cerr << "--sampler: '" << sampler << "' is not one of random, es, bo\n";
+    return kExitBadInput;
+  }
+  if (!fs::exists(input)) {
+    std::cerr << input << ": no such file\n";
+    return kExitBadInput;
+  }
+  if (fs::is_directory(input)) {
+    std::cerr << input
+              << ": selecting from an estimate run directory is not supported yet; give the "
+                 "scenario file\n";
+    return kExitBadInput;
+  }
+  const Scenario scenario = LoadScenario(input);
+  ipsim::selector::SelectorOptions options;
+  options.sampler = *kind;
+  options.models = models;
+  options.batches = batches;
+  options.batch_size = batch_size;
+  options.threads = threads;
+  SelectResult result;
+  try {
+    result = SelectFromScenario(scenario, options,
+                                [](const std::string& line) { std::cerr << line << "\n"; });
+  } catch (const std::invalid_argument& e) {
+    std::cerr << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const std::string dir = out_dir.empty() ? "runs/" + scenario.name + "-select" : out_dir;
+  WriteSelection(result, dir);
+  const nlohmann::json json = SelectionJson(result);
+  if (json["best"].is_null()) {
+    std::cout << "no action selected: " << result.selection.message << "\n";
+  } else {
+    std::cout << "a*: action " << json["best"]["index"] << " ("
+              << json["grasp_type"].get<std::string>() << " grasp), expected dq "
+              << json["best"]["expected_delta_q"] << " +- " << json["best"]["delta_q_std"] << "\n";
+  }
+  std::cout << "output directory: " << fs::absolute(dir).lexically_normal().string() << "\n";
+  return kExitOk;
+}
+
+int BenchSelectCommand(bool json, int seeds, int models, int batches, int batch_size, int threads,
+                       bool show_progress) {
+  ipsim::selector::SelectorOptions options;
+  options.models = models;
+  options.batches = batches;
+  options.batch_size = batch_size;
+  options.threads = threads;
+  std::function<void(const std::string&)> progress;
+  if (isatty(STDERR_FILENO) || show_progress)
+    progress = [](const std::string& line) { std::cerr << "bench select: " << line << "\n"; };
+  const nlohmann::json result = ToJson(BenchSelect(seeds, options, progress));
+  if (json) {
+    std::cout << result.dump() << "\n";
+    return kExitOk;
+  }
+  for (const auto& [sampler, data] : result["samplers"].items()) {
+    std::cout << sampler << ": top-100 mean per batch";
+    for (const auto& b : data["batches"]) std::cout << " " << b["top100_mean"].get<double>();
+    std::cout << "\n";
+  }
+  std::cout << "BO batches to 95 % of the best: " << result["bo_batches_to_95"]
+            << "\nseconds per selection: " << result["seconds_per_selection"] << "\n";
+  return kExitOk;
+}
+
 int BenchEstimateCommand(bool json, int frames) {
   const EstimatorBenchmark bench = BenchEstimate(frames);
   if (json) {
@@ -407,6 +482,25 @@ int main(int argc, char** argv) {
   bench_estimate->add_option("--frames", estimate_frames, "Frames to estimate")
       ->check(CLI::PositiveNumber);
 
+  int select_seeds = 5, bench_select_models = 3, bench_select_batches = 10,
+      bench_select_batch_size = 100, bench_select_threads = 2;
+  bool bench_select_progress = false;
+  CLI::App* bench_select = bench->add_subcommand(
+      "select",
+      "Fig. 6: the three samplers on the drawer over several seeds, and the time of a "
+      "selection");
+  bench_select->add_flag("--json", json, "Print one JSON object");
+  bench_select->add_option("--seeds", select_seeds, "Seeds per sampler")
+      ->check(CLI::PositiveNumber);
+  bench_select->add_option("--models", bench_select_models, "N_model")->check(CLI::PositiveNumber);
+  bench_select->add_option("--batches", bench_select_batches, "N_batches")
+      ->check(CLI::PositiveNumber);
+  bench_select->add_option("--batch-size", bench_select_batch_size, "N_batchsize")
+      ->check(CLI::PositiveNumber);
+  bench_select->add_option("--threads", bench_select_threads, "Simulation threads")
+      ->check(CLI::PositiveNumber);
+  bench_select->add_flag("--progress", bench_select_progress, "Progress on stderr");
+
   std::string estimate_input;
   std::string estimate_out;
   double estimate_rate = 25.0;
@@ -435,6 +529,19 @@ int main(int argc, char** argv) {
                              "Position noise per coordinate in m (default: from the track)");
   estimate_joint->add_option("--period", joint_options.period, "Seconds between samples");
 
+  std::string select_input, select_out, select_sampler = "bo";
+  int select_models = 3, select_batches = 10, select_batch_size = 100, select_threads = 2;
+  CLI::App* select = app.add_subcommand(
+      "select", "Select the action that maximizes the expected joint motion (Algorithm 1)");
+  select->add_option("input", select_input, "Scenario file (.yaml) with a robot demonstration")
+      ->required();
+  select->add_option("--sampler", select_sampler, "random, es or bo (default bo)");
+  select->add_option("--out", select_out, "Output directory (default: runs/<scenario>-select)");
+  select->add_option("--models", select_models, "N_model")->check(CLI::PositiveNumber);
+  select->add_option("--batches", select_batches, "N_batches")->check(CLI::PositiveNumber);
+  select->add_option("--batch-size", select_batch_size, "N_batchsize")->check(CLI::PositiveNumber);
+  select->add_option("--threads", select_threads, "Simulation threads")->check(CLI::PositiveNumber);
+
   std::string schema_docs_file;
   CLI::App* schema_docs = app.add_subcommand(
       "schema-docs", "Print the scenario key tables generated from the schema (Markdown)");
@@ -457,8 +564,15 @@ int main(int argc, char** argv) {
                                     variation_dir, variation_recordings, variation_settings,
                                     variation_only);
     if (*bench_estimate) return BenchEstimateCommand(json, estimate_frames);
+    if (*bench_select)
+      return BenchSelectCommand(json, select_seeds, bench_select_models, bench_select_batches,
+                                bench_select_batch_size, bench_select_threads,
+                                bench_select_progress);
     if (*estimate)
       return EstimateCommand(estimate_input, estimate_out, estimate_rate, estimate_robot);
+    if (*select)
+      return SelectCommand(select_input, select_out, select_sampler, select_models, select_batches,
+                           select_batch_size, select_threads);
     if (*schema_docs) return SchemaDocsCommand(schema_docs_file);
     if (*estimate_joint) {
       if (estimate_joint->count("--sigma")) joint_options.position_sigma = joint_sigma;

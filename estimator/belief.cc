@@ -44,6 +44,29 @@ world::Joint NamedJoint(const JointBelief& belief) {
 
 }  // namespace
 
+std::optional<common::JointModel> MostProbableJointModel(const JointBelief& belief) {
+  common::JointModel model;
+  if (belief.most_probable == common::JointType::kPrismatic && belief.prismatic_valid) {
+    model.type = common::JointType::kPrismatic;
+    model.axis_W = belief.prismatic_axis_W.normalized();
+    model.point_W = belief.p_WChild_first;
+    model.q = belief.prismatic_q;
+    model.range_lower = std::min(belief.prismatic_q_min, model.q);
+    model.range_upper = std::max(belief.prismatic_q_max, model.q);
+    return model;
+  }
+  if (belief.most_probable == common::JointType::kRevolute && belief.revolute_valid) {
+    model.type = common::JointType::kRevolute;
+    model.axis_W = belief.revolute_axis_W.normalized();
+    model.point_W = belief.revolute_point_W;
+    model.q = belief.revolute_q;
+    model.range_lower = std::min(belief.revolute_q_min, model.q);
+    model.range_upper = std::max(belief.revolute_q_max, model.q);
+    return model;
+  }
+  return std::nullopt;
+}
+
 JointSample SampleJoint(const JointBelief& belief, common::SplitMix64& rng) {
   JointSample sample;
   const double u = rng.Uniform01();
@@ -100,6 +123,11 @@ JointSample SampleJoint(const JointBelief& belief, common::SplitMix64& rng) {
 namespace {
 
 /// The link shape of a reconstructed mesh given in W, expressed in the link frame at X_WL.
+/// Metres behind a reconstructed surface that count as inside it: thicker than the 2-cm boards
+/// of household furniture would let a finger through a drawer front unnoticed, thinner would let
+/// it through at an ordinary contact speed within a step.
+constexpr double kReconstructedSheetThickness = 0.02;
+
 std::vector<world::Shape> MeshShapes(const BodyShape* shape, const common::Pose& X_WL) {
   if (shape == nullptr || shape->mesh_W.triangles.empty()) return {};
   auto mesh_L = std::make_shared<world::TriangleMesh>(shape->mesh_W);
@@ -108,6 +136,8 @@ std::vector<world::Shape> MeshShapes(const BodyShape* shape, const common::Pose&
   world::Mesh mesh;
   mesh.file = "reconstructed body " + std::to_string(shape->body);
   mesh.data = std::move(mesh_L);
+  // What one view reconstructs is a sheet: a hand behind it has not gone through a solid.
+  mesh.sheet_thickness = kReconstructedSheetThickness;
   world::Shape link_shape;
   link_shape.geometry = mesh;
   return {link_shape};

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include "common/joint.h"
 #include "common/random.h"
 #include "estimator/friction_estimator.h"
 #include "estimator/joint_model_estimator.h"
@@ -95,6 +96,11 @@ struct JointSample {
 /// (axis by retraction on S² of a tangent draw, point and configuration additively), with draws
 /// from `rng` only, so a fixed seed gives a fixed sample.
 JointSample SampleJoint(const JointBelief& belief, common::SplitMix64& rng);
+
+/// The joint a belief joint most probably is, at its parameters' means: the joint a robot's
+/// action follows. Unset when the most probable type is rigid or disconnected, or its parameters
+/// were never identified.
+std::optional<common::JointModel> MostProbableJointModel(const JointBelief& belief);
 
 /// The assumptions that complete a sampled object where the belief says nothing.
 struct ObjectSampleOptions {

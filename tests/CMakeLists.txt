@@ -40,6 +40,12 @@ ipsim_add_test_executable(app_tests
   LIBS ipsim_app)
 # The app tests run the ipsim command line too.
 add_dependencies(app_tests ipsim)
+ipsim_add_test_executable(selector_tests
+  SOURCES selector_test.cc
+  LIBS ipsim_selector)
+ipsim_add_test_executable(selector_scenario_tests
+  SOURCES selector_scenario_test.cc
+  LIBS ipsim_app)
 ipsim_add_test_executable(robot_tests
   SOURCES hand_action_test.cc sim_backend_test.cc self_filter_test.cc run_log_test.cc
           episode_test.cc

@@ -8,6 +8,7 @@ find_package(CGAL REQUIRED)
 add_library(ipsim_world_model
   articulated_object.cc
   mesh_io.cc
+  mesh_simplification.cc
   urdf_import.cc
   contact_geometry.cc
   soft_hand.cc

@@ -41,6 +41,10 @@ struct Mesh {
   /// The mesh itself, in the shape's frame, when it comes from no file (`file` then only names
   /// it); scale applies to it too. Shared: sampled objects reuse one reconstruction.
   std::shared_ptr<const TriangleMesh> data;
+  /// 0: the mesh bounds a solid (points behind its triangles are inside, however deep). Positive:
+  /// an open surface, such as a reconstruction from one view, that is solid only this deep
+  /// behind its triangles (metres); a hand beyond that is past it, not inside it.
+  double sheet_thickness = 0.0;
 };
 
 /// One of the geometric primitives a link's shape is made of.

@@ -26,8 +26,10 @@ struct ContactMesh::Tree {
   AabbTree tree;
 };
 
-ContactMesh::ContactMesh(TriangleMesh mesh)
-    : mesh_(std::move(mesh)), tree_(std::make_unique<Tree>()) {
+ContactMesh::ContactMesh(TriangleMesh mesh, double sheet_thickness)
+    : mesh_(std::move(mesh)), sheet_thickness_(sheet_thickness), tree_(std::make_unique<Tree>()) {
+  if (!(sheet_thickness_ >= 0.0))
+    throw std::invalid_argument("contact mesh: the sheet thickness must not be negative");
   if (mesh_.triangles.empty()) throw std::invalid_argument("contact mesh: no triangles");
   const auto point = [this](int index) {
     if (index < 0 || index >= static_cast<int>(mesh_.vertices.size()))
@@ -287,7 +289,7 @@ std::optional<ContactPoint> RoundMesh(const ContactShape& a, const common::Pose&
   }
   const Eigen::Vector3d offset = p - closest;
   const double distance = offset.norm();
-  const bool inside = offset.dot(normal) < 0.0;
+  const bool inside = b.mesh->IsBehind(offset, normal, distance);
   const double signed_distance = inside ? -distance : distance;
   const double depth = a.radius - signed_distance;
   if (depth <= 0.0) return std::nullopt;
@@ -301,7 +303,7 @@ std::optional<ContactPoint> RoundMesh(const ContactShape& a, const common::Pose&
                                 b.mesh->ClosestPoint(q, &c_q, &face);
                                 const Eigen::Vector3d off = q - c_q;
                                 const double r = off.norm();
-                                const bool behind = off.dot(face) < 0.0;
+                                const bool behind = b.mesh->IsBehind(off, face, r);
                                 *n_q =
                                     r > 1e-12 ? Eigen::Vector3d((behind ? -off : off) / r) : face;
                                 return behind ? -r : r;
@@ -358,7 +360,7 @@ std::vector<ContactShape> ContactShapesOf(const Link& link) {
     } else {
       const auto& mesh = std::get<Mesh>(shape.geometry);
       contact.kind = Kind::kMesh;
-      contact.mesh = std::make_shared<const ContactMesh>(LoadMesh(mesh));
+      contact.mesh = std::make_shared<const ContactMesh>(LoadMesh(mesh), mesh.sheet_thickness);
     }
     shapes.push_back(contact);
   }

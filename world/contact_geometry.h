@@ -21,12 +21,13 @@ namespace ipsim::world {
 /// A triangle mesh prepared for closest-point queries (an AABB tree over its triangles), in its
 /// own frame. The triangles must be wound counter-clockwise seen from outside (outward normals),
 /// as in the OBJ, OFF, PLY and STL conventions: a query point is inside where it lies behind the
-/// nearest triangle.
+/// nearest triangle. An open sheet (a reconstructed surface, see Mesh::sheet_thickness) is
+/// solid only up to its thickness behind its triangles.
 class ContactMesh {
  public:
-  /// Builds the tree. Throws std::invalid_argument for a mesh without triangles or with an index
-  /// out of range.
-  explicit ContactMesh(TriangleMesh mesh);
+  /// Builds the tree. Throws std::invalid_argument for a mesh without triangles, with an index
+  /// out of range or with a negative sheet thickness (0: a closed solid).
+  explicit ContactMesh(TriangleMesh mesh, double sheet_thickness = 0.0);
   ~ContactMesh();
   ContactMesh(const ContactMesh&) = delete;
   ContactMesh& operator=(const ContactMesh&) = delete;
@@ -34,6 +35,13 @@ class ContactMesh {
   /// The point of the mesh nearest to p_M and the outward normal of its triangle, in M.
   void ClosestPoint(const Eigen::Vector3d& p_M, Eigen::Vector3d* closest_M,
                     Eigen::Vector3d* normal_M) const;
+  /// Whether a point at `offset` (length `distance`) from its nearest mesh point, whose
+  /// triangle's outward normal is `normal`, is inside: behind the triangle, and for a sheet no
+  /// deeper than its thickness.
+  bool IsBehind(const Eigen::Vector3d& offset, const Eigen::Vector3d& normal,
+                double distance) const {
+    return offset.dot(normal) < 0.0 && (sheet_thickness_ == 0.0 || distance <= sheet_thickness_);
+  }
   /// The largest distance of a vertex from M's origin.
   double bounding_radius() const { return bounding_radius_; }
   const TriangleMesh& mesh() const { return mesh_; }
@@ -42,6 +50,7 @@ class ContactMesh {
 
  private:
   TriangleMesh mesh_;
+  double sheet_thickness_ = 0.0;
   std::vector<Eigen::Vector3d> normals_;  // One per triangle, unit.
   double bounding_radius_ = 0.0;
   std::unique_ptr<Tree> tree_;

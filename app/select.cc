@@ -1,0 +1,225 @@
+#include "app/select.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+
+#include "app/csv.h"
+#include "app/run.h"
+
+namespace ipsim::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kGraspReach = 0.03;  // Metres: farther from every shape grasps nothing.
+constexpr double kEdgeBand = 0.025;   // Metres from two faces of a box: its edge.
+
+/// Distance from p (in the box's frame) to a box of full size `size`, negative inside.
+double BoxDistance(const Eigen::Vector3d& p_B, const Eigen::Vector3d& size) {
+  const Eigen::Vector3d q = p_B.cwiseAbs() - 0.5 * size;
+  return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+}
+
+/// Distance from p (in the cylinder's frame, axis z) to a cylinder, negative inside.
+double CylinderDistance(const Eigen::Vector3d& p_C, double radius, double length) {
+  const Eigen::Vector2d d(std::hypot(p_C.x(), p_C.y()) - radius, std::abs(p_C.z()) - 0.5 * length);
+  return d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
+}
+
+}  // namespace
+
+std::string GraspType(const world::ArticulatedObject& object, const std::vector<common::Pose>& X_WL,
+                      const Eigen::Vector3d& p_W) {
+  double nearest = std::numeric_limits<double>::infinity();
+  std::string type = "none";
+  for (size_t l = 0; l < object.links.size() && l < X_WL.size(); ++l)
+    for (const world::Shape& shape : object.links[l].shapes) {
+      const common::Pose X_WG = X_WL[l] * shape.X_LG;
+      const Eigen::Vector3d p_G = X_WG.inverse() * p_W;
+      double distance = std::numeric_limits<double>::infinity();
+      std::string kind;
+      if (const auto* box = std::get_if<world::Box>(&shape.geometry)) {
+        distance = BoxDistance(p_G, box->size);
+        int near_faces = 0;
+        for (int i = 0; i < 3; ++i)
+          if (std::abs(p_G[i]) > 0.5 * box->size[i] - kEdgeBand) ++near_faces;
+        kind = near_faces >= 2 ? "edge" : "surface";
+      } else if (const auto* cylinder = std::get_if<world::Cylinder>(&shape.geometry)) {
+        distance = CylinderDistance(p_G, cylinder->radius, cylinder->length);
+        kind = "handle";
+      } else {
+        continue;
+      }
+      if (l == 0) kind = "environment";
+      if (std::abs(distance) < nearest) {
+        nearest = std::abs(distance);
+        type = kind;
+      }
+    }
+  return nearest <= kGraspReach ? type : "none";
+}
+
+selector::ArmReach ScenarioReach(const Scenario& scenario) {
+  if (!scenario.robot_action)
+    throw std::invalid_argument(scenario.name + ": select needs a scenario with world.robot");
+  const RobotAction& task = *scenario.robot_action;
+  selector::ArmReach reach{ScenarioArmKinematics(task), task.robot.X_WA, task.robot.X_FH,
+                           task.robot.q0, task.execution.ik};
+  reach.max_joint_jump = task.execution.max_joint_jump;
+  reach.ik.max_restarts = 3;
+  reach.ik.solutions_to_compare = 1;
+  reach.ik.seed = common::DeriveSeed(scenario.seed, 0x5E1EC7ULL);
+  return reach;
+}
+
+SelectResult SelectOnEstimate(const Scenario& scenario, const EstimateResult& estimate,
+                              const selector::SelectorOptions& options, std::uint64_t seed,
+                              const std::function<void(const std::string&)>& progress) {
+  SelectResult result;
+  result.scenario = scenario.name;
+  result.options = options;
+  result.estimate = estimate;
+  result.selection = selector::SelectAction(estimate.belief, ScenarioReach(scenario),
+                                            scenario.robot_action->robot.hand, options,
+                                            common::DeriveSeed(seed, 0x5E1EC7ULL + 1), progress);
+  // The true object where the demonstration left it, for naming what each action grasps.
+  std::vector<double> q;
+  for (const world::Joint& joint : scenario.object.joints) {
+    double value = joint.q0;
+    if (estimate.evaluation.is_object() && estimate.evaluation.contains(joint.name))
+      value = estimate.evaluation[joint.name].value("q_true", joint.q0);
+    q.push_back(value);
+  }
+  const std::vector<common::Pose> X_WL = world::LinkPoses(scenario.object, q);
+  for (const selector::EvaluatedAction& a : result.selection.actions)
+    result.grasp_types.push_back(GraspType(scenario.object, X_WL, a.surface.p_W));
+  return result;
+}
+
+SelectResult SelectFromScenario(const Scenario& scenario, const selector::SelectorOptions& options,
+                                const std::function<void(const std::string&)>& progress) {
+  if (!scenario.robot_action)
+    throw std::invalid_argument(scenario.name + ": select needs a scenario with world.robot");
+  if (progress) progress("estimating from the demonstration of " + scenario.name);
+  const EstimateResult estimate = EstimateFromScenario(scenario, EstimateOptions{});
+  if (estimate.episode_status == "infeasible")
+    throw std::invalid_argument(scenario.name +
+                                ": the demonstration is infeasible: " + estimate.episode_message);
+  return SelectOnEstimate(scenario, estimate, options, scenario.seed, progress);
+}
+
+nlohmann::json SelectionJson(const SelectResult& result) {
+  const selector::Selection& s = result.selection;
+  nlohmann::json json;
+  json["scenario"] = result.scenario;
+  json["sampler"] = selector::ToString(result.options.sampler);
+  json["models"] = result.options.models;
+  json["batches_planned"] = result.options.batches;
+  json["batch_size"] = result.options.batch_size;
+  json["model_joint_types"] = s.model_joint_types;
+  json["message"] = s.message;
+  json["joint"] = {{"type", common::ToString(s.joint.type)},
+                   {"axis_W", {s.joint.axis_W.x(), s.joint.axis_W.y(), s.joint.axis_W.z()}},
+                   {"point_W", {s.joint.point_W.x(), s.joint.point_W.y(), s.joint.point_W.z()}},
+                   {"q", s.joint.q},
+                   {"move_target", robot::MoveTarget(s.joint)}};
+  int feasible = 0, repaired = 0, dropped = 0;
+  for (const selector::EvaluatedAction& a : s.actions) {
+    feasible += a.feasibility == selector::Feasibility::kFeasible;
+    repaired += a.feasibility == selector::Feasibility::kRepaired;
+    dropped += a.feasibility == selector::Feasibility::kDropped;
+  }
+  json["feasible"] = feasible;
+  json["repaired"] = repaired;
+  json["dropped"] = dropped;
+  nlohmann::json batches = nlohmann::json::array();
+  for (const selector::BatchSummary& b : s.batches)
+    batches.push_back({{"best", b.best},
+                       {"top100_mean", b.top100_mean},
+                       {"tenth_best", b.tenth_best},
+                       {"feasible", b.feasible},
+                       {"repaired", b.repaired},
+                       {"dropped", b.dropped},
+                       {"seconds", b.seconds}});
+  json["batches"] = batches;
+  if (s.best >= 0) {
+    const selector::EvaluatedAction& a = s.actions[s.best];
+    const common::Pose& X = a.action.X_WG;
+    const Eigen::Quaterniond quaternion(X.R);
+    json["best"] = {
+        {"index", s.best},
+        {"batch", a.batch},
+        {"index_in_batch", a.index},
+        {"expected_delta_q", a.expected_delta_q},
+        {"delta_q_std", a.delta_q_std},
+        {"delta_q", a.delta_q},
+        {"feasibility", selector::ToString(a.feasibility)},
+        {"grasp_type", result.grasp_types.at(s.best)},
+        {"grasp_point_W", {a.surface.p_W.x(), a.surface.p_W.y(), a.surface.p_W.z()}},
+        {"X_WG",
+         {{"xyz", {X.p.x(), X.p.y(), X.p.z()}},
+          {"quaternion_wxyz", {quaternion.w(), quaternion.x(), quaternion.y(), quaternion.z()}}}},
+        {"approach_W", {a.action.approach_W.x(), a.action.approach_W.y(), a.action.approach_W.z()}},
+        {"parameters", std::vector<double>(a.x.data(), a.x.data() + a.x.size())}};
+    json["grasp_type"] = result.grasp_types.at(s.best);
+  } else {
+    json["best"] = nullptr;
+    json["grasp_type"] = "none";
+  }
+  // The best 100 by expected Δq (earlier first on ties), and how many of them grasp an edge.
+  std::vector<size_t> order(s.actions.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return s.actions[a].expected_delta_q > s.actions[b].expected_delta_q;
+  });
+  int edges = 0;
+  std::map<std::string, int> top_types;
+  for (size_t i = 0; i < std::min<size_t>(100, order.size()); ++i) {
+    ++top_types[result.grasp_types.at(order[i])];
+    edges += result.grasp_types.at(order[i]) == "edge";
+  }
+  json["edge_grasps_in_top100"] = edges;
+  json["grasp_types_in_top100"] = top_types;
+  return json;
+}
+
+void WriteSelection(const SelectResult& result, const std::string& out_dir) {
+  const fs::path dir(out_dir);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    std::ofstream out(dir / "selection.json");
+    out << SelectionJson(result).dump(2) << "\n";
+    if (!out) throw std::runtime_error("cannot write " + (dir / "selection.json").string());
+  }
+  std::ofstream csv(dir / "actions.csv");
+  csv << "batch,index,feasibility,reason,grasp_type,x0,x1,x2,x3,x4,x5,px,py,pz,expected_delta_q,"
+         "delta_q_std";
+  for (size_t m = 0; m < result.selection.model_joint_types.size(); ++m)
+    csv << ",delta_q_model_" << m << ",status_model_" << m;
+  csv << "\n";
+  csv.precision(17);
+  for (size_t i = 0; i < result.selection.actions.size(); ++i) {
+    const selector::EvaluatedAction& a = result.selection.actions[i];
+    std::string reason = a.reason;
+    for (char& c : reason)
+      if (c == ',' || c == '"' || c == '\n') c = ';';
+    csv << a.batch << "," << a.index << "," << selector::ToString(a.feasibility) << "," << reason
+        << "," << result.grasp_types.at(i);
+    for (int k = 0; k < selector::kActionDimension; ++k) csv << "," << a.x[k];
+    csv << "," << a.surface.p_W.x() << "," << a.surface.p_W.y() << "," << a.surface.p_W.z() << ","
+        << a.expected_delta_q << "," << a.delta_q_std;
+    for (size_t m = 0; m < a.delta_q.size(); ++m)
+      csv << "," << a.delta_q[m] << ","
+          << (a.outcomes[m] ? world::ToString(a.outcomes[m]->status) : "not_simulated");
+    csv << "\n";
+  }
+  if (!csv) throw std::runtime_error("cannot write " + (dir / "actions.csv").string());
+}
+
+}  // namespace ipsim::app

@@ -1,0 +1,158 @@
+#include "selector/action_space.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+
+namespace ipsim::selector {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// The point of triangle (a, b, c) nearest to p (Ericson, Real-Time Collision Detection, 5.1.5).
+Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                       const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + ab * (d1 / (d1 - d3));
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + ac * (d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
+    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const double denominator = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denominator) + ac * (vc * denominator);
+}
+
+/// A unit vector perpendicular to unit `d`, horizontal unless d is nearly vertical.
+Eigen::Vector3d PerpendicularTo(const Eigen::Vector3d& d) {
+  Eigen::Vector3d e = Eigen::Vector3d::UnitZ().cross(d);
+  if (e.norm() < 0.1) e = Eigen::Vector3d::UnitY().cross(d);
+  return e.normalized();
+}
+
+}  // namespace
+
+ActionSpace::ActionSpace(world::TriangleMesh mesh_W, ActionSpaceOptions options)
+    : mesh_W_(std::move(mesh_W)), options_(options) {
+  double total = 0.0;
+  cumulative_area_.reserve(mesh_W_.triangles.size());
+  normals_W_.reserve(mesh_W_.triangles.size());
+  for (const Eigen::Vector3i& t : mesh_W_.triangles) {
+    const Eigen::Vector3d& a = mesh_W_.vertices.at(t[0]);
+    const Eigen::Vector3d& b = mesh_W_.vertices.at(t[1]);
+    const Eigen::Vector3d& c = mesh_W_.vertices.at(t[2]);
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double area = 0.5 * n.norm();
+    total += std::isfinite(area) ? area : 0.0;
+    cumulative_area_.push_back(total);
+    normals_W_.push_back(n.norm() > 0.0 ? Eigen::Vector3d(n.normalized())
+                                        : Eigen::Vector3d::Zero());
+  }
+  if (!(total > 0.0))
+    throw std::invalid_argument("action space: the link's mesh has no triangle of positive area");
+  lower_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d upper = -lower_;
+  for (const Eigen::Vector3i& t : mesh_W_.triangles)
+    for (int k = 0; k < 3; ++k) {
+      lower_ = lower_.cwiseMin(mesh_W_.vertices[t[k]]);
+      upper = upper.cwiseMax(mesh_W_.vertices[t[k]]);
+    }
+  // A flat mesh still spans a box of some thickness, so that every parameter means something.
+  size_ = (upper - lower_).cwiseMax(1e-3);
+}
+
+Eigen::Vector3d ActionSpace::PlaceOf(const ActionVector& x) const {
+  return lower_ + size_.cwiseProduct(x.head<3>().cwiseMax(0.0).cwiseMin(1.0));
+}
+
+ActionVector ActionSpace::WithPlace(ActionVector x, const Eigen::Vector3d& p_W) const {
+  x.head<3>() = (p_W - lower_).cwiseQuotient(size_).cwiseMax(0.0).cwiseMin(1.0);
+  return x;
+}
+
+ActionVector ActionSpace::SampleUniform(common::SplitMix64& rng) const {
+  const double pick = rng.Uniform(0.0, cumulative_area_.back());
+  const size_t k =
+      std::min<size_t>(std::upper_bound(cumulative_area_.begin(), cumulative_area_.end(), pick) -
+                           cumulative_area_.begin(),
+                       cumulative_area_.size() - 1);
+  const Eigen::Vector3i& t = mesh_W_.triangles[k];
+  double u = rng.Uniform01(), v = rng.Uniform01();
+  if (u + v > 1.0) {
+    u = 1.0 - u;
+    v = 1.0 - v;
+  }
+  const Eigen::Vector3d& a = mesh_W_.vertices[t[0]];
+  const Eigen::Vector3d p = a + u * (mesh_W_.vertices[t[1]] - a) + v * (mesh_W_.vertices[t[2]] - a);
+  // Uniform over the disc: the radius as the square root of a uniform draw.
+  const double radius = std::sqrt(rng.Uniform01());
+  const double angle = rng.Uniform(-kPi, kPi);
+  ActionVector x;
+  x[3] = 0.5 + 0.5 * radius * std::cos(angle);
+  x[4] = 0.5 + 0.5 * radius * std::sin(angle);
+  x[5] = rng.Uniform01();
+  return WithPlace(x, p);
+}
+
+SurfacePoint ActionSpace::Surface(const ActionVector& x) const {
+  const Eigen::Vector3d place = PlaceOf(x);
+  SurfacePoint best;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < mesh_W_.triangles.size(); ++k) {
+    if (normals_W_[k].squaredNorm() == 0.0) continue;
+    const Eigen::Vector3i& t = mesh_W_.triangles[k];
+    const Eigen::Vector3d q = ClosestPointOnTriangle(
+        place, mesh_W_.vertices[t[0]], mesh_W_.vertices[t[1]], mesh_W_.vertices[t[2]]);
+    const double distance = (q - place).squaredNorm();
+    if (distance < best_distance) {
+      best_distance = distance;
+      best.p_W = q;
+      best.normal_W = normals_W_[k];
+      best.triangle = static_cast<int>(k);
+    }
+  }
+  return best;
+}
+
+ActionVector ActionSpace::Project(const ActionVector& x) const {
+  const ActionVector clamped = x.cwiseMax(0.0).cwiseMin(1.0);
+  return WithPlace(clamped, Surface(clamped).p_W);
+}
+
+robot::Action ActionSpace::ToAction(const ActionVector& x) const {
+  const SurfacePoint surface = Surface(x);
+  const Eigen::Vector3d inward = -surface.normal_W;
+  const Eigen::Vector3d e1 = PerpendicularTo(inward);
+  const Eigen::Vector3d e2 = inward.cross(e1);
+  Eigen::Vector2d disc(2.0 * x[3] - 1.0, 2.0 * x[4] - 1.0);
+  if (disc.norm() > 1.0) disc.normalize();
+  const double tilt = options_.max_tilt * disc.norm();
+  const double azimuth = std::atan2(disc.y(), disc.x());
+  const Eigen::Vector3d z =
+      (std::cos(tilt) * inward + std::sin(tilt) * (std::cos(azimuth) * e1 + std::sin(azimuth) * e2))
+          .normalized();
+  const Eigen::Vector3d x0 = PerpendicularTo(z);
+  const double roll = 2.0 * kPi * std::clamp(x[5], 0.0, 1.0) - kPi;
+  const Eigen::Vector3d x_axis = std::cos(roll) * x0 + std::sin(roll) * z.cross(x0);
+  robot::Action action;
+  action.X_WG.R.col(0) = x_axis;
+  action.X_WG.R.col(1) = z.cross(x_axis);
+  action.X_WG.R.col(2) = z;
+  action.X_WG.p = surface.p_W - z * options_.clearance - z.cross(x_axis) * options_.height_in_hand;
+  action.approach_W = z;
+  return action;
+}
+
+}  // namespace ipsim::selector

@@ -1,0 +1,45 @@
+#pragma once
+
+/// @file
+/// The robot-consistency part of constrain(a): whether the arm reaches every pose of an action's
+/// hand command, within its joint limits and without a reconfiguration on the way.
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "common/pose.h"
+#include "robot/wam_kinematics.h"
+#include "world/soft_hand.h"
+
+namespace ipsim::selector {
+
+/// The arm that executes the selected action, as the selector checks it.
+struct ArmReach {
+  robot::ArmKinematics arm;
+  common::Pose X_WA;        ///< The arm's base in the world.
+  common::Pose X_TH;        ///< The hand frame H in the arm's tip frame T.
+  Eigen::VectorXd q_start;  ///< Where the arm starts (the first solve's seed).
+  /// Each pose's solve. The first pose, far from q_start, may take first_pose_restarts random
+  /// restarts; the later ones start from the previous pose's solution and take ik.max_restarts.
+  robot::InverseKinematicsOptions ik;
+  int first_pose_restarts = 30;
+  /// Largest joint change between two checked poses of the path, rad.
+  double max_joint_jump = 0.3;
+  /// Poses checked between two knots of the hand command (besides the knots themselves).
+  int poses_between_knots = 1;
+};
+
+/// The verdict on one command.
+struct ReachCheck {
+  bool feasible = false;
+  std::string reason;  ///< Why not; empty when feasible.
+  int solves = 0;      ///< Inverse-kinematics solves made.
+};
+
+/// Solves the arm's inverse kinematics at every knot of `command` (and poses_between_knots
+/// between two), each seeded by the previous solution, and fails at the first pose out of reach
+/// or the first joint jump. Deterministic.
+ReachCheck CheckReach(const ArmReach& reach, const world::HandCommand& command);
+
+}  // namespace ipsim::selector

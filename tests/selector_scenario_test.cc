@@ -1,0 +1,89 @@
+// Algorithm 1 on the belief the shipped drawer demonstration gives: it finds actions that close
+// the drawer in every sampled model, the arm reaches them, and threads do not change the result.
+
+#include <gtest/gtest.h>
+
+#include "app/estimate.h"
+#include "app/run.h"
+#include "app/scenario.h"
+#include "app/select.h"
+#include "selector/selector.h"
+
+namespace ipsim::app {
+namespace {
+
+class DrawerSelection : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scenario_ = new Scenario(LoadScenario(ShippedScenarioDir() + "/drawer_estimate.yaml"));
+    estimate_ = new EstimateResult(EstimateFromScenario(*scenario_, EstimateOptions{}));
+  }
+  static void TearDownTestSuite() {
+    delete estimate_;
+    delete scenario_;
+  }
+  static selector::ArmReach Reach() { return ScenarioReach(*scenario_); }
+  static selector::SelectorOptions Small(int threads) {
+    selector::SelectorOptions options;
+    options.batches = 3;
+    options.batch_size = 60;
+    options.threads = threads;
+    options.sampler = selector::SamplerKind::kEvolutionStrategy;
+    return options;
+  }
+  static Scenario* scenario_;
+  static EstimateResult* estimate_;
+};
+Scenario* DrawerSelection::scenario_ = nullptr;
+EstimateResult* DrawerSelection::estimate_ = nullptr;
+
+TEST_F(DrawerSelection, FindsAReachableActionThatClosesTheDrawerInEveryModel) {
+  const selector::Selection selection = selector::SelectAction(
+      estimate_->belief, Reach(), scenario_->robot_action->robot.hand, Small(2), 17);
+  ASSERT_EQ(selection.message, "");
+  ASSERT_GE(selection.best, 0);
+  const selector::EvaluatedAction& best = selection.actions[selection.best];
+  EXPECT_NE(best.feasibility, selector::Feasibility::kDropped);
+  // The believed range is the 0.35 m the demonstration opened; a* closes most of it in every
+  // model.
+  const double range = std::abs(robot::MoveTarget(selection.joint) - selection.joint.q);
+  EXPECT_GT(range, 0.3);
+  for (double dq : best.delta_q) EXPECT_GT(dq, 0.8 * range);
+  int counted = 0;
+  for (const selector::BatchSummary& b : selection.batches)
+    counted += b.feasible + b.repaired + b.dropped;
+  EXPECT_EQ(counted, static_cast<int>(selection.actions.size()));
+  // Dropped actions are never simulated.
+  for (const selector::EvaluatedAction& a : selection.actions) {
+    if (a.feasibility != selector::Feasibility::kDropped) continue;
+    for (const auto& outcome : a.outcomes) EXPECT_FALSE(outcome.has_value());
+  }
+}
+
+TEST_F(DrawerSelection, OneAndTwoThreadsGiveTheSameSelection) {
+  const auto one = selector::SelectAction(estimate_->belief, Reach(),
+                                          scenario_->robot_action->robot.hand, Small(1), 23);
+  const auto two = selector::SelectAction(estimate_->belief, Reach(),
+                                          scenario_->robot_action->robot.hand, Small(2), 23);
+  ASSERT_EQ(one.actions.size(), two.actions.size());
+  EXPECT_EQ(one.best, two.best);
+  for (size_t i = 0; i < one.actions.size(); ++i) {
+    EXPECT_EQ(one.actions[i].x, two.actions[i].x) << i;
+    EXPECT_EQ(one.actions[i].feasibility, two.actions[i].feasibility) << i;
+    EXPECT_EQ(one.actions[i].delta_q, two.actions[i].delta_q) << i;
+  }
+}
+
+TEST(GraspType, NamesTheHandleTheFrontsEdgeAndItsFace) {
+  const Scenario scenario = LoadScenario(ShippedScenarioDir() + "/drawer_estimate.yaml");
+  const std::vector<common::Pose> X_WL = world::LinkPosesAtRest(scenario.object);
+  // The drawer's bar at q = 0 is centred at (0.94, 0, 0.675); the front's face at x = 0.98 spans
+  // y in [-0.23, 0.23] and z in [0.58, 0.77].
+  EXPECT_EQ(GraspType(scenario.object, X_WL, Eigen::Vector3d(0.93, 0.0, 0.675)), "handle");
+  EXPECT_EQ(GraspType(scenario.object, X_WL, Eigen::Vector3d(0.98, 0.1, 0.64)), "surface");
+  EXPECT_EQ(GraspType(scenario.object, X_WL, Eigen::Vector3d(0.98, -0.225, 0.765)), "edge");
+  EXPECT_EQ(GraspType(scenario.object, X_WL, Eigen::Vector3d(0.3, 0.0, 0.675)), "none");
+}
+
+}  // namespace
+}  // namespace ipsim::app

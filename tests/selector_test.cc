@@ -1,0 +1,324 @@
+// The selector's parts on their own: the action space on a mesh, the Gaussian process, the local
+// penalizer and its gradients against finite differences, the samplers' determinism.
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "selector/action_space.h"
+#include "selector/gaussian_process.h"
+#include "selector/local_penalization.h"
+#include "selector/samplers.h"
+#include "world/mesh_simplification.h"
+
+namespace ipsim::selector {
+namespace {
+
+/// A flat 0.4 x 0.2 m plate in the x = 0 plane facing -x (towards a robot at negative x), made of
+/// a grid of triangles, as a drawer front seen from the robot.
+world::TriangleMesh Plate(int nx = 20, int nz = 10) {
+  world::TriangleMesh mesh;
+  for (int j = 0; j <= nz; ++j)
+    for (int i = 0; i <= nx; ++i)
+      mesh.vertices.emplace_back(0.0, -0.2 + 0.4 * i / nx, 0.6 + 0.2 * j / nz);
+  for (int j = 0; j < nz; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, d = c + 1;
+      // Counter-clockwise seen from -x: normal -x.
+      mesh.triangles.emplace_back(a, c, b);
+      mesh.triangles.emplace_back(b, c, d);
+    }
+  return mesh;
+}
+
+TEST(ActionSpace, UniformDrawsLieOnTheMeshAndProjectionKeepsThem) {
+  const ActionSpace space(Plate());
+  common::SplitMix64 rng(7);
+  for (int k = 0; k < 200; ++k) {
+    const ActionVector x = space.SampleUniform(rng);
+    EXPECT_TRUE((x.array() >= 0.0).all() && (x.array() <= 1.0).all());
+    const SurfacePoint surface = space.Surface(x);
+    EXPECT_NEAR(surface.p_W.x(), 0.0, 1e-12);
+    EXPECT_NEAR(surface.normal_W.x(), -1.0, 1e-12);
+    EXPECT_LT((space.Project(x) - x).norm(), 1e-9);
+  }
+}
+
+TEST(ActionSpace, UniformDrawsCoverTheAreaEvenly) {
+  // Halves of the plate get half of the draws each (binomial, 2000 draws: 4 sigma is 0.045).
+  const ActionSpace space(Plate());
+  common::SplitMix64 rng(3);
+  int left = 0;
+  const int n = 2000;
+  for (int k = 0; k < n; ++k) left += space.Surface(space.SampleUniform(rng)).p_W.y() < 0.0;
+  EXPECT_NEAR(static_cast<double>(left) / n, 0.5, 0.045);
+}
+
+TEST(ActionSpace, TheCentreOfTheApproachDiscGraspsStraightInAtTheSetHeight) {
+  const ActionSpace space(Plate());
+  ActionVector x;
+  x << 0.5, 0.5, 0.5, 0.5, 0.5, 0.5;
+  const robot::Action action = space.ToAction(x);
+  // Straight in along +x (against the normal), roll 0: x_G horizontal along +y, fingers up.
+  EXPECT_LT((action.approach_W - Eigen::Vector3d::UnitX()).norm(), 1e-12);
+  EXPECT_LT((action.X_WG.R.col(0) - Eigen::Vector3d::UnitY()).norm(), 1e-12);
+  EXPECT_LT((action.X_WG.R.col(1) - Eigen::Vector3d::UnitZ()).norm(), 1e-12);
+  const Eigen::Vector3d p = space.Surface(x).p_W;
+  EXPECT_LT(
+      (action.X_WG.p - (p - 0.013 * Eigen::Vector3d::UnitX() - 0.065 * Eigen::Vector3d::UnitZ()))
+          .norm(),
+      1e-12);
+  // The rim of the disc tilts by max_tilt.
+  x[3] = 1.0;
+  const robot::Action tilted = space.ToAction(x);
+  EXPECT_NEAR(std::acos(tilted.approach_W.dot(Eigen::Vector3d::UnitX())), 1.0, 1e-9);
+}
+
+TEST(ActionSpace, RefusesAMeshWithoutArea) {
+  world::TriangleMesh flat;
+  flat.vertices = {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
+                   2.0 * Eigen::Vector3d::UnitX()};
+  flat.triangles = {Eigen::Vector3i(0, 1, 2)};
+  EXPECT_THROW(ActionSpace{flat}, std::invalid_argument);
+}
+
+TEST(MeshClustering, MergesVerticesPerCellAndDropsCollapsedAndRepeatedTriangles) {
+  const world::TriangleMesh fine = Plate(40, 20);  // 1-cm grid.
+  const world::TriangleMesh coarse = world::ClusterVertices(fine, 0.05);
+  EXPECT_LT(coarse.triangles.size(), fine.triangles.size() / 4);
+  EXPECT_GT(coarse.triangles.size(), 10u);
+  for (const Eigen::Vector3i& t : coarse.triangles) {
+    EXPECT_NE(t[0], t[1]);
+    EXPECT_NE(t[1], t[2]);
+    EXPECT_NE(t[0], t[2]);
+  }
+  // Every coarse vertex is a mean of plate vertices: still on the plate.
+  for (const Eigen::Vector3d& v : coarse.vertices) EXPECT_NEAR(v.x(), 0.0, 1e-12);
+  EXPECT_THROW(world::ClusterVertices(fine, 0.0), std::invalid_argument);
+}
+
+/// f(x) = sin(3 x0) + x1² on [0, 1]², sampled on a grid.
+void GridSamples(std::vector<Eigen::VectorXd>* x, std::vector<double>* y) {
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) {
+      Eigen::VectorXd p(2);
+      p << i / 5.0, j / 5.0;
+      x->push_back(p);
+      y->push_back(std::sin(3.0 * p[0]) + p[1] * p[1]);
+    }
+}
+
+TEST(GaussianProcess, FitRaisesTheMarginalLikelihoodAndInterpolates) {
+  std::vector<Eigen::VectorXd> x;
+  std::vector<double> y;
+  GridSamples(&x, &y);
+  GpHyperparameters initial;
+  initial.log_length_scales = Eigen::VectorXd::Constant(2, std::log(0.2));
+  initial.log_noise_std = std::log(0.1);
+  const GaussianProcess start(x, y, initial);
+  const GaussianProcess fitted = GaussianProcess::Fit(x, y);
+  EXPECT_GT(fitted.LogMarginalLikelihood(), start.LogMarginalLikelihood());
+  Eigen::VectorXd p(2);
+  p << 0.55, 0.45;
+  EXPECT_NEAR(fitted.Mean(p), std::sin(1.65) + 0.2025, 0.05);
+  // Certain at the samples, back to the prior's spread far from them (in the targets' units).
+  Eigen::VectorXd far(2);
+  far << 30.0, 30.0;
+  const double prior =
+      std::pow(fitted.target_std(), 2) * std::exp(2.0 * fitted.hyperparameters().log_signal_std);
+  EXPECT_NEAR(fitted.Variance(far), prior, 1e-9 * prior);
+  EXPECT_LT(fitted.Variance(x[7]), 0.01 * prior);
+}
+
+TEST(GaussianProcess, MarginalLikelihoodGradientMatchesFiniteDifferences) {
+  std::vector<Eigen::VectorXd> x;
+  std::vector<double> y;
+  GridSamples(&x, &y);
+  GpHyperparameters theta;
+  theta.log_length_scales = Eigen::Vector2d(std::log(0.3), std::log(0.5));
+  theta.log_signal_std = 0.2;
+  theta.log_noise_std = std::log(0.05);
+  const Eigen::VectorXd gradient = GaussianProcess(x, y, theta).LogMarginalLikelihoodGradient();
+  const double h = 1e-6;
+  for (int k = 0; k < 4; ++k) {
+    GpHyperparameters plus = theta, minus = theta;
+    auto bump = [&](GpHyperparameters& t, double d) {
+      if (k < 2) t.log_length_scales[k] += d;
+      if (k == 2) t.log_signal_std += d;
+      if (k == 3) t.log_noise_std += d;
+    };
+    bump(plus, h);
+    bump(minus, -h);
+    const double numeric = (GaussianProcess(x, y, plus).LogMarginalLikelihood() -
+                            GaussianProcess(x, y, minus).LogMarginalLikelihood()) /
+                           (2.0 * h);
+    EXPECT_NEAR(gradient[k], numeric, 1e-4 * std::max(1.0, std::abs(numeric))) << k;
+  }
+}
+
+TEST(GaussianProcess, MeanAndVarianceGradientsMatchFiniteDifferences) {
+  std::vector<Eigen::VectorXd> x;
+  std::vector<double> y;
+  GridSamples(&x, &y);
+  const GaussianProcess gp = GaussianProcess::Fit(x, y);
+  Eigen::VectorXd p(2);
+  p << 0.33, 0.71;
+  Eigen::VectorXd mean_gradient, variance_gradient;
+  gp.Mean(p, &mean_gradient);
+  gp.Variance(p, &variance_gradient);
+  const double h = 1e-6;
+  for (int k = 0; k < 2; ++k) {
+    Eigen::VectorXd plus = p, minus = p;
+    plus[k] += h;
+    minus[k] -= h;
+    EXPECT_NEAR(mean_gradient[k], (gp.Mean(plus) - gp.Mean(minus)) / (2 * h), 1e-5);
+    EXPECT_NEAR(variance_gradient[k], (gp.Variance(plus) - gp.Variance(minus)) / (2 * h), 1e-6);
+  }
+}
+
+TEST(LocalPenalizer, IsHalfErfcOfTheStandardizedDistanceWithTheVarianceUnderTheRoot) {
+  PenalizedPoint point{Eigen::Vector2d(0.5, 0.5), 0.8, 0.04};
+  const double L = 2.0, M = 1.0;
+  const Eigen::Vector2d x(0.6, 0.5);
+  // z = (L |x - x_j| - M + mu) / sqrt(2 sigma^2) = (0.2 - 1 + 0.8) / sqrt(0.08) = 0.
+  EXPECT_NEAR(std::exp(LogPenalizer(x, point, L, M)), 0.5, 1e-12);
+  const Eigen::Vector2d far(0.9, 0.5);
+  const double z = (L * 0.4 - M + 0.8) / std::sqrt(2.0 * 0.04);
+  EXPECT_NEAR(std::exp(LogPenalizer(far, point, L, M)), 0.5 * std::erfc(-z), 1e-12);
+  // With the square root of the standard deviation instead of the variance, z would differ.
+  const double wrong = (L * 0.4 - M + 0.8) / std::sqrt(2.0 * 0.2);
+  EXPECT_GT(std::abs(std::exp(LogPenalizer(far, point, L, M)) - 0.5 * std::erfc(-wrong)), 1e-3);
+  // At the point itself the penalizer is smallest.
+  EXPECT_LT(LogPenalizer(point.x, point, L, M), LogPenalizer(x, point, L, M));
+}
+
+TEST(LocalPenalizer, GradientMatchesFiniteDifferencesIncludingTheDirectionFactor) {
+  const PenalizedPoint point{Eigen::Vector3d(0.4, 0.5, 0.6), 0.3, 0.01};
+  const double h = 1e-7;
+  for (const Eigen::Vector3d& x :
+       {Eigen::Vector3d(0.45, 0.52, 0.58), Eigen::Vector3d(0.9, 0.1, 0.6),
+        Eigen::Vector3d(0.401, 0.5, 0.6)}) {
+    Eigen::VectorXd gradient;
+    LogPenalizer(x, point, 5.0, 1.0, &gradient);
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d plus = x, minus = x;
+      plus[k] += h;
+      minus[k] -= h;
+      const double numeric =
+          (LogPenalizer(plus, point, 5.0, 1.0) - LogPenalizer(minus, point, 5.0, 1.0)) / (2 * h);
+      EXPECT_NEAR(gradient[k], numeric, 1e-5 * std::max(1.0, std::abs(numeric))) << x.transpose();
+    }
+  }
+}
+
+TEST(LocalPenalizer, StaysFiniteFarInTheTail) {
+  const PenalizedPoint point{Eigen::Vector2d(0.5, 0.5), 0.0, 1e-6};
+  Eigen::VectorXd gradient;
+  const double value = LogPenalizer(Eigen::Vector2d(0.5001, 0.5), point, 1.0, 10.0, &gradient);
+  EXPECT_TRUE(std::isfinite(value));
+  EXPECT_LT(value, -1e6);
+  EXPECT_TRUE(gradient.allFinite());
+}
+
+TEST(PenalizedAcquisition, GradientMatchesFiniteDifferences) {
+  std::vector<Eigen::VectorXd> x;
+  std::vector<double> y;
+  GridSamples(&x, &y);
+  const GaussianProcess gp = GaussianProcess::Fit(x, y);
+  const double L = EstimateLipschitz(gp, x);
+  const double best = *std::max_element(y.begin(), y.end());
+  std::vector<PenalizedPoint> batch;
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(0.5, 0.9), Eigen::Vector2d(0.6, 1.0)})
+    batch.push_back({p, gp.Mean(p), gp.Variance(p)});
+  const UpperConfidenceBound ucb{2.0};
+  const Eigen::Vector2d p(0.47, 0.83);
+  Eigen::VectorXd gradient;
+  LogPenalizedAcquisition(gp, p, batch, L, best, ucb, &gradient);
+  const double h = 1e-6;
+  for (int k = 0; k < 2; ++k) {
+    Eigen::Vector2d plus = p, minus = p;
+    plus[k] += h;
+    minus[k] -= h;
+    const double numeric = (LogPenalizedAcquisition(gp, plus, batch, L, best, ucb) -
+                            LogPenalizedAcquisition(gp, minus, batch, L, best, ucb)) /
+                           (2 * h);
+    EXPECT_NEAR(gradient[k], numeric, 1e-4 * std::max(1.0, std::abs(numeric))) << k;
+  }
+}
+
+TEST(EstimateLipschitz, IsTheLargestGradientNormOfTheMean) {
+  // y = 2 x0 on a line of points: the fitted mean's slope is close to 2.
+  std::vector<Eigen::VectorXd> x;
+  std::vector<double> y;
+  for (int i = 0; i <= 10; ++i) {
+    Eigen::VectorXd p(1);
+    p << i / 10.0;
+    x.push_back(p);
+    y.push_back(2.0 * p[0]);
+  }
+  const GaussianProcess gp = GaussianProcess::Fit(x, y);
+  EXPECT_NEAR(EstimateLipschitz(gp, x), 2.0, 0.3);
+}
+
+/// A history on the plate whose objective peaks at the plate's centre (y = 0, z = 0.7).
+History PeakHistory(const ActionSpace& space, int n) {
+  History history;
+  common::SplitMix64 rng(11);
+  for (int k = 0; k < n; ++k) {
+    const ActionVector x = space.SampleUniform(rng);
+    const Eigen::Vector3d p = space.Surface(x).p_W;
+    history.x.push_back(x);
+    history.value.push_back(std::exp(-((p.y() * p.y()) + (p.z() - 0.7) * (p.z() - 0.7)) / 0.005));
+  }
+  return history;
+}
+
+TEST(Samplers, EveryProposalIsInTheSpaceAndTheSameSeedGivesTheSameBatch) {
+  const ActionSpace space(Plate());
+  const History history = PeakHistory(space, 60);
+  SamplerOptions options;
+  options.bo_candidates = 300;
+  for (SamplerKind kind : {SamplerKind::kRandom, SamplerKind::kEvolutionStrategy,
+                           SamplerKind::kBayesianOptimization}) {
+    const auto sampler = MakeSampler(kind, space, options);
+    const std::vector<ActionVector> a = sampler->ProposeBatch(1, 20, history, 5);
+    const std::vector<ActionVector> b = sampler->ProposeBatch(1, 20, history, 5);
+    ASSERT_EQ(a.size(), 20u) << ToString(kind);
+    for (size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k], b[k]) << ToString(kind);
+      EXPECT_LT((space.Project(a[k]) - a[k]).norm(), 1e-9) << ToString(kind);
+    }
+  }
+}
+
+TEST(Samplers, EvolutionStrategyAndBoConcentrateNearTheBestActions) {
+  // After 60 random actions on a peaked objective, the next batch of ES and BO lies closer to
+  // the peak on average than a random batch.
+  const ActionSpace space(Plate());
+  const History history = PeakHistory(space, 60);
+  SamplerOptions options;
+  options.bo_candidates = 300;
+  auto mean_distance = [&](SamplerKind kind) {
+    const auto sampler = MakeSampler(kind, space, options);
+    double sum = 0.0;
+    const std::vector<ActionVector> batch = sampler->ProposeBatch(1, 20, history, 9);
+    for (const ActionVector& x : batch) {
+      const Eigen::Vector3d p = space.Surface(x).p_W;
+      sum += std::hypot(p.y(), p.z() - 0.7);
+    }
+    return sum / batch.size();
+  };
+  const double random = mean_distance(SamplerKind::kRandom);
+  EXPECT_LT(mean_distance(SamplerKind::kEvolutionStrategy), 0.7 * random);
+  EXPECT_LT(mean_distance(SamplerKind::kBayesianOptimization), 0.7 * random);
+}
+
+TEST(Samplers, NamesRoundTrip) {
+  for (SamplerKind kind :
+       {SamplerKind::kRandom, SamplerKind::kEvolutionStrategy, SamplerKind::kBayesianOptimization})
+    EXPECT_EQ(ParseSamplerKind(ToString(kind)), kind);
+  EXPECT_FALSE(ParseSamplerKind("cma").has_value());
+}
+
+}  // namespace
+}  // namespace ipsim::selector
