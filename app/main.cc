@@ -267,8 +267,32 @@ int EstimateCommand(const std::string& input, const std::string& out_dir, double
 }
 
 /// `ipsim select SCENARIO`: Algorithm 1 on the belief the scenario's demonstration gives.
+/// "MEAN:STD" (or "MEAN", a known value) as a measured friction Gaussian in `*g`; false for
+/// text that is not two finite, non-negative numbers.
+bool ParseFriction(const std::string& text, ipsim::estimator::FrictionGaussian* g) {
+  const size_t colon = text.find(':');
+  try {
+    size_t used = 0;
+    const std::string mean = text.substr(0, colon);
+    g->mean = std::stod(mean, &used);
+    if (used != mean.size()) return false;
+    g->std = 0.0;
+    if (colon != std::string::npos) {
+      const std::string std = text.substr(colon + 1);
+      g->std = std::stod(std, &used);
+      if (used != std.size()) return false;
+    }
+  } catch (const std::exception&) {
+    return false;
+  }
+  g->measured = true;
+  return std::isfinite(g->mean) && std::isfinite(g->std) && g->mean >= 0.0 && g->std >= 0.0;
+}
+
 int SelectCommand(const std::string& input, const std::string& out_dir, const std::string& sampler,
-                  int models, int batches, int batch_size, int threads) {
+                  int models, int batches, int batch_size, int threads, bool from_first,
+                  const std::string& stiction, const std::string& kinetic, double time_step,
+                  double mesh_cell, bool execute) {
   const std::optional<ipsim::selector::SamplerKind> kind =
       ipsim::selector::ParseSamplerKind(sampler);
   if (!kind) {
@@ -292,6 +316,20 @@ int SelectCommand(const std::string& input, const std::string& out_dir, const st
   options.batches = batches;
   options.batch_size = batch_size;
   options.threads = threads;
+  options.from_first_observation = from_first;
+  options.simulation.integrator.max_step = time_step;
+  options.mesh_cell = mesh_cell;
+  for (const auto& [text, flag, target] : {std::tuple{stiction, "--stiction", &options.stiction},
+                                           std::tuple{kinetic, "--kinetic", &options.kinetic}}) {
+    if (text.empty()) continue;
+    ipsim::estimator::FrictionGaussian g;
+    if (!ParseFriction(text, &g)) {
+      std::cerr << flag << ": '" << text
+                << "' is not MEAN:STD with a finite, non-negative mean and spread\n";
+      return kExitBadInput;
+    }
+    *target = g;
+  }
   SelectResult result;
   try {
     result = SelectFromScenario(scenario, options,
@@ -300,9 +338,14 @@ int SelectCommand(const std::string& input, const std::string& out_dir, const st
     std::cerr << e.what() << "\n";
     return kExitBadInput;
   }
+  std::optional<SelectedExecution> execution;
+  if (execute) {
+    std::cerr << "executing a* with the whole robot\n";
+    execution = ExecuteSelected(scenario, result);
+  }
   const std::string dir = out_dir.empty() ? "runs/" + scenario.name + "-select" : out_dir;
-  WriteSelection(result, dir);
-  const nlohmann::json json = SelectionJson(result);
+  WriteSelection(result, dir, execution);
+  const nlohmann::json json = SelectionJson(result, execution);
   if (json["best"].is_null()) {
     std::cout << "no action selected: " << result.selection.message << "\n";
   } else {
@@ -310,6 +353,10 @@ int SelectCommand(const std::string& input, const std::string& out_dir, const st
               << json["grasp_type"].get<std::string>() << " grasp), expected dq "
               << json["best"]["expected_delta_q"] << " +- " << json["best"]["delta_q_std"] << "\n";
   }
+  if (execution)
+    std::cout << "a* executed by the robot: " << execution->status << ", dq "
+              << execution->achieved_delta_q << " (predicted " << execution->predicted_delta_q
+              << ")" << (execution->message.empty() ? "" : ": " + execution->message) << "\n";
   std::cout << "output directory: " << fs::absolute(dir).lexically_normal().string() << "\n";
   return kExitOk;
 }
@@ -541,6 +588,26 @@ int main(int argc, char** argv) {
   select->add_option("--batches", select_batches, "N_batches")->check(CLI::PositiveNumber);
   select->add_option("--batch-size", select_batch_size, "N_batchsize")->check(CLI::PositiveNumber);
   select->add_option("--threads", select_threads, "Simulation threads")->check(CLI::PositiveNumber);
+  bool select_from_first = false;
+  std::string select_stiction, select_kinetic;
+  double select_time_step = 1e-3, select_mesh_cell = 0.008;
+  select
+      ->add_option("--time-step", select_time_step,
+                   "Implicit-Euler step of simulate(a, o), seconds (default 0.001)")
+      ->check(CLI::PositiveNumber);
+  select
+      ->add_option("--mesh-cell", select_mesh_cell,
+                   "Grid cell the models' meshes are coarsened to, metres (default 0.008)")
+      ->check(CLI::PositiveNumber);
+  bool select_execute = false;
+  select->add_flag("--execute", select_execute,
+                   "Execute a* with the whole robot in the scenario's world and record its dq");
+  select->add_flag("--from-first-observation", select_from_first,
+                   "Act on the part put back where the estimator first saw it");
+  select->add_option("--stiction", select_stiction,
+                     "MEAN:STD replacing the belief's stiction of the joint (N or N m)");
+  select->add_option("--kinetic", select_kinetic,
+                     "MEAN:STD replacing the belief's kinetic friction of the joint");
 
   std::string schema_docs_file;
   CLI::App* schema_docs = app.add_subcommand(
@@ -572,7 +639,8 @@ int main(int argc, char** argv) {
       return EstimateCommand(estimate_input, estimate_out, estimate_rate, estimate_robot);
     if (*select)
       return SelectCommand(select_input, select_out, select_sampler, select_models, select_batches,
-                           select_batch_size, select_threads);
+                           select_batch_size, select_threads, select_from_first, select_stiction,
+                           select_kinetic, select_time_step, select_mesh_cell, select_execute);
     if (*schema_docs) return SchemaDocsCommand(schema_docs_file);
     if (*estimate_joint) {
       if (estimate_joint->count("--sigma")) joint_options.position_sigma = joint_sigma;

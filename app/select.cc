@@ -10,6 +10,8 @@
 
 #include "app/csv.h"
 #include "app/run.h"
+#include "robot/action_executor.h"
+#include "robot/sim_backend.h"
 
 namespace ipsim::app {
 namespace fs = std::filesystem;
@@ -87,18 +89,111 @@ SelectResult SelectOnEstimate(const Scenario& scenario, const EstimateResult& es
   result.selection = selector::SelectAction(estimate.belief, ScenarioReach(scenario),
                                             scenario.robot_action->robot.hand, options,
                                             common::DeriveSeed(seed, 0x5E1EC7ULL + 1), progress);
-  // The true object where the demonstration left it, for naming what each action grasps.
+  // The true object where the selection acts on it, for naming what each action grasps: where
+  // the demonstration left it, or where it started.
   std::vector<double> q;
   for (const world::Joint& joint : scenario.object.joints) {
     double value = joint.q0;
-    if (estimate.evaluation.is_object() && estimate.evaluation.contains(joint.name))
+    if (!options.from_first_observation && estimate.evaluation.is_object() &&
+        estimate.evaluation.contains(joint.name))
       value = estimate.evaluation[joint.name].value("q_true", joint.q0);
     q.push_back(value);
   }
   const std::vector<common::Pose> X_WL = world::LinkPoses(scenario.object, q);
   for (const selector::EvaluatedAction& a : result.selection.actions)
     result.grasp_types.push_back(GraspType(scenario.object, X_WL, a.surface.p_W));
+  result.q_true = q;
   return result;
+}
+
+std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
+                                                 const SelectResult& result) {
+  const selector::Selection& selection = result.selection;
+  if (selection.best < 0 || !scenario.robot_action) return std::nullopt;
+  const selector::EvaluatedAction& best = selection.actions[selection.best];
+  const RobotAction& task = *scenario.robot_action;
+  // The true object where the selection acted on it.
+  world::ArticulatedObject object = scenario.object;
+  for (size_t j = 0; j < object.joints.size() && j < result.q_true.size(); ++j)
+    object.joints[j].q0 = result.q_true[j];
+  // The true joint the belief stands for: the one whose world axis the believed one is nearest.
+  int truth = -1;
+  double alignment = -1.0;
+  for (size_t j = 0; j < object.joints.size(); ++j) {
+    if (object.joints[j].type != selection.joint.type) continue;
+    const common::JointModel model = robot::GroundTruthJointModel(object, static_cast<int>(j));
+    if (std::abs(model.axis_W.dot(selection.joint.axis_W)) > alignment) {
+      alignment = std::abs(model.axis_W.dot(selection.joint.axis_W));
+      truth = static_cast<int>(j);
+    }
+  }
+  SelectedExecution execution;
+  execution.predicted_delta_q = best.expected_delta_q;
+  if (!result.options.from_first_observation) {
+    // The scenario's robot starts at its initial configuration, which the part left open by the
+    // demonstration may occupy.
+    execution.status = "not_executed";
+    execution.message =
+        "a* acts on the part where the demonstration left it, but the scenario's robot starts "
+        "from its initial configuration: select from the first observation to execute";
+    return execution;
+  }
+  if (truth < 0) {
+    execution.status = "failed";
+    execution.message = "no joint of the true object has the believed type";
+    return execution;
+  }
+  const common::JointModel true_joint = robot::GroundTruthJointModel(object, truth);
+  const double move_sign = robot::MoveTarget(selection.joint) >= selection.joint.q ? 1.0 : -1.0;
+  const double sign =
+      move_sign * (true_joint.axis_W.dot(selection.joint.axis_W) >= 0.0 ? 1.0 : -1.0);
+
+  // A hand stuck in the object must end as a failure, not as hours of tiny steps: a budget of
+  // 20 times the steps the demonstration took per simulated second.
+  world::SimulationSettings settings = scenario.simulation;
+  settings.integrator.max_steps = std::min<long>(settings.integrator.max_steps, 2'000'000);
+  // What the selector's own simulate says on the true object: tells the models' error from the
+  // reduced world's.
+  {
+    world::SimulationSettings reduced = result.options.simulation;
+    reduced.duration = result.options.timing.Duration();
+    const world::ActionOutcome outcome = world::SimulateAction(
+        object, task.robot.hand,
+        robot::PlanRollout(best.action, selection.joint, truth, result.options.timing), reduced,
+        result.options.decision);
+    execution.true_model_status = world::ToString(outcome.status);
+    execution.true_model_delta_q = outcome.goal_delta_q;
+  }
+  robot::SimBackend backend(object, task.robot, settings);
+  const robot::ArmKinematics arm = ScenarioArmKinematics(task);
+  const world::HandCommand plan =
+      robot::PlanAction(best.action, selection.joint, result.options.reach_timing);
+  execution.q_start = backend.ObjectJointQ(truth);
+  std::vector<std::vector<double>> truth_rows;
+  const robot::ExecutionResult executed = robot::ExecuteAction(
+      backend, arm, task.robot.X_WA, task.robot.X_FH, plan, task.execution, [&](double) {
+        std::vector<double> row;
+        backend.SampleObject(&row);
+        const Eigen::Vector3d p = backend.HandPose().p;
+        row.insert(row.end(), {p.x(), p.y(), p.z()});
+        truth_rows.push_back(std::move(row));
+      });
+  execution.series = executed.series;
+  std::vector<std::string> columns = backend.ObjectColumns();
+  columns.insert(columns.end(), {"hand_x", "hand_y", "hand_z"});
+  execution.series.columns.insert(execution.series.columns.end(), columns.begin(), columns.end());
+  for (size_t r = 0; r < execution.series.rows.size(); ++r) {
+    if (r < truth_rows.size())
+      execution.series.rows[r].insert(execution.series.rows[r].end(), truth_rows[r].begin(),
+                                      truth_rows[r].end());
+    else
+      execution.series.rows[r].resize(execution.series.columns.size(), 0.0);
+  }
+  execution.status = robot::ToString(executed.status);
+  execution.message = executed.message;
+  execution.q_end = backend.ObjectJointQ(truth);
+  execution.achieved_delta_q = sign * (execution.q_end - execution.q_start);
+  return execution;
 }
 
 SelectResult SelectFromScenario(const Scenario& scenario, const selector::SelectorOptions& options,
@@ -113,7 +208,8 @@ SelectResult SelectFromScenario(const Scenario& scenario, const selector::Select
   return SelectOnEstimate(scenario, estimate, options, scenario.seed, progress);
 }
 
-nlohmann::json SelectionJson(const SelectResult& result) {
+nlohmann::json SelectionJson(const SelectResult& result,
+                             const std::optional<SelectedExecution>& execution) {
   const selector::Selection& s = result.selection;
   nlohmann::json json;
   json["scenario"] = result.scenario;
@@ -185,18 +281,35 @@ nlohmann::json SelectionJson(const SelectResult& result) {
   }
   json["edge_grasps_in_top100"] = edges;
   json["grasp_types_in_top100"] = top_types;
+  json["from_first_observation"] = result.options.from_first_observation;
+  if (execution)
+    json["execution"] = {
+        {"status", execution->status},
+        {"message", execution->message},
+        {"predicted_delta_q", execution->predicted_delta_q},
+        {"achieved_delta_q", execution->achieved_delta_q},
+        {"achieved_fraction", execution->predicted_delta_q != 0.0
+                                  ? execution->achieved_delta_q / execution->predicted_delta_q
+                                  : 0.0},
+        {"true_model_status", execution->true_model_status},
+        {"true_model_delta_q", execution->true_model_delta_q},
+        {"q_start", execution->q_start},
+        {"q_end", execution->q_end}};
   return json;
 }
 
-void WriteSelection(const SelectResult& result, const std::string& out_dir) {
+void WriteSelection(const SelectResult& result, const std::string& out_dir,
+                    const std::optional<SelectedExecution>& execution) {
   const fs::path dir(out_dir);
   fs::remove_all(dir);
   fs::create_directories(dir);
   {
     std::ofstream out(dir / "selection.json");
-    out << SelectionJson(result).dump(2) << "\n";
+    out << SelectionJson(result, execution).dump(2) << "\n";
     if (!out) throw std::runtime_error("cannot write " + (dir / "selection.json").string());
   }
+  if (execution && !execution->series.columns.empty())
+    WriteCsv((dir / "execution.csv").string(), execution->series);
   std::ofstream csv(dir / "actions.csv");
   csv << "batch,index,feasibility,reason,grasp_type,x0,x1,x2,x3,x4,x5,px,py,pz,expected_delta_q,"
          "delta_q_std";

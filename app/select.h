@@ -6,6 +6,7 @@
 /// (every action, its parameters, feasibility and per-model Δq).
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -25,6 +26,8 @@ struct SelectResult {
   /// Per action, what it grasps on the true object ("handle", "edge", "surface", "environment",
   /// "none"), from the scenario's ground truth, which the selector never sees.
   std::vector<std::string> grasp_types;
+  /// The true configuration of each object joint the selection acted on.
+  std::vector<double> q_true;
 };
 
 /// What a point grasps on `object` with its links at `X_WL`: "handle" where the nearest shape
@@ -51,10 +54,37 @@ SelectResult SelectOnEstimate(const Scenario& scenario, const EstimateResult& es
 SelectResult SelectFromScenario(const Scenario& scenario, const selector::SelectorOptions& options,
                                 const std::function<void(const std::string&)>& progress);
 
-/// selection.json's content.
-nlohmann::json SelectionJson(const SelectResult& result);
+/// a* executed by the whole robot (arm, hand, wrist) in the scenario's true world.
+struct SelectedExecution {
+  /// robot::ExecutionResult's ("ok", "infeasible", "failed"), or "not_executed" for a selection
+  /// that acted where the demonstration left the part (the robot's start is not known there).
+  std::string status;
+  std::string message;             ///< Why not ok.
+  double predicted_delta_q = 0.0;  ///< a*'s expected Δq over the models.
+  /// The true joint's motion, signed along the believed move's direction (m or rad).
+  double achieved_delta_q = 0.0;
+  double q_start = 0.0, q_end = 0.0;  ///< The true joint's configuration, before and after.
+  /// simulate(a*, o) of the selector on the true object (its reduced world, without the arm).
+  std::string true_model_status;
+  double true_model_delta_q = 0.0;
+  /// The robot's run: ExecuteAction()'s columns plus the object's ground truth (q_, qdot_,
+  /// friction_, mode_ per joint) and the hand frame's position (hand_x, _y, _z).
+  world::TimeSeries series;
+};
 
-/// Writes `out_dir` (replacing it): selection.json and actions.csv.
-void WriteSelection(const SelectResult& result, const std::string& out_dir);
+/// Executes a* of `result` on the robot of `scenario` (robot::SimBackend, no camera) from the
+/// scenario's initial state, which is where a selection from the first observation acts, the hand
+/// following the believed joint as in the models. Unset when nothing was selected.
+std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
+                                                 const SelectResult& result);
+
+/// selection.json's content, with a*'s execution ("execution") when given.
+nlohmann::json SelectionJson(const SelectResult& result,
+                             const std::optional<SelectedExecution>& execution = std::nullopt);
+
+/// Writes `out_dir` (replacing it): selection.json, actions.csv and, with an execution,
+/// execution.csv.
+void WriteSelection(const SelectResult& result, const std::string& out_dir,
+                    const std::optional<SelectedExecution>& execution = std::nullopt);
 
 }  // namespace ipsim::app

@@ -26,7 +26,7 @@ struct GpFitOptions {
   /// Bounds of the fitted hyperparameters (not logarithms).
   double min_length_scale = 0.02, max_length_scale = 5.0;
   double min_signal_std = 0.05, max_signal_std = 10.0;
-  double min_noise_std = 1e-3, max_noise_std = 1.0;
+  double min_noise_std = 1e-3, max_noise_std = 0.3;
   int iterations = 60;  ///< Gradient-ascent steps on the log marginal likelihood.
 };
 

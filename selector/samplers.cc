@@ -101,7 +101,6 @@ class LocallyPenalizedBo : public Sampler {
       y.push_back(history.value[i]);
     }
     const GaussianProcess gp = GaussianProcess::Fit(x, y);
-    const double best = history.value[ranking.front()];
     const UpperConfidenceBound acquisition{options_.ucb_kappa};
 
     // Candidates uniform over the space, from a stream of their own.
@@ -110,6 +109,10 @@ class LocallyPenalizedBo : public Sampler {
     std::vector<Eigen::VectorXd> points(candidates.begin(), candidates.end());
     points.insert(points.end(), x.begin(), x.end());
     const double lipschitz = EstimateLipschitz(gp, points);
+    // M, the maximum: the best value seen, or the GP mean's largest where it overshoots it. A
+    // point whose mean lies above M would get no penalizer at all (z > 0 at its centre).
+    double best = history.value[ranking.front()];
+    for (const Eigen::VectorXd& p : points) best = std::max(best, gp.Mean(p));
     std::vector<double> value(candidates.size());
     for (size_t c = 0; c < candidates.size(); ++c)
       value[c] = LogPenalizedAcquisition(gp, candidates[c], {}, lipschitz, best, acquisition);

@@ -85,12 +85,20 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
     selection.message = "the belief has no joint to act on";
     return selection;
   }
-  const estimator::JointBelief& joint_belief = belief.joints.front();
-  const std::optional<common::JointModel> joint = estimator::MostProbableJointModel(joint_belief);
+  // The belief as the selection sees it: its first joint's friction replaced where asked.
+  estimator::Belief acted_on = belief;
+  estimator::JointBelief& joint_belief = acted_on.joints.front();
+  if (options.stiction) joint_belief.stiction = *options.stiction;
+  if (options.kinetic) joint_belief.kinetic = *options.kinetic;
+  std::optional<common::JointModel> joint = estimator::MostProbableJointModel(joint_belief);
   if (!joint) {
     selection.message = "the belief's joint is most probably not movable";
     return selection;
   }
+  // Put back to where it was first seen, the part (and its mesh) moves by -q along the joint.
+  const double q_shift = options.from_first_observation ? -joint->q : 0.0;
+  const common::Pose X_shift = robot::BelievedJointMotion(*joint, q_shift);
+  joint->q += q_shift;
   selection.joint = *joint;
   const estimator::BodyShape* child_shape = nullptr;
   for (const estimator::BodyShape& shape : belief.shapes)
@@ -99,20 +107,26 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
     selection.message = "the moving link has no mesh to grasp";
     return selection;
   }
-  const ActionSpace space(world::ClusterVertices(child_shape->mesh_W, options.mesh_cell),
-                          options.space);
+  world::TriangleMesh grasped = world::ClusterVertices(child_shape->mesh_W, options.mesh_cell);
+  for (Eigen::Vector3d& v : grasped.vertices) v = X_shift * v;
+  const ActionSpace space(std::move(grasped), options.space);
 
   // The models, and where each has the joint the moves drive.
   std::vector<world::ArticulatedObject> models;
   std::vector<int> goal_joint;
   for (int m = 0; m < options.models; ++m) {
     world::ArticulatedObject model =
-        estimator::SampleObject(belief, common::DeriveSeed(seed, kModelStreams + m));
+        estimator::SampleObject(acted_on, common::DeriveSeed(seed, kModelStreams + m));
     CoarsenMeshes(&model, options.mesh_cell);
     int index = -1;
     std::string type = "disconnected";
     for (size_t j = 0; j < model.joints.size(); ++j)
       if (model.joints[j].name == JointName(joint_belief)) {
+        model.joints[j].q0 += q_shift;
+        if (model.joints[j].limits)
+          model.joints[j].limits =
+              common::JointLimits{std::min(model.joints[j].limits->lower, model.joints[j].q0),
+                                  std::max(model.joints[j].limits->upper, model.joints[j].q0)};
         type = common::ToString(model.joints[j].type);
         if (model.joints[j].type == common::JointType::kPrismatic ||
             model.joints[j].type == common::JointType::kRevolute)

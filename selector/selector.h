@@ -41,6 +41,13 @@ struct SelectorOptions {
   world::SimulationSettings simulation;
   world::ActionDecisionOptions decision;
   int threads = 2;
+  /// Where the part starts: false, where the belief last saw it (the demonstration's end); true,
+  /// where it first saw it (the part put back before the action: the belief's configuration 0),
+  /// so that the move drives it across the whole observed range the other way.
+  bool from_first_observation = false;
+  /// Replaces the belief's friction of the joint acted on (what a user knows or assumes about
+  /// the mechanism's dynamics); unset, the belief's own Gaussians.
+  std::optional<estimator::FrictionGaussian> stiction, kinetic;
   /// Infeasible proposals are moved to the nearest reachable parameters found by this many draws
   /// at each of a few growing radii (0: never repaired, only dropped).
   int repair_draws = 4;
