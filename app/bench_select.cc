@@ -60,14 +60,11 @@ nlohmann::json ToJson(const SelectBenchmark& bench) {
   json["threads"] = bench.options.threads;
   std::map<std::string, std::vector<const SelectBenchmarkRun*>> by_sampler;
   std::map<std::uint64_t, double> best_per_seed;
-  double seconds = 0.0;
   for (const SelectBenchmarkRun& run : bench.runs) {
     by_sampler[run.sampler].push_back(&run);
     for (const selector::BatchSummary& b : run.batches)
       best_per_seed[run.seed] = std::max(best_per_seed[run.seed], b.best);
-    seconds += run.seconds;
   }
-  json["seconds_per_selection"] = bench.runs.empty() ? 0.0 : seconds / bench.runs.size();
   std::map<std::string, std::vector<double>> top100_at;  // Per sampler, per batch: mean.
   for (const auto& [sampler, runs] : by_sampler) {
     nlohmann::json batches = nlohmann::json::array();
@@ -103,7 +100,11 @@ nlohmann::json ToJson(const SelectBenchmark& bench) {
                           {"repaired", run->repaired},
                           {"dropped", run->dropped}});
     }
-    json["samplers"][sampler] = {{"batches", batches}, {"per_seed", per_seed}};
+    double sampler_seconds = 0.0;
+    for (const SelectBenchmarkRun* run : runs) sampler_seconds += run->seconds;
+    json["samplers"][sampler] = {{"batches", batches},
+                                 {"per_seed", per_seed},
+                                 {"seconds_per_selection", sampler_seconds / runs.size()}};
   }
   // Batches BO needed to reach 95 % of the best any sampler found for the same seed.
   int worst = 0;
@@ -119,6 +120,10 @@ nlohmann::json ToJson(const SelectBenchmark& bench) {
     worst = (reached < 0 || worst < 0) ? -1 : std::max(worst, reached);
   }
   json["bo_batches_to_95"] = by_sampler["bo"].empty() ? -1 : worst;
+  // The default selection is BO's.
+  json["seconds_per_selection"] = json["samplers"].contains("bo")
+                                      ? json["samplers"]["bo"]["seconds_per_selection"]
+                                      : nlohmann::json(nullptr);
   json["bo_batches_to_95_per_seed"] = per_seed;
   if (bench.options.batches >= 5 && top100_at.count("random")) {
     const double random = top100_at["random"].at(4);

@@ -42,7 +42,8 @@ SelectBenchmark BenchSelect(int seeds, const selector::SelectorOptions& options,
 /// {"benchmark": "select", "samplers": {name: {"batches": [{"top100_mean", "tenth_best", "best"}
 /// (means over the seeds)], "per_seed": [...]}}, "bo_batches_to_95": the most batches any seed's
 /// BO took to reach 95 % of the best Δq any sampler found for that seed (-1 if one never did),
-/// "bo_batches_to_95_per_seed", "seconds_per_selection" (mean), "es_above_random_at_batch_5",
+/// "bo_batches_to_95_per_seed", "seconds_per_selection" (BO's, the default sampler's, mean over
+/// the seeds; per sampler under samplers.<name>), "es_above_random_at_batch_5",
 /// "bo_above_random_at_batch_5" (mean top-100 Δq at batch 5, when there are 5 batches)}.
 nlohmann::json ToJson(const SelectBenchmark& bench);
 

@@ -74,6 +74,37 @@ TEST_F(DrawerSelection, OneAndTwoThreadsGiveTheSameSelection) {
   }
 }
 
+TEST_F(DrawerSelection, TheSelectedActionIsExecutedByTheWholeRobotFromTheScenariosStart) {
+  selector::SelectorOptions options = Small(2);
+  options.from_first_observation = true;
+  const SelectResult result = SelectOnEstimate(*scenario_, *estimate_, options, 5, nullptr);
+  ASSERT_GE(result.selection.best, 0) << result.selection.message;
+  // From the first observation the drawer starts closed and the move opens it.
+  EXPECT_NEAR(result.selection.joint.q, 0.0, 1e-12);
+  EXPECT_GT(robot::MoveTarget(result.selection.joint), 0.3);
+  const std::optional<SelectedExecution> execution = ExecuteSelected(*scenario_, result);
+  ASSERT_TRUE(execution.has_value());
+  EXPECT_EQ(execution->status, "ok") << execution->message;
+  // The drawer's true axis points the believed way: the achieved motion is q_end - q_start.
+  EXPECT_DOUBLE_EQ(execution->achieved_delta_q, execution->q_end - execution->q_start);
+  EXPECT_EQ(execution->q_start, 0.0);
+  EXPECT_EQ(execution->predicted_delta_q,
+            result.selection.actions[result.selection.best].expected_delta_q);
+  EXPECT_FALSE(execution->true_model_status.empty());
+  ASSERT_FALSE(execution->series.rows.empty());
+  EXPECT_EQ(execution->series.rows.front().size(), execution->series.columns.size());
+  EXPECT_GE(execution->series.FindColumn("q_drawer_slide"), 0);
+}
+
+TEST_F(DrawerSelection, AnActionOnThePartWhereTheDemonstrationLeftItIsNotExecuted) {
+  const SelectResult result = SelectOnEstimate(*scenario_, *estimate_, Small(2), 5, nullptr);
+  ASSERT_GE(result.selection.best, 0) << result.selection.message;
+  const std::optional<SelectedExecution> execution = ExecuteSelected(*scenario_, result);
+  ASSERT_TRUE(execution.has_value());
+  EXPECT_EQ(execution->status, "not_executed");
+  EXPECT_TRUE(execution->series.rows.empty());
+}
+
 TEST(GraspType, NamesTheHandleTheFrontsEdgeAndItsFace) {
   const Scenario scenario = LoadScenario(ShippedScenarioDir() + "/drawer_estimate.yaml");
   const std::vector<common::Pose> X_WL = world::LinkPosesAtRest(scenario.object);
