@@ -163,6 +163,16 @@ std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
         result.options.decision);
     execution.true_model_status = world::ToString(outcome.status);
     execution.true_model_delta_q = outcome.goal_delta_q;
+    // ... and with the reach from the pre-grasp pose that the robot makes and the models skip.
+    robot::ActionTiming with_reach = result.options.reach_timing;
+    with_reach.hold = 0.0;
+    reduced.duration = with_reach.Duration();
+    const world::ActionOutcome reached =
+        world::SimulateAction(object, task.robot.hand,
+                              robot::PlanRollout(best.action, selection.joint, truth, with_reach),
+                              reduced, result.options.decision);
+    execution.true_model_with_reach_status = world::ToString(reached.status);
+    execution.true_model_with_reach_delta_q = reached.goal_delta_q;
   }
   robot::SimBackend backend(object, task.robot, settings);
   const robot::ArmKinematics arm = ScenarioArmKinematics(task);
@@ -293,6 +303,8 @@ nlohmann::json SelectionJson(const SelectResult& result,
                                   : 0.0},
         {"true_model_status", execution->true_model_status},
         {"true_model_delta_q", execution->true_model_delta_q},
+        {"true_model_with_reach_status", execution->true_model_with_reach_status},
+        {"true_model_with_reach_delta_q", execution->true_model_with_reach_delta_q},
         {"q_start", execution->q_start},
         {"q_end", execution->q_end}};
   return json;

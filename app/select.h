@@ -67,6 +67,9 @@ struct SelectedExecution {
   /// simulate(a*, o) of the selector on the true object (its reduced world, without the arm).
   std::string true_model_status;
   double true_model_delta_q = 0.0;
+  /// The same with the reach from the pre-grasp pose, which the robot makes and the models skip.
+  std::string true_model_with_reach_status;
+  double true_model_with_reach_delta_q = 0.0;
   /// The robot's run: ExecuteAction()'s columns plus the object's ground truth (q_, qdot_,
   /// friction_, mode_ per joint) and the hand frame's position (hand_x, _y, _z).
   world::TimeSeries series;

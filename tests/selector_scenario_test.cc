@@ -91,6 +91,7 @@ TEST_F(DrawerSelection, TheSelectedActionIsExecutedByTheWholeRobotFromTheScenari
   EXPECT_EQ(execution->predicted_delta_q,
             result.selection.actions[result.selection.best].expected_delta_q);
   EXPECT_FALSE(execution->true_model_status.empty());
+  EXPECT_FALSE(execution->true_model_with_reach_status.empty());
   ASSERT_FALSE(execution->series.rows.empty());
   EXPECT_EQ(execution->series.rows.front().size(), execution->series.columns.size());
   EXPECT_GE(execution->series.FindColumn("q_drawer_slide"), 0);
