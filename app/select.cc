@@ -173,6 +173,16 @@ std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
                               reduced, result.options.decision);
     execution.true_model_with_reach_status = world::ToString(reached.status);
     execution.true_model_with_reach_delta_q = reached.goal_delta_q;
+    // Recorded with CPodes: the fixed-step stepper only answers SimulateAction's question.
+    world::SimulationSettings recorded = reduced;
+    recorded.integrator.type = world::IntegratorType::kCpodes;
+    recorded.integrator.accuracy = 1e-4;
+    recorded.report_interval = 0.002;
+    execution.true_model_series =
+        world::SimulateHandOnObject(
+            object, task.robot.hand,
+            robot::PlanRollout(best.action, selection.joint, truth, with_reach).command, recorded)
+            .series;
   }
   robot::SimBackend backend(object, task.robot, settings);
   const robot::ArmKinematics arm = ScenarioArmKinematics(task);
@@ -322,6 +332,8 @@ void WriteSelection(const SelectResult& result, const std::string& out_dir,
   }
   if (execution && !execution->series.columns.empty())
     WriteCsv((dir / "execution.csv").string(), execution->series);
+  if (execution && !execution->true_model_series.columns.empty())
+    WriteCsv((dir / "true_model.csv").string(), execution->true_model_series);
   std::ofstream csv(dir / "actions.csv");
   csv << "batch,index,feasibility,reason,grasp_type,x0,x1,x2,x3,x4,x5,px,py,pz,expected_delta_q,"
          "delta_q_std";

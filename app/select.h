@@ -70,6 +70,8 @@ struct SelectedExecution {
   /// The same with the reach from the pre-grasp pose, which the robot makes and the models skip.
   std::string true_model_with_reach_status;
   double true_model_with_reach_delta_q = 0.0;
+  /// That run (with the reach) recorded (world::HandSimulationResult::series).
+  world::TimeSeries true_model_series;
   /// The robot's run: ExecuteAction()'s columns plus the object's ground truth (q_, qdot_,
   /// friction_, mode_ per joint) and the hand frame's position (hand_x, _y, _z).
   world::TimeSeries series;
@@ -86,7 +88,8 @@ nlohmann::json SelectionJson(const SelectResult& result,
                              const std::optional<SelectedExecution>& execution = std::nullopt);
 
 /// Writes `out_dir` (replacing it): selection.json, actions.csv and, with an execution,
-/// execution.csv.
+/// execution.csv (the robot's run) and true_model.csv (the reduced world's run of a* on the true
+/// object).
 void WriteSelection(const SelectResult& result, const std::string& out_dir,
                     const std::optional<SelectedExecution>& execution = std::nullopt);
 

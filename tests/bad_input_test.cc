@@ -177,6 +177,21 @@ TEST(BadEstimateInput, MissingOrCorruptLogIsBadInputWithNoOutput) {
   EXPECT_FALSE(fs::exists(dir / "estimate"));
 }
 
+TEST(BadSelectInput, IsBadInputWithNoOutput) {
+  // Each refused before anything is estimated or selected: status 2, nothing written.
+  const fs::path dir = ScratchDir("bad_select_input");
+  const std::string scenario = ipsim::testing::ScenarioDir() + "/drawer_estimate.yaml";
+  const std::string out = " --out " + (dir / "select").string() + " 2> /dev/null";
+  for (const std::string& arguments :
+       {(dir / "absent.yaml").string(), dir.string(), scenario + " --sampler cma",
+        scenario + " --stiction 3:x", scenario + " --kinetic -1:0.1",
+        scenario + " --stiction nan:1", ipsim::testing::ScenarioDir() + "/drawer.yaml"}) {
+    SCOPED_TRACE(arguments);
+    EXPECT_EQ(RunCommand(IpsimBinary() + " select " + arguments + out), 2);
+    EXPECT_FALSE(fs::exists(dir / "select"));
+  }
+}
+
 /// Writes a log of `frames` uniform grey 3 x 2 RGB-D frames, 0.1 s apart, from an arm of
 /// `num_arm_joints` joints.
 void WriteGreyLog(const fs::path& path, int num_arm_joints, int frames) {
