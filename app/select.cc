@@ -154,23 +154,27 @@ std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
   settings.integrator.max_steps = std::min<long>(settings.integrator.max_steps, 2'000'000);
   // What the selector's own simulate says on the true object: tells the models' error from the
   // reduced world's.
+  // The rollout in the true joint's coordinates: the move's goal mapped from the belief's.
+  const auto true_rollout = [&](const robot::ActionTiming& timing) {
+    world::ActionRollout rollout = robot::PlanRollout(best.action, selection.joint, truth, timing);
+    rollout.q_goal =
+        true_joint.q + sign * std::abs(robot::MoveTarget(selection.joint) - selection.joint.q);
+    return rollout;
+  };
   {
     world::SimulationSettings reduced = result.options.simulation;
     reduced.duration = result.options.timing.Duration();
-    const world::ActionOutcome outcome = world::SimulateAction(
-        object, task.robot.hand,
-        robot::PlanRollout(best.action, selection.joint, truth, result.options.timing), reduced,
-        result.options.decision);
+    const world::ActionOutcome outcome =
+        world::SimulateAction(object, task.robot.hand, true_rollout(result.options.timing), reduced,
+                              result.options.decision);
     execution.true_model_status = world::ToString(outcome.status);
     execution.true_model_delta_q = outcome.goal_delta_q;
     // ... and with the reach from the pre-grasp pose that the robot makes and the models skip.
     robot::ActionTiming with_reach = result.options.reach_timing;
     with_reach.hold = 0.0;
     reduced.duration = with_reach.Duration();
-    const world::ActionOutcome reached =
-        world::SimulateAction(object, task.robot.hand,
-                              robot::PlanRollout(best.action, selection.joint, truth, with_reach),
-                              reduced, result.options.decision);
+    const world::ActionOutcome reached = world::SimulateAction(
+        object, task.robot.hand, true_rollout(with_reach), reduced, result.options.decision);
     execution.true_model_with_reach_status = world::ToString(reached.status);
     execution.true_model_with_reach_delta_q = reached.goal_delta_q;
     // Recorded with CPodes: the fixed-step stepper only answers SimulateAction's question.
@@ -179,9 +183,8 @@ std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
     recorded.integrator.accuracy = 1e-4;
     recorded.report_interval = 0.002;
     execution.true_model_series =
-        world::SimulateHandOnObject(
-            object, task.robot.hand,
-            robot::PlanRollout(best.action, selection.joint, truth, with_reach).command, recorded)
+        world::SimulateHandOnObject(object, task.robot.hand, true_rollout(with_reach).command,
+                                    recorded)
             .series;
   }
   robot::SimBackend backend(object, task.robot, settings);
