@@ -9,7 +9,10 @@
 #include <Eigen/Geometry>
 
 #include "app/csv.h"
+#include "app/png_io.h"
+#include "app/report.h"
 #include "app/run.h"
+#include "app/shape_picture.h"
 #include "robot/action_executor.h"
 #include "robot/sim_backend.h"
 
@@ -323,16 +326,110 @@ nlohmann::json SelectionJson(const SelectResult& result,
   return json;
 }
 
+namespace {
+
+/// Marks a* on an RGB picture from `camera`: a ring around the grasp point and a line 10 cm back
+/// along the approach, in red.
+void MarkGrasp(const common::CameraCalibration& camera, const Eigen::Vector3d& p_W,
+               const Eigen::Vector3d& approach_W, common::RgbdFrame* picture) {
+  const common::Pose X_CW = camera.X_WC.inverse();
+  auto paint = [&](const Eigen::Vector3d& q_W) {
+    const Eigen::Vector3d q_C = X_CW * q_W;
+    if (!(q_C.z() > 0.0)) return std::optional<Eigen::Vector2d>();
+    return std::optional<Eigen::Vector2d>(camera.intrinsics.Project(q_C));
+  };
+  auto set = [&](int u, int v) {
+    if (u < 0 || v < 0 || u >= picture->width || v >= picture->height) return;
+    const size_t k = 3 * (static_cast<size_t>(v) * picture->width + u);
+    picture->rgb[k] = 255;
+    picture->rgb[k + 1] = 0;
+    picture->rgb[k + 2] = 0;
+  };
+  const std::optional<Eigen::Vector2d> centre = paint(p_W);
+  const std::optional<Eigen::Vector2d> back = paint(p_W - 0.1 * approach_W.normalized());
+  if (!centre) return;
+  for (int a = 0; a < 360; ++a)
+    for (double r : {6.0, 7.0, 8.0})
+      set(static_cast<int>(std::lround(centre->x() + r * std::cos(a * M_PI / 180.0))),
+          static_cast<int>(std::lround(centre->y() + r * std::sin(a * M_PI / 180.0))));
+  if (!back) return;
+  for (int i = 0; i <= 200; ++i) {
+    const Eigen::Vector2d p = *centre + (*back - *centre) * (i / 200.0);
+    for (int du = -1; du <= 1; ++du)
+      set(static_cast<int>(std::lround(p.x())) + du, static_cast<int>(std::lround(p.y())));
+  }
+}
+
+/// report.html: the selection's summary, its batches (the paper's Fig. 6 for this one
+/// selection), and a* marked on the camera's last frame and on the meshes.
+void WriteSelectionReport(const SelectResult& result, const nlohmann::json& summary,
+                          const fs::path& dir) {
+  ReportInput report;
+  report.title =
+      result.scenario + ": action selection (" + selector::ToString(result.options.sampler) + ")";
+  report.summary = &summary;
+  XyFigure batches;
+  batches.title =
+      "Expected joint motion per batch (paper, Fig. 6): best, mean of the best 100, "
+      "10th best, over every action so far";
+  batches.x_label = "batch";
+  batches.y_label = "expected dq [m or rad]";
+  batches.series.columns = {"batch", "best", "top100_mean", "tenth_best"};
+  for (size_t b = 0; b < result.selection.batches.size(); ++b) {
+    const selector::BatchSummary& s = result.selection.batches[b];
+    batches.series.rows.push_back(
+        {static_cast<double>(b + 1), s.best, s.top100_mean, s.tenth_best});
+  }
+  if (!batches.series.rows.empty()) report.xy_figures.push_back(std::move(batches));
+  const EstimateResult& estimate = result.estimate;
+  if (estimate.camera && result.selection.best >= 0) {
+    const selector::EvaluatedAction& best = result.selection.actions[result.selection.best];
+    if (!result.options.from_first_observation && !estimate.last_frame.rgb.empty()) {
+      common::RgbdFrame frame = estimate.last_frame;
+      MarkGrasp(*estimate.camera, best.surface.p_W, best.action.approach_W, &frame);
+      WriteRgbPng((dir / "best_on_camera.png").string(), frame.width, frame.height, frame.rgb);
+      report.images.push_back(
+          {"a* on the camera's last frame", (dir / "best_on_camera.png").string()});
+    }
+    // The meshes where the selection acted on them: the moving part put back, if it was.
+    std::vector<estimator::BodyShape> shapes = estimate.belief.shapes;
+    if (result.options.from_first_observation && !estimate.belief.joints.empty()) {
+      const estimator::JointBelief& joint = estimate.belief.joints.front();
+      if (const auto model = estimator::MostProbableJointModel(joint)) {
+        const common::Pose X_shift = robot::BelievedJointMotion(*model, -model->q);
+        for (estimator::BodyShape& shape : shapes)
+          if (shape.body == joint.child_body)
+            for (Eigen::Vector3d& v : shape.mesh_W.vertices) v = X_shift * v;
+      }
+    }
+    bool any_mesh = false;
+    for (const estimator::BodyShape& shape : shapes) any_mesh |= !shape.mesh_W.triangles.empty();
+    if (any_mesh) {
+      common::RgbdFrame picture = RenderShapes(*estimate.camera, shapes);
+      MarkGrasp(*estimate.camera, best.surface.p_W, best.action.approach_W, &picture);
+      WriteRgbPng((dir / "best_on_meshes.png").string(), picture.width, picture.height,
+                  picture.rgb);
+      report.images.push_back({"a* on the reconstructed meshes, where the selection acted on them",
+                               (dir / "best_on_meshes.png").string()});
+    }
+  }
+  WriteReport((dir / "report.html").string(), report);
+}
+
+}  // namespace
+
 void WriteSelection(const SelectResult& result, const std::string& out_dir,
                     const std::optional<SelectedExecution>& execution) {
   const fs::path dir(out_dir);
   fs::remove_all(dir);
   fs::create_directories(dir);
+  const nlohmann::json summary = SelectionJson(result, execution);
   {
     std::ofstream out(dir / "selection.json");
-    out << SelectionJson(result, execution).dump(2) << "\n";
+    out << summary.dump(2) << "\n";
     if (!out) throw std::runtime_error("cannot write " + (dir / "selection.json").string());
   }
+  WriteSelectionReport(result, summary, dir);
   if (execution && !execution->series.columns.empty())
     WriteCsv((dir / "execution.csv").string(), execution->series);
   if (execution && !execution->true_model_series.columns.empty())

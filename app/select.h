@@ -87,7 +87,9 @@ std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
 nlohmann::json SelectionJson(const SelectResult& result,
                              const std::optional<SelectedExecution>& execution = std::nullopt);
 
-/// Writes `out_dir` (replacing it): selection.json, actions.csv and, with an execution,
+/// Writes `out_dir` (replacing it): selection.json, actions.csv, report.html (the batches' plot and
+/// a* marked on the camera's last frame, best_on_camera.png, and on the meshes,
+/// best_on_meshes.png) and, with an execution,
 /// execution.csv (the robot's run) and true_model.csv (the reduced world's run of a* on the true
 /// object).
 void WriteSelection(const SelectResult& result, const std::string& out_dir,

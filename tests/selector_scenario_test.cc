@@ -1,7 +1,11 @@
 // Algorithm 1 on the belief the shipped drawer demonstration gives: it finds actions that close
 // the drawer in every sampled model, the arm reaches them, and threads do not change the result.
 
+#include <filesystem>
+#include <fstream>
+
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "app/estimate.h"
 #include "app/run.h"
@@ -95,6 +99,26 @@ TEST_F(DrawerSelection, TheSelectedActionIsExecutedByTheWholeRobotFromTheScenari
   ASSERT_FALSE(execution->series.rows.empty());
   EXPECT_EQ(execution->series.rows.front().size(), execution->series.columns.size());
   EXPECT_GE(execution->series.FindColumn("q_drawer_slide"), 0);
+}
+
+TEST_F(DrawerSelection, WritesTheSelectionItsActionsAndAReportWithAStarMarked) {
+  const SelectResult result = SelectOnEstimate(*scenario_, *estimate_, Small(2), 5, nullptr);
+  ASSERT_GE(result.selection.best, 0) << result.selection.message;
+  const std::string dir = ::testing::TempDir() + "/ipsim_select_outputs";
+  WriteSelection(result, dir);
+  for (const char* file :
+       {"selection.json", "actions.csv", "report.html", "best_on_camera.png", "best_on_meshes.png"})
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(dir) / file)) << file;
+  // One row per evaluated action, and the JSON names the same a*.
+  std::ifstream csv(std::filesystem::path(dir) / "actions.csv");
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 1 + static_cast<int>(result.selection.actions.size()));
+  std::ifstream json_file(std::filesystem::path(dir) / "selection.json");
+  const nlohmann::json json = nlohmann::json::parse(json_file);
+  EXPECT_EQ(json["best"]["index"].get<int>(), result.selection.best);
+  EXPECT_EQ(json["grasp_type"].get<std::string>(), result.grasp_types[result.selection.best]);
+  EXPECT_EQ(json["batches"].size(), result.selection.batches.size());
 }
 
 TEST_F(DrawerSelection, AnActionOnThePartWhereTheDemonstrationLeftItIsNotExecuted) {
