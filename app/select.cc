@@ -15,6 +15,7 @@
 #include "app/shape_picture.h"
 #include "robot/action_executor.h"
 #include "robot/sim_backend.h"
+#include "world/contact_geometry.h"
 
 namespace ipsim::app {
 namespace fs = std::filesystem;
@@ -23,12 +24,6 @@ namespace {
 
 constexpr double kGraspReach = 0.03;  // Metres: farther from every shape grasps nothing.
 constexpr double kEdgeBand = 0.025;   // Metres from two faces of a box: its edge.
-
-/// Distance from p (in the box's frame) to a box of full size `size`, negative inside.
-double BoxDistance(const Eigen::Vector3d& p_B, const Eigen::Vector3d& size) {
-  const Eigen::Vector3d q = p_B.cwiseAbs() - 0.5 * size;
-  return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
-}
 
 /// Distance from p (in the cylinder's frame, axis z) to a cylinder, negative inside.
 double CylinderDistance(const Eigen::Vector3d& p_C, double radius, double length) {
@@ -49,7 +44,7 @@ std::string GraspType(const world::ArticulatedObject& object, const std::vector<
       double distance = std::numeric_limits<double>::infinity();
       std::string kind;
       if (const auto* box = std::get_if<world::Box>(&shape.geometry)) {
-        distance = BoxDistance(p_G, box->size);
+        distance = world::BoxSignedDistance(0.5 * box->size, p_G, nullptr);
         int near_faces = 0;
         for (int i = 0; i < 3; ++i)
           if (std::abs(p_G[i]) > 0.5 * box->size[i] - kEdgeBand) ++near_faces;

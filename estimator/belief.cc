@@ -34,8 +34,7 @@ Eigen::Vector2d Draw2(const Eigen::Matrix2d& covariance, common::SplitMix64& rng
 /// links "body_<id>"), its frame at W's origin.
 world::Joint NamedJoint(const JointBelief& belief) {
   world::Joint joint;
-  joint.name =
-      "joint_" + std::to_string(belief.parent_body) + "_" + std::to_string(belief.child_body);
+  joint.name = SampledJointName(belief);
   joint.type = common::JointType::kRigid;
   joint.parent = "body_" + std::to_string(belief.parent_body);
   joint.child = "body_" + std::to_string(belief.child_body);
@@ -43,6 +42,10 @@ world::Joint NamedJoint(const JointBelief& belief) {
 }
 
 }  // namespace
+
+std::string SampledJointName(const JointBelief& belief) {
+  return "joint_" + std::to_string(belief.parent_body) + "_" + std::to_string(belief.child_body);
+}
 
 std::optional<common::JointModel> MostProbableJointModel(const JointBelief& belief) {
   common::JointModel model;

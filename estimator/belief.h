@@ -92,6 +92,10 @@ struct JointSample {
   std::optional<world::Joint> joint;
 };
 
+/// The name a sampled object gives the joint of `belief`: "joint_<parent body>_<child body>"
+/// (its links are "body_<id>").
+std::string SampledJointName(const JointBelief& belief);
+
 /// Draws a joint type from `belief`'s probabilities and its parameters from that type's Gaussian
 /// (axis by retraction on S² of a tangent draw, point and configuration additively), with draws
 /// from `rng` only, so a fixed seed gives a fixed sample.

@@ -131,8 +131,9 @@ ActionVector ActionSpace::Project(const ActionVector& x) const {
   return WithPlace(clamped, Surface(clamped).p_W);
 }
 
-robot::Action ActionSpace::ToAction(const ActionVector& x) const {
-  const SurfacePoint surface = Surface(x);
+robot::Action ActionSpace::ToAction(const ActionVector& x) const { return ToAction(x, Surface(x)); }
+
+robot::Action ActionSpace::ToAction(const ActionVector& x, const SurfacePoint& surface) const {
   const Eigen::Vector3d inward = -surface.normal_W;
   const Eigen::Vector3d e1 = PerpendicularTo(inward);
   const Eigen::Vector3d e2 = inward.cross(e1);
@@ -146,13 +147,7 @@ robot::Action ActionSpace::ToAction(const ActionVector& x) const {
   const Eigen::Vector3d x0 = PerpendicularTo(z);
   const double roll = 2.0 * kPi * std::clamp(x[5], 0.0, 1.0) - kPi;
   const Eigen::Vector3d x_axis = std::cos(roll) * x0 + std::sin(roll) * z.cross(x0);
-  robot::Action action;
-  action.X_WG.R.col(0) = x_axis;
-  action.X_WG.R.col(1) = z.cross(x_axis);
-  action.X_WG.R.col(2) = z;
-  action.X_WG.p = surface.p_W - z * options_.clearance - z.cross(x_axis) * options_.height_in_hand;
-  action.approach_W = z;
-  return action;
+  return robot::HookGrasp(surface.p_W, x_axis, z, 0.0, options_.height_in_hand, options_.clearance);
 }
 
 }  // namespace ipsim::selector

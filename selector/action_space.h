@@ -60,9 +60,11 @@ class ActionSpace {
   /// The surface point nearest to x's place in the bounding box.
   SurfacePoint Surface(const ActionVector& x) const;
 
-  /// The action that x stands for: the hand frame G with z_G along the approach (into the
-  /// surface) and the grasp point `height_in_hand` along y_G and `clearance` beyond the palm.
+  /// The action that x stands for: robot::HookGrasp() of the surface point as a bar of radius 0
+  /// along x_G (the roll's direction), approached along z_G (the tilted inward normal).
   robot::Action ToAction(const ActionVector& x) const;
+  /// ToAction() with x's surface point already found (Surface(x)).
+  robot::Action ToAction(const ActionVector& x, const SurfacePoint& surface) const;
 
   /// The box's corner and size: a point p of it has parameters (p - lower) / size.
   const Eigen::Vector3d& lower() const { return lower_; }

@@ -4,8 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
-#include <thread>
 
+#include "common/parallel_for.h"
 #include "world/mesh_simplification.h"
 
 namespace ipsim::selector {
@@ -16,23 +16,6 @@ constexpr std::uint64_t kModelStreams = 0x100;
 constexpr std::uint64_t kBatchStreams = 0x200;
 constexpr std::uint64_t kRepairStreams = 0x300;
 
-/// Runs body(i) for i in [0, n) on up to `threads` threads; each i is independent, so the
-/// results do not depend on the thread count.
-template <typename Body>
-void ParallelFor(int n, int threads, const Body& body) {
-  const int workers = std::max(1, std::min(threads, n));
-  if (workers == 1) {
-    for (int i = 0; i < n; ++i) body(i);
-    return;
-  }
-  std::vector<std::thread> pool;
-  for (int w = 0; w < workers; ++w)
-    pool.emplace_back([&, w] {
-      for (int i = w; i < n; i += workers) body(i);
-    });
-  for (std::thread& thread : pool) thread.join();
-}
-
 /// `object` with every in-memory mesh coarsened to `cell`.
 void CoarsenMeshes(world::ArticulatedObject* object, double cell) {
   for (world::Link& link : object->links)
@@ -40,10 +23,6 @@ void CoarsenMeshes(world::ArticulatedObject* object, double cell) {
       if (auto* mesh = std::get_if<world::Mesh>(&shape.geometry); mesh && mesh->data)
         mesh->data =
             std::make_shared<const world::TriangleMesh>(world::ClusterVertices(*mesh->data, cell));
-}
-
-std::string JointName(const estimator::JointBelief& joint) {
-  return "joint_" + std::to_string(joint.parent_body) + "_" + std::to_string(joint.child_body);
 }
 
 double Mean(const std::vector<double>& v) {
@@ -61,7 +40,6 @@ SelectorOptions::SelectorOptions() {
   simulation.report_interval = 0.05;
   simulation.integrator.type = world::IntegratorType::kImplicitEuler;
   simulation.integrator.max_step = 1e-3;
-  reach_timing = robot::ActionTiming();
 }
 
 const char* ToString(Feasibility feasibility) {
@@ -121,7 +99,7 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
     int index = -1;
     std::string type = "disconnected";
     for (size_t j = 0; j < model.joints.size(); ++j)
-      if (model.joints[j].name == JointName(joint_belief)) {
+      if (model.joints[j].name == estimator::SampledJointName(joint_belief)) {
         model.joints[j].q0 += q_shift;
         if (model.joints[j].limits)
           model.joints[j].limits =
@@ -154,7 +132,7 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
 
     // constrain(a): the arm must reach the whole action; an unreachable one moves to the
     // nearest reachable parameters found around it, or is dropped.
-    ParallelFor(n, options.threads, [&](int k) {
+    common::ParallelFor(n, options.threads, [&](int k) {
       EvaluatedAction& a = batch[k];
       a.batch = b;
       a.index = k;
@@ -194,7 +172,7 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
     // simulate(a, o) on every model.
     for (EvaluatedAction& a : batch) {
       a.surface = space.Surface(a.x);
-      a.action = space.ToAction(a.x);
+      a.action = space.ToAction(a.x, a.surface);
       a.outcomes.assign(models.size(), std::nullopt);
       a.delta_q.assign(models.size(), 0.0);
     }

@@ -35,6 +35,13 @@ struct StickSlipFriction::Shared {
     if (log) log->push_back({state.getTime(), joint_index, to_sliding, direction});
   }
 
+  /// Holds the joint at rest: u = 0, the constraint on, no sliding direction.
+  void Hold(SimTK::State& state) const {
+    mobod.setOneU(state, SimTK::MobilizerUIndex(0), 0.0);
+    hold.enable(state);
+    SetDirection(state, 0);
+  }
+
   /// Releases a sticking joint whose load exceeds the stiction, sliding the way the load pushes.
   void BreakAwayIfOverloaded(SimTK::State& state) const {
     if (Direction(state) != 0) return;
@@ -103,9 +110,7 @@ class SlowSlidingEvent : public SimTK::TriggeredEventHandler {
     if (shared_->Direction(state) == 0) return;
     const int direction = shared_->Direction(state);
     const SimTK::Real speed = shared_->Speed(state);
-    shared_->mobod.setOneU(state, SimTK::MobilizerUIndex(0), 0.0);
-    shared_->hold.enable(state);
-    shared_->SetDirection(state, 0);
+    shared_->Hold(state);
     shared_->hold.getMatterSubsystem().getSystem().realize(state, SimTK::Stage::Acceleration);
     if (std::abs(shared_->HoldingForce(state)) > shared_->stiction) {
       // The stiction cannot hold it: it slides on as before, and the zero-speed event decides
@@ -148,9 +153,7 @@ class StickSlipEvent : public SimTK::TriggeredEventHandler {
       return;
     }
     // Came to rest: hold the joint, then check that the stiction can.
-    shared_->mobod.setOneU(state, SimTK::MobilizerUIndex(0), 0.0);
-    shared_->hold.enable(state);
-    shared_->SetDirection(state, 0);
+    shared_->Hold(state);
     shared_->Record(state, false, 0);
     shared_->BreakAwayIfOverloaded(state);
   }
@@ -196,10 +199,6 @@ void StickSlipFriction::BreakAwayIfOverloaded(SimTK::State& state) const {
   shared_->BreakAwayIfOverloaded(state);
 }
 
-void StickSlipFriction::Stick(SimTK::State& state) const {
-  shared_->mobod.setOneU(state, SimTK::MobilizerUIndex(0), 0.0);
-  shared_->hold.enable(state);
-  shared_->SetDirection(state, 0);
-}
+void StickSlipFriction::Stick(SimTK::State& state) const { shared_->Hold(state); }
 
 }  // namespace ipsim::world
