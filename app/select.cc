@@ -74,6 +74,7 @@ selector::ArmReach ScenarioReach(const Scenario& scenario) {
   reach.ik.max_restarts = 3;
   reach.ik.solutions_to_compare = 1;
   reach.ik.seed = common::DeriveSeed(scenario.seed, 0x5E1EC7ULL);
+  reach.gains = robot::ArmGains(task.robot);
   return reach;
 }
 
@@ -153,10 +154,16 @@ std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
   // What the selector's own simulate says on the true object: tells the models' error from the
   // reduced world's.
   // The rollout in the true joint's coordinates: the move's goal mapped from the belief's.
+  // The arm's path through a*, whose impedance holds the hand as the selector's models had it.
+  const selector::ArmReach reach = ScenarioReach(scenario);
+  const selector::ReachCheck path = selector::CheckReach(
+      reach, robot::PlanAction(best.action, selection.joint, result.options.reach_timing));
   const auto true_rollout = [&](const robot::ActionTiming& timing) {
     world::ActionRollout rollout = robot::PlanRollout(best.action, selection.joint, truth, timing);
     rollout.q_goal =
         true_joint.q + sign * std::abs(robot::MoveTarget(selection.joint) - selection.joint.q);
+    selector::AttachArmImpedance(reach, path, result.options.reach_timing.reach - timing.reach,
+                                 &rollout.command);
     return rollout;
   };
   {

@@ -4,6 +4,7 @@
 add_library(ipsim_robot
   action.cc
   action_executor.cc
+  arm_impedance.cc
   episode.cc
   wam_kinematics.cc
   replay_backend.cc

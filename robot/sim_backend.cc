@@ -37,6 +37,10 @@ world::SimulatedRobot LoadRobot(const SimRobotDescription& robot) {
 
 }  // namespace
 
+world::JointImpedanceGains ArmGains(const SimRobotDescription& robot) {
+  return LoadRobot(robot).gains;
+}
+
 struct SimBackend::Impl {
   Impl(const world::ArticulatedObject& object, const SimRobotDescription& description,
        const world::SimulationSettings& settings, const std::optional<SimCamera>& camera)

@@ -111,6 +111,11 @@ struct SimRobotDescription {
   }
 };
 
+/// The joint impedance gains SimBackend runs `robot`'s arm with: its own, or when it gives none,
+/// world::DefaultArmGains from the arm's inertia at q0. Throws std::invalid_argument as SimBackend
+/// does for an arm that cannot be loaded.
+world::JointImpedanceGains ArmGains(const SimRobotDescription& robot);
+
 /// A Backend over world::RobotSimulation, with the simulated camera, wrist sensor and encoders
 /// of sensors/. The estimator and selector see only the Backend interface;
 /// the ground-truth accessors below are for outputs and tests.

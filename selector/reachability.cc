@@ -1,8 +1,10 @@
 #include "selector/reachability.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/random.h"
+#include "robot/arm_impedance.h"
 
 namespace ipsim::selector {
 
@@ -42,10 +44,30 @@ ReachCheck CheckReach(const ArmReach& reach, const world::HandCommand& command) 
         return check;
       }
       seed = solution.q;
+      check.times.push_back(t);
+      check.q.push_back(solution.q);
     }
   }
   check.feasible = true;
   return check;
+}
+
+Eigen::VectorXd ReachCheck::ConfigurationAt(double t) const {
+  if (t <= times.front() || times.size() == 1) return q.front();
+  if (t >= times.back()) return q.back();
+  const size_t i =
+      static_cast<size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
+  const double s = (t - times[i]) / (times[i + 1] - times[i]);
+  return (1.0 - s) * q[i] + s * q[i + 1];
+}
+
+void AttachArmImpedance(const ArmReach& reach, const ReachCheck& check, double time_shift,
+                        world::HandCommand* command) {
+  if (reach.gains.stiffness.size() == 0 || !check.feasible || check.q.empty()) return;
+  command->wrist.clear();
+  for (double t : command->times)
+    command->wrist.push_back(robot::HandImpedance(
+        reach.arm, reach.X_WA, reach.X_TH, check.ConfigurationAt(t + time_shift), reach.gains));
 }
 
 }  // namespace ipsim::selector

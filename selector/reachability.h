@@ -5,11 +5,13 @@
 /// hand command, within its joint limits and without a reconfiguration on the way.
 
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
 #include "common/pose.h"
 #include "robot/wam_kinematics.h"
+#include "world/joint_impedance_gains.h"
 #include "world/soft_hand.h"
 
 namespace ipsim::selector {
@@ -28,6 +30,10 @@ struct ArmReach {
   double max_joint_jump = 0.3;
   /// Poses checked between two knots of the hand command (besides the knots themselves).
   int poses_between_knots = 1;
+  /// The gains of the arm's joint impedance controller. Set, the reduced world holds the hand
+  /// with the arm's impedance along the checked path (AttachArmImpedance); empty, with the
+  /// hand's own wrist spring.
+  world::JointImpedanceGains gains = {};
 };
 
 /// The verdict on one command.
@@ -35,11 +41,25 @@ struct ReachCheck {
   bool feasible = false;
   std::string reason;  ///< Why not; empty when feasible.
   int solves = 0;      ///< Inverse-kinematics solves made.
+  /// The arm's configuration at each checked time of the command (up to the first failure).
+  std::vector<double> times;
+  std::vector<Eigen::VectorXd> q;
+
+  /// The checked path's configuration at time t, linear between checked times (held outside).
+  /// Requires at least one checked pose.
+  Eigen::VectorXd ConfigurationAt(double t) const;
 };
 
 /// Solves the arm's inverse kinematics at every knot of `command` (and poses_between_knots
 /// between two), each seeded by the previous solution, and fails at the first pose out of reach
 /// or the first joint jump. Deterministic.
 ReachCheck CheckReach(const ArmReach& reach, const world::HandCommand& command);
+
+/// Sets `command`'s wrist impedance (world::HandCommand::wrist) at every knot to the arm's
+/// (robot::HandImpedance) along the path `check` found, the knot at time t taken where the
+/// checked command was at t + time_shift (a command without the reach starts time_shift earlier
+/// than the robot's). Does nothing when `reach` has no gains or `check` is not feasible.
+void AttachArmImpedance(const ArmReach& reach, const ReachCheck& check, double time_shift,
+                        world::HandCommand* command);
 
 }  // namespace ipsim::selector

@@ -129,6 +129,7 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
         sampler->ProposeBatch(b, options.batch_size, history, batch_seed);
     const int n = static_cast<int>(proposals.size());
     std::vector<EvaluatedAction> batch(n);
+    std::vector<ReachCheck> paths(n);  // The arm's path through each kept action.
 
     // constrain(a): the arm must reach the whole action; an unreachable one moves to the
     // nearest reachable parameters found around it, or is dropped.
@@ -140,10 +141,12 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
       a.x = proposals[k];
       if (!reach) return;
       auto reachable = [&](const ActionVector& x, std::string* reason) {
-        const ReachCheck check =
+        ReachCheck check =
             CheckReach(*reach, robot::PlanAction(space.ToAction(x), *joint, options.reach_timing));
         if (reason) *reason = check.reason;
-        return check.feasible;
+        if (!check.feasible) return false;
+        paths[k] = std::move(check);
+        return true;
       };
       if (reachable(a.x, &a.reason)) return;
       const std::uint64_t repair_seed =
@@ -184,6 +187,9 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
         if (batch[k].feasibility == Feasibility::kDropped) continue;
         rollouts.push_back(
             robot::PlanRollout(batch[k].action, *joint, goal_joint[m], options.timing));
+        if (reach)
+          AttachArmImpedance(*reach, paths[k], options.reach_timing.reach - options.timing.reach,
+                             &rollouts.back().command);
         which.push_back(k);
       }
       const std::vector<world::ActionOutcome> outcomes = world::SimulateActions(

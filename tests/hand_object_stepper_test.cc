@@ -3,6 +3,7 @@
 
 #include "world/hand_object_stepper.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -12,6 +13,7 @@
 
 #include "test_support.h"
 #include "world/hand_object_simulation.h"
+#include "world/soft_hand_physics.h"
 
 namespace ipsim::world {
 namespace {
@@ -103,12 +105,74 @@ TEST(HandObjectStepper, AFreeHandFollowsItsCommandedPose) {
   EXPECT_EQ(world.CountContacts(), 0);
 }
 
+TEST(HandObjectStepper, AnArmHeldHandCarriesItsOwnWeight) {
+  // An arm's gravity compensation carries the hand: the palm stays on its command. The same
+  // impedance as the hand's own spring, so only the weight's support differs from the test above.
+  HandCommand command = HandAside();
+  command.wrist = {IsotropicWristImpedance(SoftHandDescription{})};
+  HandObjectStepper world(HangingBlock(1.0, 10.0, 5.0), SoftHandDescription{}, command, kGravity_W,
+                          1e-3);
+  ASSERT_EQ(world.AdvanceTo(1.0), "");
+  EXPECT_NEAR(world.PalmPose().p.z(), 0.0, 1e-5);
+  EXPECT_NEAR(world.PalmPose().p.x(), 1.0, 1e-5);
+}
+
+TEST(HandObjectSimulation, AnArmHeldHandCarriesItsOwnWeightInSimbodyToo) {
+  HandCommand command = HandAside();
+  command.times = {0.0, 0.5};
+  command.X_WH.push_back(command.X_WH.front());
+  SimulationSettings settings;
+  settings.duration = 0.5;
+  settings.integrator.type = IntegratorType::kCpodes;
+  settings.integrator.accuracy = 1e-6;
+  const auto final_palm_z = [&](const HandCommand& run) {
+    const HandSimulationResult result =
+        SimulateHandOnObject(HangingBlock(1.0, 10.0, 5.0), SoftHandDescription{}, run, settings);
+    const auto column = std::find(result.series.columns.begin(), result.series.columns.end(),
+                                  std::string("palm_z"));
+    return result.series.rows.back()[column - result.series.columns.begin()];
+  };
+  EXPECT_LT(final_palm_z(command), -1e-3);  // On the hand's own spring it sags.
+  command.wrist.assign(2, IsotropicWristImpedance(SoftHandDescription{}));
+  EXPECT_NEAR(final_palm_z(command), 0.0, 1e-5);
+}
+
+TEST(WristWrench, IsTheImpedanceTimesTheRotationThenPositionError) {
+  WristImpedance wrist;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) wrist.stiffness(i, j) = (i == j ? 10.0 : 0.0) + 0.1 * (i + j);
+  wrist.damping = 0.5 * wrist.stiffness;
+  common::Pose X_WT, X_WP;
+  X_WT.R = Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X_WT.p = Eigen::Vector3d(0.01, -0.02, 0.03);
+  Eigen::Vector3d torque, force;
+  WristWrench(wrist, X_WT, Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d::Zero(), X_WP,
+              Eigen::Vector3d::Zero(), Eigen::Vector3d(0.2, 0.0, 0.0), &torque, &force);
+  Eigen::Matrix<double, 6, 1> e, de, expected;
+  e << 0.0, 0.0, 0.1, 0.01, -0.02, 0.03;
+  de << 0.0, 0.0, 1.0, -0.2, 0.0, 0.0;
+  expected = wrist.stiffness * e + wrist.damping * de;
+  EXPECT_LT((torque - expected.head<3>()).norm(), 1e-12);
+  EXPECT_LT((force - expected.tail<3>()).norm(), 1e-12);
+}
+
 TEST(HandObjectStepper, RejectsANonPositiveTimeStepAndABadCommand) {
   EXPECT_THROW(HandObjectStepper(HangingBlock(1.0, 1.0, 1.0), SoftHandDescription{}, HandAside(),
                                  kGravity_W, 0.0),
                std::invalid_argument);
   HandCommand empty;
   EXPECT_THROW(HandObjectStepper(HangingBlock(1.0, 1.0, 1.0), SoftHandDescription{}, empty,
+                                 kGravity_W, 1e-3),
+               std::invalid_argument);
+  HandCommand two_wrists = HandAside();
+  two_wrists.wrist.assign(2, WristImpedance{});
+  EXPECT_THROW(HandObjectStepper(HangingBlock(1.0, 1.0, 1.0), SoftHandDescription{}, two_wrists,
+                                 kGravity_W, 1e-3),
+               std::invalid_argument);
+  HandCommand nan_wrist = HandAside();
+  nan_wrist.wrist.assign(1, WristImpedance{});
+  nan_wrist.wrist[0].stiffness(2, 2) = std::nan("");
+  EXPECT_THROW(HandObjectStepper(HangingBlock(1.0, 1.0, 1.0), SoftHandDescription{}, nan_wrist,
                                  kGravity_W, 1e-3),
                std::invalid_argument);
 }

@@ -5,11 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include "robot/action.h"
+#include "robot/arm_impedance.h"
 #include "selector/action_space.h"
 #include "selector/gaussian_process.h"
 #include "selector/local_penalization.h"
+#include "selector/reachability.h"
 #include "selector/samplers.h"
 #include "world/mesh_simplification.h"
+#include "world/urdf_import.h"
 
 namespace ipsim::selector {
 namespace {
@@ -29,6 +33,59 @@ world::TriangleMesh Plate(int nx = 20, int nz = 10) {
       mesh.triangles.emplace_back(b, c, d);
     }
   return mesh;
+}
+
+/// The WAM of the drawer scenarios, with gains like the simulated arm's.
+ArmReach DrawerArm() {
+  ArmReach reach{robot::ArmKinematics(world::ReadUrdf(std::string(IPSIM_SOURCE_ROOT) +
+                                                      "/scenarios/robots/wam7.urdf"),
+                                      "wam_base", "wam_link7"),
+                 {},
+                 {},
+                 Eigen::VectorXd(7),
+                 {}};
+  reach.X_WA.p = Eigen::Vector3d(0.1, -0.2, 0.4);
+  reach.X_TH.p = Eigen::Vector3d(0.0, 0.0, 0.063);
+  reach.q_start << 0.0, 0.6, 0.0, 1.6, 0.0, -0.6, 0.0;
+  reach.gains.stiffness.resize(7);
+  reach.gains.stiffness << 260, 1080, 45, 80, 1.6, 2.1, 0.76;
+  reach.gains.damping = 0.07 * reach.gains.stiffness;
+  return reach;
+}
+
+TEST(ArmImpedanceOnThePath, EveryKnotGetsTheArmsImpedanceWhereTheArmIsThen) {
+  ArmReach reach = DrawerArm();
+  robot::Action action = robot::HookGrasp(Eigen::Vector3d(0.94, 0.0, 0.675),
+                                          Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX(), 0.01);
+  common::JointModel drawer;
+  drawer.type = common::JointType::kPrismatic;
+  drawer.axis_W = -Eigen::Vector3d::UnitX();
+  drawer.point_W = Eigen::Vector3d(1.0, 0.0, 0.675);
+  drawer.range_upper = 0.3;
+  robot::ActionTiming with_reach;
+  robot::ActionTiming without_reach = with_reach;
+  without_reach.reach = 0.0;
+  const ReachCheck path = CheckReach(reach, robot::PlanAction(action, drawer, with_reach));
+  ASSERT_TRUE(path.feasible) << path.reason;
+  ASSERT_EQ(path.times.size(), path.q.size());
+  world::HandCommand command = robot::PlanAction(action, drawer, without_reach);
+  AttachArmImpedance(reach, path, with_reach.reach, &command);
+  ASSERT_EQ(command.wrist.size(), command.times.size());
+  EXPECT_EQ(ValidateCommand(command), "");
+  for (size_t k = 0; k < command.times.size(); ++k) {
+    const world::WristImpedance expected = robot::HandImpedance(
+        reach.arm, reach.X_WA, reach.X_TH,
+        path.ConfigurationAt(command.times[k] + with_reach.reach), reach.gains);
+    EXPECT_EQ(command.wrist[k].stiffness, expected.stiffness) << "knot " << k;
+  }
+  // The arm moves along the pull, and so does its compliance.
+  EXPECT_GT((command.wrist.front().stiffness - command.wrist.back().stiffness).norm(),
+            1e-3 * command.wrist.front().stiffness.norm());
+  // Without gains the hand's own wrist spring holds it.
+  reach.gains = {};
+  world::HandCommand unheld = robot::PlanAction(action, drawer, without_reach);
+  AttachArmImpedance(reach, path, with_reach.reach, &unheld);
+  EXPECT_FALSE(unheld.ArmHeld());
 }
 
 TEST(ActionSpace, UniformDrawsLieOnTheMeshAndProjectionKeepsThem) {

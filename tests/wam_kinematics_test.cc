@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/random.h"
+#include "robot/arm_impedance.h"
 #include "robot/wam_kinematics.h"
 #include "world/urdf_import.h"
 
@@ -294,6 +295,67 @@ TEST(ArmKinematicsTest, RejectsChainsThatDoNotExist) {
   const ArmKinematics forearm(wam, "wam_link3", "wam_link7");
   EXPECT_EQ(forearm.num_joints(), 4);
   EXPECT_THROW(forearm.ForwardKinematics(Eigen::VectorXd::Zero(7)), std::invalid_argument);
+}
+
+TEST(HandImpedanceTest, AWrenchOnTheHandDeflectsItAsTheArmsJointsYield) {
+  // Statics: the joints yield by K_q^-1 J^T W to a wrench W on the hand; the hand, moved there by
+  // forward kinematics, must have moved by the hand stiffness's inverse times W.
+  const ArmKinematics arm = LoadWam();
+  common::Pose X_WA;
+  X_WA.R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, -0.3, 1.0).normalized()).toRotationMatrix();
+  X_WA.p = Eigen::Vector3d(0.1, -0.4, 0.3);
+  common::Pose X_TH;
+  X_TH.R = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  X_TH.p = Eigen::Vector3d(0.02, -0.01, 0.09);
+  world::JointImpedanceGains gains;
+  gains.stiffness.resize(7);
+  gains.stiffness << 260, 1080, 45, 80, 1.6, 2.1, 0.76;
+  gains.damping = 0.1 * gains.stiffness;
+  common::SplitMix64 random(77);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::VectorXd q = RandomConfiguration(random);
+    const world::WristImpedance impedance = HandImpedance(arm, X_WA, X_TH, q, gains);
+    EXPECT_LT((impedance.stiffness - impedance.stiffness.transpose()).norm(),
+              1e-9 * impedance.stiffness.norm());
+    const auto hand_in_world = [&](const Eigen::VectorXd& q_at) {
+      return X_WA * arm.ForwardKinematics(q_at) * X_TH;
+    };
+    Eigen::Matrix<double, 6, 1> W;
+    W << 0.05, -0.02, 0.03, 1.0, -2.0, 0.5;  // N m about the hand origin, N; world frame.
+    // tau = J^T W through virtual work: the hand's twist per joint rate, by finite differences.
+    Eigen::MatrixXd J(6, 7);
+    const double h = 1e-6;
+    const common::Pose X_WH = hand_in_world(q);
+    for (int i = 0; i < 7; ++i) {
+      Eigen::VectorXd q_plus = q;
+      q_plus[i] += h;
+      const common::Pose X_plus = hand_in_world(q_plus);
+      const Eigen::AngleAxisd turn(Eigen::Matrix3d(X_plus.R * X_WH.R.transpose()));
+      J.col(i) << turn.angle() * turn.axis() / h, (X_plus.p - X_WH.p) / h;
+    }
+    const Eigen::VectorXd dq = gains.stiffness.cwiseInverse().cwiseProduct(J.transpose() * W);
+    const double scale = 1e-4;
+    const common::Pose X_moved = hand_in_world(q + scale * dq);
+    const Eigen::AngleAxisd turn(Eigen::Matrix3d(X_moved.R * X_WH.R.transpose()));
+    Eigen::Matrix<double, 6, 1> deflection;
+    deflection << turn.angle() * turn.axis() / scale, (X_moved.p - X_WH.p) / scale;
+    // Compared as compliances: near a singularity the stiffness is large along the direction the
+    // arm cannot move, where a deflection's second-order error would weigh too much.
+    const Eigen::Matrix<double, 6, 1> predicted = impedance.stiffness.ldlt().solve(W);
+    EXPECT_LT((predicted - deflection).norm(), 1e-3 * deflection.norm()) << "trial " << trial;
+  }
+}
+
+TEST(HandImpedanceTest, RefusesGainsThatDoNotFitTheArm) {
+  const ArmKinematics arm = LoadWam();
+  world::JointImpedanceGains gains;
+  gains.stiffness = Eigen::VectorXd::Constant(6, 100.0);
+  gains.damping = Eigen::VectorXd::Constant(6, 1.0);
+  EXPECT_THROW(HandImpedance(arm, {}, {}, Eigen::VectorXd::Zero(7), gains), std::invalid_argument);
+  gains.stiffness = Eigen::VectorXd::Constant(7, 100.0);
+  gains.damping = Eigen::VectorXd::Constant(7, 1.0);
+  gains.damping[3] = 0.0;
+  EXPECT_THROW(HandImpedance(arm, {}, {}, Eigen::VectorXd::Zero(7), gains), std::invalid_argument);
 }
 
 }  // namespace

@@ -21,11 +21,17 @@
 namespace ipsim::world {
 namespace {
 
-/// The wrist: a spatial spring-damper pulling the palm's frame towards the commanded hand pose.
+/// The wrist: an impedance pulling the palm's frame towards the commanded hand pose; when an
+/// arm holds the hand (HandCommand::ArmHeld), it also carries the whole hand's weight.
 class WristDrive : public SimTK::Force::Custom::Implementation {
  public:
-  WristDrive(SimTK::MobilizedBody palm, HandCommand command, const SoftHandDescription& hand)
-      : palm_(std::move(palm)), command_(std::move(command)), hand_(hand) {}
+  WristDrive(const SimbodyHand& hand, HandCommand command, const SoftHandDescription& description,
+             const Eigen::Vector3d& gravity_W)
+      : palm_(hand.palm()),
+        segments_(hand.segments()),
+        command_(std::move(command)),
+        hand_(description),
+        gravity_W_(gravity_W) {}
 
   /// The wrench on the palm about its origin, world frame: torque, force.
   void Wrench(const SimTK::State& state, Eigen::Vector3d* torque_W,
@@ -35,8 +41,19 @@ class WristDrive : public SimTK::Force::Custom::Implementation {
     command_.At(state.getTime(), &X_WT, &w_WT, &v_WT);
     const common::Pose X_WP = ToPose(palm_.getBodyTransform(state));
     const SimTK::SpatialVec& V_WP = palm_.getBodyVelocity(state);
-    WristWrench(hand_, X_WT, w_WT, v_WT, X_WP, ToEigen(V_WP[0]), ToEigen(V_WP[1]), torque_W,
-                force_W);
+    WristWrench(command_.WristAt(state.getTime(), hand_), X_WT, w_WT, v_WT, X_WP, ToEigen(V_WP[0]),
+                ToEigen(V_WP[1]), torque_W, force_W);
+    if (!command_.ArmHeld()) return;
+    auto support = [&](const SimTK::MobilizedBody& body) {
+      const Eigen::Vector3d weight = body.getBodyMass(state) * gravity_W_;
+      const Eigen::Vector3d p_PoBcm_W =
+          ToEigen(body.findStationLocationInGround(state, body.getBodyMassCenterStation(state))) -
+          X_WP.p;
+      *force_W -= weight;
+      *torque_W -= p_PoBcm_W.cross(weight);
+    };
+    support(palm_);
+    for (const SimTK::MobilizedBody& segment : segments_) support(segment);
   }
 
   void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
@@ -50,8 +67,10 @@ class WristDrive : public SimTK::Force::Custom::Implementation {
 
  private:
   SimTK::MobilizedBody palm_;
+  std::vector<SimTK::MobilizedBody> segments_;
   HandCommand command_;
   SoftHandDescription hand_;
+  Eigen::Vector3d gravity_W_;
 };
 
 void CheckInputs(const SoftHandDescription& hand, const HandCommand& command,
@@ -90,7 +109,7 @@ struct HandObjectWorld {
         [pressure](const SimTK::State& s) { return (*pressure)(s.getTime()); });
     hand->AddContactWith(forces, *object);
     SimTK::Force::Gravity(forces, matter, ToVec3(settings.gravity_W));
-    auto* drive = new WristDrive(hand->palm(), command, hand_description);
+    auto* drive = new WristDrive(*hand, command, hand_description, settings.gravity_W);
     SimTK::Force::Custom(forces, drive);  // The force subsystem owns `drive`.
     wrist = drive;
     system.setUseUniformBackground(true);

@@ -94,6 +94,10 @@ struct HandObjectStepper::Impl {
   double h = 0.0, pressure = 0.0;
   common::Pose X_WT;
   Eigen::Vector3d w_WT, v_WT;
+  WristImpedance wrist;
+  // The arm's gravity compensation of the whole hand, on the palm, about W's origin (zero when
+  // the hand's own wrist spring holds it).
+  SpatialVector weight_support = SpatialVector::Zero();
 
   Impl(const ArticulatedObject& object_in, const SoftHandDescription& hand_in,
        const HandCommand& command_in, const Eigen::Vector3d& gravity, double step);
@@ -366,18 +370,14 @@ void HandObjectStepper::Impl::Residual(const Eigen::VectorXd& v_new, Eigen::Vect
     X_WP.R = angle > 0.0 ? Eigen::AngleAxisd(angle, w.normalized()).toRotationMatrix() * X_WP0.R
                          : X_WP0.R;
     Eigen::Vector3d torque, force;
-    WristWrench(hand, X_WT, w_WT, v_WT, X_WP, w, v_O + w.cross(X_WP.p), &torque, &force);
-    tau.segment<3>(i) += torque + X_WP.p.cross(force);
-    tau.segment<3>(i + 3) += force;
+    WristWrench(wrist, X_WT, w_WT, v_WT, X_WP, w, v_O + w.cross(X_WP.p), &torque, &force);
+    tau.segment<3>(i) += torque + X_WP.p.cross(force) + weight_support.head<3>();
+    tau.segment<3>(i + 3) += force + weight_support.tail<3>();
     if (jacobian) {
-      // The palm's own velocity (w, v_P) is T v; the wrench on it falls by (h K + C) per unit.
+      // The palm's own velocity (w, v_P) is T v; the wrench on it falls by (h K + D) per unit.
       Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Identity();
       T.bottomLeftCorner<3, 3>() = -common::Skew(X_WP.p);
-      Eigen::Matrix<double, 6, 1> stiffness;
-      stiffness << Eigen::Vector3d::Constant(h * hand.drive_rotational_stiffness +
-                                             hand.drive_rotational_damping),
-          Eigen::Vector3d::Constant(h * hand.drive_stiffness + hand.drive_damping);
-      jacobian->block<6, 6>(i, i) += h * T.transpose() * stiffness.asDiagonal() * T;
+      jacobian->block<6, 6>(i, i) += h * T.transpose() * (h * wrist.stiffness + wrist.damping) * T;
     }
   }
 
@@ -471,6 +471,14 @@ void HandObjectStepper::Impl::Step(double step) {
   tree.CalcBiasForces(kinematics, gravity_W, &bias);
   pressure = command.pressure(t_new);
   command.At(t_new, &X_WT, &w_WT, &v_WT);
+  wrist = command.WristAt(t_new, hand);
+  weight_support.setZero();
+  if (command.ArmHeld()) {
+    SpatialVector gravity_acceleration;
+    gravity_acceleration << Eigen::Vector3d::Zero(), gravity_W;
+    weight_support -= kinematics.I_W[palm_body] * gravity_acceleration;
+    for (int body : segment_bodies) weight_support -= kinematics.I_W[body] * gravity_acceleration;
+  }
 
   v_next = v;
   // A joint the stiction could not hold in this step slides on through it.

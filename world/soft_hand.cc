@@ -14,7 +14,36 @@ std::string ValidateCommand(const HandCommand& command) {
     return "needs one pose per time, at least one";
   for (size_t i = 1; i < command.times.size(); ++i)
     if (!(command.times[i] > command.times[i - 1])) return "times must strictly increase";
+  if (!command.wrist.empty()) {
+    if (command.wrist.size() != command.times.size())
+      return "needs one wrist impedance per pose, or none";
+    for (const WristImpedance& wrist : command.wrist)
+      if (!wrist.stiffness.allFinite() || !wrist.damping.allFinite())
+        return "wrist impedance must be finite";
+  }
   return "";
+}
+
+WristImpedance IsotropicWristImpedance(const SoftHandDescription& hand) {
+  WristImpedance wrist;
+  wrist.stiffness.diagonal() << Eigen::Vector3d::Constant(hand.drive_rotational_stiffness),
+      Eigen::Vector3d::Constant(hand.drive_stiffness);
+  wrist.damping.diagonal() << Eigen::Vector3d::Constant(hand.drive_rotational_damping),
+      Eigen::Vector3d::Constant(hand.drive_damping);
+  return wrist;
+}
+
+WristImpedance HandCommand::WristAt(double t, const SoftHandDescription& hand) const {
+  if (wrist.empty()) return IsotropicWristImpedance(hand);
+  if (t <= times.front() || times.size() == 1) return wrist.front();
+  if (t >= times.back()) return wrist.back();
+  const size_t i =
+      static_cast<size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
+  const double s = (t - times[i]) / (times[i + 1] - times[i]);
+  WristImpedance at;
+  at.stiffness = (1.0 - s) * wrist[i].stiffness + s * wrist[i + 1].stiffness;
+  at.damping = (1.0 - s) * wrist[i].damping + s * wrist[i + 1].damping;
+  return at;
 }
 
 std::vector<common::Pose> HandCommand::PosesFrom(double from, double interval) const {

@@ -143,6 +143,20 @@ struct SoftHandDescription {
 /// naming the first bad field, e.g. "segment_length: must be positive (0)".
 std::string Validate(const SoftHandDescription& hand);
 
+/// A Cartesian impedance that holds the palm on its commanded pose: the wrench on the palm about
+/// the hand origin, world frame, angular first, is K e + D (V_T - V_P), where e stacks the
+/// rotation error (angle times axis of R_WT R_WP^T) over the position error p_T - p_P, and V_T,
+/// V_P are the commanded and the palm's spatial velocities (angular first). K and D are
+/// symmetric positive semi-definite.
+struct WristImpedance {
+  Eigen::Matrix<double, 6, 6> stiffness = Eigen::Matrix<double, 6, 6>::Zero();  ///< K.
+  Eigen::Matrix<double, 6, 6> damping = Eigen::Matrix<double, 6, 6>::Zero();    ///< D.
+};
+
+/// The hand description's own wrist spring-damper as an impedance (isotropic in rotation and in
+/// translation, uncoupled).
+WristImpedance IsotropicWristImpedance(const SoftHandDescription& hand);
+
 /// What the hand is told to do over time: the commanded hand pose X_WH (piecewise linear in
 /// position, spherical-linear in rotation between knots, held outside them) and the actuation
 /// pressure in [0, 1] (piecewise linear).
@@ -150,6 +164,17 @@ struct HandCommand {
   std::vector<double> times;       ///< Strictly increasing, seconds.
   std::vector<common::Pose> X_WH;  ///< One pose per time.
   Profile pressure;
+  /// The impedance of the arm that holds the hand, at each pose (linear between knots, held
+  /// outside them): a robot arm's compliance at the hand changes with its configuration. An arm
+  /// also carries the hand's weight (its controller's gravity compensation does), so a command
+  /// with `wrist` set has the palm carry the weight of the whole hand. Empty: the hand
+  /// description's own wrist spring holds the palm, and no weight is carried.
+  std::vector<WristImpedance> wrist;
+
+  /// Whether an arm holds the hand (`wrist` is set).
+  bool ArmHeld() const { return !wrist.empty(); }
+  /// The impedance holding the palm at time t: `wrist` interpolated, or the hand's own spring.
+  WristImpedance WristAt(double t, const SoftHandDescription& hand) const;
 
   /// The commanded pose at time t, and its spatial velocity (angular w_WH, linear v_WH).
   void At(double t, common::Pose* X_WH_t, Eigen::Vector3d* w_WH, Eigen::Vector3d* v_WH) const;
@@ -159,8 +184,8 @@ struct HandCommand {
   std::vector<common::Pose> PosesFrom(double from, double interval) const;
 };
 
-/// Checks a command: at least one pose, one per time, times strictly increasing. Returns "" or
-/// what is wrong.
+/// Checks a command: at least one pose, one per time, times strictly increasing, and no wrist
+/// impedance or one finite impedance per pose. Returns "" or what is wrong.
 std::string ValidateCommand(const HandCommand& command);
 
 }  // namespace ipsim::world

@@ -143,14 +143,16 @@ Eigen::Matrix3d ContactForceOnHandJacobian(const SoftHandDescription& hand, doub
          mu * normal * (P / s - vt * vt.transpose() / (s * s * s));
 }
 
-void WristWrench(const SoftHandDescription& hand, const common::Pose& X_WT,
-                 const Eigen::Vector3d& w_WT, const Eigen::Vector3d& v_WT, const common::Pose& X_WP,
-                 const Eigen::Vector3d& w_WP, const Eigen::Vector3d& v_WP,
-                 Eigen::Vector3d* torque_W, Eigen::Vector3d* force_W) {
+void WristWrench(const WristImpedance& wrist, const common::Pose& X_WT, const Eigen::Vector3d& w_WT,
+                 const Eigen::Vector3d& v_WT, const common::Pose& X_WP, const Eigen::Vector3d& w_WP,
+                 const Eigen::Vector3d& v_WP, Eigen::Vector3d* torque_W, Eigen::Vector3d* force_W) {
   const Eigen::AngleAxisd error(X_WT.R * X_WP.R.transpose());
-  *force_W = hand.drive_stiffness * (X_WT.p - X_WP.p) + hand.drive_damping * (v_WT - v_WP);
-  *torque_W = hand.drive_rotational_stiffness * error.angle() * error.axis() +
-              hand.drive_rotational_damping * (w_WT - w_WP);
+  Eigen::Matrix<double, 6, 1> e, de;
+  e << error.angle() * error.axis(), X_WT.p - X_WP.p;
+  de << w_WT - w_WP, v_WT - v_WP;
+  const Eigen::Matrix<double, 6, 1> wrench = wrist.stiffness * e + wrist.damping * de;
+  *torque_W = wrench.head<3>();
+  *force_W = wrench.tail<3>();
 }
 
 bool HandContactShape::Meets(const ContactShape& object) const {

@@ -67,13 +67,12 @@ Eigen::Matrix3d ContactForceOnHandJacobian(const SoftHandDescription& hand, doub
                                            const Eigen::Vector3d& n_W,
                                            const Eigen::Vector3d& v_rel_W);
 
-/// The wrist spring-damper's wrench on the palm about the palm origin, world frame, pulling the
-/// palm's pose X_WP (angular velocity w_WP, origin velocity v_WP) towards the commanded pose X_WT
-/// moving at (w_WT, v_WT).
-void WristWrench(const SoftHandDescription& hand, const common::Pose& X_WT,
-                 const Eigen::Vector3d& w_WT, const Eigen::Vector3d& v_WT, const common::Pose& X_WP,
-                 const Eigen::Vector3d& w_WP, const Eigen::Vector3d& v_WP,
-                 Eigen::Vector3d* torque_W, Eigen::Vector3d* force_W);
+/// The wrist's wrench on the palm about the palm origin, world frame: `wrist` pulling the palm's
+/// pose X_WP (angular velocity w_WP, origin velocity v_WP) towards the commanded pose X_WT moving
+/// at (w_WT, v_WT).
+void WristWrench(const WristImpedance& wrist, const common::Pose& X_WT, const Eigen::Vector3d& w_WT,
+                 const Eigen::Vector3d& v_WT, const common::Pose& X_WP, const Eigen::Vector3d& w_WP,
+                 const Eigen::Vector3d& v_WP, Eigen::Vector3d* torque_W, Eigen::Vector3d* force_W);
 
 /// A hand contact primitive on one of the hand's bodies.
 struct HandContactShape {
