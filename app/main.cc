@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <unistd.h>
@@ -289,16 +291,17 @@ bool ParseFriction(const std::string& text, ipsim::estimator::FrictionGaussian* 
   return std::isfinite(g->mean) && std::isfinite(g->std) && g->mean >= 0.0 && g->std >= 0.0;
 }
 
-int SelectCommand(const std::string& input, const std::string& out_dir, const std::string& sampler,
-                  int models, int batches, int batch_size, int threads, bool from_first,
-                  const std::string& stiction, const std::string& kinetic, double time_step,
-                  double mesh_cell, bool execute) {
-  const std::optional<ipsim::selector::SamplerKind> kind =
-      ipsim::selector::ParseSamplerKind(sampler);
-  if (!kind) {
-    std::cerr << "--sampler: '" << sampler << "' is not one of random, es, bo\n";
-    return kExitBadInput;
-  }
+/// The command line's settings of `ipsim select`; `given(flag)` tells which were on it.
+struct SelectFlags {
+  std::string sampler;
+  int models = 0, batches = 0, batch_size = 0, threads = 2;
+  bool from_first = false, execute = false;
+  std::string stiction, kinetic;
+  double time_step = 0.0, mesh_cell = 0.0;
+  std::function<bool(const char*)> given;
+};
+
+int SelectCommand(const std::string& input, const std::string& out_dir, const SelectFlags& flags) {
   if (!fs::exists(input)) {
     std::cerr << input << ": no such file\n";
     return kExitBadInput;
@@ -310,17 +313,29 @@ int SelectCommand(const std::string& input, const std::string& out_dir, const st
     return kExitBadInput;
   }
   const Scenario scenario = LoadScenario(input);
-  ipsim::selector::SelectorOptions options;
-  options.sampler = *kind;
-  options.models = models;
-  options.batches = batches;
-  options.batch_size = batch_size;
-  options.threads = threads;
-  options.from_first_observation = from_first;
-  options.simulation.integrator.max_step = time_step;
-  options.mesh_cell = mesh_cell;
-  for (const auto& [text, flag, target] : {std::tuple{stiction, "--stiction", &options.stiction},
-                                           std::tuple{kinetic, "--kinetic", &options.kinetic}}) {
+  // The scenario's `select` section, with what the command line gives on top.
+  SelectSettings settings = scenario.select.value_or(SelectSettings{});
+  if (flags.given("--sampler")) {
+    const std::optional<ipsim::selector::SamplerKind> kind =
+        ipsim::selector::ParseSamplerKind(flags.sampler);
+    if (!kind) {
+      std::cerr << "--sampler: '" << flags.sampler << "' is not one of random, es, bo\n";
+      return kExitBadInput;
+    }
+    settings.sampler = *kind;
+  }
+  if (flags.given("--models")) settings.models = flags.models;
+  if (flags.given("--batches")) settings.batches = flags.batches;
+  if (flags.given("--batch-size")) settings.batch_size = flags.batch_size;
+  if (flags.given("--time-step")) settings.time_step = flags.time_step;
+  if (flags.given("--mesh-cell")) settings.mesh_cell = flags.mesh_cell;
+  if (flags.given("--from-first-observation")) settings.from_first_observation = flags.from_first;
+  if (flags.given("--execute")) settings.execute = flags.execute;
+  ipsim::selector::SelectorOptions options = SelectorOptionsFrom(settings);
+  options.threads = flags.threads;
+  for (const auto& [text, flag, target] :
+       {std::tuple{flags.stiction, "--stiction", &options.stiction},
+        std::tuple{flags.kinetic, "--kinetic", &options.kinetic}}) {
     if (text.empty()) continue;
     ipsim::estimator::FrictionGaussian g;
     if (!ParseFriction(text, &g)) {
@@ -330,6 +345,7 @@ int SelectCommand(const std::string& input, const std::string& out_dir, const st
     }
     *target = g;
   }
+  const bool execute = settings.execute;
   SelectResult result;
   try {
     result = SelectFromScenario(scenario, options,
@@ -638,9 +654,12 @@ int main(int argc, char** argv) {
     if (*estimate)
       return EstimateCommand(estimate_input, estimate_out, estimate_rate, estimate_robot);
     if (*select)
-      return SelectCommand(select_input, select_out, select_sampler, select_models, select_batches,
-                           select_batch_size, select_threads, select_from_first, select_stiction,
-                           select_kinetic, select_time_step, select_mesh_cell, select_execute);
+      return SelectCommand(
+          select_input, select_out,
+          SelectFlags{select_sampler, select_models, select_batches, select_batch_size,
+                      select_threads, select_from_first, select_execute, select_stiction,
+                      select_kinetic, select_time_step, select_mesh_cell,
+                      [select](const char* flag) { return select->count(flag) > 0; }});
     if (*schema_docs) return SchemaDocsCommand(schema_docs_file);
     if (*estimate_joint) {
       if (estimate_joint->count("--sigma")) joint_options.position_sigma = joint_sigma;

@@ -4,6 +4,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iostream>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -11,6 +14,7 @@
 #include "app/png_io.h"
 #include "app/report.h"
 #include "app/scenario_episode.h"
+#include "app/select.h"
 #include "robot/recording_backend.h"
 #include "world/urdf_import.h"
 
@@ -166,6 +170,27 @@ RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
   std::optional<sensors::InteractionLog> log;
   if (scenario.robot_action || scenario.camera) log = recorder.TakeLog();
   outcome.summary = MakeSummary(scenario, outcome);
+  // The scenario's `select` section: the next action, selected on the belief the demonstration
+  // gives and, when asked, executed by the robot.
+  std::optional<SelectResult> selected;
+  std::optional<SelectedExecution> execution;
+  if (scenario.select) {
+    if (outcome.action_status == robot::ExecutionResult::Status::kOk &&
+        outcome.result.status == world::SimulationStatus::kOk) {
+      std::function<void(const std::string&)> select_progress;
+      if (progress)
+        select_progress = [&](const std::string& line) {
+          std::cerr << scenario.name << ": " << line << "\n";
+        };
+      selected =
+          SelectFromScenario(scenario, SelectorOptionsFrom(*scenario.select), select_progress);
+      if (scenario.select->execute) execution = ExecuteSelected(scenario, *selected);
+      outcome.summary["selection"] = SelectionDigest(*selected, execution);
+    } else {
+      outcome.summary["selection"] = {
+          {"message", "not selected: the demonstration did not run to its end"}};
+    }
+  }
   const std::vector<common::RgbdFrame> no_frames;
   const std::vector<common::RgbdFrame>& frames = log ? log->rgbd_frames : no_frames;
   if (!frames.empty()) outcome.summary["frames"] = frames.size();
@@ -187,6 +212,7 @@ RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
       }
     }
     if (log) robot::WriteInteractionLog(staging / "interaction.log", *log);
+    if (selected) WriteSelection(*selected, (staging / "select").string(), execution);
     if (scenario.outputs.timeseries)
       WriteCsv((staging / "timeseries.csv").string(), outcome.result.series);
     if (scenario.outputs.report) {

@@ -38,7 +38,9 @@ nlohmann::json MakeSummary(const Scenario& scenario, const RunOutcome& outcome);
 /// `progress`, if set, is called about once per simulated second. The files are first written to a
 /// sibling temporary folder that then replaces `out_dir`, so a failure leaves no partial run
 /// directory. A simulation that diverges is not an error: it is recorded in the summary ("status":
-/// "diverged").
+/// "diverged"). With a `select` section it then selects the next action on the belief the
+/// demonstration gives (select/: SelectFromScenario, WriteSelection; summary.json's "selection":
+/// SelectionDigest), with its progress on stderr when `progress` is set.
 RunOutcome RunScenario(const Scenario& scenario, const std::string& out_dir,
                        const world::ProgressCallback& progress = nullptr);
 

@@ -57,7 +57,7 @@ class ScenarioReader {
     const Cursor root(root_node, "", &file_);
     if (!root_node.IsMap()) root.Fail("a scenario must be a mapping");
     root.ExpectMap({"name", "description", "seed", "world", "interaction", "action", "simulation",
-                    "estimator", "outputs", "golden"});
+                    "estimator", "select", "outputs", "golden"});
     Scenario scenario;
     scenario.name = root.Child("name").String();
     if (scenario.name.empty() || scenario.name.find_first_of("/\\ \t") != std::string::npos)
@@ -104,6 +104,17 @@ class ScenarioReader {
     if (scenario.outputs.frame_rate > 0.0 && !scenario.camera)
       root.Child("outputs").Child("frame_rate").Fail("needs world.camera");
     if (root.Has("estimator")) ReadConfig(root.Child("estimator"), base_dir_, &scenario.estimator);
+    if (root.Has("select")) {
+      if (!scenario.robot_action)
+        root.Child("select").Fail("selecting needs a robot demonstration (world.robot and action)");
+      SelectSettings select;
+      ReadConfig(root.Child("select"), base_dir_, &select);
+      if (select.execute && !select.from_first_observation)
+        root.Child("select").Child("execute").Fail(
+            "executing a* needs from_first_observation: the robot starts where the part was first "
+            "seen");
+      scenario.select = select;
+    }
     scenario.golden.dir = (base_dir_ / ".." / "golden" / scenario.name).lexically_normal();
     if (root.Has("golden")) ReadConfig(root.Child("golden"), base_dir_, &scenario.golden);
     return scenario;
@@ -649,6 +660,10 @@ std::string ToResolvedYaml(const Scenario& scenario) {
   EmitConfig(out, scenario.simulation);
   out << YAML::Key << "estimator" << YAML::Value;
   EmitConfig(out, scenario.estimator);
+  if (scenario.select) {
+    out << YAML::Key << "select" << YAML::Value;
+    EmitConfig(out, *scenario.select);
+  }
   out << YAML::Key << "outputs" << YAML::Value;
   EmitConfig(out, scenario.outputs);
   out << YAML::Key << "golden" << YAML::Value;

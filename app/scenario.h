@@ -16,6 +16,7 @@
 #include "robot/action.h"
 #include "robot/action_executor.h"
 #include "robot/sim_backend.h"
+#include "selector/samplers.h"
 #include "world/articulated_object.h"
 #include "world/scripted_interaction.h"
 #include "world/simulation.h"
@@ -61,6 +62,71 @@ struct OutputSettings {
   }
 };
 
+/// A Gaussian a user states for a friction of the joint acted on (N or N m).
+struct FrictionPrior {
+  double mean = 0.0;
+  double std = 0.0;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("mean", &mean).NonNegative().Doc("Mean, N (prismatic) or N m (revolute)."));
+    a->Visit(Field("std", &std).NonNegative().Doc("Standard deviation, same unit."));
+  }
+};
+
+/// A scenario's `select` section: after its demonstration, `ipsim run` estimates the belief and
+/// selects the next action on it (Algorithm 1), as `ipsim select` does with these settings.
+struct SelectSettings {
+  selector::SamplerKind sampler = selector::SamplerKind::kBayesianOptimization;
+  int models = 3;            ///< N_model.
+  int batches = 10;          ///< N_batches.
+  int batch_size = 100;      ///< N_batchsize.
+  double time_step = 1e-3;   ///< The reduced world's fixed step, seconds.
+  double mesh_cell = 0.008;  ///< The sampled models' mesh coarsening, metres.
+  /// Act on the part put back where the estimator first saw it (see SelectorOptions).
+  bool from_first_observation = false;
+  /// Replace the belief's friction of the joint acted on; absent, the belief's own.
+  std::optional<FrictionPrior> stiction, kinetic;
+  /// Execute a* with the whole robot afterwards (needs from_first_observation).
+  bool execute = false;
+
+  /// Declares every field once, for the scenario reader and writer and the docs.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    using common::Field;
+    a->Visit(Field("sampler", &sampler)
+                 .Choices({{"random", selector::SamplerKind::kRandom},
+                           {"es", selector::SamplerKind::kEvolutionStrategy},
+                           {"bo", selector::SamplerKind::kBayesianOptimization}},
+                          "sampler")
+                 .Doc("random, es (evolution strategy) or bo (batch Bayesian optimization)."));
+    a->Visit(Field("models", &models).AtLeast(1).Doc("N_model: models sampled from the belief."));
+    a->Visit(Field("batches", &batches).AtLeast(1).Doc("N_batches."));
+    a->Visit(Field("batch_size", &batch_size).AtLeast(1).Doc("N_batchsize."));
+    a->Visit(Field("time_step", &time_step)
+                 .Unit("s")
+                 .Positive()
+                 .Doc("Fixed step of the reduced world's simulate(a, o)."));
+    a->Visit(Field("mesh_cell", &mesh_cell)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Vertex clustering cell of the sampled models' meshes."));
+    a->Visit(Field("from_first_observation", &from_first_observation)
+                 .Doc("Act on the part put back where the estimator first saw it."));
+    a->Visit(Field("stiction", &stiction)
+                 .Doc("Replaces the belief's stiction of the joint acted on; absent: the "
+                      "belief's."));
+    a->Visit(Field("kinetic", &kinetic)
+                 .Doc("Replaces the belief's kinetic friction of that joint; absent: the "
+                      "belief's."));
+    a->Visit(Field("execute", &execute)
+                 .Doc("Execute a* with the whole robot afterwards (needs "
+                      "from_first_observation)."));
+  }
+};
+
 /// A scripted robot action: the simulated robot executes it on the object (instead of scripted
 /// interactions), with the believed joint taken from the object's ground truth.
 struct RobotAction {
@@ -99,6 +165,8 @@ struct Scenario {
   world::SimulationSettings simulation;
   /// The estimator's options (`ipsim estimate` on this scenario).
   estimator::EstimatorOptions estimator;
+  /// `select`: what `ipsim run` selects after the demonstration; absent, it only runs it.
+  std::optional<SelectSettings> select;
   OutputSettings outputs;
   GoldenSettings golden;
 };

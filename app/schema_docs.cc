@@ -163,6 +163,7 @@ std::string SchemaDocsMarkdown() {
   Describe("action", RobotAction{}, &tables);
   Describe("simulation", world::SimulationSettings{}, &tables);
   Describe("estimator", estimator::EstimatorOptions{}, &tables);
+  Describe("select", SelectSettings{}, &tables);
   Describe("outputs", OutputSettings{}, &tables);
   Describe("golden", GoldenSettings{}, &tables);
   return Markdown(tables);

@@ -236,6 +236,34 @@ SelectResult SelectFromScenario(const Scenario& scenario, const selector::Select
   return SelectOnEstimate(scenario, estimate, options, scenario.seed, progress);
 }
 
+selector::SelectorOptions SelectorOptionsFrom(const SelectSettings& settings) {
+  selector::SelectorOptions options;
+  options.sampler = settings.sampler;
+  options.models = settings.models;
+  options.batches = settings.batches;
+  options.batch_size = settings.batch_size;
+  options.simulation.integrator.max_step = settings.time_step;
+  options.mesh_cell = settings.mesh_cell;
+  options.from_first_observation = settings.from_first_observation;
+  const auto gaussian = [](const FrictionPrior& prior) {
+    estimator::FrictionGaussian g;
+    g.mean = prior.mean;
+    g.std = prior.std;
+    g.measured = true;
+    return g;
+  };
+  if (settings.stiction) options.stiction = gaussian(*settings.stiction);
+  if (settings.kinetic) options.kinetic = gaussian(*settings.kinetic);
+  return options;
+}
+
+nlohmann::json SelectionDigest(const SelectResult& result,
+                               const std::optional<SelectedExecution>& execution) {
+  nlohmann::json digest = SelectionJson(result, execution);
+  for (nlohmann::json& batch : digest["batches"]) batch.erase("seconds");
+  return digest;
+}
+
 nlohmann::json SelectionJson(const SelectResult& result,
                              const std::optional<SelectedExecution>& execution) {
   const selector::Selection& s = result.selection;

@@ -83,6 +83,14 @@ struct SelectedExecution {
 std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
                                                  const SelectResult& result);
 
+/// The selector's options a scenario's `select` section asks for (threads: 2).
+selector::SelectorOptions SelectorOptionsFrom(const SelectSettings& settings);
+
+/// What a scenario run with a `select` section adds to its summary.json: selection.json's content
+/// without the wall times, so that the same build gives the same digest on any machine.
+nlohmann::json SelectionDigest(const SelectResult& result,
+                               const std::optional<SelectedExecution>& execution);
+
 /// selection.json's content, with a*'s execution ("execution") when given.
 nlohmann::json SelectionJson(const SelectResult& result,
                              const std::optional<SelectedExecution>& execution = std::nullopt);

@@ -70,4 +70,19 @@ void AttachArmImpedance(const ArmReach& reach, const ReachCheck& check, double t
         reach.arm, reach.X_WA, reach.X_TH, check.ConfigurationAt(t + time_shift), reach.gains));
 }
 
+world::TriangleMesh WithinReach(const ArmReach& reach, const world::TriangleMesh& mesh_W,
+                                double hand_extent) {
+  const Eigen::Vector3d p_WJ1 = reach.X_WA * reach.arm.p_BoJ1o_B();
+  const double radius = reach.arm.reach() + reach.X_TH.p.norm() + hand_extent;
+  world::TriangleMesh kept;
+  kept.vertices = mesh_W.vertices;
+  for (const Eigen::Vector3i& t : mesh_W.triangles)
+    for (int k = 0; k < 3; ++k)
+      if ((mesh_W.vertices[t[k]] - p_WJ1).norm() <= radius) {
+        kept.triangles.push_back(t);
+        break;
+      }
+  return kept;
+}
+
 }  // namespace ipsim::selector

@@ -12,6 +12,7 @@
 #include "common/pose.h"
 #include "robot/wam_kinematics.h"
 #include "world/joint_impedance_gains.h"
+#include "world/mesh_io.h"
 #include "world/soft_hand.h"
 
 namespace ipsim::selector {
@@ -61,5 +62,13 @@ ReachCheck CheckReach(const ArmReach& reach, const world::HandCommand& command);
 /// than the robot's). Does nothing when `reach` has no gains or `check` is not feasible.
 void AttachArmImpedance(const ArmReach& reach, const ReachCheck& check, double time_shift,
                         world::HandCommand* command);
+
+/// The triangles of `mesh_W` that the hand can touch at all: those with a vertex within the
+/// arm's reach of its first joint (ArmKinematics::reach()) plus the hand frame's offset from the
+/// tip plus `hand_extent` (how far from the hand frame's origin the hand grasps, metres). Every
+/// grasp on a dropped triangle would fail the reach check, so this changes no verdict; it only
+/// keeps samplers from proposing there.
+world::TriangleMesh WithinReach(const ArmReach& reach, const world::TriangleMesh& mesh_W,
+                                double hand_extent);
 
 }  // namespace ipsim::selector

@@ -81,6 +81,11 @@ class LocallyPenalizedBo : public Sampler {
   std::vector<ActionVector> ProposeBatch(int batch, int batch_size, const History& history,
                                          std::uint64_t seed) const override {
     if (batch == 0 || history.x.size() < 3) return UniformBatch(space_, batch_size, seed);
+    // Until some action moved the joint the GP has no signal: its acquisition is its variance,
+    // which sends whole batches to the borders of the box, where little is reachable. The prior's
+    // draws fill the space better.
+    if (!(*std::max_element(history.value.begin(), history.value.end()) > 0.0))
+      return UniformBatch(space_, batch_size, seed);
     // The GP on at most gp_max_points actions: the best half of them, where the maxima are, and
     // the rest spread evenly over the ranking, so that it also knows where the objective is low.
     const std::vector<size_t> ranking = Ranking(history);

@@ -53,7 +53,9 @@ class Sampler {
                                                  std::uint64_t seed) const = 0;
 };
 
-/// The sampler of `kind` on `space` (which must outlive it).
+/// The sampler of `kind` on `space` (which must outlive it). Every kind draws its first batch
+/// uniformly (ActionSpace::SampleUniform); batch BO also does while no action so far has a
+/// positive objective, since a GP fitted to zeros has nothing to say.
 std::unique_ptr<Sampler> MakeSampler(SamplerKind kind, const ActionSpace& space,
                                      const SamplerOptions& options);
 

@@ -87,6 +87,14 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
   }
   world::TriangleMesh grasped = world::ClusterVertices(child_shape->mesh_W, options.mesh_cell);
   for (Eigen::Vector3d& v : grasped.vertices) v = X_shift * v;
+  if (reach) {
+    grasped = WithinReach(*reach, grasped,
+                          std::hypot(options.space.height_in_hand, options.space.clearance));
+    if (grasped.triangles.empty()) {
+      selection.message = "the moving link lies beyond the arm's reach";
+      return selection;
+    }
+  }
   const ActionSpace space(std::move(grasped), options.space);
 
   // The models, and where each has the joint the moves drive.

@@ -163,5 +163,54 @@ TEST(Scenario, ABadSettingIsAScenarioErrorNamingIt) {
   }
 }
 
+TEST(Scenario, ASelectSectionLoadsResolvesAndReloads) {
+  const std::string file = ScenarioDir() + "/drawer_select.yaml";
+  const Scenario scenario = LoadScenario(file);
+  ASSERT_TRUE(scenario.select.has_value());
+  EXPECT_EQ(scenario.select->sampler, selector::SamplerKind::kBayesianOptimization);
+  EXPECT_EQ(scenario.select->models, 2);
+  EXPECT_EQ(scenario.select->batches, 3);
+  EXPECT_EQ(scenario.select->batch_size, 80);
+  EXPECT_TRUE(scenario.select->from_first_observation);
+  EXPECT_TRUE(scenario.select->execute);
+  EXPECT_FALSE(scenario.select->stiction.has_value());
+  const Scenario reloaded = ParseScenario(ToResolvedYaml(scenario), file);
+  ASSERT_TRUE(reloaded.select.has_value());
+  EXPECT_EQ(ToResolvedYaml(reloaded), ToResolvedYaml(scenario));
+  // Without the section, run only runs the demonstration.
+  EXPECT_FALSE(LoadScenario(ScenarioDir() + "/drawer_estimate.yaml").select.has_value());
+}
+
+TEST(Scenario, ASelectSectionStatesFrictionAndRefusesWhatCannotBeDone) {
+  const std::string file = ScenarioDir() + "/drawer_select.yaml";
+  const std::string text = ReadFile(file);
+  const Scenario stated = ParseScenario(
+      text + "  stiction: {mean: 6.0, std: 0.2}\n  kinetic: {mean: 2.0, std: 0.1}\n", file);
+  ASSERT_TRUE(stated.select->stiction.has_value());
+  EXPECT_EQ(stated.select->stiction->mean, 6.0);
+  EXPECT_EQ(stated.select->kinetic->std, 0.1);
+  const auto refused = [&](const std::string& changed, const std::string& key) {
+    try {
+      ParseScenario(changed, file);
+    } catch (const ScenarioError& e) {
+      EXPECT_NE(e.key_path().find(key), std::string::npos) << e.what();
+      return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(refused(text + "  samples: 3\n", "select"));
+  EXPECT_TRUE(refused(text + "  stiction: {mean: -1.0, std: 0.2}\n", "select.stiction.mean"));
+  std::string unknown_sampler = text;
+  unknown_sampler.replace(unknown_sampler.find("sampler: bo"), 11, "sampler: grid");
+  EXPECT_TRUE(refused(unknown_sampler, "select.sampler"));
+  std::string execute_from_the_end = text;
+  execute_from_the_end.replace(execute_from_the_end.find("from_first_observation: true"), 28,
+                               "from_first_observation: false");
+  EXPECT_TRUE(refused(execute_from_the_end, "select.execute"));
+  // Selecting needs a robot's demonstration to estimate from.
+  const std::string drawer = ReadFile(ScenarioDir() + "/drawer.yaml");
+  EXPECT_TRUE(refused(drawer + "select: {}\n", "select"));
+}
+
 }  // namespace
 }  // namespace ipsim::app

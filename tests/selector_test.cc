@@ -88,6 +88,26 @@ TEST(ArmImpedanceOnThePath, EveryKnotGetsTheArmsImpedanceWhereTheArmIsThen) {
   EXPECT_FALSE(unheld.ArmHeld());
 }
 
+TEST(WithinReach, DropsTheTrianglesNoGraspOfWhichTheArmCanReach) {
+  const ArmReach reach = DrawerArm();
+  const Eigen::Vector3d p_WJ1 = reach.X_WA * reach.arm.p_BoJ1o_B();
+  const double radius = reach.arm.reach() + reach.X_TH.p.norm() + 0.07;
+  world::TriangleMesh mesh;
+  // A triangle near the arm, one with a corner just inside the sphere, one just outside.
+  for (double distance : {0.5, radius - 0.005, radius + 0.005}) {
+    const int first = static_cast<int>(mesh.vertices.size());
+    const Eigen::Vector3d corner = p_WJ1 + distance * Eigen::Vector3d::UnitX();
+    mesh.vertices.push_back(corner);
+    mesh.vertices.push_back(corner + Eigen::Vector3d(0.1, 0.1, 0.0));
+    mesh.vertices.push_back(corner + Eigen::Vector3d(0.1, 0.0, 0.1));
+    mesh.triangles.emplace_back(first, first + 1, first + 2);
+  }
+  const world::TriangleMesh kept = WithinReach(reach, mesh, 0.07);
+  ASSERT_EQ(kept.triangles.size(), 2u);
+  EXPECT_EQ(kept.triangles[0], mesh.triangles[0]);
+  EXPECT_EQ(kept.triangles[1], mesh.triangles[1]);
+}
+
 TEST(ActionSpace, UniformDrawsLieOnTheMeshAndProjectionKeepsThem) {
   const ActionSpace space(Plate());
   common::SplitMix64 rng(7);
