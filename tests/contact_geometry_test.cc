@@ -164,40 +164,6 @@ TEST(FindContact, RoundShapesOnAMeshMatchTheSameShapesOnTheBoxItMeshes) {
   EXPECT_FALSE(ContactSupported(box, mesh));
 }
 
-TEST(FindContact, ASheetIsASlabWhoseBackHalfPushesOutTheBack) {
-  // A 10 x 10 cm sheet in the x = 0 plane facing -x (towards a camera at negative x), 2 cm of
-  // material behind it: a sphere meets its front, and from inside leaves through the nearer
-  // face, so that one whose centre reached into the back half is held behind it; beyond the
-  // slab nothing is known, and nothing is touched.
-  TriangleMesh plate;
-  plate.vertices = {{0.0, -0.05, -0.05}, {0.0, 0.05, -0.05}, {0.0, 0.05, 0.05}, {0.0, -0.05, 0.05}};
-  plate.triangles = {{0, 2, 1}, {0, 3, 2}};  // Counter-clockwise seen from -x.
-  ContactShape sheet;
-  sheet.kind = Kind::kMesh;
-  sheet.mesh = std::make_shared<const ContactMesh>(plate, 0.02);
-  const struct {
-    double x;         // The sphere's centre, on the sheet's normal through its middle.
-    double depth;     // 0: no contact.
-    double normal_x;  // Of the normal on the sheet, from the sheet to the sphere.
-  } cases[] = {{-0.012, 0.0, 0.0},  {-0.005, 0.005, -1.0}, {0.004, 0.014, -1.0},
-               {0.016, 0.014, 1.0}, {0.019, 0.011, 1.0},   {0.025, 0.0, 0.0}};
-  for (const auto& c : cases) {
-    SCOPED_TRACE(c.x);
-    const auto contact = FindContact(Sphere(0.01), At(c.x, 0.0, 0.0), sheet, Pose{});
-    ASSERT_EQ(contact.has_value(), c.depth > 0.0);
-    if (!contact) continue;
-    EXPECT_NEAR(contact->depth, c.depth, 1e-12);
-    EXPECT_NEAR(contact->n_W.x(), c.normal_x, 1e-12);
-  }
-  // Closed, the same plate's behind is all inside: out through the front.
-  ContactShape closed = sheet;
-  closed.mesh = std::make_shared<const ContactMesh>(plate, 0.0);
-  const auto inside = FindContact(Sphere(0.01), At(0.016, 0.0, 0.0), closed, Pose{});
-  ASSERT_TRUE(inside);
-  EXPECT_NEAR(inside->n_W.x(), -1.0, 1e-12);
-  EXPECT_NEAR(inside->depth, 0.026, 1e-12);
-}
-
 TEST(ContactShapesOf, CylindersBecomeCapsulesOfTheSameLength) {
   Link link;
   link.shapes.push_back(Shape{Cylinder{0.01, 0.14}, Pose{}});

@@ -390,6 +390,28 @@ TEST(Samplers, EvolutionStrategyAndBoConcentrateNearTheBestActions) {
   EXPECT_LT(mean_distance(SamplerKind::kBayesianOptimization), 0.7 * random);
 }
 
+TEST(Samplers, BoDrawsUniformlyUntilSomeActionMovedTheJoint) {
+  // A GP fitted to zeros says nothing; its variance alone would send the batch to the box's
+  // corners. Until something moved, BO proposes what the random sampler does.
+  const ActionSpace space(Plate());
+  History nothing_moved;
+  common::SplitMix64 rng(4);
+  for (int i = 0; i < 40; ++i) {
+    nothing_moved.x.push_back(space.SampleUniform(rng));
+    nothing_moved.value.push_back(0.0);
+  }
+  SamplerOptions options;
+  options.bo_candidates = 300;
+  const auto bo = MakeSampler(SamplerKind::kBayesianOptimization, space, options);
+  const auto random = MakeSampler(SamplerKind::kRandom, space, options);
+  EXPECT_EQ(bo->ProposeBatch(2, 20, nothing_moved, 31),
+            random->ProposeBatch(2, 20, nothing_moved, 31));
+  // Once one did, the GP takes over.
+  nothing_moved.value[7] = 0.2;
+  EXPECT_NE(bo->ProposeBatch(2, 20, nothing_moved, 31),
+            random->ProposeBatch(2, 20, nothing_moved, 31));
+}
+
 TEST(Samplers, NamesRoundTrip) {
   for (SamplerKind kind :
        {SamplerKind::kRandom, SamplerKind::kEvolutionStrategy, SamplerKind::kBayesianOptimization})

@@ -60,28 +60,6 @@ void ContactMesh::ClosestPoint(const Eigen::Vector3d& p_M, Eigen::Vector3d* clos
   *normal_M = normals_[static_cast<size_t>(triangle - tree_->triangles.cbegin())];
 }
 
-double ContactMesh::SignedDistance(const Eigen::Vector3d& offset, const Eigen::Vector3d& normal,
-                                   double distance, Eigen::Vector3d* direction) const {
-  if (!(distance > 1e-12)) {
-    *direction = normal;
-    return 0.0;
-  }
-  const Eigen::Vector3d away = offset / distance;
-  if (offset.dot(normal) >= 0.0) {
-    *direction = away;
-    return distance;
-  }
-  if (sheet_thickness_ == 0.0 || distance <= 0.5 * sheet_thickness_) {
-    *direction = -away;  // Out through the front.
-    return -distance;
-  }
-  // Beyond the slab: clear of it (what lies behind one view is not known).
-  *direction = away;
-  if (distance > sheet_thickness_) return distance;
-  // Nearer the slab's back face: out through it.
-  return distance - sheet_thickness_;
-}
-
 double ContactShape::BoundingRadius() const {
   switch (kind) {
     case Kind::kSphere:
@@ -310,18 +288,25 @@ std::optional<ContactPoint> RoundMesh(const ContactShape& a, const common::Pose&
     b.mesh->ClosestPoint(p, &closest, &normal);
   }
   const Eigen::Vector3d offset = p - closest;
-  Eigen::Vector3d n_B;
-  const double signed_distance = b.mesh->SignedDistance(offset, normal, offset.norm(), &n_B);
+  const double distance = offset.norm();
+  const bool inside = b.mesh->IsBehind(offset, normal, distance);
+  const double signed_distance = inside ? -distance : distance;
   const double depth = a.radius - signed_distance;
   if (depth <= 0.0) return std::nullopt;
-  ContactPoint contact_B{p - n_B * (signed_distance + 0.5 * depth), n_B, depth};
+  Eigen::Vector3d n_B = normal;
+  if (distance > 1e-12) n_B = (inside ? -offset : offset) / distance;
+  ContactPoint contact_B{closest - n_B * (0.5 * depth), n_B, depth};
   if (length2 > 0.0)
     contact_B = SmoothContact(s0, s1, a.radius, contact_B, kAxisSamples,
                               [&](const Eigen::Vector3d& q, Eigen::Vector3d* n_q) {
                                 Eigen::Vector3d c_q, face;
                                 b.mesh->ClosestPoint(q, &c_q, &face);
                                 const Eigen::Vector3d off = q - c_q;
-                                return b.mesh->SignedDistance(off, face, off.norm(), n_q);
+                                const double r = off.norm();
+                                const bool behind = b.mesh->IsBehind(off, face, r);
+                                *n_q =
+                                    r > 1e-12 ? Eigen::Vector3d((behind ? -off : off) / r) : face;
+                                return behind ? -r : r;
                               });
   return ContactPoint{X_WB * contact_B.p_W, X_WB.R * contact_B.n_W, depth};
 }

@@ -21,8 +21,8 @@ namespace ipsim::world {
 /// A triangle mesh prepared for closest-point queries (an AABB tree over its triangles), in its
 /// own frame. The triangles must be wound counter-clockwise seen from outside (outward normals),
 /// as in the OBJ, OFF, PLY and STL conventions: a query point is inside where it lies behind the
-/// nearest triangle. An open sheet (a reconstructed surface, see Mesh::sheet_thickness) is a
-/// slab of its thickness behind its triangles.
+/// nearest triangle. An open sheet (a reconstructed surface, see Mesh::sheet_thickness) is
+/// solid only up to its thickness behind its triangles.
 class ContactMesh {
  public:
   /// Builds the tree. Throws std::invalid_argument for a mesh without triangles, with an index
@@ -35,15 +35,13 @@ class ContactMesh {
   /// The point of the mesh nearest to p_M and the outward normal of its triangle, in M.
   void ClosestPoint(const Eigen::Vector3d& p_M, Eigen::Vector3d* closest_M,
                     Eigen::Vector3d* normal_M) const;
-  /// The signed distance (negative inside) of a point at `offset` (length `distance`) from its
-  /// nearest mesh point, whose triangle's outward normal is `normal`, and in `direction` the unit
-  /// way out of the solid or away from it. A closed mesh is solid behind its triangles. A sheet
-  /// is a slab of its thickness behind them: a point inside leaves through the nearer of its two
-  /// faces, so that a finger that reached behind a thin part (the visible strip of a handle's
-  /// bar) is held there, not pushed through its front; a point beyond the slab is clear of it,
-  /// since what lies behind one view is not known.
-  double SignedDistance(const Eigen::Vector3d& offset, const Eigen::Vector3d& normal,
-                        double distance, Eigen::Vector3d* direction) const;
+  /// Whether a point at `offset` (length `distance`) from its nearest mesh point, whose
+  /// triangle's outward normal is `normal`, is inside: behind the triangle, and for a sheet no
+  /// deeper than its thickness.
+  bool IsBehind(const Eigen::Vector3d& offset, const Eigen::Vector3d& normal,
+                double distance) const {
+    return offset.dot(normal) < 0.0 && (sheet_thickness_ == 0.0 || distance <= sheet_thickness_);
+  }
   /// The largest distance of a vertex from M's origin.
   double bounding_radius() const { return bounding_radius_; }
   const TriangleMesh& mesh() const { return mesh_; }
