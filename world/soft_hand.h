@@ -50,8 +50,9 @@ struct SoftHandDescription {
   /// limit, 1.4 mm over a 1.2-s pull (0.02 m/s crept 14 mm and let grasps slip off).
   double friction_transition_velocity = 0.002;
 
-  // The wrist: the palm follows its commanded pose through a spatial spring-damper, standing in
-  // for the arm's Cartesian compliance (the arm itself is simulated separately).
+  // The wrist: the palm follows its commanded pose through a spatial spring-damper where no arm
+  // holds the hand; a command with the arm's impedance (HandCommand::wrist) replaces it, since a
+  // WAM under joint impedance control is far softer at the hand than this spring.
   double drive_stiffness = 2000.0;           ///< N/m.
   double drive_damping = 60.0;               ///< N s/m.
   double drive_rotational_stiffness = 40.0;  ///< N m/rad.
