@@ -187,19 +187,22 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
       a.outcomes.assign(models.size(), std::nullopt);
       a.delta_q.assign(models.size(), 0.0);
     }
+    // Each kept action's plan, held by the arm along its path: the same for every model but
+    // for the joint it drives.
+    std::vector<world::ActionRollout> planned;
+    std::vector<int> which;
+    for (int k = 0; k < n; ++k) {
+      if (batch[k].feasibility == Feasibility::kDropped) continue;
+      planned.push_back(robot::PlanRollout(batch[k].action, *joint, 0, options.timing));
+      if (reach)
+        AttachArmImpedance(*reach, paths[k], options.reach_timing.reach - options.timing.reach,
+                           &planned.back().command);
+      which.push_back(k);
+    }
     for (size_t m = 0; m < models.size(); ++m) {
       if (goal_joint[m] < 0) continue;  // This model's part does not move.
-      std::vector<world::ActionRollout> rollouts;
-      std::vector<int> which;
-      for (int k = 0; k < n; ++k) {
-        if (batch[k].feasibility == Feasibility::kDropped) continue;
-        rollouts.push_back(
-            robot::PlanRollout(batch[k].action, *joint, goal_joint[m], options.timing));
-        if (reach)
-          AttachArmImpedance(*reach, paths[k], options.reach_timing.reach - options.timing.reach,
-                             &rollouts.back().command);
-        which.push_back(k);
-      }
+      std::vector<world::ActionRollout> rollouts = planned;
+      for (world::ActionRollout& rollout : rollouts) rollout.goal_joint = goal_joint[m];
       const std::vector<world::ActionOutcome> outcomes = world::SimulateActions(
           models[m], hand, rollouts, settings, options.decision, options.threads);
       for (size_t r = 0; r < outcomes.size(); ++r) {
