@@ -567,6 +567,8 @@ std::string ShapeFileName(int body) {
   return body == 0 ? "environment.ply" : "body_" + std::to_string(body) + ".ply";
 }
 
+std::string UnseenSpaceFileName() { return "environment_unseen_space.ply"; }
+
 nlohmann::json ToJson(const estimator::Belief& belief) {
   nlohmann::json joints = nlohmann::json::array();
   for (const estimator::JointBelief& joint : belief.joints) {
@@ -630,6 +632,10 @@ nlohmann::json ToJson(const estimator::Belief& belief) {
       entry["mesh"] = "shapes/" + ShapeFileName(shape.body);
     else
       entry["note"] = shape.note;
+    if (!shape.unseen_W.triangles.empty()) {
+      entry["unseen_space_triangles"] = shape.unseen_W.triangles.size();
+      entry["unseen_space_mesh"] = "shapes/" + UnseenSpaceFileName();
+    }
     shapes.push_back(entry);
   }
   return {
@@ -673,6 +679,8 @@ void WriteEstimate(const EstimateResult& result, const std::string& out_dir) {
       if (shape.mesh_W.triangles.empty()) continue;
       fs::create_directories(staging / "shapes");
       world::WriteMesh((staging / "shapes" / ShapeFileName(shape.body)).string(), shape.mesh_W);
+      if (!shape.unseen_W.triangles.empty())
+        world::WriteMesh((staging / "shapes" / UnseenSpaceFileName()).string(), shape.unseen_W);
       any_mesh = true;
     }
     ReportInput report;

@@ -112,6 +112,10 @@ EstimateResult EstimateFromRecording(const Scenario& scenario, const RecordedEpi
 /// environment.ply for the environment (0), body_<id>.ply for a moving body.
 std::string ShapeFileName(int body);
 
+/// The file name of the environment's unseen-space boundary (estimator::BodyShape::unseen_W) in
+/// the shapes/ folder.
+std::string UnseenSpaceFileName();
+
 /// The belief as JSON: per joint its type probabilities and each type's parameters; per tracked
 /// body its mesh's size and file (shapes/..., see ShapeFileName) or why it has none.
 nlohmann::json ToJson(const estimator::Belief& belief);

@@ -15,6 +15,7 @@
 #include "app/shape_picture.h"
 #include "robot/action_executor.h"
 #include "robot/sim_backend.h"
+#include "robot/wrist_reach.h"
 #include "world/contact_geometry.h"
 
 namespace ipsim::app {
@@ -75,6 +76,7 @@ selector::ArmReach ScenarioReach(const Scenario& scenario) {
   reach.ik.solutions_to_compare = 1;
   reach.ik.seed = common::DeriveSeed(scenario.seed, 0x5E1EC7ULL);
   reach.gains = robot::ArmGains(task.robot);
+  reach.wrist = robot::FindWristReach(reach.arm);
   return reach;
 }
 
@@ -152,46 +154,72 @@ std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
   world::SimulationSettings settings = scenario.simulation;
   settings.integrator.max_steps = std::min<long>(settings.integrator.max_steps, 2'000'000);
   // What the selector's own simulate says on the true object: tells the models' error from the
-  // reduced world's.
-  // The rollout in the true joint's coordinates: the move's goal mapped from the belief's.
-  // The arm's path through a*, whose impedance holds the hand as the selector's models had it.
+  // reduced world's. The rollout runs in the true joint's coordinates (the move's goal mapped
+  // from the belief's), the hand held by the arm's impedance along the arm's path through the
+  // action, as the selector's models had it.
   const selector::ArmReach reach = ScenarioReach(scenario);
-  const selector::ReachCheck path = selector::CheckReach(
-      reach, robot::PlanAction(best.action, selection.joint, result.options.reach_timing));
-  const auto true_rollout = [&](const robot::ActionTiming& timing) {
-    world::ActionRollout rollout = robot::PlanRollout(best.action, selection.joint, truth, timing);
-    rollout.q_goal =
-        true_joint.q + sign * std::abs(robot::MoveTarget(selection.joint) - selection.joint.q);
+  const double q_goal =
+      true_joint.q + sign * std::abs(robot::MoveTarget(selection.joint) - selection.joint.q);
+  const auto true_rollout = [&](const robot::Action& action, const selector::ReachCheck& path,
+                                const robot::ActionTiming& timing) {
+    world::ActionRollout rollout = robot::PlanRollout(action, selection.joint, truth, timing);
+    rollout.q_goal = q_goal;
     selector::AttachArmImpedance(reach, path, result.options.reach_timing.reach - timing.reach,
                                  &rollout.command);
     return rollout;
   };
+  const auto path_of = [&](const robot::Action& action) {
+    return selector::CheckReach(
+        reach, robot::PlanAction(action, selection.joint, result.options.reach_timing));
+  };
+  world::SimulationSettings reduced = result.options.simulation;
+  reduced.duration = result.options.timing.Duration();
   {
-    world::SimulationSettings reduced = result.options.simulation;
-    reduced.duration = result.options.timing.Duration();
-    const world::ActionOutcome outcome =
-        world::SimulateAction(object, task.robot.hand, true_rollout(result.options.timing), reduced,
-                              result.options.decision);
+    const selector::ReachCheck path = path_of(best.action);
+    const world::ActionOutcome outcome = world::SimulateAction(
+        object, task.robot.hand, true_rollout(best.action, path, result.options.timing), reduced,
+        result.options.decision);
     execution.true_model_status = world::ToString(outcome.status);
     execution.true_model_delta_q = outcome.goal_delta_q;
     // ... and with the reach from the pre-grasp pose that the robot makes and the models skip.
     robot::ActionTiming with_reach = result.options.reach_timing;
     with_reach.hold = 0.0;
-    reduced.duration = with_reach.Duration();
-    const world::ActionOutcome reached = world::SimulateAction(
-        object, task.robot.hand, true_rollout(with_reach), reduced, result.options.decision);
+    world::SimulationSettings reaching = reduced;
+    reaching.duration = with_reach.Duration();
+    const world::ActionOutcome reached =
+        world::SimulateAction(object, task.robot.hand, true_rollout(best.action, path, with_reach),
+                              reaching, result.options.decision);
     execution.true_model_with_reach_status = world::ToString(reached.status);
     execution.true_model_with_reach_delta_q = reached.goal_delta_q;
     // Recorded with CPodes: the fixed-step stepper only answers SimulateAction's question.
-    world::SimulationSettings recorded = reduced;
+    world::SimulationSettings recorded = reaching;
     recorded.integrator.type = world::IntegratorType::kCpodes;
     recorded.integrator.accuracy = 1e-4;
     recorded.report_interval = 0.002;
     execution.true_model_series =
-        world::SimulateHandOnObject(object, task.robot.hand, true_rollout(with_reach).command,
-                                    recorded)
+        world::SimulateHandOnObject(object, task.robot.hand,
+                                    true_rollout(best.action, path, with_reach).command, recorded)
             .series;
   }
+  // The models' best actions on the true object: how far the models' ranking holds.
+  std::vector<int> ranked;
+  for (size_t i = 0; i < selection.actions.size(); ++i)
+    if (selection.actions[i].feasibility != selector::Feasibility::kDropped &&
+        selection.actions[i].expected_delta_q > 0.0)
+      ranked.push_back(static_cast<int>(i));
+  std::stable_sort(ranked.begin(), ranked.end(), [&](int a, int b) {
+    return selection.actions[a].expected_delta_q > selection.actions[b].expected_delta_q;
+  });
+  if (ranked.size() > kTopOnTrueObject) ranked.resize(kTopOnTrueObject);
+  std::vector<world::ActionRollout> top_rollouts;
+  for (int i : ranked)
+    top_rollouts.push_back(true_rollout(
+        selection.actions[i].action, path_of(selection.actions[i].action), result.options.timing));
+  const std::vector<world::ActionOutcome> top_outcomes = world::SimulateActions(
+      object, task.robot.hand, top_rollouts, reduced, result.options.decision, /*threads=*/2);
+  for (size_t r = 0; r < ranked.size(); ++r)
+    execution.top_on_true_model.push_back(
+        {ranked[r], world::ToString(top_outcomes[r].status), top_outcomes[r].goal_delta_q});
   robot::SimBackend backend(object, task.robot, settings);
   const robot::ArmKinematics arm = ScenarioArmKinematics(task);
   const world::HandCommand plan =
@@ -338,6 +366,21 @@ nlohmann::json SelectionJson(const SelectResult& result,
   json["edge_grasps_in_top100"] = edges;
   json["grasp_types_in_top100"] = top_types;
   json["from_first_observation"] = result.options.from_first_observation;
+  if (execution) {
+    nlohmann::json top = nlohmann::json::array();
+    int held = 0;
+    for (const SelectedExecution::TrueModelOutcome& outcome : execution->top_on_true_model) {
+      const selector::EvaluatedAction& a = s.actions.at(outcome.action);
+      top.push_back({{"index", outcome.action},
+                     {"grasp_type", result.grasp_types.at(outcome.action)},
+                     {"expected_delta_q", a.expected_delta_q},
+                     {"true_model_status", outcome.status},
+                     {"true_model_delta_q", outcome.delta_q}});
+      held += outcome.delta_q >= 0.8 * a.expected_delta_q;
+    }
+    json["top_on_true_model"] = top;
+    json["top_on_true_model_held"] = held;
+  }
   if (execution)
     json["execution"] = {
         {"status", execution->status},

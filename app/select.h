@@ -55,6 +55,9 @@ SelectResult SelectFromScenario(const Scenario& scenario, const selector::Select
                                 const std::function<void(const std::string&)>& progress);
 
 /// a* executed by the whole robot (arm, hand, wrist) in the scenario's true world.
+/// How many of a selection's best actions ExecuteSelected() also simulates on the true object.
+inline constexpr std::size_t kTopOnTrueObject = 10;
+
 struct SelectedExecution {
   /// robot::ExecutionResult's ("ok", "infeasible", "failed"), or "not_executed" for a selection
   /// that acted where the demonstration left the part (the robot's start is not known there).
@@ -72,6 +75,14 @@ struct SelectedExecution {
   double true_model_with_reach_delta_q = 0.0;
   /// That run (with the reach) recorded (world::HandSimulationResult::series).
   world::TimeSeries true_model_series;
+  /// The selection's best actions (by expected Δq, at most kTopOnTrueObject) simulated the same
+  /// way on the true object, best first: whether the models' ranking holds on the truth.
+  struct TrueModelOutcome {
+    int action = 0;  ///< Index into Selection::actions.
+    std::string status;
+    double delta_q = 0.0;
+  };
+  std::vector<TrueModelOutcome> top_on_true_model;
   /// The robot's run: ExecuteAction()'s columns plus the object's ground truth (q_, qdot_,
   /// friction_, mode_ per joint) and the hand frame's position (hand_x, _y, _z).
   world::TimeSeries series;

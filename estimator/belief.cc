@@ -131,19 +131,30 @@ namespace {
 /// it through at an ordinary contact speed within a step.
 constexpr double kReconstructedSheetThickness = 0.02;
 
-std::vector<world::Shape> MeshShapes(const BodyShape* shape, const common::Pose& X_WL) {
-  if (shape == nullptr || shape->mesh_W.triangles.empty()) return {};
-  auto mesh_L = std::make_shared<world::TriangleMesh>(shape->mesh_W);
+/// Metres behind the unseen space's boundary that count as inside it: deeper than a finger
+/// pushes in within a step, shallow enough that the boundary's border (where its grid ends) does
+/// not claim the space behind the whole scene.
+constexpr double kUnseenSpaceDepth = 0.06;
+
+world::Shape MeshShape(const world::TriangleMesh& mesh_W, const common::Pose& X_WL,
+                       std::string name, double sheet_thickness) {
+  auto mesh_L = std::make_shared<world::TriangleMesh>(mesh_W);
   const common::Pose X_LW = X_WL.inverse();
   for (Eigen::Vector3d& v : mesh_L->vertices) v = X_LW * v;
   world::Mesh mesh;
-  mesh.file = "reconstructed body " + std::to_string(shape->body);
+  mesh.file = std::move(name);
   mesh.data = std::move(mesh_L);
-  // What one view reconstructs is a sheet: a hand behind it has not gone through a solid.
-  mesh.sheet_thickness = kReconstructedSheetThickness;
+  mesh.sheet_thickness = sheet_thickness;
   world::Shape link_shape;
   link_shape.geometry = mesh;
-  return {link_shape};
+  return link_shape;
+}
+
+std::vector<world::Shape> MeshShapes(const BodyShape* shape, const common::Pose& X_WL) {
+  if (shape == nullptr || shape->mesh_W.triangles.empty()) return {};
+  // What one view reconstructs is a sheet: a hand behind it has not gone through a solid.
+  return {MeshShape(shape->mesh_W, X_WL, "reconstructed body " + std::to_string(shape->body),
+                    kReconstructedSheetThickness)};
 }
 
 }  // namespace
@@ -160,6 +171,10 @@ world::ArticulatedObject SampleObject(const Belief& belief, std::uint64_t seed,
   world::Link environment;
   environment.name = "body_0";
   environment.shapes = MeshShapes(shape_of(0), common::Pose());
+  if (const BodyShape* shape = shape_of(0);
+      options.unseen_space_solid && shape && !shape->unseen_W.triangles.empty())
+    environment.shapes.push_back(
+        MeshShape(shape->unseen_W, common::Pose(), kUnseenSpaceName, kUnseenSpaceDepth));
   environment.inertial = world::InertialFromShapes(20.0, environment.shapes);
   object.links.push_back(environment);
   // Where each included body is in W at its sampled configuration, for its children's frames.

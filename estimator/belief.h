@@ -111,14 +111,22 @@ struct ObjectSampleOptions {
   /// Mass of every moving link, kg; its inertia is that of a uniform solid box filling the
   /// mesh's bounds (world::InertialFromShapes). The camera does not see mass.
   double link_mass = 2.0;
+  /// Whether the environment's unseen space (BodyShape::unseen_W) is solid: a mesh shape named
+  /// kUnseenSpaceName on the environment link, solid some centimetres behind its boundary, so
+  /// that a hand in the model meets what the camera could not rule out.
+  bool unseen_space_solid = true;
 };
+
+/// The name (world::Mesh::file) of the environment's unseen-space shape in a sampled object.
+inline constexpr const char* kUnseenSpaceName = "unseen space";
 
 /// A whole articulated object drawn from `belief`, that the world simulates directly: the
 /// environment as the root link "body_0" (welded at the world origin, so its frame is W) with
-/// the environment's mesh, and per belief joint a SampleJoint draw (from stream
-/// DeriveSeed(seed, joint index)) with its child link "body_<id>" carrying the body's mesh in the
-/// link frame, placed at the sampled configuration. A rigid draw welds the child where it is
-/// now; a disconnected one leaves it out. Links without a mesh have no shapes.
+/// the environment's mesh (and its unseen space, ObjectSampleOptions), and per belief joint a
+/// SampleJoint draw (from stream DeriveSeed(seed, joint index)) with its child link "body_<id>"
+/// carrying the body's mesh in the link frame, placed at the sampled configuration. A rigid draw
+/// welds the child where it is now; a disconnected one leaves it out. Links without a mesh have no
+/// shapes.
 world::ArticulatedObject SampleObject(const Belief& belief, std::uint64_t seed,
                                       const ObjectSampleOptions& options = {});
 

@@ -58,7 +58,8 @@ ShapeReconstructor::ShapeReconstructor(const common::CameraCalibration& camera,
       options_(options),
       strided_width_((camera.intrinsics.width + options.pixel_stride - 1) / options.pixel_stride),
       strided_height_((camera.intrinsics.height + options.pixel_stride - 1) /
-                      options.pixel_stride) {}
+                      options.pixel_stride),
+      farthest_seen_(options.unseen_confirm_frames) {}
 
 std::int64_t ShapeReconstructor::CellKey(const Eigen::Vector3d& p) const {
   return PackCell(CellOf(p, options_.voxel_m));
@@ -168,6 +169,7 @@ void ShapeReconstructor::AddFrame(const common::RgbdFrame& frame,
   }
   latest_ = depth_only(frame);
   latest_ignore_ = mask;
+  if (options_.unseen_space) farthest_seen_.Add(StridedDepth(frame, mask));
 
   // The moving bodies that reached a keyframe, with their supporting features' positions.
   struct Keyframe {
@@ -259,6 +261,111 @@ void ShapeReconstructor::AddFrame(const common::RgbdFrame& frame,
       }
     }
   }
+}
+
+void FarthestSeenDepth::Add(std::vector<float> depth) {
+  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  if (farthest_.empty()) farthest_.assign(depth.size(), kNaN);
+  if (depth.size() != farthest_.size())
+    throw std::invalid_argument("farthest seen depth: a frame of another size");
+  const std::size_t needed = static_cast<std::size_t>(std::max(1, confirm_frames_)) - 1;
+  if (recent_.size() >= needed) {
+    for (std::size_t i = 0; i < depth.size(); ++i) {
+      // What every one of the successive frames saw at least this far: a single noisy far
+      // reading does not open space that a surface fills.
+      float confirmed = depth[i] > 0.0f ? depth[i] : kNaN;
+      for (const std::vector<float>& recent : recent_)
+        confirmed = recent[i] > 0.0f ? std::min(confirmed, recent[i]) : kNaN;
+      if (std::isfinite(confirmed) && !(confirmed <= farthest_[i])) farthest_[i] = confirmed;
+    }
+  }
+  if (needed == 0) return;
+  recent_.push_back(std::move(depth));
+  if (recent_.size() > needed) recent_.erase(recent_.begin());
+}
+
+world::TriangleMesh UnseenSpaceBoundary(const common::CameraIntrinsics& intrinsics,
+                                        const Eigen::Isometry3d& X_WC, int width, int height,
+                                        const std::vector<float>& farthest_m,
+                                        const Eigen::AlignedBox3d& near_C,
+                                        const ShapeOptions& options) {
+  world::TriangleMesh mesh;
+  if (farthest_m.size() != static_cast<std::size_t>(width) * height || near_C.isEmpty())
+    return mesh;
+  // The strided pixels whose rays pass through the box: the rectangle its corners project to
+  // (the whole image where a corner lies behind the camera).
+  int u_min = 0, v_min = 0, u_max = width - 1, v_max = height - 1;
+  bool all_in_front = true;
+  Eigen::AlignedBox2d image_box;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d p_C = near_C.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner));
+    if (p_C.z() <= intrinsics.near) {
+      all_in_front = false;
+      break;
+    }
+    image_box.extend(intrinsics.Project(p_C) / options.pixel_stride);
+  }
+  if (all_in_front) {
+    u_min = std::max(u_min, static_cast<int>(std::floor(image_box.min().x())));
+    v_min = std::max(v_min, static_cast<int>(std::floor(image_box.min().y())));
+    u_max = std::min(u_max, static_cast<int>(std::ceil(image_box.max().x())));
+    v_max = std::min(v_max, static_cast<int>(std::ceil(image_box.max().y())));
+  }
+  if (u_min > u_max || v_min > v_max) return mesh;
+  const int step = options.unseen_grid_step;
+  const int columns = (u_max - u_min) / step + 1, rows = (v_max - v_min) / step + 1;
+  std::vector<int> vertex(static_cast<std::size_t>(columns) * rows, -1);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < columns; ++c) {
+      const int su = u_min + c * step, sv = v_min + r * step;
+      const float z = farthest_m[static_cast<std::size_t>(sv) * width + su];
+      if (!std::isfinite(z)) continue;
+      // Where the pixel's ray leaves the box (as a depth): what it saw beyond is far from any
+      // grasp, and a boundary held inside the box keeps its walls short for the contact tree.
+      const Eigen::Vector3d ray =
+          BackProject(intrinsics, su * options.pixel_stride, sv * options.pixel_stride, 1.0);
+      double enter = 0.0, leave = std::numeric_limits<double>::infinity();
+      for (int axis = 0; axis < 3; ++axis) {
+        if (ray[axis] == 0.0) {
+          if (near_C.min()[axis] > 0.0 || near_C.max()[axis] < 0.0) leave = -1.0;
+          continue;
+        }
+        const double t0 = near_C.min()[axis] / ray[axis], t1 = near_C.max()[axis] / ray[axis];
+        enter = std::max(enter, std::min(t0, t1));
+        leave = std::min(leave, std::max(t0, t1));
+      }
+      if (!(leave > enter)) continue;  // The ray misses the box.
+      const double pushed =
+          std::min(leave, z + options.unseen_margin_m + options.unseen_margin_per_m2 * z * z);
+      vertex[static_cast<std::size_t>(r) * columns + c] = static_cast<int>(mesh.vertices.size());
+      mesh.vertices.push_back(X_WC * BackProject(intrinsics, su * options.pixel_stride,
+                                                 sv * options.pixel_stride, pushed));
+    }
+  }
+  // Two triangles per grid square, wound to face the camera (u to the right, v down, z ahead):
+  // kept across depth jumps, where they wall off what the nearer surface hid.
+  auto at = [&](int r, int c) { return vertex[static_cast<std::size_t>(r) * columns + c]; };
+  for (int r = 0; r + 1 < rows; ++r) {
+    for (int c = 0; c + 1 < columns; ++c) {
+      const int a = at(r, c), b = at(r, c + 1), d = at(r + 1, c), e = at(r + 1, c + 1);
+      if (a >= 0 && d >= 0 && b >= 0) mesh.triangles.emplace_back(a, d, b);
+      if (b >= 0 && d >= 0 && e >= 0) mesh.triangles.emplace_back(b, d, e);
+    }
+  }
+  // Vertices of no triangle (isolated readings) are dropped.
+  std::vector<int> used(mesh.vertices.size(), -1);
+  world::TriangleMesh compact;
+  for (Eigen::Vector3i& triangle : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      int& index = used[triangle[k]];
+      if (index < 0) {
+        index = static_cast<int>(compact.vertices.size());
+        compact.vertices.push_back(mesh.vertices[triangle[k]]);
+      }
+      triangle[k] = index;
+    }
+  compact.triangles = std::move(mesh.triangles);
+  return compact;
 }
 
 std::vector<Eigen::Vector3d> ShapeReconstructor::StaticPoints_C() const {
@@ -358,6 +465,7 @@ std::vector<BodyShape> ShapeReconstructor::Reconstruct(
   BodyShape environment;
   environment.body = 0;
   std::vector<Eigen::Vector3d> moving_points_C;  // Where the moving parts are now.
+  Eigen::AlignedBox3d rest_points_C;             // And where they were at rest.
   for (const RigidBodyEstimate& body : bodies) {
     if (body.id == 0) continue;
     BodyShape shape;
@@ -392,6 +500,7 @@ std::vector<BodyShape> ShapeReconstructor::Reconstruct(
         points.push_back(X_WB * p_B);
         views.push_back(X_WB * (cell.view_sum / cell.count));
         moving_points_C.push_back(body.X_CB * p_B);
+        if (cloud->second.has_rest_pose) rest_points_C.extend(cloud->second.X_CB_rest * p_B);
       }
       mesh_points(std::move(points), std::move(views), &shape);
     }
@@ -425,6 +534,17 @@ std::vector<BodyShape> ShapeReconstructor::Reconstruct(
     }
     environment.num_keyframes = 1;
     mesh_points(std::move(points), std::move(views), &environment);
+    if (options_.unseen_space) {
+      // Where a hand may go: around the parts as they are now and as they were at rest.
+      Eigen::AlignedBox3d near_rest = rest_points_C;
+      if (!near_rest.isEmpty()) {
+        near_rest.min().array() -= options_.environment_margin_m;
+        near_rest.max().array() += options_.environment_margin_m;
+      }
+      environment.unseen_W =
+          UnseenSpaceBoundary(intrinsics_, X_WC_, strided_width_, strided_height_,
+                              farthest_seen_.farthest(), near_parts.merged(near_rest), options_);
+    }
   }
   shapes.insert(shapes.begin(), std::move(environment));
   return shapes;

@@ -64,6 +64,16 @@ struct ShapeOptions {
   int smoothing_neighbors = 12;
   /// Triangles with an edge longer than this many cell edges are not part of the surface.
   double max_edge_cells = 3.5;
+  /// Whether the boundary of the space the camera never saw through is meshed (BodyShape::
+  /// unseen_W): the farthest depth that each pixel showed in unseen_confirm_frames successive
+  /// frames, pushed back by unseen_margin_m + unseen_margin_per_m2 z² (the scatter of such
+  /// confirmed depths of a structured-light camera: within 2 mm at 1.3 m), on a grid of every
+  /// unseen_grid_step-th looked-at pixel.
+  bool unseen_space = true;
+  int unseen_confirm_frames = 3;
+  double unseen_margin_m = 0.002;
+  double unseen_margin_per_m2 = 0.001;
+  int unseen_grid_step = 2;
 
   /// Declares every field once, for the scenario reader and writer and the docs.
   template <typename Archive>
@@ -121,6 +131,24 @@ struct ShapeOptions {
     a->Visit(Field("max_edge_cells", &max_edge_cells)
                  .Positive()
                  .Doc("Longest triangle edge of the surface, in cell edges."));
+    a->Visit(Field("unseen_space", &unseen_space)
+                 .Doc("Mesh the boundary of the space near the moving parts that the camera never "
+                      "saw through; the selector's models take what lies behind it as solid."));
+    a->Visit(Field("unseen_confirm_frames", &unseen_confirm_frames)
+                 .AtLeast(1)
+                 .Doc("A pixel's depth counts as seen through once it showed it (or farther) in "
+                      "this many successive frames (keeps single noisy far readings out)."));
+    a->Visit(Field("unseen_margin_m", &unseen_margin_m)
+                 .Unit("m")
+                 .NonNegative()
+                 .Doc("The boundary lies this much behind the farthest depth seen ..."));
+    a->Visit(Field("unseen_margin_per_m2", &unseen_margin_per_m2)
+                 .Unit("1/m")
+                 .NonNegative()
+                 .Doc("... plus this times the depth squared (the depth noise)."));
+    a->Visit(Field("unseen_grid_step", &unseen_grid_step)
+                 .AtLeast(1)
+                 .Doc("The boundary's vertices lie on every this-many looked-at pixel."));
   }
 };
 
@@ -134,7 +162,44 @@ struct BodyShape {
   int num_keyframes = 0;  ///< Keyframes that contributed (1 for the environment).
   /// Empty with a mesh; otherwise why there is none (too few points, not gathered).
   std::string note;
+  /// The environment's only (empty for the moving bodies): where the camera never saw through
+  /// near the moving parts, in W. Its triangles lie on the farthest surface each pixel ever
+  /// showed (pushed back by the depth noise's margin) and face the camera, with walls where
+  /// neighbouring pixels saw to different depths; what lies behind it may be solid (a cabinet's
+  /// wall hidden behind a drawer's front), so a hand must not count on passing there.
+  world::TriangleMesh unseen_W;
 };
+
+/// Per pixel, the farthest depth that a static camera saw in some run of `confirm_frames`
+/// successive frames: the camera saw through everything nearer along that pixel's ray at some
+/// time. A single noisy far reading does not count, nor does a pixel without a return (depth 0
+/// or NaN: no return, or the robot in front).
+class FarthestSeenDepth {
+ public:
+  explicit FarthestSeenDepth(int confirm_frames = 3) : confirm_frames_(confirm_frames) {}
+  /// Folds in one frame's depth (metres, the same pixels every frame). Throws
+  /// std::invalid_argument for a frame of another size than the first.
+  void Add(std::vector<float> depth_m);
+  /// Per pixel the farthest confirmed depth, NaN where none; empty before the first frame.
+  const std::vector<float>& farthest() const { return farthest_; }
+
+ private:
+  int confirm_frames_;
+  std::vector<std::vector<float>> recent_;  ///< The last confirm_frames - 1 frames, newest last.
+  std::vector<float> farthest_;
+};
+
+/// The boundary of the space a static camera never saw through (BodyShape::unseen_W), in W:
+/// over the pixels of the rectangle that the box `near_C` (camera frame C) projects into, taken
+/// every `options.unseen_grid_step`-th, a vertex on each pixel's ray at its farthest seen depth
+/// (`farthest_m`, a `width` x `height` grid of the camera's pixels taken every
+/// `options.pixel_stride`-th) pushed back by the margin, held where the ray leaves the box, and
+/// two triangles per grid square facing the camera, walls across depth jumps included.
+world::TriangleMesh UnseenSpaceBoundary(const common::CameraIntrinsics& intrinsics,
+                                        const Eigen::Isometry3d& X_WC, int width, int height,
+                                        const std::vector<float>& farthest_m,
+                                        const Eigen::AlignedBox3d& near_C,
+                                        const ShapeOptions& options);
 
 /// Gathers the depth points of every tracked body, frame by frame, and meshes them on request.
 class ShapeReconstructor {
@@ -216,6 +281,7 @@ class ShapeReconstructor {
   std::vector<std::uint8_t> reference_ignore_, latest_ignore_;
   bool has_reference_ = false;
   std::map<int, BodyCloud> clouds_;
+  FarthestSeenDepth farthest_seen_;  ///< Over the strided pixels.
 };
 
 /// A triangle mesh through `points`: smoothed first (smoothing_neighbors), the triangles of

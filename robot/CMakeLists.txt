@@ -7,6 +7,7 @@ add_library(ipsim_robot
   arm_impedance.cc
   episode.cc
   wam_kinematics.cc
+  wrist_reach.cc
   replay_backend.cc
   recording_backend.cc
 )

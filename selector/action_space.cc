@@ -44,8 +44,9 @@ Eigen::Vector3d PerpendicularTo(const Eigen::Vector3d& d) {
 
 }  // namespace
 
-ActionSpace::ActionSpace(world::TriangleMesh mesh_W, ActionSpaceOptions options)
-    : mesh_W_(std::move(mesh_W)), options_(options) {
+ActionSpace::ActionSpace(world::TriangleMesh mesh_W, ActionSpaceOptions options,
+                         std::function<bool(const robot::Action&)> admissible)
+    : mesh_W_(std::move(mesh_W)), options_(options), admissible_(std::move(admissible)) {
   double total = 0.0;
   cumulative_area_.reserve(mesh_W_.triangles.size());
   normals_W_.reserve(mesh_W_.triangles.size());
@@ -83,6 +84,14 @@ ActionVector ActionSpace::WithPlace(ActionVector x, const Eigen::Vector3d& p_W) 
 }
 
 ActionVector ActionSpace::SampleUniform(common::SplitMix64& rng) const {
+  ActionVector x = DrawUniform(rng);
+  if (!admissible_) return x;
+  for (int draw = 1; draw < kMaxAdmissibleDraws && !admissible_(ToAction(x)); ++draw)
+    x = DrawUniform(rng);
+  return x;
+}
+
+ActionVector ActionSpace::DrawUniform(common::SplitMix64& rng) const {
   const double pick = rng.Uniform(0.0, cumulative_area_.back());
   const size_t k =
       std::min<size_t>(std::upper_bound(cumulative_area_.begin(), cumulative_area_.end(), pick) -

@@ -5,6 +5,7 @@
 /// believed moving link, an approach direction and a roll of the hand about it, as a point of
 /// the unit box [0, 1]^6 that samplers can mutate and a Gaussian process can model.
 
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -46,13 +47,18 @@ struct ActionSpaceOptions {
 /// configuration.
 class ActionSpace {
  public:
-  /// Throws std::invalid_argument for a mesh without a triangle of positive area.
-  ActionSpace(world::TriangleMesh mesh_W, ActionSpaceOptions options = {});
+  /// Throws std::invalid_argument for a mesh without a triangle of positive area. `admissible`,
+  /// if set, says which actions are worth proposing at all (a cheap necessary condition of the
+  /// robot's reach): SampleUniform() then draws from the admissible part of the space.
+  ActionSpace(world::TriangleMesh mesh_W, ActionSpaceOptions options = {},
+              std::function<bool(const robot::Action&)> admissible = nullptr);
 
   /// A draw uniform over the mesh's area, the approach uniform over its disc and the roll
-  /// uniform over the turn. Its point parameters are those of the drawn surface point, so that
-  /// Project() keeps it where it is.
+  /// uniform over the turn; with an admissibility test, the first admissible one of up to
+  /// kMaxAdmissibleDraws such draws (the last where none is). Its point parameters are those of
+  /// the drawn surface point, so that Project() keeps it where it is.
   ActionVector SampleUniform(common::SplitMix64& rng) const;
+  static constexpr int kMaxAdmissibleDraws = 64;
 
   /// `x` clamped into [0, 1]^6 with its point parameters moved to the nearest surface point's.
   ActionVector Project(const ActionVector& x) const;
@@ -73,10 +79,12 @@ class ActionSpace {
 
  private:
   Eigen::Vector3d PlaceOf(const ActionVector& x) const;
+  ActionVector DrawUniform(common::SplitMix64& rng) const;
   ActionVector WithPlace(ActionVector x, const Eigen::Vector3d& p_W) const;
 
   world::TriangleMesh mesh_W_;
   ActionSpaceOptions options_;
+  std::function<bool(const robot::Action&)> admissible_;
   std::vector<double> cumulative_area_;  // Per triangle, for the uniform draw.
   std::vector<Eigen::Vector3d> normals_W_;
   Eigen::Vector3d lower_, size_;

@@ -8,45 +8,80 @@
 
 namespace ipsim::selector {
 
+namespace {
+
+/// The times CheckReach() solves at: every knot, and poses_between_knots between two.
+std::vector<double> CheckedTimes(const ArmReach& reach, const world::HandCommand& command) {
+  std::vector<double> times;
+  const int between = std::max(0, reach.poses_between_knots);
+  for (size_t knot = 0; knot < command.times.size(); ++knot) {
+    if (knot == 0) {
+      times.push_back(command.times[0]);
+      continue;
+    }
+    for (int sub = 0; sub <= between; ++sub)
+      times.push_back(command.times[knot - 1] +
+                      (command.times[knot] - command.times[knot - 1]) * (sub + 1) / (between + 1));
+  }
+  return times;
+}
+
+}  // namespace
+
+bool WristAdmits(const ArmReach& reach, const world::HandCommand& command, double* t_out) {
+  if (!reach.wrist) return true;
+  const common::Pose X_AW = reach.X_WA.inverse();
+  const common::Pose X_HT = reach.X_TH.inverse();
+  for (double t : CheckedTimes(reach, command)) {
+    common::Pose X_WH;
+    Eigen::Vector3d w, v;
+    command.At(t, &X_WH, &w, &v);
+    if (!reach.wrist->Admits(X_AW * X_WH * X_HT, reach.wrist_slack)) {
+      if (t_out) *t_out = t;
+      return false;
+    }
+  }
+  return true;
+}
+
 ReachCheck CheckReach(const ArmReach& reach, const world::HandCommand& command) {
   ReachCheck check;
   if (command.times.empty()) {
     check.reason = "the command has no pose";
     return check;
   }
+  if (double t = 0.0; !WristAdmits(reach, command, &t)) {
+    check.reason = "the hand pose at t = " + std::to_string(t) +
+                   " s is out of reach (the wrist centre would lie outside " +
+                   std::to_string(reach.wrist->min_distance) + "-" +
+                   std::to_string(reach.wrist->max_distance) + " m of the shoulder)";
+    return check;
+  }
   const common::Pose X_AW = reach.X_WA.inverse();
   const common::Pose X_HT = reach.X_TH.inverse();
   Eigen::VectorXd seed = reach.q_start;
   robot::InverseKinematicsOptions ik = reach.ik;
-  const int between = std::max(0, reach.poses_between_knots);
-  for (size_t knot = 0; knot < command.times.size(); ++knot) {
-    for (int sub = 0; sub <= between; ++sub) {
-      if (knot == 0 && sub > 0) break;
-      const double t =
-          knot == 0 ? command.times[0]
-                    : command.times[knot - 1] + (command.times[knot] - command.times[knot - 1]) *
-                                                    (sub + 1) / (between + 1);
-      common::Pose X_WH;
-      Eigen::Vector3d w, v;
-      command.At(t, &X_WH, &w, &v);
-      ik.seed = common::DeriveSeed(reach.ik.seed, static_cast<std::uint64_t>(check.solves));
-      ik.max_restarts = check.solves == 0 ? reach.first_pose_restarts : reach.ik.max_restarts;
-      const robot::InverseKinematicsResult solution =
-          robot::SolveInverseKinematics(reach.arm, X_AW * X_WH * X_HT, seed, ik);
-      ++check.solves;
-      if (!solution.success) {
-        check.reason = "the hand pose at t = " + std::to_string(t) + " s is out of reach (" +
-                       solution.failure_reason + ")";
-        return check;
-      }
-      if (check.solves > 1 && (solution.q - seed).cwiseAbs().maxCoeff() > reach.max_joint_jump) {
-        check.reason = "the path at t = " + std::to_string(t) + " s needs a reconfiguration";
-        return check;
-      }
-      seed = solution.q;
-      check.times.push_back(t);
-      check.q.push_back(solution.q);
+  for (double t : CheckedTimes(reach, command)) {
+    common::Pose X_WH;
+    Eigen::Vector3d w, v;
+    command.At(t, &X_WH, &w, &v);
+    ik.seed = common::DeriveSeed(reach.ik.seed, static_cast<std::uint64_t>(check.solves));
+    ik.max_restarts = check.solves == 0 ? reach.first_pose_restarts : reach.ik.max_restarts;
+    const robot::InverseKinematicsResult solution =
+        robot::SolveInverseKinematics(reach.arm, X_AW * X_WH * X_HT, seed, ik);
+    ++check.solves;
+    if (!solution.success) {
+      check.reason = "the hand pose at t = " + std::to_string(t) + " s is out of reach (" +
+                     solution.failure_reason + ")";
+      return check;
     }
+    if (check.solves > 1 && (solution.q - seed).cwiseAbs().maxCoeff() > reach.max_joint_jump) {
+      check.reason = "the path at t = " + std::to_string(t) + " s needs a reconfiguration";
+      return check;
+    }
+    seed = solution.q;
+    check.times.push_back(t);
+    check.q.push_back(solution.q);
   }
   check.feasible = true;
   return check;

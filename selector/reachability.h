@@ -4,6 +4,7 @@
 /// The robot-consistency part of constrain(a): whether the arm reaches every pose of an action's
 /// hand command, within its joint limits and without a reconfiguration on the way.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 
 #include "common/pose.h"
 #include "robot/wam_kinematics.h"
+#include "robot/wrist_reach.h"
 #include "world/joint_impedance_gains.h"
 #include "world/mesh_io.h"
 #include "world/soft_hand.h"
@@ -35,6 +37,10 @@ struct ArmReach {
   /// with the arm's impedance along the checked path (AttachArmImpedance); empty, with the
   /// hand's own wrist spring.
   world::JointImpedanceGains gains = {};
+  /// Set (robot::FindWristReach), a pose whose wrist centre lies beyond the arm's range by more
+  /// than wrist_slack metres fails without an inverse-kinematics solve.
+  std::optional<robot::WristReach> wrist = std::nullopt;
+  double wrist_slack = 0.002;
 };
 
 /// The verdict on one command.
@@ -51,9 +57,15 @@ struct ReachCheck {
   Eigen::VectorXd ConfigurationAt(double t) const;
 };
 
+/// Whether every pose that CheckReach() would solve for puts the arm's wrist centre within its
+/// range (ArmReach::wrist; true without one): a necessary condition of reach, in microseconds.
+/// `t_out`, if given, receives the time of the first pose that fails.
+bool WristAdmits(const ArmReach& reach, const world::HandCommand& command, double* t_out = nullptr);
+
 /// Solves the arm's inverse kinematics at every knot of `command` (and poses_between_knots
 /// between two), each seeded by the previous solution, and fails at the first pose out of reach
-/// or the first joint jump. Deterministic.
+/// or the first joint jump; a command that WristAdmits() rejects fails before any solve.
+/// Deterministic.
 ReachCheck CheckReach(const ArmReach& reach, const world::HandCommand& command);
 
 /// Sets `command`'s wrist impedance (world::HandCommand::wrist) at every knot to the arm's

@@ -16,11 +16,14 @@ constexpr std::uint64_t kModelStreams = 0x100;
 constexpr std::uint64_t kBatchStreams = 0x200;
 constexpr std::uint64_t kRepairStreams = 0x300;
 
-/// `object` with every in-memory mesh coarsened to `cell`.
+/// `object` with every in-memory mesh coarsened to `cell`, but the unseen space's boundary: it
+/// lies on a grid of about a centimetre already, and its place is what keeps fingers out of
+/// the gaps the camera never saw into.
 void CoarsenMeshes(world::ArticulatedObject* object, double cell) {
   for (world::Link& link : object->links)
     for (world::Shape& shape : link.shapes)
-      if (auto* mesh = std::get_if<world::Mesh>(&shape.geometry); mesh && mesh->data)
+      if (auto* mesh = std::get_if<world::Mesh>(&shape.geometry);
+          mesh && mesh->data && mesh->file != estimator::kUnseenSpaceName)
         mesh->data =
             std::make_shared<const world::TriangleMesh>(world::ClusterVertices(*mesh->data, cell));
 }
@@ -95,7 +98,14 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
       return selection;
     }
   }
-  const ActionSpace space(std::move(grasped), options.space);
+  // Proposals only where the arm's wrist can be along the whole action: most uniform draws
+  // elsewhere are out of reach.
+  std::function<bool(const robot::Action&)> admissible;
+  if (reach && reach->wrist)
+    admissible = [&](const robot::Action& action) {
+      return WristAdmits(*reach, robot::PlanAction(action, *joint, options.reach_timing));
+    };
+  const ActionSpace space(std::move(grasped), options.space, admissible);
 
   // The models, and where each has the joint the moves drive.
   std::vector<world::ArticulatedObject> models;

@@ -22,6 +22,7 @@
 #include "sensors/room.h"
 #include "sensors/scene_meshes.h"
 #include "tests/test_support.h"
+#include "world/contact_geometry.h"
 #include "world/mesh_io.h"
 #include "world/simulation.h"
 #include "world/urdf_import.h"
@@ -629,6 +630,42 @@ TEST(EstimatorScenario, DrawerOpenedByTheRobotIsEstimated) {
   ASSERT_FALSE(by_shape[5].is_null());
   EXPECT_GE(by_shape[5].get<double>(), 0.4);
   ExpectSampledObjectsMoveAsTheTrueOne(scenario, result, Eigen::Vector3d(0.94, 0.0, 0.675), 0.2);
+}
+
+TEST(EstimatorScenario, TheDrawersUnseenSpaceHidesTheCabinetWallBehindItsFront) {
+  const app::Scenario scenario =
+      app::LoadScenario(testing::ScenarioDir() + "/drawer_estimate.yaml");
+  const app::EstimateResult result = app::EstimateFromScenario(scenario, {});
+  ASSERT_FALSE(result.belief.shapes.empty());
+  const world::TriangleMesh& unseen = result.belief.shapes.front().unseen_W;
+  ASSERT_FALSE(unseen.triangles.empty());
+  const world::ContactMesh boundary(unseen);
+  auto behind = [&](const Eigen::Vector3d& p_W) {
+    Eigen::Vector3d closest, normal;
+    boundary.ClosestPoint(p_W, &closest, &normal);
+    return (p_W - closest).dot(normal) < 0.0;
+  };
+  // The cabinet's right side wall (y from -0.25 to -0.23 m, from x = 1.0 m back) stands behind
+  // the right edge of the closed drawer's front, which hid it from the camera: a finger that
+  // hooks around that edge meets it. In front of the drawer, and between its bar and its front
+  // (seen through once the drawer was out), there is free space.
+  EXPECT_TRUE(behind(Eigen::Vector3d(1.01, -0.235, 0.70)));
+  EXPECT_TRUE(behind(Eigen::Vector3d(1.02, -0.24, 0.65)));
+  EXPECT_FALSE(behind(Eigen::Vector3d(0.95, 0.0, 0.72)));
+  EXPECT_FALSE(behind(Eigen::Vector3d(0.965, 0.0, 0.675)));
+  EXPECT_FALSE(behind(Eigen::Vector3d(0.85, -0.1, 0.70)));
+  // Sampled objects carry it as a shape of the environment, unless asked not to.
+  auto unseen_shapes = [](const world::ArticulatedObject& object) {
+    int count = 0;
+    for (const world::Shape& shape : object.links.front().shapes)
+      if (const auto* mesh = std::get_if<world::Mesh>(&shape.geometry))
+        count += mesh->file == estimator::kUnseenSpaceName && mesh->sheet_thickness > 0.0;
+    return count;
+  };
+  EXPECT_EQ(unseen_shapes(estimator::SampleObject(result.belief, 1)), 1);
+  estimator::ObjectSampleOptions without;
+  without.unseen_space_solid = false;
+  EXPECT_EQ(unseen_shapes(estimator::SampleObject(result.belief, 1, without)), 0);
 }
 
 TEST(EstimatorScenario, DoorOpenedByTheRobotIsEstimated) {

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -159,6 +160,83 @@ TEST(ShapeReconstruction, DisabledGathersNothingAndSaysSo) {
   const std::vector<estimator::BodyShape> result = shapes.Reconstruct(tracker.bodies());
   ASSERT_EQ(result.size(), 1u);
   EXPECT_NE(result[0].note.find("not gathered"), std::string::npos) << result[0].note;
+}
+
+TEST(FarthestSeenDepth, CountsADepthOnlyWhenSuccessiveFramesConfirmIt) {
+  estimator::FarthestSeenDepth farthest(3);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  // Pixel 0: a wall at 2 m, one noisy far reading; pixel 1: a part at 1 m moves away to uncover
+  // a wall at 3 m; pixel 2: never a return.
+  const std::vector<std::vector<float>> frames = {{2.0f, 1.0f, 0.0f}, {2.0f, 1.0f, nan},
+                                                  {2.6f, 1.0f, 0.0f}, {2.0f, 3.0f, 0.0f},
+                                                  {2.0f, 3.0f, 0.0f}, {2.0f, 3.0f, 0.0f}};
+  for (const std::vector<float>& frame : frames) farthest.Add(frame);
+  ASSERT_EQ(farthest.farthest().size(), 3u);
+  EXPECT_FLOAT_EQ(farthest.farthest()[0], 2.0f);
+  EXPECT_FLOAT_EQ(farthest.farthest()[1], 3.0f);
+  EXPECT_TRUE(std::isnan(farthest.farthest()[2]));
+  EXPECT_THROW(farthest.Add({1.0f}), std::invalid_argument);
+}
+
+/// Whether p_W lies behind `mesh` (farther than its nearest triangle, by that triangle's normal).
+bool BehindNearestTriangle(const world::TriangleMesh& mesh, const Eigen::Vector3d& p_W) {
+  double nearest = std::numeric_limits<double>::infinity();
+  bool behind = false;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[t[0]];
+    const Eigen::Vector3d centroid = (a + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3.0;
+    const double d = (centroid - p_W).norm();
+    if (d < nearest) {
+      nearest = d;
+      const Eigen::Vector3d n = (mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a);
+      behind = (p_W - a).dot(n) < 0.0;
+    }
+  }
+  return behind;
+}
+
+TEST(UnseenSpaceBoundary, LiesOnTheFarthestSeenDepthFacingTheCameraWithAWallAtADepthStep) {
+  // A camera at the world origin looking along +z at a wall 2 m away whose right half (u >= 32)
+  // the camera only ever saw at 1.5 m (something stood there throughout).
+  const common::CameraIntrinsics intrinsics{64, 48, 50.0, 50.0, 31.5, 23.5};
+  estimator::ShapeOptions options;
+  options.pixel_stride = 1;
+  options.unseen_grid_step = 1;
+  options.unseen_margin_m = 0.01;
+  options.unseen_margin_per_m2 = 0.0;
+  std::vector<float> farthest(64 * 48);
+  for (int v = 0; v < 48; ++v)
+    for (int u = 0; u < 64; ++u) farthest[v * 64 + u] = u < 32 ? 2.0f : 1.5f;
+  const Eigen::AlignedBox3d near_C(Eigen::Vector3d(-2, -2, 0.5), Eigen::Vector3d(2, 2, 3));
+  const world::TriangleMesh boundary = estimator::UnseenSpaceBoundary(
+      intrinsics, Eigen::Isometry3d::Identity(), 64, 48, farthest, near_C, options);
+  ASSERT_FALSE(boundary.triangles.empty());
+  for (const Eigen::Vector3d& v : boundary.vertices)
+    EXPECT_TRUE(std::abs(v.z() - 2.01) < 1e-9 || std::abs(v.z() - 1.51) < 1e-9) << v.transpose();
+  // Every triangle faces the camera.
+  for (const Eigen::Vector3i& t : boundary.triangles) {
+    const Eigen::Vector3d& a = boundary.vertices[t[0]];
+    const Eigen::Vector3d n = (boundary.vertices[t[1]] - a).cross(boundary.vertices[t[2]] - a);
+    EXPECT_LT(n.dot(a), 0.0);
+  }
+  // In front of the near surface is seen; behind the wall that stood at 1.5 m is not.
+  EXPECT_FALSE(BehindNearestTriangle(boundary, Eigen::Vector3d(0.3, 0.0, 1.3)));
+  EXPECT_TRUE(BehindNearestTriangle(boundary, Eigen::Vector3d(0.3, 0.0, 1.7)));
+  EXPECT_FALSE(BehindNearestTriangle(boundary, Eigen::Vector3d(-0.3, 0.0, 1.9)));
+  // A box that ends at 1.8 m holds the far vertices there.
+  const Eigen::AlignedBox3d shallow(Eigen::Vector3d(-2, -2, 0.5), Eigen::Vector3d(2, 2, 1.8));
+  const world::TriangleMesh held = estimator::UnseenSpaceBoundary(
+      intrinsics, Eigen::Isometry3d::Identity(), 64, 48, farthest, shallow, options);
+  for (const Eigen::Vector3d& v : held.vertices) EXPECT_LE(v.z(), 1.8 + 1e-9);
+  // Nothing seen, or a grid of the wrong size: no boundary.
+  EXPECT_TRUE(estimator::UnseenSpaceBoundary(
+                  intrinsics, Eigen::Isometry3d::Identity(), 64, 48,
+                  std::vector<float>(64 * 48, std::numeric_limits<float>::quiet_NaN()), near_C,
+                  options)
+                  .triangles.empty());
+  EXPECT_TRUE(estimator::UnseenSpaceBoundary(intrinsics, Eigen::Isometry3d::Identity(), 64, 48,
+                                             std::vector<float>(10, 2.0f), near_C, options)
+                  .triangles.empty());
 }
 
 TEST(MeshFiles, APlyWrittenReadsBackTheSame) {

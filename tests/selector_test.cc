@@ -108,6 +108,53 @@ TEST(WithinReach, DropsTheTrianglesNoGraspOfWhichTheArmCanReach) {
   EXPECT_EQ(kept.triangles[1], mesh.triangles[1]);
 }
 
+TEST(WristAdmits, RejectsWhatTheInverseKinematicsCannotReachBeforeSolving) {
+  ArmReach reach = DrawerArm();
+  reach.wrist = robot::FindWristReach(reach.arm);
+  ASSERT_TRUE(reach.wrist.has_value());
+  common::JointModel drawer;
+  drawer.type = common::JointType::kPrismatic;
+  drawer.axis_W = -Eigen::Vector3d::UnitX();
+  drawer.point_W = Eigen::Vector3d(1.0, 0.0, 0.675);
+  drawer.range_upper = 0.3;
+  const robot::ActionTiming timing;
+  // The demonstration's hook on the bar is admitted and reached.
+  const robot::Action hook = robot::HookGrasp(
+      Eigen::Vector3d(0.94, 0.0, 0.675), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX(), 0.01);
+  EXPECT_TRUE(WristAdmits(reach, robot::PlanAction(hook, drawer, timing)));
+  EXPECT_TRUE(CheckReach(reach, robot::PlanAction(hook, drawer, timing)).feasible);
+  // A hook 0.7 m farther away is rejected without a solve, and would not be reached anyway.
+  const robot::Action far = robot::HookGrasp(
+      Eigen::Vector3d(1.64, 0.0, 0.675), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX(), 0.01);
+  double t = -1.0;
+  EXPECT_FALSE(WristAdmits(reach, robot::PlanAction(far, drawer, timing), &t));
+  EXPECT_GE(t, 0.0);
+  const ReachCheck check = CheckReach(reach, robot::PlanAction(far, drawer, timing));
+  EXPECT_FALSE(check.feasible);
+  EXPECT_EQ(check.solves, 0);
+  EXPECT_NE(check.reason.find("wrist centre"), std::string::npos) << check.reason;
+  reach.wrist.reset();
+  EXPECT_FALSE(CheckReach(reach, robot::PlanAction(far, drawer, timing)).feasible);
+}
+
+TEST(ActionSpace, UniformDrawsKeepToTheAdmissibleActions) {
+  // Only hand poses over the plate's left part (y < -0.1) are admissible; the grasp point lies
+  // within the hand frame's offset from it (ActionSpaceOptions: 0.065 m along the fingers,
+  // 0.013 m out of the palm).
+  const auto left_part = [](const robot::Action& action) { return action.X_WG.p.y() < -0.1; };
+  const ActionSpace space(Plate(), {}, left_part);
+  common::SplitMix64 rng(11);
+  for (int k = 0; k < 200; ++k) {
+    const ActionVector x = space.SampleUniform(rng);
+    EXPECT_TRUE(left_part(space.ToAction(x)));
+    EXPECT_LT(space.Surface(x).p_W.y(), -0.1 + std::hypot(0.065, 0.013) + 1e-9);
+  }
+  // Nothing admissible: a draw all the same (the last of the tries).
+  const ActionSpace none(Plate(), {}, [](const robot::Action&) { return false; });
+  const ActionVector x = none.SampleUniform(rng);
+  EXPECT_TRUE((x.array() >= 0.0).all() && (x.array() <= 1.0).all());
+}
+
 TEST(ActionSpace, UniformDrawsLieOnTheMeshAndProjectionKeepsThem) {
   const ActionSpace space(Plate());
   common::SplitMix64 rng(7);

@@ -14,6 +14,7 @@
 #include "common/random.h"
 #include "robot/arm_impedance.h"
 #include "robot/wam_kinematics.h"
+#include "robot/wrist_reach.h"
 #include "world/urdf_import.h"
 
 namespace ipsim::robot {
@@ -286,6 +287,58 @@ TEST(WamInverseKinematicsTest, IsDeterministic) {
     EXPECT_EQ(first.restarts, second.restarts);
     EXPECT_EQ(first.success, second.success);
   }
+}
+
+TEST(WristReachTest, TheWamsWristCentreRangeIsSetByItsElbow) {
+  const ArmKinematics arm = LoadWam();
+  const std::optional<WristReach> wrist = FindWristReach(arm);
+  ASSERT_TRUE(wrist.has_value());
+  // DH: the wrist centre lies 0.06 m behind the flange; the shoulder on the base's z axis; the
+  // upper arm (0.55 m, elbow offset 0.045 m) and forearm (0.3 m, 0.045 m) stretched in line.
+  EXPECT_NEAR(wrist->p_TWc_T.x(), 0.0, 1e-9);
+  EXPECT_NEAR(wrist->p_TWc_T.y(), 0.0, 1e-9);
+  EXPECT_NEAR(wrist->p_TWc_T.z(), -0.06, 1e-9);
+  EXPECT_NEAR(wrist->p_BSo_B.head<2>().norm(), 0.0, 1e-9);
+  EXPECT_NEAR(wrist->max_distance, std::hypot(0.55, 0.045) + std::hypot(0.3, 0.045), 1e-4);
+  EXPECT_GT(wrist->min_distance, 0.1);
+  // Every configuration's tip pose is admitted; a pose whose wrist centre lies beyond the range
+  // is not, and the inverse kinematics agrees that it is out of reach.
+  common::SplitMix64 rng(5);
+  for (int k = 0; k < 100; ++k) {
+    Eigen::VectorXd q(7);
+    for (int i = 0; i < 7; ++i)
+      q[i] = rng.Uniform(arm.joint_limits().lower[i], arm.joint_limits().upper[i]);
+    EXPECT_TRUE(wrist->Admits(arm.ForwardKinematics(q), 1e-6));
+  }
+  common::Pose far_tip;
+  far_tip.p = wrist->p_BSo_B + Eigen::Vector3d(wrist->max_distance + 0.01 + 0.06, 0.0, 0.0);
+  far_tip.R = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  EXPECT_NEAR(wrist->WristDistance(far_tip), wrist->max_distance + 0.01, 1e-9);
+  EXPECT_FALSE(wrist->Admits(far_tip, 0.005));
+  EXPECT_FALSE(SolveInverseKinematics(arm, far_tip, Eigen::VectorXd::Zero(7)).success);
+}
+
+TEST(WristReachTest, IsUnsetForAnArmWithoutASphericalWrist) {
+  // Four revolute joints in a plane: fewer than six joints.
+  world::ArticulatedObject planar;
+  planar.name = "planar";
+  for (int i = 0; i <= 4; ++i) {
+    world::Link link;
+    link.name = "l" + std::to_string(i);
+    link.inertial.mass = 1.0;
+    planar.links.push_back(link);
+  }
+  for (int i = 0; i < 4; ++i) {
+    world::Joint joint;
+    joint.name = "j" + std::to_string(i);
+    joint.type = common::JointType::kRevolute;
+    joint.parent = "l" + std::to_string(i);
+    joint.child = "l" + std::to_string(i + 1);
+    joint.X_PJ.p = Eigen::Vector3d(i == 0 ? 0.0 : 0.3, 0.0, 0.0);
+    joint.axis_J = Eigen::Vector3d::UnitZ();
+    planar.joints.push_back(joint);
+  }
+  EXPECT_FALSE(FindWristReach(ArmKinematics(planar, "l0", "l4")).has_value());
 }
 
 TEST(ArmKinematicsTest, RejectsChainsThatDoNotExist) {
