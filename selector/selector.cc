@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "common/parallel_for.h"
+#include "world/contact_geometry.h"
 #include "world/mesh_simplification.h"
 
 namespace ipsim::selector {
@@ -114,6 +115,7 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
     world::ArticulatedObject model =
         estimator::SampleObject(acted_on, common::DeriveSeed(seed, kModelStreams + m));
     CoarsenMeshes(&model, options.mesh_cell);
+    world::PrepareContactMeshes(&model);
     int index = -1;
     std::string type = "disconnected";
     for (size_t j = 0; j < model.joints.size(); ++j)

@@ -32,6 +32,7 @@ struct Cylinder {
 };
 
 struct TriangleMesh;
+class ContactMesh;
 
 /// A triangle mesh read from a file (Wavefront OBJ, OFF, PLY or STL), or held in memory (a mesh
 /// the estimator reconstructed; LoadMesh of mesh_io.h reads either).
@@ -45,6 +46,10 @@ struct Mesh {
   /// an open surface, such as a reconstruction from one view, that is solid only this deep
   /// behind its triangles (metres); a hand beyond that is past it, not inside it.
   double sheet_thickness = 0.0;
+  /// The mesh prepared for contact queries (its trees), shared by every copy of the object so
+  /// that each simulation of it does not build them again; set by PrepareContactMeshes() and
+  /// stale once `data`, `scale` or `sheet_thickness` change. Unset, ContactShapesOf() builds it.
+  std::shared_ptr<const ContactMesh> prepared;
 };
 
 /// One of the geometric primitives a link's shape is made of.

@@ -360,11 +360,21 @@ std::vector<ContactShape> ContactShapesOf(const Link& link) {
     } else {
       const auto& mesh = std::get<Mesh>(shape.geometry);
       contact.kind = Kind::kMesh;
-      contact.mesh = std::make_shared<const ContactMesh>(LoadMesh(mesh), mesh.sheet_thickness);
+      contact.mesh =
+          mesh.prepared ? mesh.prepared
+                        : std::make_shared<const ContactMesh>(LoadMesh(mesh), mesh.sheet_thickness);
     }
     shapes.push_back(contact);
   }
   return shapes;
+}
+
+void PrepareContactMeshes(ArticulatedObject* object) {
+  for (Link& link : object->links)
+    for (Shape& shape : link.shapes)
+      if (auto* mesh = std::get_if<Mesh>(&shape.geometry))
+        mesh->prepared =
+            std::make_shared<const ContactMesh>(LoadMesh(*mesh), mesh->sheet_thickness);
 }
 
 }  // namespace ipsim::world

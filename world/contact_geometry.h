@@ -100,8 +100,13 @@ void ClosestSegmentParameters(const Eigen::Vector3d& p0, const Eigen::Vector3d& 
                               double* t);
 
 /// Contact primitives for a link's shapes: boxes stay boxes, cylinders become capsules of the
-/// same radius and axis length, meshes stay meshes (read with ReadMesh, scale applied). Throws
-/// what ReadMesh throws.
+/// same radius and axis length, meshes stay meshes (read with ReadMesh, scale applied; their
+/// Mesh::prepared contact mesh where set). Throws what ReadMesh throws.
 std::vector<ContactShape> ContactShapesOf(const Link& link);
+
+/// Sets Mesh::prepared of every mesh shape of `object`, so that the simulations of one object
+/// (a sampled model under a batch of actions) share one set of trees. Throws what ReadMesh
+/// throws.
+void PrepareContactMeshes(ArticulatedObject* object);
 
 }  // namespace ipsim::world

@@ -50,8 +50,8 @@ Shape ToShape(const urdf::Geometry& geometry, const urdf::Pose& origin,
       const std::string file = ResolveMeshFile(mesh.filename, urdf_folder, where);
       if (!std::filesystem::is_regular_file(file))
         throw std::runtime_error(where + ": mesh file '" + file + "' does not exist");
-      shape.geometry =
-          Mesh{file, Eigen::Vector3d(mesh.scale.x, mesh.scale.y, mesh.scale.z), nullptr};
+      shape.geometry = Mesh{file, Eigen::Vector3d(mesh.scale.x, mesh.scale.y, mesh.scale.z),
+                            nullptr, 0.0, nullptr};
       break;
     }
     default:
