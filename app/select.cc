@@ -215,8 +215,9 @@ std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
   for (int i : ranked)
     top_rollouts.push_back(true_rollout(
         selection.actions[i].action, path_of(selection.actions[i].action), result.options.timing));
-  const std::vector<world::ActionOutcome> top_outcomes = world::SimulateActions(
-      object, task.robot.hand, top_rollouts, reduced, result.options.decision, /*threads=*/2);
+  const std::vector<world::ActionOutcome> top_outcomes =
+      world::SimulateActions(object, task.robot.hand, top_rollouts, reduced,
+                             result.options.decision, result.options.threads);
   for (size_t r = 0; r < ranked.size(); ++r)
     execution.top_on_true_model.push_back(
         {ranked[r], world::ToString(top_outcomes[r].status), top_outcomes[r].goal_delta_q});
@@ -380,8 +381,6 @@ nlohmann::json SelectionJson(const SelectResult& result,
     }
     json["top_on_true_model"] = top;
     json["top_on_true_model_held"] = held;
-  }
-  if (execution)
     json["execution"] = {
         {"status", execution->status},
         {"message", execution->message},
@@ -396,6 +395,7 @@ nlohmann::json SelectionJson(const SelectResult& result,
         {"true_model_with_reach_delta_q", execution->true_model_with_reach_delta_q},
         {"q_start", execution->q_start},
         {"q_end", execution->q_end}};
+  }
   return json;
 }
 
