@@ -40,16 +40,18 @@ std::optional<std::pair<Eigen::Vector3d, double>> NearestPointToLines(
 std::optional<WristReach> FindWristReach(const ArmKinematics& arm, double tolerance, int samples) {
   const int n = arm.num_joints();
   if (n < 6) return std::nullopt;
-  // Joint axes in B at a generic configuration (the middle of the ranges, away from the
-  // singular zero pose where unrelated axes may happen to meet).
-  Eigen::VectorXd q(n);
-  for (int i = 0; i < n; ++i) {
+  // Joint i at the fraction s of its range (an unlimited joint's over a turn).
+  const auto at_fraction = [&](int i, double s) {
     const double lower =
         std::isfinite(arm.joint_limits().lower[i]) ? arm.joint_limits().lower[i] : -M_PI;
     const double upper =
         std::isfinite(arm.joint_limits().upper[i]) ? arm.joint_limits().upper[i] : M_PI;
-    q[i] = lower + 0.37 * (upper - lower);
-  }
+    return lower + s * (upper - lower);
+  };
+  // Joint axes in B at a generic configuration (inside the ranges, away from the singular zero
+  // pose where unrelated axes may happen to meet).
+  Eigen::VectorXd q(n);
+  for (int i = 0; i < n; ++i) q[i] = at_fraction(i, 0.37);
   const Eigen::MatrixXd J = arm.GeometricJacobian(q);
   const std::vector<common::Pose> X_BL = arm.LinkPoses(q);
   auto meeting_point = [&](int first) -> std::optional<Eigen::Vector3d> {
@@ -74,13 +76,7 @@ std::optional<WristReach> FindWristReach(const ArmKinematics& arm, double tolera
   reach.max_distance = 0.0;
   common::SplitMix64 rng(0x3a1d'5e7c'9b0f'2468ULL);
   for (int s = 0; s < samples; ++s) {
-    for (int i = 0; i < n; ++i) {
-      const double lower =
-          std::isfinite(arm.joint_limits().lower[i]) ? arm.joint_limits().lower[i] : -M_PI;
-      const double upper =
-          std::isfinite(arm.joint_limits().upper[i]) ? arm.joint_limits().upper[i] : M_PI;
-      q[i] = rng.Uniform(lower, upper);
-    }
+    for (int i = 0; i < n; ++i) q[i] = at_fraction(i, rng.Uniform01());
     const double d = reach.WristDistance(arm.ForwardKinematics(q));
     reach.min_distance = std::min(reach.min_distance, d);
     reach.max_distance = std::max(reach.max_distance, d);
