@@ -299,6 +299,14 @@ class WristFromLog {
   size_t next_wrench_ = 0, next_state_ = 0;
 };
 
+/// The box the soft hand fills in its frame H (= the wrist sensor's frame, see WristPlacement),
+/// as the self-filter masks it.
+Eigen::AlignedBox3d HandVolume() {
+  const robot::SelfFilterOptions filter;
+  return Eigen::AlignedBox3d(filter.hand_box_center_H - filter.hand_box_size / 2.0,
+                             filter.hand_box_center_H + filter.hand_box_size / 2.0);
+}
+
 }  // namespace
 
 estimator::HandInertia WristHand(const robot::SimRobotDescription& robot,
@@ -340,6 +348,7 @@ EstimateResult EstimateFromLog(const std::string& path, const EstimateOptions& o
   if (options.recorded_robot) {
     wrist.emplace(*options.recorded_robot, backend.log());
     estimator.SetHand(WristHand(*options.recorded_robot, Eigen::Vector3d(0.0, 0.0, -9.81)));
+    estimator.SetHandVolume(HandVolume());
     estimator.BeginInteraction();
   }
   const double period = options.frame_rate > 0.0 ? 1.0 / options.frame_rate : 0.0;
@@ -458,6 +467,7 @@ void StartEstimator(const Scenario& scenario, const common::CameraCalibration& c
   estimator->emplace(camera, SeededEstimatorOptions(scenario));
   if (const std::optional<estimator::HandInertia> hand = ScenarioHand(scenario)) {
     (*estimator)->SetHand(*hand);
+    (*estimator)->SetHandVolume(HandVolume());
     (*estimator)->BeginInteraction();
   }
 }
@@ -636,6 +646,7 @@ nlohmann::json ToJson(const estimator::Belief& belief) {
       entry["unseen_space_triangles"] = shape.unseen_W.triangles.size();
       entry["unseen_space_mesh"] = "shapes/" + UnseenSpaceFileName();
     }
+    if (shape.solid_B) entry["solid_cells"] = shape.solid_B->solid_cells();
     shapes.push_back(entry);
   }
   return {

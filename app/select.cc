@@ -181,6 +181,7 @@ std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
         result.options.decision);
     execution.true_model_status = world::ToString(outcome.status);
     execution.true_model_delta_q = outcome.goal_delta_q;
+    execution.true_model_message = outcome.message;
     // ... and with the reach from the pre-grasp pose that the robot makes and the models skip.
     robot::ActionTiming with_reach = result.options.reach_timing;
     with_reach.hold = 0.0;
@@ -219,8 +220,8 @@ std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
       world::SimulateActions(object, task.robot.hand, top_rollouts, reduced,
                              result.options.decision, result.options.threads);
   for (size_t r = 0; r < ranked.size(); ++r)
-    execution.top_on_true_model.push_back(
-        {ranked[r], world::ToString(top_outcomes[r].status), top_outcomes[r].goal_delta_q});
+    execution.top_on_true_model.push_back({ranked[r], world::ToString(top_outcomes[r].status),
+                                           top_outcomes[r].goal_delta_q, top_outcomes[r].message});
   robot::SimBackend backend(object, task.robot, settings);
   const robot::ArmKinematics arm = ScenarioArmKinematics(task);
   const world::HandCommand plan =
@@ -377,6 +378,7 @@ nlohmann::json SelectionJson(const SelectResult& result,
                      {"expected_delta_q", a.expected_delta_q},
                      {"true_model_status", outcome.status},
                      {"true_model_delta_q", outcome.delta_q}});
+      if (!outcome.message.empty()) top.back()["true_model_message"] = outcome.message;
       held += outcome.delta_q >= 0.8 * a.expected_delta_q;
     }
     json["top_on_true_model"] = top;
@@ -391,6 +393,7 @@ nlohmann::json SelectionJson(const SelectResult& result,
                                   : 0.0},
         {"true_model_status", execution->true_model_status},
         {"true_model_delta_q", execution->true_model_delta_q},
+        {"true_model_message", execution->true_model_message},
         {"true_model_with_reach_status", execution->true_model_with_reach_status},
         {"true_model_with_reach_delta_q", execution->true_model_with_reach_delta_q},
         {"q_start", execution->q_start},

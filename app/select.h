@@ -70,6 +70,7 @@ struct SelectedExecution {
   /// simulate(a*, o) of the selector on the true object (its reduced world, without the arm).
   std::string true_model_status;
   double true_model_delta_q = 0.0;
+  std::string true_model_message;  ///< Why it was not simulated or stopped early; empty otherwise.
   /// The same with the reach from the pre-grasp pose, which the robot makes and the models skip.
   std::string true_model_with_reach_status;
   double true_model_with_reach_delta_q = 0.0;
@@ -81,6 +82,7 @@ struct SelectedExecution {
     int action = 0;  ///< Index into Selection::actions.
     std::string status;
     double delta_q = 0.0;
+    std::string message;  ///< Why it was not simulated or stopped early; empty otherwise.
   };
   std::vector<TrueModelOutcome> top_on_true_model;
   /// The robot's run: ExecuteAction()'s columns plus the object's ground truth (q_, qdot_,

@@ -131,11 +131,6 @@ namespace {
 /// it through at an ordinary contact speed within a step.
 constexpr double kReconstructedSheetThickness = 0.02;
 
-/// Metres behind the unseen space's boundary that count as inside it: deeper than a finger
-/// pushes in within a step, shallow enough that the boundary's border (where its grid ends) does
-/// not claim the space behind the whole scene.
-constexpr double kUnseenSpaceDepth = 0.06;
-
 world::Shape MeshShape(const world::TriangleMesh& mesh_W, const common::Pose& X_WL,
                        std::string name, double sheet_thickness) {
   auto mesh_L = std::make_shared<world::TriangleMesh>(mesh_W);
@@ -152,9 +147,17 @@ world::Shape MeshShape(const world::TriangleMesh& mesh_W, const common::Pose& X_
 
 std::vector<world::Shape> MeshShapes(const BodyShape* shape, const common::Pose& X_WL) {
   if (shape == nullptr || shape->mesh_W.triangles.empty()) return {};
-  // What one view reconstructs is a sheet: a hand behind it has not gone through a solid.
-  return {MeshShape(shape->mesh_W, X_WL, "reconstructed body " + std::to_string(shape->body),
-                    kReconstructedSheetThickness)};
+  // What one view reconstructs is a sheet: a hand behind it has not gone through a solid. Where
+  // the keyframes bound the solid behind it, contact meets that instead.
+  world::Shape link_shape =
+      MeshShape(shape->mesh_W, X_WL, "reconstructed body " + std::to_string(shape->body),
+                kReconstructedSheetThickness);
+  if (shape->solid_B && shape->solid_B->solid_cells() > 0) {
+    auto& mesh = std::get<world::Mesh>(link_shape.geometry);
+    mesh.solid = shape->solid_B;
+    mesh.X_MF = X_WL.inverse() * common::Pose::FromIsometry(shape->X_WB);
+  }
+  return {link_shape};
 }
 
 }  // namespace
@@ -172,9 +175,16 @@ world::ArticulatedObject SampleObject(const Belief& belief, std::uint64_t seed,
   environment.name = "body_0";
   environment.shapes = MeshShapes(shape_of(0), common::Pose());
   if (const BodyShape* shape = shape_of(0);
-      options.unseen_space_solid && shape && !shape->unseen_W.triangles.empty())
-    environment.shapes.push_back(
-        MeshShape(shape->unseen_W, common::Pose(), kUnseenSpaceName, kUnseenSpaceDepth));
+      options.unseen_space_solid && shape && !shape->unseen_W.triangles.empty()) {
+    world::Shape unseen =
+        MeshShape(shape->unseen_W, common::Pose(), kUnseenSpaceName, shape->unseen_depth_m);
+    if (shape->unseen_solid_C && shape->unseen_solid_C->solid_cells() > 0) {
+      auto& mesh = std::get<world::Mesh>(unseen.geometry);
+      mesh.solid = shape->unseen_solid_C;
+      mesh.X_MF = common::Pose::FromIsometry(shape->X_WC);
+    }
+    environment.shapes.push_back(unseen);
+  }
   environment.inertial = world::InertialFromShapes(20.0, environment.shapes);
   object.links.push_back(environment);
   // Where each included body is in W at its sampled configuration, for its children's frames.

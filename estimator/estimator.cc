@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -109,6 +110,8 @@ FrameEstimate ArticulationEstimator::ProcessFrame(const common::RgbdFrame& frame
   const PairEstimates estimates = EstimatePairs();
   MergeSplitParts(estimates);
   shapes_.AddFrame(frame, ignore, bodies_, features);
+  if (hand_volume_S_ && latest_X_WS_)
+    shapes_.AddFreeBox(X_WC_.inverse() * latest_X_WS_->ToIsometry(), *hand_volume_S_);
 
   estimate.num_bodies = static_cast<int>(bodies_.bodies().size());
   belief_ = MakeBelief(frame.time, estimates);
@@ -549,14 +552,40 @@ void ArticulationEstimator::BeginInteraction() {
   if (friction_) friction_->BeginInteraction();
 }
 
+void ArticulationEstimator::SetHandVolume(const Eigen::AlignedBox3d& box_S) {
+  hand_volume_S_ = box_S;
+}
+
 void ArticulationEstimator::AddWristSample(const WristSample& sample) {
+  if (hand_volume_S_) latest_X_WS_ = sample.X_WS;
   if (friction_) friction_->Add(sample);
 }
 
 Belief ArticulationEstimator::CurrentBelief() const { return belief_; }
 
 std::vector<BodyShape> ArticulationEstimator::ReconstructShapes() const {
-  return shapes_.Reconstruct(bodies_.bodies());
+  // Where each part moved by the environment's joints rested: its pose now, moved back along the
+  // joint's most probable model by its configuration.
+  std::map<int, Eigen::Isometry3d> rest_X_CB;
+  for (const JointBelief& joint : belief_.joints) {
+    if (joint.parent_body != 0) continue;
+    const std::optional<common::JointModel> model = MostProbableJointModel(joint);
+    if (!model) continue;
+    for (const RigidBodyEstimate& body : bodies_.bodies()) {
+      if (body.id != joint.child_body) continue;
+      Eigen::Isometry3d back = Eigen::Isometry3d::Identity();
+      if (model->type == common::JointType::kPrismatic) {
+        back.translation() = -model->q * model->axis_W;
+      } else if (model->type == common::JointType::kRevolute) {
+        back.linear() = Eigen::AngleAxisd(-model->q, model->axis_W).toRotationMatrix();
+        back.translation() = model->point_W - back.linear() * model->point_W;
+      } else {
+        continue;
+      }
+      rest_X_CB[body.id] = X_WC_.inverse() * back * X_WC_ * body.X_CB;
+    }
+  }
+  return shapes_.Reconstruct(bodies_.bodies(), rest_X_CB);
 }
 
 }  // namespace ipsim::estimator

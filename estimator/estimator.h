@@ -126,6 +126,12 @@ class ArticulationEstimator {
   /// friction stays at the prior.
   void SetHand(const HandInertia& hand);
 
+  /// The box the robot's hand fills (fingers at any curl) in the wrist sensor's frame S: from
+  /// now on, the space it passes through (at each frame, where the latest wrist sample put it)
+  /// is free space to the unseen-space boundary, as a camera seeing through it would tell. The
+  /// robot's pixels never count as seen, so without it the hand's own shadow stays unseen.
+  void SetHandVolume(const Eigen::AlignedBox3d& box_S);
+
   /// The hand is free of the object and at rest now: a new interaction starts (see
   /// FrictionEstimator::BeginInteraction). Ignored without SetHand.
   void BeginInteraction();
@@ -192,6 +198,8 @@ class ArticulationEstimator {
   /// Joint estimators per (parent body id, child body id).
   std::map<std::pair<int, int>, PairState> pairs_;
   std::optional<FrictionEstimator> friction_;
+  std::optional<Eigen::AlignedBox3d> hand_volume_S_;
+  std::optional<common::Pose> latest_X_WS_;  ///< Of the latest wrist sample.
   ShapeReconstructor shapes_;
   double last_time_ = -1e300;
   Belief belief_;  ///< After the latest frame.

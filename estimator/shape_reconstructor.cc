@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <utility>
@@ -13,6 +14,8 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 #include <CGAL/jet_smooth_point_set.h>
+
+#include "world/contact_geometry.h"
 
 namespace ipsim::estimator {
 
@@ -44,9 +47,72 @@ Eigen::Matrix<std::int64_t, 3, 1> CellOf(const Eigen::Vector3d& p, double edge) 
   return (p / edge).array().floor().cast<std::int64_t>();
 }
 
+/// The index into a strided image (every `stride`-th pixel of every stride-th row) of the pixel
+/// that p_C projects to; false if p_C is not in front of the camera or falls outside the image.
+bool StridedPixel(const common::CameraIntrinsics& intrinsics, int stride,
+                  const Eigen::Vector3d& p_C, std::size_t* index) {
+  if (p_C.z() <= intrinsics.near) return false;
+  const int width = (intrinsics.width + stride - 1) / stride;
+  const int height = (intrinsics.height + stride - 1) / stride;
+  const Eigen::Vector2d uv = intrinsics.Project(p_C) / stride;
+  const int su = static_cast<int>(std::lround(uv.x()));
+  const int sv = static_cast<int>(std::lround(uv.y()));
+  if (su < 0 || sv < 0 || su >= width || sv >= height) return false;
+  *index = static_cast<std::size_t>(sv) * width + su;
+  return true;
+}
+
 /// The point of pixel (u, v) at depth z, in C.
 Eigen::Vector3d BackProject(const common::CameraIntrinsics& camera, int u, int v, double z) {
   return {(u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy, z};
+}
+
+/// Per pixel of a strided image (every `stride`-th pixel of every stride-th row), the depth at
+/// which its ray first meets `mesh_C` (camera frame C), infinity where it does not: the mesh's
+/// triangles rasterized with perspective-correct depth.
+std::vector<float> NearestSurfaceDepth(const common::CameraIntrinsics& intrinsics, int stride,
+                                       int width, int height, const world::TriangleMesh& mesh_C) {
+  std::vector<float> depth(static_cast<std::size_t>(width) * height,
+                           std::numeric_limits<float>::infinity());
+  for (const Eigen::Vector3i& t : mesh_C.triangles) {
+    Eigen::Vector2d uv[3];
+    double inverse_z[3];
+    bool in_front = true;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& p = mesh_C.vertices[t[k]];
+      in_front = in_front && p.z() > intrinsics.near;
+      if (!in_front) break;
+      uv[k] = intrinsics.Project(p) / stride;
+      inverse_z[k] = 1.0 / p.z();
+    }
+    if (!in_front) continue;
+    const double area =
+        (uv[1] - uv[0]).x() * (uv[2] - uv[0]).y() - (uv[1] - uv[0]).y() * (uv[2] - uv[0]).x();
+    if (std::abs(area) < 1e-12) continue;
+    const int su0 =
+        std::max(0, static_cast<int>(std::ceil(std::min({uv[0].x(), uv[1].x(), uv[2].x()}))));
+    const int su1 = std::min(
+        width - 1, static_cast<int>(std::floor(std::max({uv[0].x(), uv[1].x(), uv[2].x()}))));
+    const int sv0 =
+        std::max(0, static_cast<int>(std::ceil(std::min({uv[0].y(), uv[1].y(), uv[2].y()}))));
+    const int sv1 = std::min(
+        height - 1, static_cast<int>(std::floor(std::max({uv[0].y(), uv[1].y(), uv[2].y()}))));
+    for (int sv = sv0; sv <= sv1; ++sv)
+      for (int su = su0; su <= su1; ++su) {
+        const Eigen::Vector2d q(su, sv);
+        const auto edge = [&](int a, int b) {
+          return ((uv[b] - uv[a]).x() * (q - uv[a]).y() - (uv[b] - uv[a]).y() * (q - uv[a]).x()) /
+                 area;
+        };
+        const double w0 = edge(1, 2), w1 = edge(2, 0), w2 = edge(0, 1);
+        if (w0 < 0.0 || w1 < 0.0 || w2 < 0.0) continue;
+        const float z =
+            static_cast<float>(1.0 / (w0 * inverse_z[0] + w1 * inverse_z[1] + w2 * inverse_z[2]));
+        float& nearest = depth[static_cast<std::size_t>(sv) * width + su];
+        nearest = std::min(nearest, z);
+      }
+  }
+  return depth;
 }
 
 }  // namespace
@@ -57,8 +123,7 @@ ShapeReconstructor::ShapeReconstructor(const common::CameraCalibration& camera,
       X_WC_(camera.X_WC.ToIsometry()),
       options_(options),
       strided_width_((camera.intrinsics.width + options.pixel_stride - 1) / options.pixel_stride),
-      strided_height_((camera.intrinsics.height + options.pixel_stride - 1) /
-                      options.pixel_stride),
+      strided_height_((camera.intrinsics.height + options.pixel_stride - 1) / options.pixel_stride),
       farthest_seen_(options.unseen_confirm_frames) {}
 
 std::int64_t ShapeReconstructor::CellKey(const Eigen::Vector3d& p) const {
@@ -66,13 +131,7 @@ std::int64_t ShapeReconstructor::CellKey(const Eigen::Vector3d& p) const {
 }
 
 bool ShapeReconstructor::StridedIndex(const Eigen::Vector3d& p_C, std::size_t* index) const {
-  if (p_C.z() <= intrinsics_.near) return false;
-  const Eigen::Vector2d uv = intrinsics_.Project(p_C) / options_.pixel_stride;
-  const int su = static_cast<int>(std::lround(uv.x()));
-  const int sv = static_cast<int>(std::lround(uv.y()));
-  if (su < 0 || sv < 0 || su >= strided_width_ || sv >= strided_height_) return false;
-  *index = static_cast<std::size_t>(sv) * strided_width_ + su;
-  return true;
+  return StridedPixel(intrinsics_, options_.pixel_stride, p_C, index);
 }
 
 bool ShapeReconstructor::IsKeyframe(const BodyCloud& cloud, const Eigen::Isometry3d& X_CB) const {
@@ -104,7 +163,7 @@ bool ShapeReconstructor::MovedWithBody(const BodyCloud& cloud, const Eigen::Vect
   };
   // The latest earlier keyframe (the last one is this frame's) from which it moved far enough.
   for (std::size_t j = cloud.keyframe_depths.size() - 1; j-- > 0;) {
-    const KeyframeDepth& keyframe = cloud.keyframe_depths[j];
+    const BodyView& keyframe = cloud.keyframe_depths[j];
     const Eigen::Vector3d p_C_then = keyframe.X_CB * p_B;
     if ((p_C_then - p_C).norm() < options_.texture_shift_m) continue;
     std::size_t carried = 0;
@@ -198,7 +257,7 @@ void ShapeReconstructor::AddFrame(const common::RgbdFrame& frame,
     ++cloud.num_keyframes;
     if (cloud.keyframe_depths.size() == kMaxKeyframeDepths) {
       // Thin to every second one, so that the kept ones still span the whole motion.
-      std::vector<KeyframeDepth> thinned;
+      std::vector<BodyView> thinned;
       for (std::size_t i = 0; i < cloud.keyframe_depths.size(); i += 2)
         thinned.push_back(std::move(cloud.keyframe_depths[i]));
       cloud.keyframe_depths = std::move(thinned);
@@ -282,6 +341,89 @@ void FarthestSeenDepth::Add(std::vector<float> depth) {
   if (needed == 0) return;
   recent_.push_back(std::move(depth));
   if (recent_.size() > needed) recent_.erase(recent_.begin());
+}
+
+void FarthestSeenDepth::ExtendTo(std::size_t pixel, float depth_m) {
+  if (pixel >= farthest_.size()) return;
+  if (!(farthest_[pixel] >= depth_m)) farthest_[pixel] = depth_m;
+}
+
+void ShapeReconstructor::AddFreeBox(const Eigen::Isometry3d& X_CF,
+                                    const Eigen::AlignedBox3d& box_F) {
+  if (!options_.enabled || !options_.unseen_space || !has_reference_ || box_F.isEmpty()) return;
+  // The pixels its corners project to.
+  double u_min = 1e300, u_max = -1e300, v_min = 1e300, v_max = -1e300;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d p_C =
+        X_CF * box_F.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner));
+    if (p_C.z() <= intrinsics_.near) return;
+    const Eigen::Vector2d uv = intrinsics_.Project(p_C);
+    u_min = std::min(u_min, uv.x());
+    u_max = std::max(u_max, uv.x());
+    v_min = std::min(v_min, uv.y());
+    v_max = std::max(v_max, uv.y());
+  }
+  const int stride = options_.pixel_stride;
+  const int su0 = std::max(0, static_cast<int>(std::floor(u_min / stride)));
+  const int su1 = std::min(strided_width_ - 1, static_cast<int>(std::ceil(u_max / stride)));
+  const int sv0 = std::max(0, static_cast<int>(std::floor(v_min / stride)));
+  const int sv1 = std::min(strided_height_ - 1, static_cast<int>(std::ceil(v_max / stride)));
+  const Eigen::Isometry3d X_FC = X_CF.inverse();
+  const Eigen::Vector3d o_F = X_FC.translation();
+  for (int sv = sv0; sv <= sv1; ++sv) {
+    for (int su = su0; su <= su1; ++su) {
+      // The ray through the pixel at unit depth, and where it crosses the box's slabs (its
+      // parameter is the depth).
+      const Eigen::Vector3d d_C = BackProject(intrinsics_, su * stride, sv * stride, 1.0);
+      const Eigen::Vector3d d_F = X_FC.linear() * d_C;
+      double enter = 0.0, leave = 1e300;
+      for (int a = 0; a < 3 && enter <= leave; ++a) {
+        if (std::abs(d_F[a]) < 1e-12) {
+          if (o_F[a] < box_F.min()[a] || o_F[a] > box_F.max()[a]) leave = -1.0;
+          continue;
+        }
+        double t0 = (box_F.min()[a] - o_F[a]) / d_F[a], t1 = (box_F.max()[a] - o_F[a]) / d_F[a];
+        if (t0 > t1) std::swap(t0, t1);
+        enter = std::max(enter, t0);
+        leave = std::min(leave, t1);
+      }
+      if (leave > enter && leave > 0.0)
+        farthest_seen_.ExtendTo(static_cast<std::size_t>(sv) * strided_width_ + su,
+                                static_cast<float>(leave));
+    }
+  }
+}
+
+world::SignedDistanceGrid UnseenSpaceSolid(const common::CameraIntrinsics& intrinsics, int width,
+                                           int height, const std::vector<float>& farthest_m,
+                                           const Eigen::AlignedBox3d& near_C,
+                                           const ShapeOptions& options) {
+  if (farthest_m.size() != static_cast<std::size_t>(width) * height || near_C.isEmpty()) return {};
+  constexpr double kMaxCells = 4e6;
+  const Eigen::Vector3d extent = near_C.sizes();
+  const double cell = std::max(options.voxel_m, std::cbrt(extent.prod() / kMaxCells));
+  const Eigen::Vector3i dims = (extent / cell).array().ceil().cast<int>().max(1).matrix();
+  const std::size_t nx = dims.x(), ny = dims.y();
+  std::vector<std::uint8_t> solid(nx * ny * dims.z(), 0);
+  const int stride = options.pixel_stride;
+  for (int k = 0; k < dims.z(); ++k)
+    for (int j = 0; j < dims.y(); ++j)
+      for (int i = 0; i < dims.x(); ++i) {
+        const Eigen::Vector3d c =
+            near_C.min() + (Eigen::Vector3d(i, j, k).array() + 0.5).matrix() * cell;
+        if (c.z() <= intrinsics.near) continue;
+        const Eigen::Vector2d uv = intrinsics.Project(c) / stride;
+        const int su = static_cast<int>(std::lround(uv.x()));
+        const int sv = static_cast<int>(std::lround(uv.y()));
+        if (su < 0 || sv < 0 || su >= width || sv >= height) continue;
+        const float f = farthest_m[static_cast<std::size_t>(sv) * width + su];
+        if (!std::isfinite(f)) continue;
+        const double boundary =
+            f + options.unseen_margin_m + options.unseen_margin_per_m2 * double(f) * f;
+        solid[i + nx * (j + ny * static_cast<std::size_t>(k))] =
+            c.z() > boundary && c.z() <= boundary + options.unseen_depth_m;
+      }
+  return world::SignedDistanceGrid::FromOccupancy(near_C.min(), cell, dims, solid);
 }
 
 world::TriangleMesh UnseenSpaceBoundary(const common::CameraIntrinsics& intrinsics,
@@ -421,7 +563,7 @@ std::vector<Eigen::Vector3d> ShapeReconstructor::RestPoints_B(
       const std::size_t reference_strided =
           static_cast<std::size_t>(v / stride) * strided_width_ + u / stride;
       bool seen_through = false, seen_carried = false, seen_moved = false;
-      for (const KeyframeDepth& keyframe : cloud.keyframe_depths) {
+      for (const BodyView& keyframe : cloud.keyframe_depths) {
         const Eigen::Vector3d p_C = keyframe.X_CB * p_B;
         std::size_t carried = 0;
         if (!StridedIndex(p_C, &carried)) continue;
@@ -444,7 +586,8 @@ std::vector<Eigen::Vector3d> ShapeReconstructor::RestPoints_B(
 }
 
 std::vector<BodyShape> ShapeReconstructor::Reconstruct(
-    const std::vector<RigidBodyEstimate>& bodies) const {
+    const std::vector<RigidBodyEstimate>& bodies,
+    const std::map<int, Eigen::Isometry3d>& rest_X_CB) const {
   const double max_edge = options_.max_edge_cells * options_.voxel_m;
   auto mesh_points = [&](std::vector<Eigen::Vector3d> points, std::vector<Eigen::Vector3d> views,
                          BodyShape* shape) {
@@ -464,8 +607,9 @@ std::vector<BodyShape> ShapeReconstructor::Reconstruct(
   std::vector<BodyShape> shapes;
   BodyShape environment;
   environment.body = 0;
-  std::vector<Eigen::Vector3d> moving_points_C;  // Where the moving parts are now.
-  Eigen::AlignedBox3d rest_points_C;             // And where they were at rest.
+  std::vector<Eigen::Vector3d> moving_points_C;    // Where the moving parts are now.
+  Eigen::AlignedBox3d rest_points_C;               // And where they were at rest.
+  std::vector<world::TriangleMesh> rest_meshes_C;  // Their meshes placed where they rested.
   for (const RigidBodyEstimate& body : bodies) {
     if (body.id == 0) continue;
     BodyShape shape;
@@ -482,8 +626,13 @@ std::vector<BodyShape> ShapeReconstructor::Reconstruct(
       // averaged into cells of its own (seen once, they are judged by RestPoints_B instead).
       std::map<std::int64_t, Cell> cells;
       std::vector<Eigen::Vector3d> kept_B;
+      const std::vector<BodyView>& views = cloud->second.keyframe_depths;
+      const bool carve = options_.carve_views > 0;
       for (const auto& [key, cell] : cloud->second.cells) {
         if (cell.keyframes < options_.min_keyframes_per_cell) continue;
+        if (carve && ViewsSeeingThrough(intrinsics_, options_, views, cell.sum / cell.count) >=
+                         options_.carve_views)
+          continue;
         cells[key] = cell;
         kept_B.push_back(cell.sum / cell.count);
       }
@@ -494,15 +643,35 @@ std::vector<BodyShape> ShapeReconstructor::Reconstruct(
         cell.view_sum += p_BCo_rest;
         ++cell.count;
       }
-      std::vector<Eigen::Vector3d> points, views;
+      // Where it rested: from its own rebuilt poses, else from the joint estimate.
+      std::optional<Eigen::Isometry3d> X_CB_rest;
+      if (cloud->second.has_rest_pose)
+        X_CB_rest = cloud->second.X_CB_rest;
+      else if (const auto found = rest_X_CB.find(body.id); found != rest_X_CB.end())
+        X_CB_rest = found->second;
+      std::vector<Eigen::Vector3d> points, view_points;
       for (const auto& [key, cell] : cells) {
         const Eigen::Vector3d p_B = cell.sum / cell.count;
         points.push_back(X_WB * p_B);
-        views.push_back(X_WB * (cell.view_sum / cell.count));
+        view_points.push_back(X_WB * (cell.view_sum / cell.count));
         moving_points_C.push_back(body.X_CB * p_B);
-        if (cloud->second.has_rest_pose) rest_points_C.extend(cloud->second.X_CB_rest * p_B);
+        if (X_CB_rest) rest_points_C.extend(*X_CB_rest * p_B);
       }
-      mesh_points(std::move(points), std::move(views), &shape);
+      mesh_points(std::move(points), std::move(view_points), &shape);
+      if (X_CB_rest && !shape.mesh_W.triangles.empty()) {
+        world::TriangleMesh mesh_C_rest = shape.mesh_W;
+        const Eigen::Isometry3d X_CrestW = *X_CB_rest * X_WB.inverse();
+        for (Eigen::Vector3d& v : mesh_C_rest.vertices) v = X_CrestW * v;
+        rest_meshes_C.push_back(std::move(mesh_C_rest));
+      }
+      if (!shape.mesh_W.triangles.empty() && carve) {
+        world::TriangleMesh mesh_B = shape.mesh_W;
+        const Eigen::Isometry3d X_BW = X_WB.inverse();
+        for (Eigen::Vector3d& v : mesh_B.vertices) v = X_BW * v;
+        shape.solid_B = std::make_shared<const world::SignedDistanceGrid>(
+            SeenSolid(intrinsics_, options_, views, mesh_B));
+        shape.X_WB = X_WB;
+      }
     }
     shapes.push_back(std::move(shape));
   }
@@ -541,13 +710,117 @@ std::vector<BodyShape> ShapeReconstructor::Reconstruct(
         near_rest.min().array() -= options_.environment_margin_m;
         near_rest.max().array() += options_.environment_margin_m;
       }
-      environment.unseen_W =
-          UnseenSpaceBoundary(intrinsics_, X_WC_, strided_width_, strided_height_,
-                              farthest_seen_.farthest(), near_parts.merged(near_rest), options_);
+      // What a moving part swept on its way from where it rested is not the environment's: a
+      // pixel sees at least as far as the part at rest, where the first frame showed it there
+      // or showed nothing (the robot in front).
+      std::vector<float> farthest = farthest_seen_.farthest();
+      const int stride = options_.pixel_stride;
+      for (const world::TriangleMesh& mesh_C : rest_meshes_C) {
+        const std::vector<float> rest =
+            NearestSurfaceDepth(intrinsics_, stride, strided_width_, strided_height_, mesh_C);
+
+        for (std::size_t i = 0; i < rest.size() && i < farthest.size(); ++i) {
+          if (!std::isfinite(rest[i])) continue;
+          const std::size_t pixel =
+              static_cast<std::size_t>(i / strided_width_) * stride * reference_.width +
+              (i % strided_width_) * stride;
+          const float z = reference_.depth_m[pixel];
+          const bool showed_it = std::isfinite(z) && std::abs(z - rest[i]) < ChangeThreshold(z);
+          const bool showed_nothing = !(z > 0.0f) || Ignored(reference_ignore_, pixel);
+          if ((showed_it || showed_nothing) && !(farthest[i] >= rest[i])) farthest[i] = rest[i];
+        }
+      }
+      const Eigen::AlignedBox3d near_C = near_parts.merged(near_rest);
+      environment.unseen_W = UnseenSpaceBoundary(intrinsics_, X_WC_, strided_width_,
+                                                 strided_height_, farthest, near_C, options_);
+      environment.unseen_solid_C =
+          std::make_shared<const world::SignedDistanceGrid>(UnseenSpaceSolid(
+              intrinsics_, strided_width_, strided_height_, farthest, near_C, options_));
+      environment.X_WC = X_WC_;
+      environment.unseen_depth_m = options_.unseen_depth_m;
     }
   }
   shapes.insert(shapes.begin(), std::move(environment));
   return shapes;
+}
+
+int ViewsSeeingThrough(const common::CameraIntrinsics& intrinsics, const ShapeOptions& options,
+                       const std::vector<BodyView>& views, const Eigen::Vector3d& p_B) {
+  int seeing_through = 0;
+  for (const BodyView& view : views) {
+    const Eigen::Vector3d p_C = view.X_CB * p_B;
+    std::size_t index = 0;
+    if (!StridedPixel(intrinsics, options.pixel_stride, p_C, &index) ||
+        index >= view.depth_m.size())
+      continue;
+    const float seen = view.depth_m[index];
+    const double z = p_C.z();
+    if (std::isfinite(seen) &&
+        seen > z + options.carve_margin_m + options.carve_margin_per_m2 * z * z)
+      ++seeing_through;
+  }
+  return seeing_through;
+}
+
+world::SignedDistanceGrid SeenSolid(const common::CameraIntrinsics& intrinsics,
+                                    const ShapeOptions& options, const std::vector<BodyView>& views,
+                                    const world::TriangleMesh& mesh_B) {
+  if (mesh_B.triangles.empty()) return {};
+  Eigen::AlignedBox3d bounds;
+  for (const Eigen::Vector3d& v : mesh_B.vertices) bounds.extend(v);
+  const double cell = options.voxel_m;
+  const double depth = options.solid_depth_m;
+  const Eigen::Vector3d origin = bounds.min() - Eigen::Vector3d::Constant(depth + 2.0 * cell);
+  const Eigen::Vector3d extent =
+      bounds.sizes() + Eigen::Vector3d::Constant(2.0 * depth + 4.0 * cell);
+  const Eigen::Vector3i dims = (extent / cell).array().ceil().cast<int>().max(1).matrix();
+  const std::size_t nx = dims.x(), ny = dims.y();
+  std::vector<std::uint8_t> solid(nx * ny * dims.z(), 0);
+  // Only cells within the solid's depth of the surface can be solid: those around the cells that
+  // points of the triangles, a cell apart, fall in.
+  std::vector<std::uint8_t> near(solid.size(), 0);
+  const int reach = static_cast<int>(std::ceil(depth / cell)) + 1;
+  std::set<std::int64_t> surface_cells;
+  std::vector<Eigen::Vector3i> seeds;
+  for (const Eigen::Vector3i& t : mesh_B.triangles) {
+    const Eigen::Vector3d& a = mesh_B.vertices[t[0]];
+    const Eigen::Vector3d& b = mesh_B.vertices[t[1]];
+    const Eigen::Vector3d& c = mesh_B.vertices[t[2]];
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    const int steps = std::max(1, static_cast<int>(std::ceil(longest / cell)));
+    for (int i = 0; i <= steps; ++i)
+      for (int j = 0; i + j <= steps; ++j) {
+        const Eigen::Vector3d p = a + (double(i) / steps) * (b - a) + (double(j) / steps) * (c - a);
+        const Eigen::Vector3i cell_of = ((p - origin) / cell).array().floor().cast<int>().matrix();
+        if (surface_cells.insert(PackCell(cell_of.cast<std::int64_t>())).second)
+          seeds.push_back(cell_of);
+      }
+  }
+  for (const Eigen::Vector3i& c : seeds) {
+    for (int dz = -reach; dz <= reach; ++dz)
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dx = -reach; dx <= reach; ++dx) {
+          const Eigen::Vector3i n = c + Eigen::Vector3i(dx, dy, dz);
+          if ((n.array() < 0).any() || (n.array() >= dims.array()).any()) continue;
+          near[n.x() + nx * (n.y() + ny * static_cast<std::size_t>(n.z()))] = 1;
+        }
+  }
+  const world::ContactMesh surface(mesh_B);
+  for (int k = 0; k < dims.z(); ++k)
+    for (int j = 0; j < dims.y(); ++j)
+      for (int i = 0; i < dims.x(); ++i) {
+        const std::size_t index = i + nx * (j + ny * static_cast<std::size_t>(k));
+        if (!near[index]) continue;
+        const Eigen::Vector3d centre =
+            origin + (Eigen::Vector3d(i, j, k).array() + 0.5).matrix() * cell;
+        // Seen through first: it is the cheaper test, and it clears most of the space in front.
+        if (ViewsSeeingThrough(intrinsics, options, views, centre) >= options.carve_views) continue;
+        Eigen::Vector3d closest, normal;
+        surface.ClosestPoint(centre, &closest, &normal);
+        const Eigen::Vector3d offset = centre - closest;
+        solid[index] = offset.dot(normal) < 0.0 && offset.norm() <= depth;
+      }
+  return world::SignedDistanceGrid::FromOccupancy(origin, cell, dims, solid);
 }
 
 world::TriangleMesh ReconstructSurface(const std::vector<Eigen::Vector3d>& points,

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "common/rgbd_frame.h"
 #include "estimator/feature_tracker.h"
 #include "estimator/rigid_body_tracker.h"
+#include "world/distance_grid.h"
 #include "world/mesh_io.h"
 
 namespace ipsim::estimator {
@@ -66,14 +68,28 @@ struct ShapeOptions {
   double max_edge_cells = 3.5;
   /// Whether the boundary of the space the camera never saw through is meshed (BodyShape::
   /// unseen_W): the farthest depth that each pixel showed in unseen_confirm_frames successive
-  /// frames, pushed back by unseen_margin_m + unseen_margin_per_m2 z² (the scatter of such
-  /// confirmed depths of a structured-light camera: within 2 mm at 1.3 m), on a grid of every
-  /// unseen_grid_step-th looked-at pixel.
+  /// frames, pushed back by unseen_margin_m + unseen_margin_per_m2 z², on a grid of every
+  /// unseen_grid_step-th looked-at pixel. No margin by default: the farthest of confirmed depths
+  /// already lies behind a static face (median +0.9 mm, p90 +2.7 mm at 1.3 m), and a margin let
+  /// the models' hands start where the true cabinet is (a 1-cm slot under the top board).
   bool unseen_space = true;
   int unseen_confirm_frames = 3;
-  double unseen_margin_m = 0.002;
-  double unseen_margin_per_m2 = 0.001;
+  double unseen_margin_m = 0.0;
+  double unseen_margin_per_m2 = 0.0;
   int unseen_grid_step = 2;
+  /// The unseen space is solid this deep behind its boundary (along each pixel's ray): deeper
+  /// than a finger pushes in within a step, shallow enough that the boundary's border does not
+  /// claim the space behind the whole scene.
+  double unseen_depth_m = 0.06;
+  /// A moving part's keyframes carve it: a point that carve_views of them saw through (the
+  /// camera showed a surface farther than where the part then carried it, by more than
+  /// carve_margin_m + carve_margin_per_m2 z², some three standard deviations of one reading) is
+  /// not the part's. They also bound its solid (BodyShape::solid_B): behind its seen surface, no
+  /// deeper than solid_depth_m, where they did not see through. 0 views: no carving, no solid.
+  int carve_views = 2;
+  double carve_margin_m = 0.003;
+  double carve_margin_per_m2 = 0.003;
+  double solid_depth_m = 0.02;
 
   /// Declares every field once, for the scenario reader and writer and the docs.
   template <typename Archive>
@@ -149,6 +165,28 @@ struct ShapeOptions {
     a->Visit(Field("unseen_grid_step", &unseen_grid_step)
                  .AtLeast(1)
                  .Doc("The boundary's vertices lie on every this-many looked-at pixel."));
+    a->Visit(Field("unseen_depth_m", &unseen_depth_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("The unseen space is solid this deep behind its boundary."));
+    a->Visit(Field("carve_views", &carve_views)
+                 .AtLeast(0)
+                 .Doc("Keyframes that must see through a point of a moving part to carve it away "
+                      "or to keep it out of the part's solid (0: no carving, no solid)."));
+    a->Visit(Field("carve_margin_m", &carve_margin_m)
+                 .Unit("m")
+                 .NonNegative()
+                 .Doc("A keyframe sees through a point when it shows a surface this much farther "
+                      "..."));
+    a->Visit(Field("carve_margin_per_m2", &carve_margin_per_m2)
+                 .Unit("1/m")
+                 .NonNegative()
+                 .Doc("... plus this times the depth squared (one reading's noise)."));
+    a->Visit(Field("solid_depth_m", &solid_depth_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("A moving part's solid reaches this deep behind its seen surface, where the "
+                      "keyframes did not see through (thicker than household boards)."));
   }
 };
 
@@ -168,7 +206,45 @@ struct BodyShape {
   /// neighbouring pixels saw to different depths; what lies behind it may be solid (a cabinet's
   /// wall hidden behind a drawer's front), so a hand must not count on passing there.
   world::TriangleMesh unseen_W;
+  /// The same space as a solid (UnseenSpaceSolid): a signed distance grid in the camera's frame
+  /// C at X_WC, solid along each pixel's ray from the boundary to unseen_depth_m behind it. This
+  /// is what contact meets: a mesh's nearest triangle misjudges points beside its walls.
+  std::shared_ptr<const world::SignedDistanceGrid> unseen_solid_C;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  double unseen_depth_m = 0.06;  ///< ShapeOptions::unseen_depth_m it was built with.
+  /// The moving bodies' only: the solid the seen surface belongs to as far as the keyframes
+  /// tell (SeenSolid), in the body's frame B at X_WB (where it was at the reconstruction, as
+  /// mesh_W); unset without a mesh or with ShapeOptions::carve_views 0.
+  std::shared_ptr<const world::SignedDistanceGrid> solid_B;
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
 };
+
+/// One keyframe of a moving body: where it was (X_CB, camera frame C) and what the static
+/// camera showed then, every ShapeOptions::pixel_stride-th pixel of every stride-th row (depth
+/// in metres, NaN on the robot and where no return came; colour three bytes a pixel).
+struct BodyView {
+  Eigen::Isometry3d X_CB = Eigen::Isometry3d::Identity();
+  std::vector<float> depth_m;
+  std::vector<std::uint8_t> rgb;
+};
+
+/// How many of `views` saw through the body-frame point p_B: where the body then carried it,
+/// the camera showed a surface farther than it by more than ShapeOptions::carve_margin_m +
+/// carve_margin_per_m2 z². Views where it falls outside the image or on no reading do not
+/// count.
+int ViewsSeeingThrough(const common::CameraIntrinsics& intrinsics, const ShapeOptions& options,
+                       const std::vector<BodyView>& views, const Eigen::Vector3d& p_B);
+
+/// The solid that the seen surface `mesh_B` (body frame B, triangles facing the camera) belongs
+/// to as far as `views` tell: on a grid of ShapeOptions::voxel_m cells over the surface's bounds
+/// (widened by solid_depth_m and a cell), a cell is solid where its centre lies behind the
+/// nearest triangle, within solid_depth_m of it, and fewer than carve_views views saw through it
+/// (ViewsSeeingThrough). What the camera saw around a part (the gap behind a handle's bar) is not
+/// solid; what it could not see behind the surface is, as deep as a board. An empty mesh gives
+/// an empty grid.
+world::SignedDistanceGrid SeenSolid(const common::CameraIntrinsics& intrinsics,
+                                    const ShapeOptions& options, const std::vector<BodyView>& views,
+                                    const world::TriangleMesh& mesh_B);
 
 /// Per pixel, the farthest depth that a static camera saw in some run of `confirm_frames`
 /// successive frames: the camera saw through everything nearer along that pixel's ray at some
@@ -182,6 +258,10 @@ class FarthestSeenDepth {
   void Add(std::vector<float> depth_m);
   /// Per pixel the farthest confirmed depth, NaN where none; empty before the first frame.
   const std::vector<float>& farthest() const { return farthest_; }
+  /// Space known free without a camera's confirmation (where the robot's hand passed): the
+  /// pixel's farthest depth becomes at least `depth_m`. Ignored before the first frame or for a
+  /// pixel out of range.
+  void ExtendTo(std::size_t pixel, float depth_m);
 
  private:
   int confirm_frames_;
@@ -201,6 +281,16 @@ world::TriangleMesh UnseenSpaceBoundary(const common::CameraIntrinsics& intrinsi
                                         const Eigen::AlignedBox3d& near_C,
                                         const ShapeOptions& options);
 
+/// The unseen space of UnseenSpaceBoundary() as a solid in the camera frame C: on a grid over
+/// `near_C` (cells of ShapeOptions::voxel_m, coarser where the box would need more than four
+/// million), a cell is solid where its centre lies on its pixel's ray behind the farthest depth
+/// seen there (pushed back by the margin) and no more than unseen_depth_m behind it. Pixels never
+/// seen leave their rays free, as they leave the boundary open.
+world::SignedDistanceGrid UnseenSpaceSolid(const common::CameraIntrinsics& intrinsics, int width,
+                                           int height, const std::vector<float>& farthest_m,
+                                           const Eigen::AlignedBox3d& near_C,
+                                           const ShapeOptions& options);
+
 /// Gathers the depth points of every tracked body, frame by frame, and meshes them on request.
 class ShapeReconstructor {
  public:
@@ -214,9 +304,18 @@ class ShapeReconstructor {
   void AddFrame(const common::RgbdFrame& frame, const std::vector<std::uint8_t>* ignore,
                 const RigidBodyTracker& tracker, const std::vector<TrackedFeature>& features);
 
+  /// The box `box_F` (frame F at X_CF in the camera's frame) is free space, as a hand's volume
+  /// where the robot's hand is now: where a pixel's ray crosses it, the space up to where the ray
+  /// leaves it counts as seen through for the unseen space (FarthestSeenDepth::ExtendTo). Ignored
+  /// before the first frame, with the unseen space off, or with the box partly behind the camera.
+  void AddFreeBox(const Eigen::Isometry3d& X_CF, const Eigen::AlignedBox3d& box_F);
+
   /// The meshes of the moving bodies in `bodies` (placed where they are now) and of the
   /// environment near them (id 0, first), each with its reason where it has none.
-  std::vector<BodyShape> Reconstruct(const std::vector<RigidBodyEstimate>& bodies) const;
+  /// `rest_X_CB`: where the joint estimate puts a body at rest, for a body whose own rebuilt
+  /// poses do not reach back to its rest (found after it started moving).
+  std::vector<BodyShape> Reconstruct(const std::vector<RigidBodyEstimate>& bodies,
+                                     const std::map<int, Eigen::Isometry3d>& rest_X_CB = {}) const;
 
  private:
   /// Points that fell into one cell of a body's frame.
@@ -227,13 +326,6 @@ class ShapeReconstructor {
     int keyframes = 0;
     int last_keyframe = -1;
   };
-  /// A keyframe's depth and colour (every pixel_stride-th pixel; depth NaN on the robot) and
-  /// the body's pose.
-  struct KeyframeDepth {
-    Eigen::Isometry3d X_CB;
-    std::vector<float> depth_m;
-    std::vector<std::uint8_t> rgb;
-  };
   struct BodyCloud {
     std::map<std::int64_t, Cell> cells;
     Eigen::Isometry3d X_CB_last_keyframe = Eigen::Isometry3d::Identity();
@@ -242,7 +334,7 @@ class ShapeReconstructor {
     bool has_rest_pose = false;
     Eigen::Isometry3d X_CB_rest = Eigen::Isometry3d::Identity();
     /// Some of its keyframes (thinned to at most kMaxKeyframeDepths, spread over the motion).
-    std::vector<KeyframeDepth> keyframe_depths;
+    std::vector<BodyView> keyframe_depths;
   };
   static constexpr std::size_t kMaxKeyframeDepths = 16;
 
@@ -251,7 +343,7 @@ class ShapeReconstructor {
   double ChangeThreshold(double z) const {
     return options_.change_threshold_m + options_.change_threshold_per_m2 * z * z;
   }
-  /// The index into a strided image (KeyframeDepth) of the pixel that p_C projects to; false if
+  /// The index into a strided image (BodyView) of the pixel that p_C projects to; false if
   /// p_C is not in front of the camera or falls outside the image.
   bool StridedIndex(const Eigen::Vector3d& p_C, std::size_t* index) const;
   bool IsKeyframe(const BodyCloud& cloud, const Eigen::Isometry3d& X_CB) const;

@@ -164,6 +164,114 @@ TEST(FindContact, RoundShapesOnAMeshMatchTheSameShapesOnTheBoxItMeshes) {
   EXPECT_FALSE(ContactSupported(box, mesh));
 }
 
+/// The occupancy of a box of half extents `half` centred at the origin of a grid of 2-mm cells
+/// spanning ±0.1 m.
+SignedDistanceGrid VoxelBox(const Eigen::Vector3d& half) {
+  const double cell = 0.002;
+  const Eigen::Vector3i dims(100, 100, 100);
+  const Eigen::Vector3d origin(-0.1, -0.1, -0.1);
+  std::vector<std::uint8_t> solid(100 * 100 * 100, 0);
+  for (int k = 0; k < 100; ++k)
+    for (int j = 0; j < 100; ++j)
+      for (int i = 0; i < 100; ++i) {
+        const Eigen::Vector3d centre =
+            origin + (Eigen::Vector3d(i, j, k).array() + 0.5).matrix() * cell;
+        solid[i + 100 * (j + 100 * k)] = (centre.cwiseAbs().array() < half.array()).all();
+      }
+  return SignedDistanceGrid::FromOccupancy(origin, cell, dims, solid);
+}
+
+TEST(SignedDistanceGrid, AVoxelBoxGivesTheBoxsDistanceAndNormalToWithinACell) {
+  const Eigen::Vector3d half(0.02, 0.03, 0.05);
+  const SignedDistanceGrid grid = VoxelBox(half);
+  EXPECT_EQ(grid.solid_cells(), 20 * 30 * 50);
+  const Eigen::Vector3d points[] = {{0.0, 0.0, 0.0},    {0.025, 0.0, 0.01}, {0.015, 0.01, 0.0},
+                                    {0.0, -0.04, 0.02}, {0.03, 0.04, 0.0},  {0.0, 0.0, 0.07}};
+  for (const Eigen::Vector3d& p : points) {
+    SCOPED_TRACE(p.transpose());
+    Eigen::Vector3d n_grid, n_box;
+    const double d_grid = grid.Evaluate(p, &n_grid);
+    const double d_box = BoxSignedDistance(half, p, &n_box);
+    EXPECT_NEAR(d_grid, d_box, 0.002);
+    EXPECT_EQ(grid.IsSolid(p), d_box < 0.0);
+    // Within a face's reach the normals agree (the centre has none to agree on).
+    if (std::abs(d_box) < 0.012 && p.norm() > 0.0) {
+      EXPECT_GT(n_grid.dot(n_box), 0.95);
+    }
+  }
+  // Beyond the grid the distance keeps growing away from it.
+  Eigen::Vector3d n;
+  EXPECT_GT(grid.Evaluate({0.0, 0.0, 0.3}, &n), 0.24);
+  EXPECT_GT(n.z(), 0.99);
+}
+
+TEST(SignedDistanceGrid, NothingSolidIsOutsideEverywhereAndBadShapesThrow) {
+  const SignedDistanceGrid empty = SignedDistanceGrid::FromOccupancy(
+      Eigen::Vector3d::Zero(), 0.01, Eigen::Vector3i(4, 4, 4), std::vector<std::uint8_t>(64, 0));
+  Eigen::Vector3d n;
+  EXPECT_GT(empty.Evaluate({0.02, 0.02, 0.02}, &n), 1.0);
+  EXPECT_FALSE(empty.IsSolid({0.02, 0.02, 0.02}));
+  EXPECT_THROW(
+      SignedDistanceGrid::FromOccupancy(Eigen::Vector3d::Zero(), 0.01, Eigen::Vector3i(4, 4, 4),
+                                        std::vector<std::uint8_t>(63, 0)),
+      std::invalid_argument);
+  EXPECT_THROW(
+      SignedDistanceGrid::FromOccupancy(Eigen::Vector3d::Zero(), 0.0, Eigen::Vector3i(4, 4, 4),
+                                        std::vector<std::uint8_t>(64, 0)),
+      std::invalid_argument);
+}
+
+TEST(FindContact, RoundShapesOnADistanceGridMatchTheBoxItSamples) {
+  const Eigen::Vector3d half(0.01, 0.01, 0.06);
+  ContactShape grid;
+  grid.kind = Kind::kDistanceGrid;
+  grid.grid = std::make_shared<const SignedDistanceGrid>(VoxelBox(half));
+  const ContactShape box = Box(half);
+  const Pose X_WB = At(0.3, -0.2, 0.5, {0.2, -0.4, 0.7});
+  const struct {
+    ContactShape round;
+    Pose X_BA;
+  } cases[] = {{Sphere(0.01), At(0.018, 0.0, 0.02)},
+               {Sphere(0.01), At(0.007, 0.0, -0.03)},
+               {Capsule(0.009, 0.03), At(0.0, 0.017, 0.01, {0, M_PI / 2, 0})},
+               {Capsule(0.009, 0.03), At(0.0, 0.03, 0.01, {0, M_PI / 2, 0})}};
+  for (size_t i = 0; i < std::size(cases); ++i) {
+    SCOPED_TRACE(i);
+    const Pose X_WA = X_WB * cases[i].X_BA;
+    const auto on_grid = FindContact(cases[i].round, X_WA, grid, X_WB);
+    const auto on_box = FindContact(cases[i].round, X_WA, box, X_WB);
+    ASSERT_EQ(on_grid.has_value(), on_box.has_value());
+    if (!on_box) continue;
+    EXPECT_NEAR(on_grid->depth, on_box->depth, 0.002);
+    EXPECT_GT(on_grid->n_W.dot(on_box->n_W), 0.95) << on_grid->n_W.transpose();
+    // The grid as shape A flips the normal.
+    const auto flipped = FindContact(grid, X_WB, cases[i].round, X_WA);
+    ASSERT_TRUE(flipped);
+    EXPECT_TRUE(flipped->n_W.isApprox(-on_grid->n_W, 1e-12));
+  }
+  EXPECT_FALSE(ContactSupported(box, grid));
+}
+
+TEST(ContactShapesOf, AMeshWithASolidGridMeetsTheHandThroughTheGridInItsFrame) {
+  Link link;
+  Mesh mesh;
+  mesh.file = "reconstructed";
+  mesh.data = std::make_shared<const TriangleMesh>(
+      TriangleMesh{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}}});
+  mesh.solid = std::make_shared<const SignedDistanceGrid>(VoxelBox({0.01, 0.01, 0.01}));
+  mesh.X_MF = At(0.1, 0.0, 0.0);
+  link.shapes.push_back(Shape{mesh, At(0.0, 0.2, 0.0)});
+  const auto shapes = ContactShapesOf(link);
+  ASSERT_EQ(shapes.size(), 1u);
+  EXPECT_EQ(shapes[0].kind, Kind::kDistanceGrid);
+  EXPECT_TRUE(shapes[0].X_BS.p.isApprox(Eigen::Vector3d(0.1, 0.2, 0.0)));
+  // Its contact mesh is not built.
+  ArticulatedObject object;
+  object.links.push_back(link);
+  PrepareContactMeshes(&object);
+  EXPECT_FALSE(std::get<Mesh>(object.links[0].shapes[0].geometry).prepared);
+}
+
 TEST(ContactShapesOf, CylindersBecomeCapsulesOfTheSameLength) {
   Link link;
   link.shapes.push_back(Shape{Cylinder{0.01, 0.14}, Pose{}});

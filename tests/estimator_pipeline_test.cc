@@ -632,28 +632,40 @@ TEST(EstimatorScenario, DrawerOpenedByTheRobotIsEstimated) {
   ExpectSampledObjectsMoveAsTheTrueOne(scenario, result, Eigen::Vector3d(0.94, 0.0, 0.675), 0.2);
 }
 
-TEST(EstimatorScenario, TheDrawersUnseenSpaceHidesTheCabinetWallBehindItsFront) {
-  const app::Scenario scenario =
-      app::LoadScenario(testing::ScenarioDir() + "/drawer_estimate.yaml");
-  const app::EstimateResult result = app::EstimateFromScenario(scenario, {});
-  ASSERT_FALSE(result.belief.shapes.empty());
-  const world::TriangleMesh& unseen = result.belief.shapes.front().unseen_W;
-  ASSERT_FALSE(unseen.triangles.empty());
-  const world::ContactMesh boundary(unseen);
-  auto behind = [&](const Eigen::Vector3d& p_W) {
-    Eigen::Vector3d closest, normal;
-    boundary.ClosestPoint(p_W, &closest, &normal);
-    return (p_W - closest).dot(normal) < 0.0;
-  };
+/// The robot's demonstration on the drawer, estimated once for the tests of its shapes.
+class DrawerShapes : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const app::Scenario scenario =
+        app::LoadScenario(testing::ScenarioDir() + "/drawer_estimate.yaml");
+    result_ = new app::EstimateResult(app::EstimateFromScenario(scenario, {}));
+  }
+  static void TearDownTestSuite() {
+    delete result_;
+    result_ = nullptr;
+  }
+  /// Whether p_W lies in the environment's unseen space (its solid, which contact meets).
+  static bool Unseen(const Eigen::Vector3d& p_W) {
+    const estimator::BodyShape& environment = result_->belief.shapes.front();
+    return environment.unseen_solid_C->IsSolid(environment.X_WC.inverse() * p_W);
+  }
+  static app::EstimateResult* result_;
+};
+app::EstimateResult* DrawerShapes::result_ = nullptr;
+
+TEST_F(DrawerShapes, TheUnseenSpaceHidesTheCabinetWallBehindTheFront) {
+  ASSERT_FALSE(result_->belief.shapes.empty());
+  ASSERT_FALSE(result_->belief.shapes.front().unseen_W.triangles.empty());
+  ASSERT_TRUE(result_->belief.shapes.front().unseen_solid_C);
   // The cabinet's right side wall (y from -0.25 to -0.23 m, from x = 1.0 m back) stands behind
   // the right edge of the closed drawer's front, which hid it from the camera: a finger that
   // hooks around that edge meets it. In front of the drawer, and between its bar and its front
   // (seen through once the drawer was out), there is free space.
-  EXPECT_TRUE(behind(Eigen::Vector3d(1.01, -0.235, 0.70)));
-  EXPECT_TRUE(behind(Eigen::Vector3d(1.02, -0.24, 0.65)));
-  EXPECT_FALSE(behind(Eigen::Vector3d(0.95, 0.0, 0.72)));
-  EXPECT_FALSE(behind(Eigen::Vector3d(0.965, 0.0, 0.675)));
-  EXPECT_FALSE(behind(Eigen::Vector3d(0.85, -0.1, 0.70)));
+  EXPECT_TRUE(Unseen(Eigen::Vector3d(1.01, -0.235, 0.70)));
+  EXPECT_TRUE(Unseen(Eigen::Vector3d(1.02, -0.24, 0.65)));
+  EXPECT_FALSE(Unseen(Eigen::Vector3d(0.95, 0.0, 0.72)));
+  EXPECT_FALSE(Unseen(Eigen::Vector3d(0.965, 0.0, 0.675)));
+  EXPECT_FALSE(Unseen(Eigen::Vector3d(0.85, -0.1, 0.70)));
   // Sampled objects carry it as a shape of the environment, unless asked not to.
   auto unseen_shapes = [](const world::ArticulatedObject& object) {
     int count = 0;
@@ -662,10 +674,49 @@ TEST(EstimatorScenario, TheDrawersUnseenSpaceHidesTheCabinetWallBehindItsFront) 
         count += mesh->file == estimator::kUnseenSpaceName && mesh->sheet_thickness > 0.0;
     return count;
   };
-  EXPECT_EQ(unseen_shapes(estimator::SampleObject(result.belief, 1)), 1);
+  EXPECT_EQ(unseen_shapes(estimator::SampleObject(result_->belief, 1)), 1);
   estimator::ObjectSampleOptions without;
   without.unseen_space_solid = false;
-  EXPECT_EQ(unseen_shapes(estimator::SampleObject(result.belief, 1, without)), 0);
+  EXPECT_EQ(unseen_shapes(estimator::SampleObject(result_->belief, 1, without)), 0);
+}
+
+TEST_F(DrawerShapes, TheUnseenSpaceLeavesWhereTheHandPassedFree) {
+  // The hand pulled the bar (y = 0, z = 0.675 m) from x = 0.94 to 0.59 m, its fingers curled
+  // under it; the arm behind it hid the space there from the camera throughout.
+  for (double x = 0.60; x <= 0.90; x += 0.02)
+    for (double z : {0.63, 0.66, 0.70}) {
+      SCOPED_TRACE(Eigen::Vector3d(x, 0.0, z).transpose());
+      EXPECT_FALSE(Unseen(Eigen::Vector3d(x, 0.0, z)));
+    }
+}
+
+TEST_F(DrawerShapes, TheDrawersSolidHoldsItsBarAndFrontButNotTheGapBetween) {
+  const estimator::BodyShape* drawer = nullptr;
+  for (const estimator::BodyShape& shape : result_->belief.shapes)
+    if (shape.body != 0 && !shape.mesh_W.triangles.empty()) drawer = &shape;
+  ASSERT_NE(drawer, nullptr);
+  ASSERT_TRUE(drawer->solid_B);
+  const Eigen::Isometry3d X_BW = drawer->X_WB.inverse();
+  auto solid = [&](const Eigen::Vector3d& p_W) { return drawer->solid_B->IsSolid(X_BW * p_W); };
+  // Where the demonstration left it (0.35 m out): the bar's axis at x = 0.59 m (beside the
+  // fingers, which hid its middle), the front's outer face at 0.63 m; the camera saw between
+  // them from above.
+  EXPECT_TRUE(solid(Eigen::Vector3d(0.59, 0.03, 0.675)));
+  EXPECT_TRUE(solid(Eigen::Vector3d(0.64, 0.03, 0.66)));
+  EXPECT_FALSE(solid(Eigen::Vector3d(0.615, 0.03, 0.68)));
+  EXPECT_FALSE(solid(Eigen::Vector3d(0.55, 0.03, 0.675)));
+  // A sampled object meets the hand through it, and through the unseen space's solid.
+  const world::ArticulatedObject object = estimator::SampleObject(result_->belief, 1);
+  auto grids = [](const world::Link& link) {
+    int count = 0;
+    for (const world::Shape& shape : link.shapes)
+      if (const auto* mesh = std::get_if<world::Mesh>(&shape.geometry))
+        count += mesh->solid != nullptr;
+    return count;
+  };
+  ASSERT_EQ(object.links.size(), 2u);
+  EXPECT_EQ(grids(object.links[0]), 1);
+  EXPECT_EQ(grids(object.links[1]), 1);
 }
 
 TEST(EstimatorScenario, DoorOpenedByTheRobotIsEstimated) {

@@ -239,6 +239,112 @@ TEST(UnseenSpaceBoundary, LiesOnTheFarthestSeenDepthFacingTheCameraWithAWallAtAD
                   .triangles.empty());
 }
 
+TEST(UnseenSpaceSolid, IsSolidAlongEachRayFromTheFarthestSeenDepthAsDeepAsAsked) {
+  // As in the boundary's test: a wall at 2 m, its right half only ever seen at 1.5 m; margin
+  // 1 cm, solid 6 cm deep.
+  const common::CameraIntrinsics intrinsics{64, 48, 50.0, 50.0, 31.5, 23.5};
+  estimator::ShapeOptions options;
+  options.pixel_stride = 1;
+  options.voxel_m = 0.005;
+  options.unseen_margin_m = 0.01;
+  options.unseen_margin_per_m2 = 0.0;
+  options.unseen_depth_m = 0.06;
+  std::vector<float> farthest(64 * 48);
+  for (int v = 0; v < 48; ++v)
+    for (int u = 0; u < 64; ++u)
+      farthest[v * 64 + u] = u < 32 ? 2.0f : (u == 50 ? std::nanf("") : 1.5f);
+  const Eigen::AlignedBox3d near_C(Eigen::Vector3d(-1.0, -0.6, 1.2),
+                                   Eigen::Vector3d(1.0, 0.6, 2.2));
+  const world::SignedDistanceGrid solid =
+      estimator::UnseenSpaceSolid(intrinsics, 64, 48, farthest, near_C, options);
+  // On the ray of pixel (48, 24): x = 0.33 z.
+  const auto on_right = [](double z) { return Eigen::Vector3d(0.33 * z, 0.0, z); };
+  EXPECT_FALSE(solid.IsSolid(on_right(1.45)));
+  EXPECT_TRUE(solid.IsSolid(on_right(1.53)));
+  EXPECT_FALSE(solid.IsSolid(on_right(1.60)));  // Deeper than asked.
+  const auto on_left = [](double z) { return Eigen::Vector3d(-0.3 * z, 0.0, z); };
+  EXPECT_FALSE(solid.IsSolid(on_left(1.9)));
+  EXPECT_TRUE(solid.IsSolid(on_left(2.04)));
+  // A pixel never seen leaves its ray free.
+  const auto never_seen = [](double z) { return Eigen::Vector3d((50 - 31.5) / 50.0 * z, 0.0, z); };
+  EXPECT_FALSE(solid.IsSolid(never_seen(1.54)));
+  // Nothing to go by: an empty grid.
+  EXPECT_EQ(estimator::UnseenSpaceSolid(intrinsics, 64, 48, {}, near_C, options).solid_cells(), 0);
+}
+
+TEST(ViewsSeeingThrough, CountsTheViewsThatShowASurfaceBeyondThePointByMoreThanTheMargin) {
+  // A camera looking along +z at a wall 1 m away; the body's frame is the camera's in two views
+  // and 1.5 m to the side in the third, where its points fall outside the image.
+  const common::CameraIntrinsics intrinsics{64, 48, 50.0, 50.0, 31.5, 23.5};
+  estimator::ShapeOptions options;
+  options.pixel_stride = 2;
+  options.carve_margin_m = 0.01;
+  options.carve_margin_per_m2 = 0.0;
+  estimator::BodyView wall;
+  wall.depth_m.assign(32 * 24, 1.0f);
+  estimator::BodyView aside = wall;
+  aside.X_CB.translation() = Eigen::Vector3d(1.5, 0.0, 0.0);
+  const std::vector<estimator::BodyView> views{wall, wall, aside};
+  // 2 cm before the wall: both views that see it see through; within the margin: none.
+  EXPECT_EQ(estimator::ViewsSeeingThrough(intrinsics, options, views, {0.0, 0.0, 0.98}), 2);
+  EXPECT_EQ(estimator::ViewsSeeingThrough(intrinsics, options, views, {0.0, 0.0, 0.995}), 0);
+  EXPECT_EQ(estimator::ViewsSeeingThrough(intrinsics, options, views, {0.0, 0.0, 1.05}), 0);
+  // No reading (the robot, no return) tells nothing.
+  estimator::BodyView blind = wall;
+  blind.depth_m.assign(32 * 24, std::numeric_limits<float>::quiet_NaN());
+  EXPECT_EQ(estimator::ViewsSeeingThrough(intrinsics, options, {blind}, {0.0, 0.0, 0.5}), 0);
+}
+
+TEST(SeenSolid, IsSolidBehindTheSeenSurfaceAsDeepAsABoardButNotWhereViewsSawThrough) {
+  // A 20 cm square plate 1 m in front of a camera at the body's origin, facing it, seen at 1 m
+  // by two views; 2-mm cells.
+  const common::CameraIntrinsics intrinsics{64, 48, 50.0, 50.0, 31.5, 23.5};
+  estimator::ShapeOptions options;
+  options.pixel_stride = 1;
+  options.voxel_m = 0.002;
+  options.carve_margin_m = 0.005;
+  options.carve_margin_per_m2 = 0.0;
+  world::TriangleMesh plate{
+      {{-0.1, -0.1, 1.0}, {0.1, -0.1, 1.0}, {0.1, 0.1, 1.0}, {-0.1, 0.1, 1.0}},
+      {{0, 2, 1}, {0, 3, 2}}};  // Normals towards the camera (-z).
+  estimator::BodyView front;
+  front.depth_m.assign(64 * 48, 1.0f);
+  const world::SignedDistanceGrid solid =
+      estimator::SeenSolid(intrinsics, options, {front, front}, plate);
+  EXPECT_TRUE(solid.IsSolid({0.0, 0.0, 1.01}));
+  EXPECT_TRUE(solid.IsSolid({0.05, -0.05, 1.018}));
+  EXPECT_FALSE(solid.IsSolid({0.0, 0.0, 1.025}));  // Deeper than a board.
+  EXPECT_FALSE(solid.IsSolid({0.0, 0.0, 0.99}));   // In front of it.
+  // Its signed distance puts the surface on the plate.
+  Eigen::Vector3d n;
+  EXPECT_NEAR(solid.Evaluate({0.0, 0.0, 0.995}, &n), 0.005, 0.002);
+  EXPECT_LT(n.z(), -0.9);
+  // Two views that saw 0.5 m beyond where the plate's back would be: nothing is solid there.
+  estimator::BodyView through = front;
+  through.depth_m.assign(64 * 48, 1.5f);
+  EXPECT_FALSE(estimator::SeenSolid(intrinsics, options, {front, through, through}, plate)
+                   .IsSolid({0.0, 0.0, 1.01}));
+  // One is not enough (carve_views is 2): a single reading may be noise.
+  EXPECT_TRUE(
+      estimator::SeenSolid(intrinsics, options, {front, through}, plate).IsSolid({0.0, 0.0, 1.01}));
+  EXPECT_EQ(estimator::SeenSolid(intrinsics, options, {front}, {}).solid_cells(), 0);
+}
+
+TEST(FarthestSeenDepth, ExtendsToSpaceKnownFreeWithoutConfirmation) {
+  estimator::FarthestSeenDepth farthest(3);
+  farthest.ExtendTo(0, 2.0f);  // Before the first frame: nothing to extend.
+  EXPECT_TRUE(farthest.farthest().empty());
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  farthest.Add({1.0f, nan});
+  farthest.ExtendTo(0, 1.5f);
+  farthest.ExtendTo(1, 0.8f);
+  farthest.ExtendTo(7, 3.0f);  // Out of range: ignored.
+  EXPECT_FLOAT_EQ(farthest.farthest()[0], 1.5f);
+  EXPECT_FLOAT_EQ(farthest.farthest()[1], 0.8f);
+  farthest.ExtendTo(0, 1.2f);  // Never nearer.
+  EXPECT_FLOAT_EQ(farthest.farthest()[0], 1.5f);
+}
+
 TEST(MeshFiles, APlyWrittenReadsBackTheSame) {
   world::TriangleMesh mesh;
   mesh.vertices = {{0, 0, 0}, {0.1, 0, 0}, {0, 0.1, 0}, {0.123456789, 0.2, -0.3}};

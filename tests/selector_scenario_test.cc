@@ -81,6 +81,9 @@ TEST_F(DrawerSelection, OneAndTwoThreadsGiveTheSameSelection) {
 TEST_F(DrawerSelection, TheSelectedActionIsExecutedByTheWholeRobotFromTheScenariosStart) {
   selector::SelectorOptions options = Small(2);
   options.from_first_observation = true;
+  // Few uniform draws meet the bar from its first observation; the GP finds it from them.
+  options.sampler = selector::SamplerKind::kBayesianOptimization;
+  options.batch_size = 100;
   const SelectResult result = SelectOnEstimate(*scenario_, *estimate_, options, 5, nullptr);
   ASSERT_GE(result.selection.best, 0) << result.selection.message;
   // From the first observation the drawer starts closed and the move opens it.

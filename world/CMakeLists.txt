@@ -11,6 +11,7 @@ add_library(ipsim_world_model
   mesh_simplification.cc
   urdf_import.cc
   contact_geometry.cc
+  distance_grid.cc
   soft_hand.cc
   soft_hand_physics.cc
   rigid_tree.cc

@@ -33,6 +33,7 @@ struct Cylinder {
 
 struct TriangleMesh;
 class ContactMesh;
+class SignedDistanceGrid;
 
 /// A triangle mesh read from a file (Wavefront OBJ, OFF, PLY or STL), or held in memory (a mesh
 /// the estimator reconstructed; LoadMesh of mesh_io.h reads either).
@@ -50,6 +51,12 @@ struct Mesh {
   /// that each simulation of it does not build them again; set by PrepareContactMeshes() and
   /// stale once `data`, `scale` or `sheet_thickness` change. Unset, ContactShapesOf() builds it.
   std::shared_ptr<const ContactMesh> prepared;
+  /// Where set, the solid that the mesh's surface belongs to as far as it is known (a
+  /// reconstruction: behind the seen surface and not where the camera saw through), a signed
+  /// distance grid in its frame F at X_MF in the mesh's frame. Contact then uses it instead of
+  /// the triangles; the mesh still is what is drawn and what actions grasp. Shared, as `data`.
+  std::shared_ptr<const SignedDistanceGrid> solid;
+  common::Pose X_MF;
 };
 
 /// One of the geometric primitives a link's shape is made of.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -70,6 +71,8 @@ double ContactShape::BoundingRadius() const {
       return half_extents.norm();
     case Kind::kMesh:
       return mesh ? mesh->bounding_radius() : 0.0;
+    case Kind::kDistanceGrid:
+      return grid ? grid->BoundingRadius() : 0.0;
   }
   return 0.0;
 }
@@ -311,6 +314,41 @@ std::optional<ContactPoint> RoundMesh(const ContactShape& a, const common::Pose&
   return ContactPoint{X_WB * contact_B.p_W, X_WB.R * contact_B.n_W, depth};
 }
 
+/// A sphere or capsule A against a distance grid B: the deepest of samples along A's segment,
+/// then the depth-weighted blend of every sample that dips in.
+std::optional<ContactPoint> RoundGrid(const ContactShape& a, const common::Pose& X_WA,
+                                      const ContactShape& b, const common::Pose& X_WB) {
+  Eigen::Vector3d a0, a1;
+  Segment(a, X_WA, &a0, &a1);
+  const common::Pose X_BW = X_WB.inverse();
+  const Eigen::Vector3d s0 = X_BW * a0;
+  const Eigen::Vector3d s1 = X_BW * a1;
+  const bool segment = (s1 - s0).squaredNorm() > 0.0;
+  const int samples = segment ? kAxisSamples : 1;
+  double deepest_distance = std::numeric_limits<double>::max();
+  Eigen::Vector3d deepest_point = s0, deepest_normal = Eigen::Vector3d::UnitZ();
+  for (int i = 0; i < samples; ++i) {
+    const Eigen::Vector3d q =
+        samples == 1 ? s0 : Eigen::Vector3d(s0 + (double(i) / (samples - 1)) * (s1 - s0));
+    Eigen::Vector3d n;
+    const double distance = b.grid->Evaluate(q, &n);
+    if (distance < deepest_distance) {
+      deepest_distance = distance;
+      deepest_point = q;
+      deepest_normal = n;
+    }
+  }
+  const double depth = a.radius - deepest_distance;
+  if (depth <= 0.0) return std::nullopt;
+  ContactPoint contact_B{deepest_point - deepest_normal * (deepest_distance + 0.5 * depth),
+                         deepest_normal, depth};
+  if (segment)
+    contact_B = SmoothContact(
+        s0, s1, a.radius, contact_B, kAxisSamples,
+        [&](const Eigen::Vector3d& q, Eigen::Vector3d* n_q) { return b.grid->Evaluate(q, n_q); });
+  return ContactPoint{X_WB * contact_B.p_W, X_WB.R * contact_B.n_W, depth};
+}
+
 }  // namespace
 
 bool ContactSupported(const ContactShape& a, const ContactShape& b) {
@@ -332,6 +370,8 @@ std::optional<ContactPoint> FindContact(const ContactShape& a, const common::Pos
         return RoundBox(round, X_WR, other, X_WO);
       case Kind::kMesh:
         return RoundMesh(round, X_WR, other, X_WO);
+      case Kind::kDistanceGrid:
+        return RoundGrid(round, X_WR, other, X_WO);
       case Kind::kSphere:
       case Kind::kCapsule:
         break;
@@ -359,6 +399,13 @@ std::vector<ContactShape> ContactShapesOf(const Link& link) {
       contact.half_length = std::max(0.0, cylinder->length / 2.0 - cylinder->radius);
     } else {
       const auto& mesh = std::get<Mesh>(shape.geometry);
+      if (mesh.solid) {
+        contact.kind = Kind::kDistanceGrid;
+        contact.grid = mesh.solid;
+        contact.X_BS = shape.X_LG * mesh.X_MF;
+        shapes.push_back(contact);
+        continue;
+      }
       contact.kind = Kind::kMesh;
       contact.mesh =
           mesh.prepared ? mesh.prepared
@@ -372,7 +419,7 @@ std::vector<ContactShape> ContactShapesOf(const Link& link) {
 void PrepareContactMeshes(ArticulatedObject* object) {
   for (Link& link : object->links)
     for (Shape& shape : link.shapes)
-      if (auto* mesh = std::get_if<Mesh>(&shape.geometry))
+      if (auto* mesh = std::get_if<Mesh>(&shape.geometry); mesh && !mesh->solid)
         mesh->prepared =
             std::make_shared<const ContactMesh>(LoadMesh(*mesh), mesh->sheet_thickness);
 }

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "world/articulated_object.h"
+#include "world/distance_grid.h"
 #include "world/mesh_io.h"
 
 namespace ipsim::world {
@@ -58,13 +59,14 @@ class ContactMesh {
 
 /// A contact primitive in its body's frame B.
 struct ContactShape {
-  enum class Kind { kSphere, kCapsule, kBox, kMesh };
+  enum class Kind { kSphere, kCapsule, kBox, kMesh, kDistanceGrid };
   Kind kind = Kind::kSphere;
   common::Pose X_BS;     ///< The shape's frame S in its body; a capsule's segment lies along S's z.
   double radius = 0.01;  ///< Sphere and capsule radius, metres.
   double half_length = 0.0;  ///< Half the capsule's segment length, metres.
   Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  ///< Box half edges, metres.
   std::shared_ptr<const ContactMesh> mesh;                 ///< A mesh, in S.
+  std::shared_ptr<const SignedDistanceGrid> grid;          ///< A distance grid, in S.
 
   /// The radius of a sphere around S's origin that contains the shape.
   double BoundingRadius() const;
@@ -78,7 +80,8 @@ struct ContactPoint {
 };
 
 /// The contact between shape A at X_WA and shape B at X_WB (shape frames in the world), or none
-/// if they do not overlap. Box-box, box-mesh and mesh-mesh are not supported (return none);
+/// if they do not overlap. Box-box, box-mesh, mesh-mesh and a distance grid against anything but
+/// a sphere or capsule are not supported (return none);
 /// model one of the two as spheres or capsules instead. Against a mesh, a capsule's contact is at
 /// the pair of closest points that alternating projection between its segment and the mesh
 /// reaches from the segment's middle (the deepest point for a convex piece of mesh).
@@ -101,12 +104,13 @@ void ClosestSegmentParameters(const Eigen::Vector3d& p0, const Eigen::Vector3d& 
 
 /// Contact primitives for a link's shapes: boxes stay boxes, cylinders become capsules of the
 /// same radius and axis length, meshes stay meshes (read with ReadMesh, scale applied; their
-/// Mesh::prepared contact mesh where set). Throws what ReadMesh throws.
+/// Mesh::prepared contact mesh where set) or become their Mesh::solid distance grid where set.
+/// Throws what ReadMesh throws.
 std::vector<ContactShape> ContactShapesOf(const Link& link);
 
-/// Sets Mesh::prepared of every mesh shape of `object`, so that the simulations of one object
-/// (a sampled model under a batch of actions) share one set of trees. Throws what ReadMesh
-/// throws.
+/// Sets Mesh::prepared of every mesh shape of `object` without a Mesh::solid grid, so that the
+/// simulations of one object (a sampled model under a batch of actions) share one set of trees.
+/// Throws what ReadMesh throws.
 void PrepareContactMeshes(ArticulatedObject* object);
 
 }  // namespace ipsim::world

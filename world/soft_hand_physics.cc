@@ -158,7 +158,8 @@ void WristWrench(const WristImpedance& wrist, const common::Pose& X_WT, const Ei
 bool HandContactShape::Meets(const ContactShape& object) const {
   if (!ContactSupported(shape, object)) return false;
   return !only_boxes_and_meshes || object.kind == ContactShape::Kind::kBox ||
-         object.kind == ContactShape::Kind::kMesh;
+         object.kind == ContactShape::Kind::kMesh ||
+         object.kind == ContactShape::Kind::kDistanceGrid;
 }
 
 std::vector<HandContactShape> HandContactShapes(const SoftHandDescription& hand) {

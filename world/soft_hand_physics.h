@@ -79,8 +79,8 @@ struct HandContactShape {
   /// 0 for the palm, 1 + i for segment i (chains in FingerChains() order, root to tip).
   int body = 0;
   ContactShape shape;  ///< In that body's frame.
-  /// Whether it meets only the object's boxes and meshes (the palm's rounded body, which stands
-  /// in for its box where box-box and box-mesh contact are not computed).
+  /// Whether it meets only the object's boxes, meshes and distance grids (the palm's rounded
+  /// body, which stands in for its box where box-box and box-mesh contact are not computed).
   bool only_boxes_and_meshes = false;
 
   /// Whether this primitive and the object primitive `object` are a contact pair.

@@ -50,8 +50,10 @@ Shape ToShape(const urdf::Geometry& geometry, const urdf::Pose& origin,
       const std::string file = ResolveMeshFile(mesh.filename, urdf_folder, where);
       if (!std::filesystem::is_regular_file(file))
         throw std::runtime_error(where + ": mesh file '" + file + "' does not exist");
-      shape.geometry = Mesh{file, Eigen::Vector3d(mesh.scale.x, mesh.scale.y, mesh.scale.z),
-                            nullptr, 0.0, nullptr};
+      Mesh read;
+      read.file = file;
+      read.scale = Eigen::Vector3d(mesh.scale.x, mesh.scale.y, mesh.scale.z);
+      shape.geometry = read;
       break;
     }
     default:
