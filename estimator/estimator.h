@@ -145,7 +145,9 @@ class ArticulationEstimator {
   Belief CurrentBelief() const;
 
   /// The meshes of the environment (first) and of every moving body, from the depth points
-  /// gathered so far, placed where the bodies are now.
+  /// gathered so far, placed where the bodies are now, with the moving bodies' solids and the
+  /// environment's unseen space (ShapeReconstructor::Reconstruct; a body found after it started
+  /// moving rests where its joint estimate puts it at configuration 0).
   std::vector<BodyShape> ReconstructShapes() const;
 
   /// The rigid bodies tracked now (body 0 is the environment), in the camera frame.

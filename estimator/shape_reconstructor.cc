@@ -411,12 +411,9 @@ world::SignedDistanceGrid UnseenSpaceSolid(const common::CameraIntrinsics& intri
       for (int i = 0; i < dims.x(); ++i) {
         const Eigen::Vector3d c =
             near_C.min() + (Eigen::Vector3d(i, j, k).array() + 0.5).matrix() * cell;
-        if (c.z() <= intrinsics.near) continue;
-        const Eigen::Vector2d uv = intrinsics.Project(c) / stride;
-        const int su = static_cast<int>(std::lround(uv.x()));
-        const int sv = static_cast<int>(std::lround(uv.y()));
-        if (su < 0 || sv < 0 || su >= width || sv >= height) continue;
-        const float f = farthest_m[static_cast<std::size_t>(sv) * width + su];
+        std::size_t pixel = 0;
+        if (!StridedPixel(intrinsics, stride, c, &pixel) || pixel >= farthest_m.size()) continue;
+        const float f = farthest_m[pixel];
         if (!std::isfinite(f)) continue;
         const double boundary =
             f + options.unseen_margin_m + options.unseen_margin_per_m2 * double(f) * f;
