@@ -67,6 +67,23 @@ Eigen::Vector3d BackProject(const common::CameraIntrinsics& camera, int u, int v
   return {(u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy, z};
 }
 
+/// Where the ray o + t d (t >= 0) enters and leaves the box: *enter < *leave where it crosses
+/// it. A direction component of 0 crosses that axis's slab only from within it.
+void RayThroughBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                   const Eigen::AlignedBox3d& box, double* enter, double* leave) {
+  *enter = 0.0;
+  *leave = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 0.0) {
+      if (o[a] < box.min()[a] || o[a] > box.max()[a]) *leave = -1.0;
+      continue;
+    }
+    const double t0 = (box.min()[a] - o[a]) / d[a], t1 = (box.max()[a] - o[a]) / d[a];
+    *enter = std::max(*enter, std::min(t0, t1));
+    *leave = std::min(*leave, std::max(t0, t1));
+  }
+}
+
 /// Per pixel of a strided image (every `stride`-th pixel of every stride-th row), the depth at
 /// which its ray first meets `mesh_C` (camera frame C), infinity where it does not: the mesh's
 /// triangles rasterized with perspective-correct depth.
@@ -376,17 +393,8 @@ void ShapeReconstructor::AddFreeBox(const Eigen::Isometry3d& X_CF,
       // parameter is the depth).
       const Eigen::Vector3d d_C = BackProject(intrinsics_, su * stride, sv * stride, 1.0);
       const Eigen::Vector3d d_F = X_FC.linear() * d_C;
-      double enter = 0.0, leave = 1e300;
-      for (int a = 0; a < 3 && enter <= leave; ++a) {
-        if (std::abs(d_F[a]) < 1e-12) {
-          if (o_F[a] < box_F.min()[a] || o_F[a] > box_F.max()[a]) leave = -1.0;
-          continue;
-        }
-        double t0 = (box_F.min()[a] - o_F[a]) / d_F[a], t1 = (box_F.max()[a] - o_F[a]) / d_F[a];
-        if (t0 > t1) std::swap(t0, t1);
-        enter = std::max(enter, t0);
-        leave = std::min(leave, t1);
-      }
+      double enter = 0.0, leave = 0.0;
+      RayThroughBox(o_F, d_F, box_F, &enter, &leave);
       if (leave > enter && leave > 0.0)
         farthest_seen_.ExtendTo(static_cast<std::size_t>(sv) * strided_width_ + su,
                                 static_cast<float>(leave));
@@ -463,16 +471,8 @@ world::TriangleMesh UnseenSpaceBoundary(const common::CameraIntrinsics& intrinsi
       // grasp, and a boundary held inside the box keeps its walls short for the contact tree.
       const Eigen::Vector3d ray =
           BackProject(intrinsics, su * options.pixel_stride, sv * options.pixel_stride, 1.0);
-      double enter = 0.0, leave = std::numeric_limits<double>::infinity();
-      for (int axis = 0; axis < 3; ++axis) {
-        if (ray[axis] == 0.0) {
-          if (near_C.min()[axis] > 0.0 || near_C.max()[axis] < 0.0) leave = -1.0;
-          continue;
-        }
-        const double t0 = near_C.min()[axis] / ray[axis], t1 = near_C.max()[axis] / ray[axis];
-        enter = std::max(enter, std::min(t0, t1));
-        leave = std::min(leave, std::max(t0, t1));
-      }
+      double enter = 0.0, leave = 0.0;
+      RayThroughBox(Eigen::Vector3d::Zero(), ray, near_C, &enter, &leave);
       if (!(leave > enter)) continue;  // The ray misses the box.
       const double pushed =
           std::min(leave, z + options.unseen_margin_m + options.unseen_margin_per_m2 * z * z);
