@@ -90,7 +90,8 @@ nlohmann::json ToJson(const SelectBenchmark& bench) {
         rows.push_back({{"top100_mean", b.top100_mean},
                         {"tenth_best", b.tenth_best},
                         {"best", b.best},
-                        {"seconds", b.seconds}});
+                        {"seconds", b.seconds},
+                        {"simulate_seconds", b.simulate_seconds}});
       per_seed.push_back({{"seed", run->seed},
                           {"batches", rows},
                           {"best", run->best},

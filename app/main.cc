@@ -298,6 +298,7 @@ struct SelectFlags {
   bool from_first = false, execute = false;
   std::string stiction, kinetic;
   double time_step = 0.0, mesh_cell = 0.0;
+  std::uint64_t seed = 0;
   std::function<bool(const char*)> given;
 };
 
@@ -348,8 +349,9 @@ int SelectCommand(const std::string& input, const std::string& out_dir, const Se
   const bool execute = settings.execute;
   SelectResult result;
   try {
-    result = SelectFromScenario(scenario, options,
-                                [](const std::string& line) { std::cerr << line << "\n"; });
+    result = SelectFromScenario(
+        scenario, options, [](const std::string& line) { std::cerr << line << "\n"; },
+        flags.given("--seed") ? std::optional<std::uint64_t>(flags.seed) : std::nullopt);
   } catch (const std::invalid_argument& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;
@@ -624,6 +626,10 @@ int main(int argc, char** argv) {
                      "MEAN:STD replacing the belief's stiction of the joint (N or N m)");
   select->add_option("--kinetic", select_kinetic,
                      "MEAN:STD replacing the belief's kinetic friction of the joint");
+  std::uint64_t select_seed = 0;
+  select->add_option("--seed", select_seed,
+                     "Seed of the selection's streams (default: the scenario's; the "
+                     "demonstration keeps the scenario's seed, as `bench select` does)");
 
   std::string schema_docs_file;
   CLI::App* schema_docs = app.add_subcommand(
@@ -658,7 +664,7 @@ int main(int argc, char** argv) {
           select_input, select_out,
           SelectFlags{select_sampler, select_models, select_batches, select_batch_size,
                       select_threads, select_from_first, select_execute, select_stiction,
-                      select_kinetic, select_time_step, select_mesh_cell,
+                      select_kinetic, select_time_step, select_mesh_cell, select_seed,
                       [select](const char* flag) { return select->count(flag) > 0; }});
     if (*schema_docs) return SchemaDocsCommand(schema_docs_file);
     if (*estimate_joint) {

@@ -255,7 +255,8 @@ std::optional<SelectedExecution> ExecuteSelected(const Scenario& scenario,
 }
 
 SelectResult SelectFromScenario(const Scenario& scenario, const selector::SelectorOptions& options,
-                                const std::function<void(const std::string&)>& progress) {
+                                const std::function<void(const std::string&)>& progress,
+                                std::optional<std::uint64_t> selection_seed) {
   if (!scenario.robot_action)
     throw std::invalid_argument(scenario.name + ": select needs a scenario with world.robot");
   if (progress) progress("estimating from the demonstration of " + scenario.name);
@@ -263,7 +264,8 @@ SelectResult SelectFromScenario(const Scenario& scenario, const selector::Select
   if (estimate.episode_status == "infeasible")
     throw std::invalid_argument(scenario.name +
                                 ": the demonstration is infeasible: " + estimate.episode_message);
-  return SelectOnEstimate(scenario, estimate, options, scenario.seed, progress);
+  return SelectOnEstimate(scenario, estimate, options, selection_seed.value_or(scenario.seed),
+                          progress);
 }
 
 selector::SelectorOptions SelectorOptionsFrom(const SelectSettings& settings) {
@@ -290,7 +292,10 @@ selector::SelectorOptions SelectorOptionsFrom(const SelectSettings& settings) {
 nlohmann::json SelectionDigest(const SelectResult& result,
                                const std::optional<SelectedExecution>& execution) {
   nlohmann::json digest = SelectionJson(result, execution);
-  for (nlohmann::json& batch : digest["batches"]) batch.erase("seconds");
+  // Wall times differ from run to run; the digest is compared with goldens.
+  for (nlohmann::json& batch : digest["batches"])
+    for (const char* key : {"seconds", "propose_seconds", "constrain_seconds", "simulate_seconds"})
+      batch.erase(key);
   return digest;
 }
 
@@ -327,7 +332,10 @@ nlohmann::json SelectionJson(const SelectResult& result,
                        {"feasible", b.feasible},
                        {"repaired", b.repaired},
                        {"dropped", b.dropped},
-                       {"seconds", b.seconds}});
+                       {"seconds", b.seconds},
+                       {"propose_seconds", b.propose_seconds},
+                       {"constrain_seconds", b.constrain_seconds},
+                       {"simulate_seconds", b.simulate_seconds}});
   json["batches"] = batches;
   if (s.best >= 0) {
     const selector::EvaluatedAction& a = s.actions[s.best];

@@ -49,10 +49,13 @@ SelectResult SelectOnEstimate(const Scenario& scenario, const EstimateResult& es
                               const std::function<void(const std::string&)>& progress);
 
 /// Runs the scenario's demonstration through the estimator, then SelectOnEstimate() seeded from
-/// the scenario's seed. Throws std::invalid_argument for a scenario without a robot action or
-/// camera, or whose demonstration is infeasible.
+/// `selection_seed`, or from the scenario's seed where it is absent (the demonstration always
+/// runs on the scenario's seed, so one estimate can be searched with several selection seeds, as
+/// `ipsim bench select` does). Throws std::invalid_argument for a scenario without a robot action
+/// or camera, or whose demonstration is infeasible.
 SelectResult SelectFromScenario(const Scenario& scenario, const selector::SelectorOptions& options,
-                                const std::function<void(const std::string&)>& progress);
+                                const std::function<void(const std::string&)>& progress,
+                                std::optional<std::uint64_t> selection_seed = std::nullopt);
 
 /// a* executed by the whole robot (arm, hand, wrist) in the scenario's true world.
 /// How many of a selection's best actions ExecuteSelected() also simulates on the true object.

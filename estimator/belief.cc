@@ -173,15 +173,23 @@ world::ArticulatedObject SampleObject(const Belief& belief, std::uint64_t seed,
   object.name = "sampled";
   world::Link environment;
   environment.name = "body_0";
-  environment.shapes = MeshShapes(shape_of(0), common::Pose());
-  if (const BodyShape* shape = shape_of(0);
-      options.unseen_space_solid && shape && !shape->unseen_W.triangles.empty()) {
-    world::Shape unseen =
-        MeshShape(shape->unseen_W, common::Pose(), kUnseenSpaceName, shape->unseen_depth_m);
-    if (shape->unseen_solid_C && shape->unseen_solid_C->solid_cells() > 0) {
+  const BodyShape* environment_shape = shape_of(0);
+  const bool unseen_is_grid = options.unseen_space_solid && environment_shape &&
+                              !environment_shape->unseen_W.triangles.empty() &&
+                              environment_shape->unseen_solid_C &&
+                              environment_shape->unseen_solid_C->solid_cells() > 0;
+  // The unseen space's solid begins at each pixel's farthest confirmed depth, on the seen
+  // surface of the environment itself: the environment's sheet would only repeat it, at the
+  // cost of a closest-point query per hand primitive and step.
+  if (!unseen_is_grid) environment.shapes = MeshShapes(environment_shape, common::Pose());
+  if (options.unseen_space_solid && environment_shape &&
+      !environment_shape->unseen_W.triangles.empty()) {
+    world::Shape unseen = MeshShape(environment_shape->unseen_W, common::Pose(), kUnseenSpaceName,
+                                    environment_shape->unseen_depth_m);
+    if (unseen_is_grid) {
       auto& mesh = std::get<world::Mesh>(unseen.geometry);
-      mesh.solid = shape->unseen_solid_C;
-      mesh.X_MF = common::Pose::FromIsometry(shape->X_WC);
+      mesh.solid = environment_shape->unseen_solid_C;
+      mesh.X_MF = common::Pose::FromIsometry(environment_shape->X_WC);
     }
     environment.shapes.push_back(unseen);
   }

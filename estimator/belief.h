@@ -122,7 +122,9 @@ inline constexpr const char* kUnseenSpaceName = "unseen space";
 
 /// A whole articulated object drawn from `belief`, that the world simulates directly: the
 /// environment as the root link "body_0" (welded at the world origin, so its frame is W) with
-/// the environment's mesh (and its unseen space, ObjectSampleOptions), and per belief joint a
+/// its unseen space (ObjectSampleOptions) and the environment's mesh, which is left out where the
+/// unseen space is a solid grid (that solid begins on the environment's seen surface), and per
+/// belief joint a
 /// SampleJoint draw (from stream DeriveSeed(seed, joint index)) with its child link "body_<id>"
 /// carrying the body's mesh in the link frame, placed at the sampled configuration. A rigid draw
 /// welds the child where it is now; a disconnected one leaves it out. Links without a mesh have no

@@ -6,6 +6,7 @@ add_library(ipsim_selector
   local_penalization.cc
   samplers.cc
   reachability.cc
+  hand_fit.cc
   selector.cc
 )
 target_include_directories(ipsim_selector PUBLIC ${IPSIM_SOURCE_ROOT})

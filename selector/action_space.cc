@@ -72,6 +72,36 @@ ActionSpace::ActionSpace(world::TriangleMesh mesh_W, ActionSpaceOptions options,
     }
   // A flat mesh still spans a box of some thickness, so that every parameter means something.
   size_ = (upper - lower_).cwiseMax(1e-3);
+
+  constexpr int kBinsPerAxis = 8;
+  std::vector<Bin> bins(kBinsPerAxis * kBinsPerAxis * kBinsPerAxis);
+  for (size_t k = 0; k < mesh_W_.triangles.size(); ++k) {
+    if (normals_W_[k].squaredNorm() == 0.0) continue;
+    const Eigen::Vector3i& t = mesh_W_.triangles[k];
+    const Eigen::Vector3d centroid =
+        (mesh_W_.vertices[t[0]] + mesh_W_.vertices[t[1]] + mesh_W_.vertices[t[2]]) / 3.0;
+    const Eigen::Vector3d cell = (centroid - lower_).cwiseQuotient(size_) * kBinsPerAxis;
+    int index = 0;
+    for (int a = 2; a >= 0; --a)
+      index = index * kBinsPerAxis + std::clamp(static_cast<int>(cell[a]), 0, kBinsPerAxis - 1);
+    bins[index].triangles.push_back(static_cast<int>(k));
+  }
+  for (Bin& bin : bins) {
+    if (bin.triangles.empty()) continue;
+    Eigen::Vector3d low = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector3d high = -low;
+    for (int k : bin.triangles)
+      for (int v = 0; v < 3; ++v) {
+        low = low.cwiseMin(mesh_W_.vertices[mesh_W_.triangles[k][v]]);
+        high = high.cwiseMax(mesh_W_.vertices[mesh_W_.triangles[k][v]]);
+      }
+    bin.centre = 0.5 * (low + high);
+    for (int k : bin.triangles)
+      for (int v = 0; v < 3; ++v)
+        bin.radius =
+            std::max(bin.radius, (mesh_W_.vertices[mesh_W_.triangles[k][v]] - bin.centre).norm());
+    bins_.push_back(std::move(bin));
+  }
 }
 
 Eigen::Vector3d ActionSpace::PlaceOf(const ActionVector& x) const {
@@ -84,14 +114,15 @@ ActionVector ActionSpace::WithPlace(ActionVector x, const Eigen::Vector3d& p_W) 
 }
 
 ActionVector ActionSpace::SampleUniform(common::SplitMix64& rng) const {
-  ActionVector x = DrawUniform(rng);
+  SurfacePoint surface;
+  ActionVector x = DrawUniform(rng, &surface);
   if (!admissible_) return x;
-  for (int draw = 1; draw < kMaxAdmissibleDraws && !admissible_(ToAction(x)); ++draw)
-    x = DrawUniform(rng);
+  for (int draw = 1; draw < kMaxAdmissibleDraws && !admissible_(ToAction(x, surface)); ++draw)
+    x = DrawUniform(rng, &surface);
   return x;
 }
 
-ActionVector ActionSpace::DrawUniform(common::SplitMix64& rng) const {
+ActionVector ActionSpace::DrawUniform(common::SplitMix64& rng, SurfacePoint* surface) const {
   const double pick = rng.Uniform(0.0, cumulative_area_.back());
   const size_t k =
       std::min<size_t>(std::upper_bound(cumulative_area_.begin(), cumulative_area_.end(), pick) -
@@ -112,24 +143,38 @@ ActionVector ActionSpace::DrawUniform(common::SplitMix64& rng) const {
   x[3] = 0.5 + 0.5 * radius * std::cos(angle);
   x[4] = 0.5 + 0.5 * radius * std::sin(angle);
   x[5] = rng.Uniform01();
+  surface->p_W = p;
+  surface->normal_W = normals_W_[k];
+  surface->triangle = static_cast<int>(k);
   return WithPlace(x, p);
 }
 
 SurfacePoint ActionSpace::Surface(const ActionVector& x) const {
   const Eigen::Vector3d place = PlaceOf(x);
+  // The bins nearest first; a bin whose sphere lies farther than the best point so far holds
+  // no nearer one. Ties go to the lowest triangle index, as a scan of all of them in order.
+  std::vector<std::pair<double, int>> order;
+  order.reserve(bins_.size());
+  for (size_t i = 0; i < bins_.size(); ++i) {
+    const double lower_bound = std::max(0.0, (place - bins_[i].centre).norm() - bins_[i].radius);
+    order.emplace_back(lower_bound * lower_bound, static_cast<int>(i));
+  }
+  std::sort(order.begin(), order.end());
   SurfacePoint best;
   double best_distance = std::numeric_limits<double>::infinity();
-  for (size_t k = 0; k < mesh_W_.triangles.size(); ++k) {
-    if (normals_W_[k].squaredNorm() == 0.0) continue;
-    const Eigen::Vector3i& t = mesh_W_.triangles[k];
-    const Eigen::Vector3d q = ClosestPointOnTriangle(
-        place, mesh_W_.vertices[t[0]], mesh_W_.vertices[t[1]], mesh_W_.vertices[t[2]]);
-    const double distance = (q - place).squaredNorm();
-    if (distance < best_distance) {
-      best_distance = distance;
-      best.p_W = q;
-      best.normal_W = normals_W_[k];
-      best.triangle = static_cast<int>(k);
+  for (const auto& [bound, i] : order) {
+    if (bound > best_distance) break;
+    for (int k : bins_[i].triangles) {
+      const Eigen::Vector3i& t = mesh_W_.triangles[k];
+      const Eigen::Vector3d q = ClosestPointOnTriangle(
+          place, mesh_W_.vertices[t[0]], mesh_W_.vertices[t[1]], mesh_W_.vertices[t[2]]);
+      const double distance = (q - place).squaredNorm();
+      if (distance < best_distance || (distance == best_distance && k < best.triangle)) {
+        best_distance = distance;
+        best.p_W = q;
+        best.normal_W = normals_W_[k];
+        best.triangle = k;
+      }
     }
   }
   return best;

@@ -79,7 +79,9 @@ class ActionSpace {
 
  private:
   Eigen::Vector3d PlaceOf(const ActionVector& x) const;
-  ActionVector DrawUniform(common::SplitMix64& rng) const;
+  /// A draw uniform over the area and the approach's disc and roll, with the surface point it
+  /// drew.
+  ActionVector DrawUniform(common::SplitMix64& rng, SurfacePoint* surface) const;
   ActionVector WithPlace(ActionVector x, const Eigen::Vector3d& p_W) const;
 
   world::TriangleMesh mesh_W_;
@@ -87,6 +89,14 @@ class ActionSpace {
   std::function<bool(const robot::Action&)> admissible_;
   std::vector<double> cumulative_area_;  // Per triangle, for the uniform draw.
   std::vector<Eigen::Vector3d> normals_W_;
+  /// Surface()'s culling: the triangles binned by centroid on a coarse grid over the box, each
+  /// bin with a sphere that holds its triangles.
+  struct Bin {
+    Eigen::Vector3d centre;
+    double radius = 0.0;
+    std::vector<int> triangles;
+  };
+  std::vector<Bin> bins_;
   Eigen::Vector3d lower_, size_;
 };
 

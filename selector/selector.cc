@@ -6,7 +6,9 @@
 #include <sstream>
 
 #include "common/parallel_for.h"
+#include "selector/hand_fit.h"
 #include "world/contact_geometry.h"
+#include "world/hand_clearance.h"
 #include "world/mesh_simplification.h"
 
 namespace ipsim::selector {
@@ -99,15 +101,6 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
       return selection;
     }
   }
-  // Proposals only where the arm's wrist can be along the whole action: most uniform draws
-  // elsewhere are out of reach.
-  std::function<bool(const robot::Action&)> admissible;
-  if (reach && reach->wrist)
-    admissible = [&](const robot::Action& action) {
-      return WristAdmits(*reach, robot::PlanAction(action, *joint, options.reach_timing));
-    };
-  const ActionSpace space(std::move(grasped), options.space, admissible);
-
   // The models, and where each has the joint the moves drive.
   std::vector<world::ArticulatedObject> models;
   std::vector<int> goal_joint;
@@ -135,6 +128,22 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
     goal_joint.push_back(index);
   }
 
+  // Proposals only where the arm's wrist can be along the whole action: most uniform draws
+  // elsewhere are out of reach.
+  std::function<bool(const robot::Action&)> admissible;
+  if (reach && reach->wrist)
+    admissible = [&](const robot::Action& action) {
+      return WristAdmits(*reach, robot::PlanAction(action, *joint, options.reach_timing));
+    };
+  const ActionSpace space(std::move(grasped), options.space, admissible);
+  // The reduced world refuses an action whose open hand starts inside the object: one that does
+  // in every model that can move is worth no simulation.
+  std::vector<world::HandClearance> clearances;
+  for (size_t m = 0; m < models.size(); ++m)
+    if (goal_joint[m] >= 0) clearances.emplace_back(models[m], hand);
+  HandFitOptions fit;
+  fit.tolerance = options.decision.max_initial_penetration;
+
   SamplerOptions sampling = options.sampling;
   sampling.batches = options.batches;
   const std::unique_ptr<Sampler> sampler = MakeSampler(options.sampler, space, sampling);
@@ -147,20 +156,26 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
     const std::uint64_t batch_seed = common::DeriveSeed(seed, kBatchStreams + b);
     const std::vector<ActionVector> proposals =
         sampler->ProposeBatch(b, options.batch_size, history, batch_seed);
+    const auto proposed = std::chrono::steady_clock::now();
     const int n = static_cast<int>(proposals.size());
     std::vector<EvaluatedAction> batch(n);
     std::vector<ReachCheck> paths(n);  // The arm's path through each kept action.
 
-    // constrain(a): the arm must reach the whole action; an unreachable one moves to the
-    // nearest reachable parameters found around it, or is dropped.
+    // constrain(a): the open hand must fit at the grasp in some model and the arm must reach the
+    // whole action; an action that fails moves to the nearest parameters found around it that
+    // pass, or is dropped.
     common::ParallelFor(n, options.threads, [&](int k) {
       EvaluatedAction& a = batch[k];
       a.batch = b;
       a.index = k;
       a.proposed = proposals[k];
       a.x = proposals[k];
-      if (!reach) return;
       auto reachable = [&](const ActionVector& x, std::string* reason) {
+        if (!HandFits(space, clearances, x, fit.tolerance)) {
+          if (reason) *reason = "the open hand starts inside every model at its grasp pose";
+          return false;
+        }
+        if (!reach) return true;
         ReachCheck check =
             CheckReach(*reach, robot::PlanAction(space.ToAction(x), *joint, options.reach_timing));
         if (reason) *reason = check.reason;
@@ -169,6 +184,17 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
         return true;
       };
       if (reachable(a.x, &a.reason)) return;
+      // The hand out of the object first, turned about the grasp point; then the arm's reach
+      // around where it fits.
+      ActionVector around = a.x;
+      if (const std::optional<ActionVector> fitted = FitHand(space, clearances, a.x, fit)) {
+        if (reachable(*fitted, nullptr)) {
+          a.x = *fitted;
+          a.feasibility = Feasibility::kRepaired;
+          return;
+        }
+        around = *fitted;
+      }
       const std::uint64_t repair_seed =
           common::DeriveSeed(common::DeriveSeed(seed, kRepairStreams + b), k);
       int draw = 0;
@@ -176,11 +202,11 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
         std::optional<ActionVector> nearest;
         for (int d = 0; d < options.repair_draws; ++d, ++draw) {
           common::SplitMix64 rng(common::DeriveSeed(repair_seed, draw));
-          ActionVector trial = a.x;
+          ActionVector trial = around;
           for (int i = 0; i < kActionDimension; ++i)
             trial[i] += radius * common::StandardNormal(rng) / std::sqrt(kActionDimension);
           trial = space.Project(trial);
-          if (nearest && (trial - a.x).norm() >= (*nearest - a.x).norm()) continue;
+          if (nearest && (trial - around).norm() >= (*nearest - around).norm()) continue;
           if (reachable(trial, nullptr)) nearest = trial;
         }
         if (nearest) {
@@ -192,6 +218,7 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
       a.feasibility = Feasibility::kDropped;
     });
 
+    const auto constrained = std::chrono::steady_clock::now();
     // simulate(a, o) on every model.
     for (EvaluatedAction& a : batch) {
       a.surface = space.Surface(a.x);
@@ -229,6 +256,10 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
       }
     }
     BatchSummary summary;
+    const auto simulated = std::chrono::steady_clock::now();
+    summary.propose_seconds = std::chrono::duration<double>(proposed - start).count();
+    summary.constrain_seconds = std::chrono::duration<double>(constrained - proposed).count();
+    summary.simulate_seconds = std::chrono::duration<double>(simulated - constrained).count();
     for (EvaluatedAction& a : batch) {
       a.expected_delta_q = a.feasibility == Feasibility::kDropped ? 0.0 : Mean(a.delta_q);
       double variance = 0.0;
@@ -256,7 +287,8 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
            << "): best " << summary.best << ", 10th best " << summary.tenth_best
            << ", top-100 mean " << summary.top100_mean << "; " << summary.feasible << " feasible, "
            << summary.repaired << " repaired, " << summary.dropped << " dropped; "
-           << summary.seconds << " s";
+           << summary.seconds << " s (propose " << summary.propose_seconds << ", constrain "
+           << summary.constrain_seconds << ", simulate " << summary.simulate_seconds << ")";
       progress(line.str());
     }
   }

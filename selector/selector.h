@@ -86,6 +86,8 @@ struct BatchSummary {
   double tenth_best = 0.0;
   int feasible = 0, repaired = 0, dropped = 0;  ///< In this batch.
   double seconds = 0.0;                         ///< Wall time of the batch.
+  /// Of which: the sampler's proposals, constrain(a) and simulate(a, o) on the models.
+  double propose_seconds = 0.0, constrain_seconds = 0.0, simulate_seconds = 0.0;
 };
 
 /// The outcome of SelectAction().

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "world/contact_geometry.h"
 
@@ -250,6 +251,40 @@ TEST(FindContact, RoundShapesOnADistanceGridMatchTheBoxItSamples) {
     EXPECT_TRUE(flipped->n_W.isApprox(-on_grid->n_W, 1e-12));
   }
   EXPECT_FALSE(ContactSupported(box, grid));
+}
+
+TEST(FindContact, ACapsuleMeetsAGridExactlyWhereOneOfItsAxisSamplesDipsIn) {
+  // Capsules of several lengths all about a voxel box, near it and far from it (beyond the
+  // grid too): the contact's depth is the radius less the least distance over 17 points
+  // evenly along the axis, however the test rejects capsules that cannot touch.
+  const SignedDistanceGrid voxels = VoxelBox({0.02, 0.03, 0.05});
+  ContactShape grid;
+  grid.kind = Kind::kDistanceGrid;
+  grid.grid = std::make_shared<const SignedDistanceGrid>(voxels);
+  const Pose X_WB = At(0.1, 0.2, 0.3, {0.3, 0.1, -0.2});
+  int touching = 0, apart = 0;
+  for (double half_length : {0.005, 0.02, 0.06})
+    for (double x = -0.16; x <= 0.16; x += 0.02)
+      for (double z = -0.12; z <= 0.12; z += 0.03)
+        for (double angle : {0.0, 0.7, 1.6}) {
+          const ContactShape capsule = Capsule(0.009, half_length);
+          const Pose X_BA = At(x, 0.5 * x - 0.01, z, {angle, 0.5 * angle, 0.0});
+          Eigen::Vector3d n;
+          double least = std::numeric_limits<double>::max();
+          const Eigen::Vector3d axis = X_BA.R.col(2) * half_length;
+          for (int i = 0; i < 17; ++i)
+            least = std::min(least, voxels.Evaluate(X_BA.p - axis + (i / 16.0) * 2.0 * axis, &n));
+          const auto contact = FindContact(capsule, X_WB * X_BA, grid, X_WB);
+          ASSERT_EQ(contact.has_value(), 0.009 - least > 0.0) << x << " " << z << " " << angle;
+          if (!contact) {
+            ++apart;
+            continue;
+          }
+          ++touching;
+          EXPECT_NEAR(contact->depth, 0.009 - least, 1e-12);
+        }
+  EXPECT_GT(touching, 50);
+  EXPECT_GT(apart, 200);
 }
 
 TEST(ContactShapesOf, AMeshWithASolidGridMeetsTheHandThroughTheGridInItsFrame) {

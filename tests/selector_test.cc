@@ -9,6 +9,7 @@
 #include "robot/arm_impedance.h"
 #include "selector/action_space.h"
 #include "selector/gaussian_process.h"
+#include "selector/hand_fit.h"
 #include "selector/local_penalization.h"
 #include "selector/reachability.h"
 #include "selector/samplers.h"
@@ -464,6 +465,65 @@ TEST(Samplers, NamesRoundTrip) {
        {SamplerKind::kRandom, SamplerKind::kEvolutionStrategy, SamplerKind::kBayesianOptimization})
     EXPECT_EQ(ParseSamplerKind(ToString(kind)), kind);
   EXPECT_FALSE(ParseSamplerKind("cma").has_value());
+}
+
+/// The board the Plate() is the front of: 4 cm deep behind it.
+world::ArticulatedObject BoardBehindThePlate(const Eigen::Vector3d& size = {0.04, 0.4, 0.2},
+                                             const Eigen::Vector3d& centre = {0.02, 0.0, 0.7}) {
+  world::Link board;
+  board.name = "board";
+  board.shapes.push_back(
+      world::Shape{world::Box{size}, common::Pose{Eigen::Matrix3d::Identity(), centre}});
+  world::ArticulatedObject object;
+  object.name = "board";
+  object.links = {board};
+  return object;
+}
+
+TEST(FitHand, KeepsAnActionWhoseHandFitsAsItIs) {
+  const ActionSpace space(Plate());
+  const std::vector<world::HandClearance> models{
+      world::HandClearance(BoardBehindThePlate(), world::SoftHandDescription{})};
+  ActionVector x;
+  x << 0.5, 0.5, 0.5, 0.5, 0.5, 0.25;  // Straight in at the middle.
+  ASSERT_TRUE(HandFits(space, models, x, 0.002));
+  const std::optional<ActionVector> fitted = FitHand(space, models, x);
+  ASSERT_TRUE(fitted.has_value());
+  EXPECT_LT((*fitted - space.Project(x)).norm(), 1e-12);
+}
+
+TEST(FitHand, TurnsAHandThatStartsInsideTheBoardAboutItsGraspPointUntilItFits) {
+  const ActionSpace space(Plate());
+  const std::vector<world::HandClearance> models{
+      world::HandClearance(BoardBehindThePlate(), world::SoftHandDescription{})};
+  int fitted_count = 0;
+  for (double roll : {0.0, 0.25, 0.6}) {
+    ActionVector x;
+    x << 0.3, 0.5, 0.6, 1.0, 0.5, roll;  // Tilted by the largest tilt: fingers into the board.
+    ASSERT_FALSE(HandFits(space, models, x, 0.002)) << roll;
+    const std::optional<ActionVector> fitted = FitHand(space, models, x);
+    if (!fitted) continue;
+    ++fitted_count;
+    EXPECT_TRUE(HandFits(space, models, *fitted, 0.002));
+    // The same grasp point, a smaller tilt or another roll.
+    EXPECT_LT((fitted->head<3>() - space.Project(x).head<3>()).norm(), 1e-12);
+    EXPECT_TRUE((fitted->segment<2>(3) - Eigen::Vector2d(0.5, 0.5)).norm() < 0.5 - 1e-9 ||
+                (*fitted)[5] != roll);
+  }
+  EXPECT_EQ(fitted_count, 3);
+}
+
+TEST(FitHand, FindsNothingWhereTheHandCannotBeAnywhereNearTheGraspPoint) {
+  const ActionSpace space(Plate());
+  // A solid reaching 30 cm in front of the plate: every approach starts in it.
+  const std::vector<world::HandClearance> models{world::HandClearance(
+      BoardBehindThePlate({0.6, 1.0, 1.0}, {-0.26, 0.0, 0.7}), world::SoftHandDescription{})};
+  ActionVector x;
+  x << 0.5, 0.5, 0.5, 0.7, 0.4, 0.1;
+  EXPECT_FALSE(FitHand(space, models, x).has_value());
+  EXPECT_FALSE(HandFits(space, models, x, 0.002));
+  // No model at all: nowhere to start.
+  EXPECT_FALSE(HandFits(space, {}, x, 0.002));
 }
 
 }  // namespace

@@ -16,6 +16,7 @@ add_library(ipsim_world_model
   soft_hand_physics.cc
   rigid_tree.cc
   hand_object_stepper.cc
+  hand_clearance.cc
   scripted_interaction.cc
   joint_impedance_gains.cc
 )

@@ -161,28 +161,50 @@ void Segment(const ContactShape& shape, const common::Pose& X_WS, Eigen::Vector3
 /// the means move continuously with the state. Where no sample is in contact yet (the contact
 /// patch is narrower than the samples' spacing, at depths of hundredths of a millimetre) the
 /// deepest point stands.
-template <typename SignedDistance>
-ContactPoint SmoothContact(const Eigen::Vector3d& s0, const Eigen::Vector3d& s1, double radius,
-                           const ContactPoint& deepest, int samples,
-                           const SignedDistance& signed_distance) {
+/// Samples along a capsule's axis for SmoothContact(): about 1.3 mm apart on a finger segment.
+constexpr int kAxisSamples = 17;
+
+/// One point of a capsule's axis with B's signed distance and outward normal there.
+struct AxisSample {
+  Eigen::Vector3d q, n;
+  double distance = 0.0;
+};
+
+/// SmoothContact()'s blend of samples already evaluated.
+ContactPoint BlendAxisSamples(const AxisSample* samples, int count, double radius,
+                              const ContactPoint& deepest) {
   Eigen::Vector3d point_sum = Eigen::Vector3d::Zero(), normal_sum = Eigen::Vector3d::Zero();
   double weight_sum = 0.0;
-  for (int i = 0; i < samples; ++i) {
-    const Eigen::Vector3d q = s0 + (static_cast<double>(i) / (samples - 1)) * (s1 - s0);
-    Eigen::Vector3d n;
-    const double distance = signed_distance(q, &n);
-    const double depth = radius - distance;
+  for (int i = 0; i < count; ++i) {
+    const AxisSample& sample = samples[i];
+    const double depth = radius - sample.distance;
     if (depth <= 0.0) continue;
-    point_sum += depth * (q - n * (distance + 0.5 * depth));
-    normal_sum += depth * n;
+    point_sum += depth * (sample.q - sample.n * (sample.distance + 0.5 * depth));
+    normal_sum += depth * sample.n;
     weight_sum += depth;
   }
   if (!(weight_sum > 0.0) || !(normal_sum.norm() > 1e-12)) return deepest;
   return ContactPoint{point_sum / weight_sum, normal_sum.normalized(), deepest.depth};
 }
 
-/// Samples along a capsule's axis for SmoothContact(): about 1.3 mm apart on a finger segment.
-constexpr int kAxisSamples = 17;
+/// The i-th of `samples` points evenly along s0-s1, ends included.
+Eigen::Vector3d AxisPoint(const Eigen::Vector3d& s0, const Eigen::Vector3d& s1, int i,
+                          int samples) {
+  return s0 + (static_cast<double>(i) / (samples - 1)) * (s1 - s0);
+}
+
+template <typename SignedDistance>
+ContactPoint SmoothContact(const Eigen::Vector3d& s0, const Eigen::Vector3d& s1, double radius,
+                           const ContactPoint& deepest, int samples,
+                           const SignedDistance& signed_distance) {
+  AxisSample evaluated[kAxisSamples];
+  samples = std::min(samples, kAxisSamples);
+  for (int i = 0; i < samples; ++i) {
+    evaluated[i].q = AxisPoint(s0, s1, i, samples);
+    evaluated[i].distance = signed_distance(evaluated[i].q, &evaluated[i].n);
+  }
+  return BlendAxisSamples(evaluated, samples, radius, deepest);
+}
 
 std::optional<ContactPoint> RoundRound(const ContactShape& a, const common::Pose& X_WA,
                                        const ContactShape& b, const common::Pose& X_WB) {
@@ -325,27 +347,38 @@ std::optional<ContactPoint> RoundGrid(const ContactShape& a, const common::Pose&
   const Eigen::Vector3d s1 = X_BW * a1;
   const bool segment = (s1 - s0).squaredNorm() > 0.0;
   const int samples = segment ? kAxisSamples : 1;
-  double deepest_distance = std::numeric_limits<double>::max();
-  Eigen::Vector3d deepest_point = s0, deepest_normal = Eigen::Vector3d::UnitZ();
-  for (int i = 0; i < samples; ++i) {
-    const Eigen::Vector3d q =
-        samples == 1 ? s0 : Eigen::Vector3d(s0 + (double(i) / (samples - 1)) * (s1 - s0));
-    Eigen::Vector3d n;
-    const double distance = b.grid->Evaluate(q, &n);
-    if (distance < deepest_distance) {
-      deepest_distance = distance;
-      deepest_point = q;
-      deepest_normal = n;
-    }
+  AxisSample evaluated[kAxisSamples];
+  const auto evaluate = [&](int i) {
+    AxisSample& sample = evaluated[i];
+    sample.q = samples == 1 ? s0 : AxisPoint(s0, s1, i, samples);
+    sample.distance = b.grid->Evaluate(sample.q, &sample.n);
+  };
+  static_assert(kAxisSamples % 4 == 1, "the rejection's probes are samples");
+  if (segment) {
+    // Cheap rejection: every sample lies within a quarter of the segment of one of the ends or
+    // the middle, and the grid's distance is (1 + sqrt 3)-Lipschitz (trilinear between centres
+    // whose values differ by at most a cell per cell, plus the distance beyond the grid).
+    constexpr int kMiddle = kAxisSamples / 2;
+    for (int i : {0, kMiddle, kAxisSamples - 1}) evaluate(i);
+    const double nearest = std::min(
+        {evaluated[0].distance, evaluated[kMiddle].distance, evaluated[kAxisSamples - 1].distance});
+    constexpr double kLipschitz = 2.7320508075688772 * (1.0 + 1e-6);
+    if (nearest - kLipschitz * 0.25 * (s1 - s0).norm() > a.radius) return std::nullopt;
+    for (int i = 1; i < kAxisSamples - 1; ++i)
+      if (i != kMiddle) evaluate(i);
+  } else {
+    evaluate(0);
   }
+  int deepest = 0;
+  for (int i = 1; i < samples; ++i)
+    if (evaluated[i].distance < evaluated[deepest].distance) deepest = i;
+  const double deepest_distance = evaluated[deepest].distance;
   const double depth = a.radius - deepest_distance;
   if (depth <= 0.0) return std::nullopt;
-  ContactPoint contact_B{deepest_point - deepest_normal * (deepest_distance + 0.5 * depth),
-                         deepest_normal, depth};
-  if (segment)
-    contact_B = SmoothContact(
-        s0, s1, a.radius, contact_B, kAxisSamples,
-        [&](const Eigen::Vector3d& q, Eigen::Vector3d* n_q) { return b.grid->Evaluate(q, n_q); });
+  ContactPoint contact_B{
+      evaluated[deepest].q - evaluated[deepest].n * (deepest_distance + 0.5 * depth),
+      evaluated[deepest].n, depth};
+  if (segment) contact_B = BlendAxisSamples(evaluated, kAxisSamples, a.radius, contact_B);
   return ContactPoint{X_WB * contact_B.p_W, X_WB.R * contact_B.n_W, depth};
 }
 
