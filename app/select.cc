@@ -1,5 +1,6 @@
 #include "app/select.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include "app/report.h"
 #include "app/run.h"
 #include "app/shape_picture.h"
+#include "common/parallel_for.h"
 #include "robot/action_executor.h"
 #include "robot/sim_backend.h"
 #include "robot/wrist_reach.h"
@@ -23,46 +25,64 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kGraspReach = 0.03;  // Metres: farther from every shape grasps nothing.
-constexpr double kEdgeBand = 0.025;   // Metres from two faces of a box: its edge.
-
-/// Distance from p (in the cylinder's frame, axis z) to a cylinder, negative inside.
-double CylinderDistance(const Eigen::Vector3d& p_C, double radius, double length) {
-  const Eigen::Vector2d d(std::hypot(p_C.x(), p_C.y()) - radius, std::abs(p_C.z()) - 0.5 * length);
-  return d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
-}
+constexpr double kEdgeBand = 0.025;  // Metres from two faces of a box: its edge.
 
 }  // namespace
 
 std::string GraspType(const world::ArticulatedObject& object, const std::vector<common::Pose>& X_WL,
-                      const Eigen::Vector3d& p_W) {
-  double nearest = std::numeric_limits<double>::infinity();
-  std::string type = "none";
-  for (size_t l = 0; l < object.links.size() && l < X_WL.size(); ++l)
-    for (const world::Shape& shape : object.links[l].shapes) {
-      const common::Pose X_WG = X_WL[l] * shape.X_LG;
-      const Eigen::Vector3d p_G = X_WG.inverse() * p_W;
-      double distance = std::numeric_limits<double>::infinity();
-      std::string kind;
-      if (const auto* box = std::get_if<world::Box>(&shape.geometry)) {
-        distance = world::BoxSignedDistance(0.5 * box->size, p_G, nullptr);
-        int near_faces = 0;
-        for (int i = 0; i < 3; ++i)
-          if (std::abs(p_G[i]) > 0.5 * box->size[i] - kEdgeBand) ++near_faces;
-        kind = near_faces >= 2 ? "edge" : "surface";
-      } else if (const auto* cylinder = std::get_if<world::Cylinder>(&shape.geometry)) {
-        distance = CylinderDistance(p_G, cylinder->radius, cylinder->length);
-        kind = "handle";
-      } else {
-        continue;
-      }
-      if (l == 0) kind = "environment";
-      if (std::abs(distance) < nearest) {
-        nearest = std::abs(distance);
-        type = kind;
-      }
+                      const std::vector<world::HandObjectContact>& contacts) {
+  // The most specific thing touched: a bar the fingers close round is held whatever else the
+  // hand leans on; a front's edge over a face.
+  const std::vector<std::string> priority{"handle", "edge", "surface", "environment"};
+  size_t best = priority.size();
+  for (const world::HandObjectContact& contact : contacts) {
+    if (contact.object_link < 0 || contact.object_link >= static_cast<int>(object.links.size()) ||
+        contact.object_link >= static_cast<int>(X_WL.size()))
+      continue;
+    const world::Link& link = object.links[contact.object_link];
+    if (contact.object_shape < 0 || contact.object_shape >= static_cast<int>(link.shapes.size()))
+      continue;
+    const world::Shape& shape = link.shapes[contact.object_shape];
+    std::string kind = "surface";
+    if (std::holds_alternative<world::Cylinder>(shape.geometry)) {
+      kind = "handle";
+    } else if (const auto* box = std::get_if<world::Box>(&shape.geometry)) {
+      const Eigen::Vector3d p_G =
+          (X_WL[contact.object_link] * shape.X_LG).inverse() * contact.contact.p_W;
+      int near_faces = 0;
+      for (int i = 0; i < 3; ++i)
+        if (std::abs(p_G[i]) > 0.5 * box->size[i] - kEdgeBand) ++near_faces;
+      if (near_faces >= 2) kind = "edge";
     }
-  return nearest <= kGraspReach ? type : "none";
+    if (contact.object_link == 0) kind = "environment";
+    const size_t rank =
+        static_cast<size_t>(std::find(priority.begin(), priority.end(), kind) - priority.begin());
+    best = std::min(best, rank);
+  }
+  return best < priority.size() ? priority[best] : "none";
+}
+
+std::vector<std::string> GraspTypes(const world::ArticulatedObject& object,
+                                    const world::SoftHandDescription& hand,
+                                    const selector::Selection& selection,
+                                    const robot::ActionTiming& timing,
+                                    const world::SimulationSettings& settings, int threads) {
+  const std::vector<common::Pose> X_WL = world::LinkPosesAtRest(object);
+  world::SimulationSettings closing = settings;
+  closing.integrator.type = world::IntegratorType::kImplicitEuler;
+  std::vector<std::string> types(selection.actions.size());
+  common::ParallelFor(static_cast<int>(types.size()), threads, [&](int k) {
+    const world::ActionRollout rollout =
+        robot::PlanRollout(selection.actions[k].action, selection.joint, 0, timing);
+    std::vector<double> times;
+    for (double t = timing.reach + 0.02; t <= rollout.closed_time + 0.25 * timing.move; t += 0.02)
+      times.push_back(t);
+    std::vector<world::HandObjectContact> touched;
+    for (const auto& now : world::ContactsAlong(object, hand, rollout, closing, times))
+      touched.insert(touched.end(), now.begin(), now.end());
+    types[k] = GraspType(object, X_WL, touched);
+  });
+  return types;
 }
 
 selector::ArmReach ScenarioReach(const Scenario& scenario) {
@@ -100,9 +120,10 @@ SelectResult SelectOnEstimate(const Scenario& scenario, const EstimateResult& es
       value = estimate.evaluation[joint.name].value("q_true", joint.q0);
     q.push_back(value);
   }
-  const std::vector<common::Pose> X_WL = world::LinkPoses(scenario.object, q);
-  for (const selector::EvaluatedAction& a : result.selection.actions)
-    result.grasp_types.push_back(GraspType(scenario.object, X_WL, a.surface.p_W));
+  world::ArticulatedObject truth = scenario.object;
+  for (size_t j = 0; j < truth.joints.size(); ++j) truth.joints[j].q0 = q[j];
+  result.grasp_types = GraspTypes(truth, scenario.robot_action->robot.hand, result.selection,
+                                  options.timing, options.simulation, options.threads);
   result.q_true = q;
   return result;
 }

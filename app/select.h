@@ -23,19 +23,31 @@ struct SelectResult {
   EstimateResult estimate;
   selector::Selection selection;
   selector::SelectorOptions options;
-  /// Per action, what it grasps on the true object ("handle", "edge", "surface", "environment",
-  /// "none"), from the scenario's ground truth, which the selector never sees.
+  /// Per action, what its closed hand holds on the true object ("handle", "edge", "surface",
+  /// "environment", "none"; see GraspTypes()), from the scenario's ground truth, which the
+  /// selector never sees.
   std::vector<std::string> grasp_types;
   /// The true configuration of each object joint the selection acted on.
   std::vector<double> q_true;
 };
 
-/// What a point grasps on `object` with its links at `X_WL`: "handle" where the nearest shape
-/// within 3 cm is a cylinder, "edge" where it is a box and the point lies within 2.5 cm of two of
-/// its faces, "surface" on a box elsewhere, "environment" on the root link's shapes, "none" with
-/// nothing within 3 cm.
+/// What a closed hand holds on `object` with its links at `X_WL`, from where it touches it
+/// (`contacts`, e.g. from world::ContactsAlong()): "handle" where it touches a cylinder of a
+/// moving link; else "edge" where it touches a moving link's box within 2.5 cm of two of its
+/// faces; else "surface" where it touches a moving link's box or mesh elsewhere; else
+/// "environment" where it touches only the root link; "none" where it touches nothing.
 std::string GraspType(const world::ArticulatedObject& object, const std::vector<common::Pose>& X_WL,
-                      const Eigen::Vector3d& p_W);
+                      const std::vector<world::HandObjectContact>& contacts);
+
+/// GraspType() of every action of `selection`, from what its hand touches on `object` (at its
+/// joints' q0) in the fixed-step hand-object world of `settings` while it closes and over the
+/// first quarter of the move (robot::PlanRollout with `timing`), every 20 ms: a hook meets its
+/// bar or edge only once the move pulls. On `threads` threads.
+std::vector<std::string> GraspTypes(const world::ArticulatedObject& object,
+                                    const world::SoftHandDescription& hand,
+                                    const selector::Selection& selection,
+                                    const robot::ActionTiming& timing,
+                                    const world::SimulationSettings& settings, int threads);
 
 /// The robot of `scenario` as constrain(a) checks it: its arm, base and hand mount, starting from
 /// its initial configuration, the inverse kinematics of its execution options with few restarts.

@@ -133,15 +133,54 @@ TEST_F(DrawerSelection, AnActionOnThePartWhereTheDemonstrationLeftItIsNotExecute
   EXPECT_TRUE(execution->series.rows.empty());
 }
 
-TEST(GraspType, NamesTheHandleTheFrontsEdgeAndItsFace) {
+/// A contact of the hand with shape `shape` of link `link` at p_W.
+world::HandObjectContact TouchAt(int link, int shape, const Eigen::Vector3d& p_W) {
+  world::HandObjectContact contact;
+  contact.hand_body = 1;
+  contact.object_link = link;
+  contact.object_shape = shape;
+  contact.contact.p_W = p_W;
+  return contact;
+}
+
+TEST(GraspType, NamesTheMostSpecificThingTheHandTouches) {
   const Scenario scenario = LoadScenario(ShippedScenarioDir() + "/drawer_estimate.yaml");
   const std::vector<common::Pose> X_WL = world::LinkPosesAtRest(scenario.object);
-  // The drawer's bar at q = 0 is centred at (0.94, 0, 0.675); the front's face at x = 0.98 spans
-  // y in [-0.23, 0.23] and z in [0.58, 0.77].
-  EXPECT_EQ(GraspType(scenario.object, X_WL, Eigen::Vector3d(0.93, 0.0, 0.675)), "handle");
-  EXPECT_EQ(GraspType(scenario.object, X_WL, Eigen::Vector3d(0.98, 0.1, 0.64)), "surface");
-  EXPECT_EQ(GraspType(scenario.object, X_WL, Eigen::Vector3d(0.98, -0.225, 0.765)), "edge");
-  EXPECT_EQ(GraspType(scenario.object, X_WL, Eigen::Vector3d(0.3, 0.0, 0.675)), "none");
+  // Link 1 is the drawer: shape 0 its front, whose face at x = 0.98 spans y in [-0.23, 0.23]
+  // and z in [0.58, 0.77]; shape 5 its bar. Link 0 is the cabinet.
+  const auto face = TouchAt(1, 0, {0.98, 0.1, 0.64});
+  const auto top_edge = TouchAt(1, 0, {0.98, -0.1, 0.765});
+  const auto bar = TouchAt(1, 5, {0.93, 0.0, 0.675});
+  const auto cabinet = TouchAt(0, 2, {1.0, 0.0, 0.78});
+  EXPECT_EQ(GraspType(scenario.object, X_WL, {face}), "surface");
+  EXPECT_EQ(GraspType(scenario.object, X_WL, {top_edge}), "edge");
+  EXPECT_EQ(GraspType(scenario.object, X_WL, {face, bar, cabinet}), "handle");
+  EXPECT_EQ(GraspType(scenario.object, X_WL, {face, top_edge, cabinet}), "edge");
+  EXPECT_EQ(GraspType(scenario.object, X_WL, {cabinet}), "environment");
+  EXPECT_EQ(GraspType(scenario.object, X_WL, {}), "none");
+  // Indices that name nothing are not counted.
+  EXPECT_EQ(
+      GraspType(scenario.object, X_WL,
+                {TouchAt(7, 0, Eigen::Vector3d::Zero()), TouchAt(1, 40, Eigen::Vector3d::Zero())}),
+      "none");
+}
+
+TEST(GraspTypes, AHookOnTheBarHoldsTheHandleAndOneInTheAirNothing) {
+  const Scenario scenario = LoadScenario(ShippedScenarioDir() + "/drawer_estimate.yaml");
+  selector::Selection selection;
+  selection.joint = robot::GroundTruthJointModel(scenario.object, 0);
+  selector::EvaluatedAction on_bar, in_the_air;
+  // The bar at q = 0 is centred at (0.94, 0, 0.675) along y; the front faces -x.
+  on_bar.action = robot::HookGrasp({0.94, 0.0, 0.675}, Eigen::Vector3d::UnitY(),
+                                   Eigen::Vector3d::UnitX(), 0.01);
+  in_the_air.action =
+      robot::HookGrasp({0.6, 0.0, 0.675}, Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX(), 0.01);
+  selection.actions = {on_bar, in_the_air};
+  const selector::SelectorOptions options;
+  const std::vector<std::string> types =
+      GraspTypes(scenario.object, scenario.robot_action->robot.hand, selection, options.timing,
+                 options.simulation, 2);
+  EXPECT_EQ(types, (std::vector<std::string>{"handle", "none"}));
 }
 
 }  // namespace

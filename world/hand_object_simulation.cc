@@ -462,6 +462,22 @@ ActionOutcome SimulateAction(ArticulatedObject object, const SoftHandDescription
   return outcome;
 }
 
+std::vector<std::vector<HandObjectContact>> ContactsAlong(const ArticulatedObject& object,
+                                                          const SoftHandDescription& hand,
+                                                          const ActionRollout& rollout,
+                                                          const SimulationSettings& settings,
+                                                          const std::vector<double>& times) {
+  CheckInputs(hand, rollout.command, settings, /*allow_stepper=*/true);
+  HandObjectStepper stepper(object, hand, rollout.command, settings.gravity_W,
+                            settings.integrator.max_step);
+  std::vector<std::vector<HandObjectContact>> contacts;
+  for (double time : times) {
+    if (!stepper.AdvanceTo(std::max(stepper.time(), time)).empty()) break;
+    contacts.push_back(stepper.Contacts());
+  }
+  return contacts;
+}
+
 std::vector<ActionOutcome> SimulateActions(const ArticulatedObject& object,
                                            const SoftHandDescription& hand,
                                            const std::vector<ActionRollout>& rollouts,

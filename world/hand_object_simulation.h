@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "world/articulated_object.h"
+#include "world/hand_object_stepper.h"
 #include "world/simulation.h"
 #include "world/soft_hand.h"
 #include "world/time_series.h"
@@ -108,6 +109,15 @@ struct ActionOutcome {
 ActionOutcome SimulateAction(ArticulatedObject object, const SoftHandDescription& hand,
                              const ActionRollout& rollout, const SimulationSettings& settings,
                              const ActionDecisionOptions& options = {});
+
+/// What the hand touches along `rollout`: the hand-object contacts at each of `times` (seconds,
+/// increasing) on the fixed-step stepper (settings.integrator.max_step, settings.gravity_W), for
+/// telling what a grasp holds. The lists end early where the simulation fails.
+std::vector<std::vector<HandObjectContact>> ContactsAlong(const ArticulatedObject& object,
+                                                          const SoftHandDescription& hand,
+                                                          const ActionRollout& rollout,
+                                                          const SimulationSettings& settings,
+                                                          const std::vector<double>& times);
 
 /// SimulateAction() for every rollout on up to `threads` threads, outcomes in rollout order and
 /// independent of the thread count.

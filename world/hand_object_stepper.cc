@@ -60,6 +60,9 @@ struct HandObjectStepper::Impl {
     int body = 0;
     ContactShape shape;
     bool only_boxes_and_meshes = false;  // See HandContactShape.
+    // Where it comes from: the hand's HandContactShape::body, or the object's link and the
+    // shape's index in ContactShapesOf(link).
+    int source = 0, source_shape = 0;
   };
   std::vector<BodyShape> hand_shapes, object_shapes;
   struct Pair {
@@ -149,10 +152,13 @@ HandObjectStepper::Impl::Impl(const ArticulatedObject& object_in,
 
   for (const HandContactShape& shape : HandContactShapes(hand))
     hand_shapes.push_back({shape.body == 0 ? palm_body : segment_bodies[shape.body - 1],
-                           shape.shape, shape.only_boxes_and_meshes});
-  for (size_t l = 0; l < object.links.size(); ++l)
-    for (const ContactShape& shape : ContactShapesOf(object.links[l]))
-      object_shapes.push_back({link_bodies[l], shape});
+                           shape.shape, shape.only_boxes_and_meshes, shape.body, 0});
+  for (size_t l = 0; l < object.links.size(); ++l) {
+    const std::vector<ContactShape> link_shapes = ContactShapesOf(object.links[l]);
+    for (size_t k = 0; k < link_shapes.size(); ++k)
+      object_shapes.push_back(
+          {link_bodies[l], link_shapes[k], false, static_cast<int>(l), static_cast<int>(k)});
+  }
   q = tree.ZeroPositions();
   v = Eigen::VectorXd::Zero(tree.num_velocities());
   tree.SetFreePose(palm_body, command.X_WH.front(), &q);
@@ -576,6 +582,17 @@ double HandObjectStepper::DeepestPenetration() const {
     deepest = std::max(deepest, contact.depth);
   });
   return deepest;
+}
+
+std::vector<HandObjectContact> HandObjectStepper::Contacts() const {
+  Impl& s = *impl_;
+  s.tree.CalcKinematics(s.q, s.v, &s.kinematics);
+  std::vector<HandObjectContact> contacts;
+  s.ForEachTouchingPair([&](const Impl::Pair& pair, const ContactPoint& contact) {
+    contacts.push_back({s.hand_shapes[pair.hand].source, s.object_shapes[pair.object].source,
+                        s.object_shapes[pair.object].source_shape, contact});
+  });
+  return contacts;
 }
 
 common::Pose HandObjectStepper::PalmPose() const {

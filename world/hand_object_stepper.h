@@ -24,6 +24,7 @@
 
 #include "common/pose.h"
 #include "world/articulated_object.h"
+#include "world/contact_geometry.h"
 #include "world/soft_hand.h"
 
 namespace ipsim::world {
@@ -36,6 +37,14 @@ struct StepperStatistics {
   long factorizations = 0;        ///< LU factorizations of the Newton matrix.
   long contact_queries = 0;       ///< Narrow-phase primitive pair tests.
   long friction_transitions = 0;  ///< Stick-to-slide and slide-to-stick switches of the object.
+};
+
+/// A hand primitive touching an object primitive.
+struct HandObjectContact {
+  int hand_body = 0;     ///< 0 for the palm, 1 + i for finger segment i (HandContactShape::body).
+  int object_link = 0;   ///< Index into the object's links.
+  int object_shape = 0;  ///< Index into that link's shapes, as ContactShapesOf() lists them.
+  ContactPoint contact;  ///< In the world frame, the normal from the object to the hand.
 };
 
 /// The hand-object world on fixed implicit-Euler steps.
@@ -68,6 +77,8 @@ class HandObjectStepper {
   int CountContacts() const;
   /// The deepest penetration of a hand primitive into an object primitive now, metres.
   double DeepestPenetration() const;
+  /// Every touching hand-object primitive pair now.
+  std::vector<HandObjectContact> Contacts() const;
   /// The palm's pose X_WH now.
   common::Pose PalmPose() const;
   /// The palm's pose now, then every finger segment's (fingers first, root to tip).
