@@ -188,11 +188,14 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
       // around where it fits.
       ActionVector around = a.x;
       if (const std::optional<ActionVector> fitted = FitHand(space, clearances, a.x, fit)) {
-        if (reachable(*fitted, nullptr)) {
+        std::string unreachable;
+        if (reachable(*fitted, &unreachable)) {
           a.x = *fitted;
           a.feasibility = Feasibility::kRepaired;
           return;
         }
+        // Where the repair fails, the turned hand's reason is the one that stands.
+        a.reason = unreachable;
         around = *fitted;
       }
       const std::uint64_t repair_seed =

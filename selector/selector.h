@@ -104,8 +104,9 @@ struct Selection {
 /// Runs Algorithm 1 on `belief`'s first joint (the one the robot interacted with): samples
 /// options.models objects from the belief (estimator::SampleObject, stream DeriveSeed(seed, m)),
 /// builds the action space on the moving link's mesh, then per batch proposes actions
-/// (DeriveSeed(seed, batch) roots the sampler's streams), checks that the arm reaches them
-/// (`reach`; unset: no arm, every action feasible) and simulates each on every model on
+/// (DeriveSeed(seed, batch) roots the sampler's streams), constrains them (the open hand fits
+/// at the grasp in some model, FitHand() turning it where it does not, and the arm reaches the
+/// whole action: `reach`; unset, no arm to check) and simulates each on every model on
 /// options.threads threads. The result is the same for every thread count. `progress`, if set,
 /// receives a line per batch. Returns a Selection with a message instead of throwing when the
 /// belief has no movable joint or no mesh for its moving link.
