@@ -152,6 +152,16 @@ void Segment(const ContactShape& shape, const common::Pose& X_WS, Eigen::Vector3
   *b = X_WS.p + axis;
 }
 
+/// Segment() expressed in the frame of a shape B at X_WB.
+void SegmentIn(const ContactShape& shape, const common::Pose& X_WS, const common::Pose& X_WB,
+               Eigen::Vector3d* a_B, Eigen::Vector3d* b_B) {
+  Eigen::Vector3d a_W, b_W;
+  Segment(shape, X_WS, &a_W, &b_W);
+  const common::Pose X_BW = X_WB.inverse();
+  *a_B = X_BW * a_W;
+  *b_B = X_BW * b_W;
+}
+
 /// Where a capsule A (axis s0-s1, radius r) touches B, in the frame the axis is given in:
 /// `deepest` is the exact contact at the deepest point of the axis (its depth is the contact's),
 /// and the contact point and normal are the depth-weighted means over `samples` points along the
@@ -239,11 +249,8 @@ std::optional<ContactPoint> RoundRound(const ContactShape& a, const common::Pose
 /// restriction to A's segment, so a ternary search finds the segment point that dips deepest.
 std::optional<ContactPoint> RoundBox(const ContactShape& a, const common::Pose& X_WA,
                                      const ContactShape& box, const common::Pose& X_WB) {
-  Eigen::Vector3d a0, a1;
-  Segment(a, X_WA, &a0, &a1);
-  const common::Pose X_BW = X_WB.inverse();
-  const Eigen::Vector3d s0 = X_BW * a0;
-  const Eigen::Vector3d s1 = X_BW * a1;
+  Eigen::Vector3d s0, s1;
+  SegmentIn(a, X_WA, X_WB, &s0, &s1);
   const auto distance_at = [&](double t) {
     return BoxSignedDistance(box.half_extents, s0 + t * (s1 - s0), nullptr);
   };
@@ -295,11 +302,8 @@ std::optional<ContactPoint> RoundBox(const ContactShape& a, const common::Pose& 
 /// triangle).
 std::optional<ContactPoint> RoundMesh(const ContactShape& a, const common::Pose& X_WA,
                                       const ContactShape& b, const common::Pose& X_WB) {
-  Eigen::Vector3d a0, a1;
-  Segment(a, X_WA, &a0, &a1);
-  const common::Pose X_BW = X_WB.inverse();
-  const Eigen::Vector3d s0 = X_BW * a0;
-  const Eigen::Vector3d s1 = X_BW * a1;
+  Eigen::Vector3d s0, s1;
+  SegmentIn(a, X_WA, X_WB, &s0, &s1);
   const Eigen::Vector3d d = s1 - s0;
   const double length2 = d.squaredNorm();
   double t = 0.5;
@@ -340,11 +344,8 @@ std::optional<ContactPoint> RoundMesh(const ContactShape& a, const common::Pose&
 /// then the depth-weighted blend of every sample that dips in.
 std::optional<ContactPoint> RoundGrid(const ContactShape& a, const common::Pose& X_WA,
                                       const ContactShape& b, const common::Pose& X_WB) {
-  Eigen::Vector3d a0, a1;
-  Segment(a, X_WA, &a0, &a1);
-  const common::Pose X_BW = X_WB.inverse();
-  const Eigen::Vector3d s0 = X_BW * a0;
-  const Eigen::Vector3d s1 = X_BW * a1;
+  Eigen::Vector3d s0, s1;
+  SegmentIn(a, X_WA, X_WB, &s0, &s1);
   const bool segment = (s1 - s0).squaredNorm() > 0.0;
   const int samples = segment ? kAxisSamples : 1;
   AxisSample evaluated[kAxisSamples];

@@ -327,13 +327,8 @@ bool CommandMayTouchAgain(const SoftHandDescription& hand, const std::vector<com
   for (const common::Pose& X_WT : command.PosesFrom(time, 0.01)) {
     for (const auto& [grown, X_PS] : hand_P) {
       const common::Pose X_WS = X_WT * X_PS;
-      const ContactShape& hand_shape = grown.shape;
-      for (const auto& [object_shape, X_WO] : object_W) {
-        if (!grown.Meets(object_shape)) continue;
-        const double reach = hand_shape.BoundingRadius() + object_shape.BoundingRadius();
-        if ((X_WS.p - X_WO.p).squaredNorm() > reach * reach) continue;
-        if (FindContact(hand_shape, X_WS, object_shape, X_WO)) return true;
-      }
+      for (const auto& [object_shape, X_WO] : object_W)
+        if (FindHandContact(grown, X_WS, object_shape, X_WO)) return true;
     }
   }
   return false;

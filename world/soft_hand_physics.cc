@@ -27,16 +27,17 @@ Inertial PalmInertial(const SoftHandDescription& hand) {
 
 Inertial HandInertialStraight(const SoftHandDescription& hand) {
   const Inertial palm = PalmInertial(hand);
+  const std::vector<FingerChain> chains = FingerChains(hand);
+  const std::vector<Eigen::Vector3d> p_HSo = StraightSegmentOrigins(hand);
+  // Per segment, in StraightSegmentOrigins() order.
+  std::vector<Inertial> segments;
+  for (const FingerChain& chain : chains)
+    for (int s = 0; s < hand.segments; ++s) segments.push_back(SegmentInertial(hand, chain));
   double mass = palm.mass;
   Eigen::Vector3d moment = palm.mass * palm.p_LoLcm_L;
-  for (const FingerChain& chain : FingerChains(hand)) {
-    const Inertial segment = SegmentInertial(hand, chain);
-    Eigen::Vector3d p_HSo = Eigen::Vector3d::Zero();  // At angle 0 the frames only translate.
-    for (int s = 0; s < hand.segments; ++s) {
-      p_HSo += SegmentJointLocation(hand, chain, s);
-      mass += segment.mass;
-      moment += segment.mass * (p_HSo + segment.p_LoLcm_L);
-    }
+  for (size_t i = 0; i < segments.size(); ++i) {
+    mass += segments[i].mass;
+    moment += segments[i].mass * (p_HSo[i] + segments[i].p_LoLcm_L);
   }
   Inertial whole;
   whole.mass = mass;
@@ -48,15 +49,21 @@ Inertial HandInertialStraight(const SoftHandDescription& hand) {
     whole.I_Lcm_L += I + m * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
   };
   add(palm.mass, palm.p_LoLcm_L, palm.I_Lcm_L);
+  for (size_t i = 0; i < segments.size(); ++i)
+    add(segments[i].mass, p_HSo[i] + segments[i].p_LoLcm_L, segments[i].I_Lcm_L);
+  return whole;
+}
+
+std::vector<Eigen::Vector3d> StraightSegmentOrigins(const SoftHandDescription& hand) {
+  std::vector<Eigen::Vector3d> origins;
   for (const FingerChain& chain : FingerChains(hand)) {
-    const Inertial segment = SegmentInertial(hand, chain);
     Eigen::Vector3d p_HSo = Eigen::Vector3d::Zero();
     for (int s = 0; s < hand.segments; ++s) {
       p_HSo += SegmentJointLocation(hand, chain, s);
-      add(segment.mass, p_HSo + segment.p_LoLcm_L, segment.I_Lcm_L);
+      origins.push_back(p_HSo);
     }
   }
-  return whole;
+  return origins;
 }
 
 std::vector<FingerChain> FingerChains(const SoftHandDescription& hand) {
@@ -199,6 +206,14 @@ std::vector<HandContactShape> HandContactShapes(const SoftHandDescription& hand)
     }
   }
   return shapes;
+}
+
+std::optional<ContactPoint> FindHandContact(const HandContactShape& hand, const common::Pose& X_WS,
+                                            const ContactShape& object, const common::Pose& X_WO) {
+  if (!hand.Meets(object)) return std::nullopt;
+  const double reach = hand.shape.BoundingRadius() + object.BoundingRadius();
+  if ((X_WS.p - X_WO.p).squaredNorm() > reach * reach) return std::nullopt;
+  return FindContact(hand.shape, X_WS, object, X_WO);
 }
 
 }  // namespace ipsim::world

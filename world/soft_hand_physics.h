@@ -6,6 +6,7 @@
 /// contact primitives. Simbody's hand (world/simbody_hand.h) and the selector's discrete stepper
 /// (world/hand_object_stepper.h) both build on these, so that they simulate the same physics.
 
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -34,6 +35,11 @@ struct FingerChain {
 
 /// Every chain: the fingers in order along x, then the thumb.
 std::vector<FingerChain> FingerChains(const SoftHandDescription& hand);
+
+/// Where every finger segment's frame lies in the hand frame H with the fingers straight (joint
+/// angles 0, where a segment's frame is its parent's only moved to the joint's location): chains
+/// in FingerChains() order, root to tip, as HandContactShape::body numbers them from 1.
+std::vector<Eigen::Vector3d> StraightSegmentOrigins(const SoftHandDescription& hand);
 
 /// The inertia of one segment of `chain` in its own frame (the segment frame coincides with its
 /// parent's at joint angle 0; the segment extends along sign * y).
@@ -91,5 +97,11 @@ struct HandContactShape {
 /// rounded box (five parallel capsules whose union fills the palm, its faces rippled by under
 /// 2 mm) against boxes and meshes; a capsule per finger segment against everything.
 std::vector<HandContactShape> HandContactShapes(const SoftHandDescription& hand);
+
+/// The contact of hand primitive `hand` at X_WS with object primitive `object` at X_WO, where the
+/// two are a contact pair (HandContactShape::Meets) and their bounding spheres overlap; none
+/// otherwise.
+std::optional<ContactPoint> FindHandContact(const HandContactShape& hand, const common::Pose& X_WS,
+                                            const ContactShape& object, const common::Pose& X_WO);
 
 }  // namespace ipsim::world
