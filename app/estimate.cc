@@ -646,7 +646,7 @@ nlohmann::json ToJson(const estimator::Belief& belief) {
       entry["unseen_space_triangles"] = shape.unseen_W.triangles.size();
       entry["unseen_space_mesh"] = "shapes/" + UnseenSpaceFileName();
     }
-    if (shape.solid_B) entry["solid_cells"] = shape.solid_B->solid_cells();
+    if (shape.solid_S) entry["solid_cells"] = shape.solid_S->solid_cells();
     shapes.push_back(entry);
   }
   return {

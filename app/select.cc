@@ -501,7 +501,7 @@ void WriteSelectionReport(const SelectResult& result, const nlohmann::json& summ
     if (result.options.from_first_observation && !estimate.belief.joints.empty()) {
       const estimator::JointBelief& joint = estimate.belief.joints.front();
       if (const auto model = estimator::MostProbableJointModel(joint)) {
-        const common::Pose X_shift = robot::BelievedJointMotion(*model, -model->q);
+        const common::Pose X_shift = common::JointMotion(*model, -model->q);
         for (estimator::BodyShape& shape : shapes)
           if (shape.body == joint.child_body)
             for (Eigen::Vector3d& v : shape.mesh_W.vertices) v = X_shift * v;

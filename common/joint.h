@@ -9,6 +9,8 @@
 
 #include <Eigen/Core>
 
+#include "common/pose.h"
+
 namespace ipsim::common {
 
 /// The joint types of the paper. An articulated object's joints are rigid, prismatic or
@@ -46,5 +48,15 @@ struct JointModel {
   double range_lower = 0.0;  ///< Borders of the range observed so far, m or rad.
   double range_upper = 0.0;
 };
+
+/// X: the rigid motion, in W, that `joint` gives every point of its child when its configuration
+/// changes by dq (identity for a rigid or disconnected joint).
+Pose JointMotion(const JointModel& joint, double dq);
+
+/// The configuration change of `joint` whose motion (JointMotion) comes nearest the rigid motion
+/// `X` (in W) at the point p_W: for a prismatic joint the displacement of p_W along the axis, for a
+/// revolute one the rotation's angle about the axis. A tracked pose's small rotation off a
+/// drawer's slide, or its slip along a door's hinge, does not count. 0 for other types.
+double JointDisplacement(const JointModel& joint, const Pose& X, const Eigen::Vector3d& p_W);
 
 }  // namespace ipsim::common

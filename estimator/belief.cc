@@ -145,17 +145,20 @@ world::Shape MeshShape(const world::TriangleMesh& mesh_W, const common::Pose& X_
   return link_shape;
 }
 
-std::vector<world::Shape> MeshShapes(const BodyShape* shape, const common::Pose& X_WL) {
+std::vector<world::Shape> MeshShapes(const BodyShape* shape, const common::Pose& X_WL,
+                                     bool extended_solid) {
   if (shape == nullptr || shape->mesh_W.triangles.empty()) return {};
   // What one view reconstructs is a sheet: a hand behind it has not gone through a solid. Where
   // the keyframes bound the solid behind it, contact meets that instead.
   world::Shape link_shape =
       MeshShape(shape->mesh_W, X_WL, "reconstructed body " + std::to_string(shape->body),
                 kReconstructedSheetThickness);
-  if (shape->solid_B && shape->solid_B->solid_cells() > 0) {
+  const std::shared_ptr<const world::SignedDistanceGrid>& solid =
+      extended_solid && shape->extended_solid_S ? shape->extended_solid_S : shape->solid_S;
+  if (solid && solid->solid_cells() > 0) {
     auto& mesh = std::get<world::Mesh>(link_shape.geometry);
-    mesh.solid = shape->solid_B;
-    mesh.X_MF = X_WL.inverse() * common::Pose::FromIsometry(shape->X_WB);
+    mesh.solid = solid;
+    mesh.X_MF = X_WL.inverse() * common::Pose::FromIsometry(shape->X_WS);
   }
   return {link_shape};
 }
@@ -181,7 +184,8 @@ world::ArticulatedObject SampleObject(const Belief& belief, std::uint64_t seed,
   // The unseen space's solid begins at each pixel's farthest confirmed depth, on the seen
   // surface of the environment itself: the environment's sheet would only repeat it, at the
   // cost of a closest-point query per hand primitive and step.
-  if (!unseen_is_grid) environment.shapes = MeshShapes(environment_shape, common::Pose());
+  if (!unseen_is_grid)
+    environment.shapes = MeshShapes(environment_shape, common::Pose(), options.extended_solid);
   if (options.unseen_space_solid && environment_shape &&
       !environment_shape->unseen_W.triangles.empty()) {
     world::Shape unseen = MeshShape(environment_shape->unseen_W, common::Pose(), kUnseenSpaceName,
@@ -216,7 +220,7 @@ world::ArticulatedObject SampleObject(const Belief& belief, std::uint64_t seed,
     const common::Pose X_WL = X_WJ * world::JointMotion(joint, joint.q0);
     world::Link link;
     link.name = joint.child;
-    link.shapes = MeshShapes(shape_of(joint_belief.child_body), X_WL);
+    link.shapes = MeshShapes(shape_of(joint_belief.child_body), X_WL, options.extended_solid);
     link.inertial = world::InertialFromShapes(options.link_mass, link.shapes);
     X_WB[joint_belief.child_body] = X_WL;
     object.links.push_back(std::move(link));

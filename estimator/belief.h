@@ -115,6 +115,10 @@ struct ObjectSampleOptions {
   /// kUnseenSpaceName on the environment link, solid some centimetres behind its boundary, so
   /// that a hand in the model meets what the camera could not rule out.
   bool unseen_space_solid = true;
+  /// Whether a moving part's solid goes on into the space beyond its seen borders that no view
+  /// saw (BodyShape::extended_solid_S) or ends at them (BodyShape::solid_S). The selector's
+  /// models take it solid: where the hand hid a bar's back, that is what it is.
+  bool extended_solid = true;
 };
 
 /// The name (world::Mesh::file) of the environment's unseen-space shape in a sampled object.

@@ -564,28 +564,16 @@ void ArticulationEstimator::AddWristSample(const WristSample& sample) {
 Belief ArticulationEstimator::CurrentBelief() const { return belief_; }
 
 std::vector<BodyShape> ArticulationEstimator::ReconstructShapes() const {
-  // Where each part moved by the environment's joints rested: its pose now, moved back along the
-  // joint's most probable model by its configuration.
-  std::map<int, Eigen::Isometry3d> rest_X_CB;
+  // The joint that moves each part of the environment, by its most probable model.
+  std::map<int, common::JointModel> joint_of_body;
   for (const JointBelief& joint : belief_.joints) {
     if (joint.parent_body != 0) continue;
     const std::optional<common::JointModel> model = MostProbableJointModel(joint);
-    if (!model) continue;
-    for (const RigidBodyEstimate& body : bodies_.bodies()) {
-      if (body.id != joint.child_body) continue;
-      Eigen::Isometry3d back = Eigen::Isometry3d::Identity();
-      if (model->type == common::JointType::kPrismatic) {
-        back.translation() = -model->q * model->axis_W;
-      } else if (model->type == common::JointType::kRevolute) {
-        back.linear() = Eigen::AngleAxisd(-model->q, model->axis_W).toRotationMatrix();
-        back.translation() = model->point_W - back.linear() * model->point_W;
-      } else {
-        continue;
-      }
-      rest_X_CB[body.id] = X_WC_.inverse() * back * X_WC_ * body.X_CB;
-    }
+    if (model && (model->type == common::JointType::kPrismatic ||
+                  model->type == common::JointType::kRevolute))
+      joint_of_body[joint.child_body] = *model;
   }
-  return shapes_.Reconstruct(bodies_.bodies(), rest_X_CB);
+  return shapes_.Reconstruct(bodies_.bodies(), joint_of_body);
 }
 
 }  // namespace ipsim::estimator

@@ -3,12 +3,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <deque>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <optional>
 #include <set>
 #include <stdexcept>
 #include <utility>
+
+#include <Eigen/SVD>
 
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -402,6 +406,34 @@ void ShapeReconstructor::AddFreeBox(const Eigen::Isometry3d& X_CF,
   }
 }
 
+std::vector<float> FillNeverSeen(std::vector<float> farthest, int width, int height,
+                                 int max_rings) {
+  if (farthest.size() != static_cast<std::size_t>(width) * height) return farthest;
+  for (int ring = 0; ring < max_rings; ++ring) {
+    const std::vector<float> before = farthest;
+    bool filled_any = false;
+    for (int v = 0; v < height; ++v)
+      for (int u = 0; u < width; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * width + u;
+        if (std::isfinite(before[i])) continue;
+        float least = std::numeric_limits<float>::infinity();
+        for (int dv = -1; dv <= 1; ++dv)
+          for (int du = -1; du <= 1; ++du) {
+            const int nu = u + du, nv = v + dv;
+            if ((du == 0 && dv == 0) || nu < 0 || nv < 0 || nu >= width || nv >= height) continue;
+            const float n = before[static_cast<std::size_t>(nv) * width + nu];
+            if (std::isfinite(n)) least = std::min(least, n);
+          }
+        if (std::isfinite(least)) {
+          farthest[i] = least;
+          filled_any = true;
+        }
+      }
+    if (!filled_any) break;
+  }
+  return farthest;
+}
+
 world::SignedDistanceGrid UnseenSpaceSolid(const common::CameraIntrinsics& intrinsics, int width,
                                            int height, const std::vector<float>& farthest_m,
                                            const Eigen::AlignedBox3d& near_C,
@@ -525,9 +557,10 @@ std::vector<Eigen::Vector3d> ShapeReconstructor::StaticPoints_C() const {
 }
 
 std::vector<Eigen::Vector3d> ShapeReconstructor::RestPoints_B(
-    const BodyCloud& cloud, const std::vector<Eigen::Vector3d>& kept_B) const {
+    const BodyCloud& cloud, const Eigen::Isometry3d& X_CB_rest,
+    const std::vector<Eigen::Vector3d>& kept_B) const {
   std::vector<Eigen::Vector3d> points;
-  if (!has_reference_ || !cloud.has_rest_pose || kept_B.empty()) return points;
+  if (!has_reference_ || kept_B.empty()) return points;
   // Near the kept points: within the 27 coarse cells around one of them.
   constexpr double kNear = 0.03;
   std::set<std::int64_t> occupied;
@@ -540,7 +573,7 @@ std::vector<Eigen::Vector3d> ShapeReconstructor::RestPoints_B(
   }
   const int stride = options_.pixel_stride;
   const double tau = options_.change_threshold_m;
-  const Eigen::Isometry3d X_BC_rest = cloud.X_CB_rest.inverse();
+  const Eigen::Isometry3d X_BC_rest = X_CB_rest.inverse();
   for (int v = 0; v < reference_.height; v += stride) {
     for (int u = 0; u < reference_.width; u += stride) {
       const std::size_t pixel = static_cast<std::size_t>(v) * reference_.width + u;
@@ -582,9 +615,29 @@ std::vector<Eigen::Vector3d> ShapeReconstructor::RestPoints_B(
   return points;
 }
 
+std::optional<Eigen::Isometry3d> ShapeReconstructor::RestPose(
+    const BodyCloud& cloud, const Eigen::Isometry3d& X_CB, const common::JointModel* joint,
+    const std::vector<Eigen::Vector3d>& kept_B) const {
+  if (joint == nullptr)
+    return cloud.has_rest_pose ? std::optional<Eigen::Isometry3d>(cloud.X_CB_rest) : std::nullopt;
+  const common::JointModel& model = *joint;
+  const Eigen::Isometry3d X_WB = X_WC_ * X_CB;
+  double dq = model.q;
+  if (cloud.has_rest_pose) {
+    // The rebuilt motion from rest to now, measured where the part's points are.
+    Eigen::Vector3d centroid_B = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : kept_B) centroid_B += p;
+    if (!kept_B.empty()) centroid_B /= static_cast<double>(kept_B.size());
+    const Eigen::Isometry3d X_WB_rest = X_WC_ * cloud.X_CB_rest;
+    const common::Pose motion_W = common::Pose::FromIsometry(X_WB * X_WB_rest.inverse());
+    dq = common::JointDisplacement(model, motion_W, X_WB_rest * centroid_B);
+  }
+  return X_WC_.inverse() * common::JointMotion(model, -dq).ToIsometry() * X_WB;
+}
+
 std::vector<BodyShape> ShapeReconstructor::Reconstruct(
     const std::vector<RigidBodyEstimate>& bodies,
-    const std::map<int, Eigen::Isometry3d>& rest_X_CB) const {
+    const std::map<int, common::JointModel>& joint_of_body) const {
   const double max_edge = options_.max_edge_cells * options_.voxel_m;
   auto mesh_points = [&](std::vector<Eigen::Vector3d> points, std::vector<Eigen::Vector3d> views,
                          BodyShape* shape) {
@@ -633,19 +686,19 @@ std::vector<BodyShape> ShapeReconstructor::Reconstruct(
         cells[key] = cell;
         kept_B.push_back(cell.sum / cell.count);
       }
-      const Eigen::Vector3d p_BCo_rest = cloud->second.X_CB_rest.inverse().translation();
-      for (const Eigen::Vector3d& p_B : RestPoints_B(cloud->second, kept_B)) {
-        Cell& cell = cells[CellKey(p_B)];
-        cell.sum += p_B;
-        cell.view_sum += p_BCo_rest;
-        ++cell.count;
+      const auto joint = joint_of_body.find(body.id);
+      const std::optional<Eigen::Isometry3d> X_CB_rest =
+          RestPose(cloud->second, body.X_CB,
+                   joint == joint_of_body.end() ? nullptr : &joint->second, kept_B);
+      if (X_CB_rest) {
+        const Eigen::Vector3d p_BCo_rest = X_CB_rest->inverse().translation();
+        for (const Eigen::Vector3d& p_B : RestPoints_B(cloud->second, *X_CB_rest, kept_B)) {
+          Cell& cell = cells[CellKey(p_B)];
+          cell.sum += p_B;
+          cell.view_sum += p_BCo_rest;
+          ++cell.count;
+        }
       }
-      // Where it rested: from its own rebuilt poses, else from the joint estimate.
-      std::optional<Eigen::Isometry3d> X_CB_rest;
-      if (cloud->second.has_rest_pose)
-        X_CB_rest = cloud->second.X_CB_rest;
-      else if (const auto found = rest_X_CB.find(body.id); found != rest_X_CB.end())
-        X_CB_rest = found->second;
       std::vector<Eigen::Vector3d> points, view_points;
       for (const auto& [key, cell] : cells) {
         const Eigen::Vector3d p_B = cell.sum / cell.count;
@@ -665,9 +718,24 @@ std::vector<BodyShape> ShapeReconstructor::Reconstruct(
         world::TriangleMesh mesh_B = shape.mesh_W;
         const Eigen::Isometry3d X_BW = X_WB.inverse();
         for (Eigen::Vector3d& v : mesh_B.vertices) v = X_BW * v;
-        shape.solid_B = std::make_shared<const world::SignedDistanceGrid>(
-            SeenSolid(intrinsics_, options_, views, mesh_B));
-        shape.X_WB = X_WB;
+        std::vector<BodyView> rest_view;
+        if (X_CB_rest)
+          rest_view.push_back({*X_CB_rest, StridedDepth(reference_, reference_ignore_), {}});
+        // The grid in the frame S along the part's faces: the same keyframes, seen from S.
+        Eigen::Isometry3d X_BS = Eigen::Isometry3d::Identity();
+        X_BS.linear() = DominantFaceAxes(mesh_B);
+        const Eigen::Isometry3d X_SB = X_BS.inverse();
+        for (Eigen::Vector3d& v : mesh_B.vertices) v = X_SB * v;
+        std::vector<BodyView> views_S = views;
+        for (BodyView& view : views_S) view.X_CB = view.X_CB * X_BS;
+        for (BodyView& view : rest_view) view.X_CB = view.X_CB * X_BS;
+        SeenSolids solids =
+            SeenSolidWithExtension(intrinsics_, options_, views_S, mesh_B, rest_view);
+        shape.solid_S = std::make_shared<const world::SignedDistanceGrid>(std::move(solids.seen));
+        if (solids.extension_added)
+          shape.extended_solid_S =
+              std::make_shared<const world::SignedDistanceGrid>(std::move(solids.extended));
+        shape.X_WS = X_WB * X_BS;
       }
     }
     shapes.push_back(std::move(shape));
@@ -727,6 +795,9 @@ std::vector<BodyShape> ShapeReconstructor::Reconstruct(
           if ((showed_it || showed_nothing) && !(farthest[i] >= rest[i])) farthest[i] = rest[i];
         }
       }
+      if (options_.unseen_fill_pixels > 0)
+        farthest = FillNeverSeen(std::move(farthest), strided_width_, strided_height_,
+                                 options_.unseen_fill_pixels);
       const Eigen::AlignedBox3d near_C = near_parts.merged(near_rest);
       environment.unseen_W = UnseenSpaceBoundary(intrinsics_, X_WC_, strided_width_,
                                                  strided_height_, farthest, near_C, options_);
@@ -759,19 +830,102 @@ int ViewsSeeingThrough(const common::CameraIntrinsics& intrinsics, const ShapeOp
   return seeing_through;
 }
 
+Eigen::Matrix3d DominantFaceAxes(const world::TriangleMesh& mesh) {
+  std::vector<Eigen::Vector3d> normals;
+  std::vector<double> areas;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3d n = (mesh.vertices[t[1]] - mesh.vertices[t[0]])
+                                  .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
+    const double twice_area = n.norm();
+    if (!(twice_area > 0.0)) continue;
+    normals.push_back(n / twice_area);
+    areas.push_back(0.5 * twice_area);
+  }
+  if (normals.empty()) return Eigen::Matrix3d::Identity();
+  // The direction that the most area faces within kCone, either way, among the normals given
+  // (tried as candidates in turn: each triangle's own normal, on a thinned set).
+  const double kCone = std::cos(20.0 * M_PI / 180.0);
+  const std::size_t stride = std::max<std::size_t>(1, normals.size() / 400);
+  auto most_faced = [&](const std::function<bool(const Eigen::Vector3d&)>& allowed) {
+    double best_area = -1.0;
+    Eigen::Vector3d best = Eigen::Vector3d::Zero();
+    for (std::size_t c = 0; c < normals.size(); c += stride) {
+      if (!allowed(normals[c])) continue;
+      double area = 0.0;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (std::size_t i = 0; i < normals.size(); ++i) {
+        const double along = normals[i].dot(normals[c]);
+        if (std::abs(along) < kCone) continue;
+        area += areas[i];
+        sum += (along < 0.0 ? -areas[i] : areas[i]) * normals[i];
+      }
+      if (area > best_area && sum.norm() > 0.0) {
+        best_area = area;
+        best = sum.normalized();
+      }
+    }
+    return best;
+  };
+  Eigen::Matrix3d R;
+  R.col(0) = most_faced([](const Eigen::Vector3d&) { return true; });
+  Eigen::Vector3d second =
+      most_faced([&](const Eigen::Vector3d& n) { return std::abs(n.dot(R.col(0))) < 0.3; });
+  second -= second.dot(R.col(0)) * R.col(0);
+  if (!(second.norm() > 1e-6)) {
+    // One face only: any direction in it.
+    second = R.col(0).unitOrthogonal();
+  }
+  R.col(1) = second.normalized();
+  R.col(2) = R.col(0).cross(R.col(1));
+  // Refined: the rotation that best maps each axis onto the normals near it (Procrustes).
+  for (int iteration = 0; iteration < 3; ++iteration) {
+    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < normals.size(); ++i)
+      for (int a = 0; a < 3; ++a) {
+        const double along = normals[i].dot(R.col(a));
+        if (std::abs(along) < kCone) continue;
+        const Eigen::Vector3d axis = along < 0.0 ? Eigen::Vector3d(-R.col(a)) : R.col(a);
+        M += areas[i] * normals[i] * (axis.transpose() * R);  // n against the axis in R's frame.
+      }
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+    D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+    R = svd.matrixU() * D * svd.matrixV().transpose();
+  }
+  return R;
+}
+
 world::SignedDistanceGrid SeenSolid(const common::CameraIntrinsics& intrinsics,
                                     const ShapeOptions& options, const std::vector<BodyView>& views,
-                                    const world::TriangleMesh& mesh_B) {
+                                    const world::TriangleMesh& mesh_B,
+                                    const std::vector<BodyView>& extension_views) {
+  return SeenSolidWithExtension(intrinsics, options, views, mesh_B, extension_views).extended;
+}
+
+SeenSolids SeenSolidWithExtension(const common::CameraIntrinsics& intrinsics,
+                                  const ShapeOptions& options, const std::vector<BodyView>& views,
+                                  const world::TriangleMesh& mesh_B,
+                                  const std::vector<BodyView>& extension_views) {
   if (mesh_B.triangles.empty()) return {};
   Eigen::AlignedBox3d bounds;
   for (const Eigen::Vector3d& v : mesh_B.vertices) bounds.extend(v);
   const double cell = options.voxel_m;
   const double depth = options.solid_depth_m;
-  const Eigen::Vector3d origin = bounds.min() - Eigen::Vector3d::Constant(depth + 2.0 * cell);
-  const Eigen::Vector3d extent =
+  // The grid of the solid near the surface, and around it the room its extension may take.
+  const Eigen::Vector3d near_origin = bounds.min() - Eigen::Vector3d::Constant(depth + 2.0 * cell);
+  const Eigen::Vector3d near_extent =
       bounds.sizes() + Eigen::Vector3d::Constant(2.0 * depth + 4.0 * cell);
-  const Eigen::Vector3i dims = (extent / cell).array().ceil().cast<int>().max(1).matrix();
+  const Eigen::Vector3i near_dims = (near_extent / cell).array().ceil().cast<int>().max(1).matrix();
+  const int extension_steps = static_cast<int>(std::ceil(options.solid_extension_m / cell));
+  const Eigen::Vector3d origin = near_origin - Eigen::Vector3d::Constant(extension_steps * cell);
+  const Eigen::Vector3i dims = near_dims + Eigen::Vector3i::Constant(2 * extension_steps);
   const std::size_t nx = dims.x(), ny = dims.y();
+  auto index_of = [&](const Eigen::Vector3i& c) {
+    return c.x() + nx * (c.y() + ny * static_cast<std::size_t>(c.z()));
+  };
+  auto centre_of = [&](const Eigen::Vector3i& c) {
+    return Eigen::Vector3d(origin + (c.cast<double>().array() + 0.5).matrix() * cell);
+  };
   std::vector<std::uint8_t> solid(nx * ny * dims.z(), 0);
   // Only cells within the solid's depth of the surface can be solid: those around the cells that
   // points of the triangles, a cell apart, fall in.
@@ -799,25 +953,114 @@ world::SignedDistanceGrid SeenSolid(const common::CameraIntrinsics& intrinsics,
         for (int dx = -reach; dx <= reach; ++dx) {
           const Eigen::Vector3i n = c + Eigen::Vector3i(dx, dy, dz);
           if ((n.array() < 0).any() || (n.array() >= dims.array()).any()) continue;
-          near[n.x() + nx * (n.y() + ny * static_cast<std::size_t>(n.z()))] = 1;
+          near[index_of(n)] = 1;
         }
   }
+  // The surface plane each solid cell lies behind (its nearest point and normal), which its
+  // extension continues; and the cells that enough views saw through, which it never takes.
+  struct Plane {
+    Eigen::Vector3d point, normal;
+  };
+  std::vector<Plane> planes;
+  std::vector<int> plane_of(solid.size(), -1);
+  std::vector<std::uint8_t> seen_through(solid.size(), 0);
   const world::ContactMesh surface(mesh_B);
   for (int k = 0; k < dims.z(); ++k)
     for (int j = 0; j < dims.y(); ++j)
       for (int i = 0; i < dims.x(); ++i) {
-        const std::size_t index = i + nx * (j + ny * static_cast<std::size_t>(k));
+        const std::size_t index = index_of({i, j, k});
         if (!near[index]) continue;
-        const Eigen::Vector3d centre =
-            origin + (Eigen::Vector3d(i, j, k).array() + 0.5).matrix() * cell;
+        const Eigen::Vector3d centre = centre_of({i, j, k});
         // Seen through first: it is the cheaper test, and it clears most of the space in front.
-        if (ViewsSeeingThrough(intrinsics, options, views, centre) >= options.carve_views) continue;
+        if (ViewsSeeingThrough(intrinsics, options, views, centre) >= options.carve_views) {
+          seen_through[index] = 1;
+          continue;
+        }
         Eigen::Vector3d closest, normal;
         surface.ClosestPoint(centre, &closest, &normal);
         const Eigen::Vector3d offset = centre - closest;
         solid[index] = offset.dot(normal) < 0.0 && offset.norm() <= depth;
+        if (solid[index]) {
+          plane_of[index] = static_cast<int>(planes.size());
+          planes.push_back({closest, normal});
+        }
       }
-  return world::SignedDistanceGrid::FromOccupancy(origin, cell, dims, solid);
+  // The extension: from the solid, cell by cell (in index order, so the same in every run), a
+  // board goes on as deep as the solid behind its plane, up to solid_extension_m beyond, where
+  // no view (the extension's own included) saw through and no seen surface lies behind it. A
+  // part's border the camera never saw past (behind the arm) is no edge to hook a finger under.
+  std::vector<std::uint8_t> seen_solid;
+  bool extension_added = false;
+  if (extension_steps > 0) {
+    seen_solid = solid;
+    std::vector<BodyView> all_views = views;
+    all_views.insert(all_views.end(), extension_views.begin(), extension_views.end());
+    std::vector<int> steps_of(solid.size(), -1);
+    std::deque<std::size_t> frontier;
+    for (std::size_t index = 0; index < solid.size(); ++index)
+      if (solid[index]) {
+        steps_of[index] = 0;
+        frontier.push_back(index);
+      }
+    const std::array<Eigen::Vector3i, 6> neighbours = {
+        Eigen::Vector3i(-1, 0, 0), Eigen::Vector3i(1, 0, 0),  Eigen::Vector3i(0, -1, 0),
+        Eigen::Vector3i(0, 1, 0),  Eigen::Vector3i(0, 0, -1), Eigen::Vector3i(0, 0, 1)};
+    while (!frontier.empty()) {
+      const std::size_t index = frontier.front();
+      frontier.pop_front();
+      if (steps_of[index] >= extension_steps) continue;
+      const Eigen::Vector3i c(static_cast<int>(index % nx), static_cast<int>((index / nx) % ny),
+                              static_cast<int>(index / (nx * ny)));
+      const Plane& plane = planes[plane_of[index]];
+      for (const Eigen::Vector3i& step : neighbours) {
+        const Eigen::Vector3i n = c + step;
+        if ((n.array() < 0).any() || (n.array() >= dims.array()).any()) continue;
+        const std::size_t next = index_of(n);
+        if (steps_of[next] >= 0 || seen_through[next]) continue;
+        const Eigen::Vector3d centre = centre_of(n);
+        const double behind = (centre - plane.point).dot(plane.normal);
+        if (!(behind < 0.0 && behind >= -depth)) continue;
+        steps_of[next] = std::numeric_limits<int>::max();  // Judged: not again.
+        if (ViewsSeeingThrough(intrinsics, options, all_views, centre) >= 1) continue;
+        Eigen::Vector3d closest, normal;
+        surface.ClosestPoint(centre, &closest, &normal);
+        if ((centre - closest).dot(normal) > 0.0) continue;
+        solid[next] = 1;
+        extension_added = true;
+        steps_of[next] = steps_of[index] + 1;
+        plane_of[next] = plane_of[index];
+        frontier.push_back(next);
+      }
+    }
+  }
+  // Each grid shrinks back to the near one where the extension took nothing beyond it.
+  auto cropped_grid = [&](const std::vector<std::uint8_t>& occupancy) {
+    Eigen::Vector3i lo = Eigen::Vector3i::Constant(extension_steps);
+    Eigen::Vector3i hi = lo + near_dims;
+    for (int k = 0; k < dims.z(); ++k)
+      for (int j = 0; j < dims.y(); ++j)
+        for (int i = 0; i < dims.x(); ++i)
+          if (occupancy[index_of({i, j, k})]) {
+            lo = lo.cwiseMin(Eigen::Vector3i(i, j, k) - Eigen::Vector3i::Constant(2));
+            hi = hi.cwiseMax(Eigen::Vector3i(i, j, k) + Eigen::Vector3i::Constant(3));
+          }
+    lo = lo.cwiseMax(Eigen::Vector3i::Zero());
+    hi = hi.cwiseMin(dims);
+    const Eigen::Vector3i kept = hi - lo;
+    std::vector<std::uint8_t> cropped(static_cast<std::size_t>(kept.x()) * kept.y() * kept.z(), 0);
+    for (int k = 0; k < kept.z(); ++k)
+      for (int j = 0; j < kept.y(); ++j)
+        for (int i = 0; i < kept.x(); ++i)
+          cropped[i + kept.x() * (j + static_cast<std::size_t>(kept.y()) * k)] =
+              occupancy[index_of(lo + Eigen::Vector3i(i, j, k))];
+    return world::SignedDistanceGrid::FromOccupancy(origin + lo.cast<double>() * cell, cell, kept,
+                                                    cropped);
+  };
+  SeenSolids solids;
+  solids.extension_added = extension_added;
+  solids.extended = cropped_grid(solid);
+  solids.seen = extension_added ? cropped_grid(seen_solid) : solids.extended;
+  return solids;
 }
 
 world::TriangleMesh ReconstructSurface(const std::vector<Eigen::Vector3d>& points,

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include <Eigen/Geometry>
 
 #include "common/camera.h"
+#include "common/joint.h"
 #include "common/name_value.h"
 #include "common/rgbd_frame.h"
 #include "estimator/feature_tracker.h"
@@ -77,6 +79,11 @@ struct ShapeOptions {
   double unseen_margin_m = 0.0;
   double unseen_margin_per_m2 = 0.0;
   int unseen_grid_step = 2;
+  /// A pixel that never showed a depth (the arm in front of it in every frame) takes the nearest
+  /// farthest depth its seen neighbours show, up to unseen_fill_pixels looked-at pixels away
+  /// (FillNeverSeen): what hid behind the arm throughout is not known to be free. 0: such pixels
+  /// leave their rays free.
+  int unseen_fill_pixels = 0;
   /// The unseen space is solid this deep behind its boundary (along each pixel's ray): deeper
   /// than a finger pushes in within a step, shallow enough that the boundary's border does not
   /// claim the space behind the whole scene.
@@ -84,12 +91,17 @@ struct ShapeOptions {
   /// A moving part's keyframes carve it: a point that carve_views of them saw through (the
   /// camera showed a surface farther than where the part then carried it, by more than
   /// carve_margin_m + carve_margin_per_m2 z², some three standard deviations of one reading) is
-  /// not the part's. They also bound its solid (BodyShape::solid_B): behind its seen surface, no
+  /// not the part's. They also bound its solid (BodyShape::solid_S): behind its seen surface, no
   /// deeper than solid_depth_m, where they did not see through. 0 views: no carving, no solid.
   int carve_views = 2;
   double carve_margin_m = 0.003;
   double carve_margin_per_m2 = 0.003;
   double solid_depth_m = 0.02;
+  /// Beyond the seen surface's borders the solid goes on, as deep behind the surface's plane, up
+  /// to solid_extension_m into space that no view saw through (not a keyframe, nor the reference
+  /// frame where the part rested) and in front of no seen surface: a board whose edge hid behind
+  /// the arm throughout has no edge there to grasp. 0: the solid ends at the borders.
+  double solid_extension_m = 0.08;
 
   /// Declares every field once, for the scenario reader and writer and the docs.
   template <typename Archive>
@@ -165,6 +177,11 @@ struct ShapeOptions {
     a->Visit(Field("unseen_grid_step", &unseen_grid_step)
                  .AtLeast(1)
                  .Doc("The boundary's vertices lie on every this-many looked-at pixel."));
+    a->Visit(Field("unseen_fill_pixels", &unseen_fill_pixels)
+                 .AtLeast(0)
+                 .Doc("A pixel never seen (the arm in front throughout) takes the nearest depth "
+                      "its seen neighbours up to this many looked-at pixels away show (0: its ray "
+                      "stays free)."));
     a->Visit(Field("unseen_depth_m", &unseen_depth_m)
                  .Unit("m")
                  .Positive()
@@ -187,6 +204,11 @@ struct ShapeOptions {
                  .Positive()
                  .Doc("A moving part's solid reaches this deep behind its seen surface, where the "
                       "keyframes did not see through (thicker than household boards)."));
+    a->Visit(Field("solid_extension_m", &solid_extension_m)
+                 .Unit("m")
+                 .NonNegative()
+                 .Doc("The solid goes on this far beyond the seen surface's borders, as a board, "
+                      "into space no view saw through (0: it ends at the borders)."));
   }
 };
 
@@ -213,10 +235,16 @@ struct BodyShape {
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   double unseen_depth_m = 0.06;  ///< ShapeOptions::unseen_depth_m it was built with.
   /// The moving bodies' only: the solid the seen surface belongs to as far as the keyframes
-  /// tell (SeenSolid), in the body's frame B at X_WB (where it was at the reconstruction, as
-  /// mesh_W); unset without a mesh or with ShapeOptions::carve_views 0.
-  std::shared_ptr<const world::SignedDistanceGrid> solid_B;
-  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  /// tell (SeenSolid), in a frame S fixed to the body at X_WS (where it was at the
+  /// reconstruction, as mesh_W) whose axes lie along the surface's dominant faces
+  /// (DominantFaceAxes): a grid askew to a board's faces would carve them into steps a finger can
+  /// catch on. Unset without a mesh or with ShapeOptions::carve_views 0.
+  std::shared_ptr<const world::SignedDistanceGrid> solid_S;
+  /// The same solid gone on beyond the surface's borders into space no view saw
+  /// (ShapeOptions::solid_extension_m), in S; unset where that adds nothing. Sampled models take
+  /// this one unless asked not to (ObjectSampleOptions::extended_solid).
+  std::shared_ptr<const world::SignedDistanceGrid> extended_solid_S;
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
 };
 
 /// One keyframe of a moving body: where it was (X_CB, camera frame C) and what the static
@@ -235,16 +263,38 @@ struct BodyView {
 int ViewsSeeingThrough(const common::CameraIntrinsics& intrinsics, const ShapeOptions& options,
                        const std::vector<BodyView>& views, const Eigen::Vector3d& p_B);
 
+/// The axes of a frame along the dominant faces of `mesh` (its columns, a rotation in the mesh's
+/// frame): the first along the normal that most of the surface's area faces (either way), the
+/// second along the most area among the normals square to it, then refined so that the area
+/// whose normals lie within 20 degrees of an axis is best aligned with it. A box's faces give its
+/// own axes. With one face only the second axis is some direction in it; without triangles,
+/// identity.
+Eigen::Matrix3d DominantFaceAxes(const world::TriangleMesh& mesh);
+
 /// The solid that the seen surface `mesh_B` (body frame B, triangles facing the camera) belongs
 /// to as far as `views` tell: on a grid of ShapeOptions::voxel_m cells over the surface's bounds
 /// (widened by solid_depth_m and a cell), a cell is solid where its centre lies behind the
 /// nearest triangle, within solid_depth_m of it, and fewer than carve_views views saw through it
 /// (ViewsSeeingThrough). What the camera saw around a part (the gap behind a handle's bar) is not
-/// solid; what it could not see behind the surface is, as deep as a board. An empty mesh gives
-/// an empty grid.
+/// solid; what it could not see behind the surface is, as deep as a board. Beyond the surface's
+/// borders the board goes on (ShapeOptions::solid_extension_m) where none of `views` and
+/// `extension_views` (the reference frame, where the part rested) saw through. An empty mesh
+/// gives an empty grid.
 world::SignedDistanceGrid SeenSolid(const common::CameraIntrinsics& intrinsics,
                                     const ShapeOptions& options, const std::vector<BodyView>& views,
-                                    const world::TriangleMesh& mesh_B);
+                                    const world::TriangleMesh& mesh_B,
+                                    const std::vector<BodyView>& extension_views = {});
+
+/// SeenSolid() without (`seen`) and with (`extended`) the extension, from one pass.
+struct SeenSolids {
+  world::SignedDistanceGrid seen;
+  world::SignedDistanceGrid extended;
+  bool extension_added = false;  ///< Whether the extension took any cell.
+};
+SeenSolids SeenSolidWithExtension(const common::CameraIntrinsics& intrinsics,
+                                  const ShapeOptions& options, const std::vector<BodyView>& views,
+                                  const world::TriangleMesh& mesh_B,
+                                  const std::vector<BodyView>& extension_views);
 
 /// Per pixel, the farthest depth that a static camera saw in some run of `confirm_frames`
 /// successive frames: the camera saw through everything nearer along that pixel's ray at some
@@ -268,6 +318,13 @@ class FarthestSeenDepth {
   std::vector<std::vector<float>> recent_;  ///< The last confirm_frames - 1 frames, newest last.
   std::vector<float> farthest_;
 };
+
+/// `farthest_m` (a `width` x `height` grid, NaN where never seen) with its never-seen pixels
+/// filled ring by ring from the seen ones: each takes the least of its 8-neighbours filled in an
+/// earlier ring, up to `max_rings` rings; farther ones stay NaN. The order of the pixels does
+/// not matter.
+std::vector<float> FillNeverSeen(std::vector<float> farthest_m, int width, int height,
+                                 int max_rings);
 
 /// The boundary of the space a static camera never saw through (BodyShape::unseen_W), in W:
 /// over the pixels of the rectangle that the box `near_C` (camera frame C) projects into, taken
@@ -312,10 +369,14 @@ class ShapeReconstructor {
 
   /// The meshes of the moving bodies in `bodies` (placed where they are now) and of the
   /// environment near them (id 0, first), each with its reason where it has none.
-  /// `rest_X_CB`: where the joint estimate puts a body at rest, for a body whose own rebuilt
-  /// poses do not reach back to its rest (found after it started moving).
-  std::vector<BodyShape> Reconstruct(const std::vector<RigidBodyEstimate>& bodies,
-                                     const std::map<int, Eigen::Isometry3d>& rest_X_CB = {}) const;
+  /// `joint_of_body`: the joint (in W) that moves a body, where one is known. A body rested where
+  /// its joint's motion takes it back from its pose now: by the displacement its own rebuilt
+  /// poses tell (their small rotation off a slide, or slip along a hinge, is the tracker's error
+  /// and would tilt the points the reference frame showed at rest), or, where they do not reach
+  /// back to its rest (found after it started moving), by the joint's configuration.
+  std::vector<BodyShape> Reconstruct(
+      const std::vector<RigidBodyEstimate>& bodies,
+      const std::map<int, common::JointModel>& joint_of_body = {}) const;
 
  private:
   /// Points that fell into one cell of a body's frame.
@@ -347,12 +408,20 @@ class ShapeReconstructor {
   /// p_C is not in front of the camera or falls outside the image.
   bool StridedIndex(const Eigen::Vector3d& p_C, std::size_t* index) const;
   bool IsKeyframe(const BodyCloud& cloud, const Eigen::Isometry3d& X_CB) const;
+  /// Where `cloud`'s body (at X_CB now) rested, in C: moved back along `joint` (none: its own
+  /// rebuilt rest pose, if any) by the displacement its rebuilt poses tell at its points `kept_B`,
+  /// or by the joint's configuration where they do not reach its rest.
+  std::optional<Eigen::Isometry3d> RestPose(const BodyCloud& cloud, const Eigen::Isometry3d& X_CB,
+                                            const common::JointModel* joint,
+                                            const std::vector<Eigen::Vector3d>& kept_B) const;
   /// The first frame's points that stayed where they were in the latest frame, in C.
   std::vector<Eigen::Vector3d> StaticPoints_C() const;
-  /// The points, in B, of the reference frame that show `cloud`'s body at rest: they moved away
+  /// The points, in B, of the reference frame that show `cloud`'s body at rest (at X_CB_rest):
+  /// they moved away
   /// by the latest frame, lie near the body's kept points `kept_B`, and no keyframe sees through
   /// where the body would have carried them.
   std::vector<Eigen::Vector3d> RestPoints_B(const BodyCloud& cloud,
+                                            const Eigen::Isometry3d& X_CB_rest,
                                             const std::vector<Eigen::Vector3d>& kept_B) const;
   /// Whether the point p_B, seen now at pixel (u, v) with colour `rgb`, moved with the body: at
   /// an earlier keyframe where the body had carried it at least texture_shift_m away, its

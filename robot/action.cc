@@ -14,17 +14,6 @@ double MoveTarget(const common::JointModel& joint) {
              : joint.range_lower;
 }
 
-common::Pose BelievedJointMotion(const common::JointModel& joint, double dq) {
-  common::Pose X;
-  if (joint.type == common::JointType::kPrismatic) {
-    X.p = joint.axis_W * dq;
-  } else if (joint.type == common::JointType::kRevolute) {
-    X.R = Eigen::AngleAxisd(dq, joint.axis_W).toRotationMatrix();
-    X.p = joint.point_W - X.R * joint.point_W;
-  }
-  return X;
-}
-
 Action HookGrasp(const Eigen::Vector3d& p_W_bar, const Eigen::Vector3d& bar_axis_W,
                  const Eigen::Vector3d& approach_W, double bar_radius, double height_in_hand,
                  double clearance) {
@@ -71,7 +60,7 @@ world::HandCommand PlanAction(const Action& action, const common::JointModel& be
         std::min(timing.take_up_speed * timing.take_up / lever, 0.05 * std::abs(dq)), dq);
     t += timing.take_up;
     command.times.push_back(t);
-    command.X_WH.push_back(BelievedJointMotion(belief, pull) * action.X_WG);
+    command.X_WH.push_back(common::JointMotion(belief, pull) * action.X_WG);
     if (timing.take_up_pause > 0.0) {
       t += timing.take_up_pause;
       command.times.push_back(t);
@@ -80,12 +69,12 @@ world::HandCommand PlanAction(const Action& action, const common::JointModel& be
     t += timing.take_up;
     dq_take_up = 2.0 * pull;
     command.times.push_back(t);
-    command.X_WH.push_back(BelievedJointMotion(belief, dq_take_up) * action.X_WG);
+    command.X_WH.push_back(common::JointMotion(belief, dq_take_up) * action.X_WG);
   }
   for (int k = 1; k <= timing.move_knots; ++k) {
     const double s = static_cast<double>(k) / timing.move_knots;
     command.times.push_back(t + s * timing.move);
-    command.X_WH.push_back(BelievedJointMotion(belief, dq_take_up + s * (dq - dq_take_up)) *
+    command.X_WH.push_back(common::JointMotion(belief, dq_take_up + s * (dq - dq_take_up)) *
                            action.X_WG);
   }
   t += timing.move;

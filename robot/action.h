@@ -95,10 +95,6 @@ Action HookGrasp(const Eigen::Vector3d& p_W_bar, const Eigen::Vector3d& bar_axis
                  const Eigen::Vector3d& approach_W, double bar_radius,
                  double height_in_hand = 0.065, double clearance = 0.013);
 
-/// X: the rigid motion, in W, that the believed joint gives every point of its child when its
-/// configuration changes by dq (identity for a rigid joint).
-common::Pose BelievedJointMotion(const common::JointModel& joint, double dq);
-
 /// The configuration the move phase drives towards: the border of the observed range farther
 /// from the current configuration.
 double MoveTarget(const common::JointModel& joint);

@@ -81,7 +81,7 @@ Selection SelectAction(const estimator::Belief& belief, const std::optional<ArmR
   }
   // Put back to where it was first seen, the part (and its mesh) moves by -q along the joint.
   const double q_shift = options.from_first_observation ? -joint->q : 0.0;
-  const common::Pose X_shift = robot::BelievedJointMotion(*joint, q_shift);
+  const common::Pose X_shift = common::JointMotion(*joint, q_shift);
   joint->q += q_shift;
   selection.joint = *joint;
   const estimator::BodyShape* child_shape = nullptr;

@@ -30,6 +30,7 @@ endfunction()
 ipsim_add_test_executable(world_tests
   SOURCES articulated_object_test.cc joint_friction_test.cc urdf_import_test.cc
           contact_geometry_test.cc hand_object_stepper_test.cc hand_clearance_test.cc
+          joint_motion_test.cc
   LIBS ipsim_world)
 ipsim_add_test_executable(outputs_tests
   SOURCES csv_test.cc report_test.cc golden_compare_test.cc

@@ -661,8 +661,10 @@ TEST_F(DrawerShapes, TheUnseenSpaceHidesTheCabinetWallBehindTheFront) {
   // the right edge of the closed drawer's front, which hid it from the camera: a finger that
   // hooks around that edge meets it. In front of the drawer, and between its bar and its front
   // (seen through once the drawer was out), there is free space.
+  // (Lower down the arm hid the wall at rest as well: the unseen space there reaches 6 cm along
+  // the ray behind the farthest depth seen, some 2 cm behind the front.)
   EXPECT_TRUE(Unseen(Eigen::Vector3d(1.01, -0.235, 0.70)));
-  EXPECT_TRUE(Unseen(Eigen::Vector3d(1.02, -0.24, 0.65)));
+  EXPECT_TRUE(Unseen(Eigen::Vector3d(1.01, -0.24, 0.65)));
   EXPECT_FALSE(Unseen(Eigen::Vector3d(0.95, 0.0, 0.72)));
   EXPECT_FALSE(Unseen(Eigen::Vector3d(0.965, 0.0, 0.675)));
   EXPECT_FALSE(Unseen(Eigen::Vector3d(0.85, -0.1, 0.70)));
@@ -695,9 +697,9 @@ TEST_F(DrawerShapes, TheDrawersSolidHoldsItsBarAndFrontButNotTheGapBetween) {
   for (const estimator::BodyShape& shape : result_->belief.shapes)
     if (shape.body != 0 && !shape.mesh_W.triangles.empty()) drawer = &shape;
   ASSERT_NE(drawer, nullptr);
-  ASSERT_TRUE(drawer->solid_B);
-  const Eigen::Isometry3d X_BW = drawer->X_WB.inverse();
-  auto solid = [&](const Eigen::Vector3d& p_W) { return drawer->solid_B->IsSolid(X_BW * p_W); };
+  ASSERT_TRUE(drawer->solid_S);
+  const Eigen::Isometry3d X_SW = drawer->X_WS.inverse();
+  auto solid = [&](const Eigen::Vector3d& p_W) { return drawer->solid_S->IsSolid(X_SW * p_W); };
   // Where the demonstration left it (0.35 m out): the bar's axis at x = 0.59 m (beside the
   // fingers, which hid its middle), the front's outer face at 0.63 m; the camera saw between
   // them from above.

@@ -330,6 +330,91 @@ TEST(SeenSolid, IsSolidBehindTheSeenSurfaceAsDeepAsABoardButNotWhereViewsSawThro
   EXPECT_EQ(estimator::SeenSolid(intrinsics, options, {front}, {}).solid_cells(), 0);
 }
 
+TEST(SeenSolid, GoesOnBeyondABorderThatNoViewSawPastAndEndsWhereOneDid) {
+  // The plate of the test above, 20 cm square at 1 m; views that show a surface at its depth all
+  // around it (a wall the plate's border hides against), 2-mm cells, a 4-cm extension.
+  const common::CameraIntrinsics intrinsics{64, 48, 50.0, 50.0, 31.5, 23.5};
+  estimator::ShapeOptions options;
+  options.pixel_stride = 1;
+  options.voxel_m = 0.002;
+  options.carve_margin_m = 0.005;
+  options.carve_margin_per_m2 = 0.0;
+  options.solid_extension_m = 0.04;
+  world::TriangleMesh plate{
+      {{-0.1, -0.1, 1.0}, {0.1, -0.1, 1.0}, {0.1, 0.1, 1.0}, {-0.1, 0.1, 1.0}},
+      {{0, 2, 1}, {0, 3, 2}}};
+  estimator::BodyView front;
+  front.depth_m.assign(64 * 48, 1.0f);
+  const world::SignedDistanceGrid solid =
+      estimator::SeenSolid(intrinsics, options, {front, front}, plate);
+  EXPECT_TRUE(solid.IsSolid({0.13, 0.0, 1.01}));  // 3 cm beyond the border, as deep as the plate.
+  EXPECT_TRUE(solid.IsSolid({0.0, -0.135, 1.01}));
+  EXPECT_FALSE(solid.IsSolid({0.16, 0.0, 1.01}));  // Beyond the extension.
+  EXPECT_FALSE(solid.IsSolid({0.13, 0.0, 0.99}));  // In front of the plate's plane.
+  EXPECT_FALSE(solid.IsSolid({0.13, 0.0, 1.03}));  // Deeper than the board.
+  // One view (here the reference frame's) that saw 0.5 m beyond the plate right of x = 0.11 m
+  // (pixel columns from 37) ends the extension there, and only there.
+  estimator::BodyView past_the_right_border = front;
+  for (int v = 0; v < 48; ++v)
+    for (int u = 37; u < 64; ++u) past_the_right_border.depth_m[v * 64 + u] = 1.5f;
+  const world::SignedDistanceGrid cut =
+      estimator::SeenSolid(intrinsics, options, {front, front}, plate, {past_the_right_border});
+  EXPECT_FALSE(cut.IsSolid({0.13, 0.0, 1.01}));
+  EXPECT_TRUE(cut.IsSolid({-0.13, 0.0, 1.01}));
+  EXPECT_TRUE(cut.IsSolid({0.0, 0.0, 1.01}));
+  // No extension: the solid ends within a board's depth of the border.
+  options.solid_extension_m = 0.0;
+  EXPECT_FALSE(
+      estimator::SeenSolid(intrinsics, options, {front, front}, plate).IsSolid({0.13, 0.0, 1.01}));
+}
+
+TEST(DominantFaceAxes, FindsABoardsAxesWithItsBroadFaceFirst) {
+  // A board 40 x 2 x 20 cm (its broad faces square to y), turned about an oblique axis.
+  const Eigen::Matrix3d R_WB =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
+  const Eigen::Vector3d half(0.2, 0.01, 0.1);
+  world::TriangleMesh board;
+  for (int i = 0; i < 8; ++i)
+    board.vertices.push_back(R_WB * Eigen::Vector3d((i & 1) ? half.x() : -half.x(),
+                                                    (i & 2) ? half.y() : -half.y(),
+                                                    (i & 4) ? half.z() : -half.z()));
+  board.triangles = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                     {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  const Eigen::Matrix3d R = estimator::DominantFaceAxes(board);
+  EXPECT_NEAR(std::abs(R.col(0).dot(R_WB.col(1))), 1.0, 1e-9);  // The broad face's normal.
+  EXPECT_NEAR(std::abs(R.col(1).dot(R_WB.col(2))), 1.0, 1e-9);  // Then the 40 x 2 cm edges.
+  EXPECT_NEAR(std::abs(R.col(2).dot(R_WB.col(0))), 1.0, 1e-9);
+  EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
+  EXPECT_TRUE(estimator::DominantFaceAxes({}).isIdentity());
+}
+
+TEST(FillNeverSeen, GivesAHoleTheNearestOfItsSeenNeighboursDepthsRingByRing) {
+  // A 7 x 5 grid, 1.0 m on the left half and 2.0 m on the right, with a 3 x 3 hole in the middle
+  // that never showed a depth; a pixel far from anything seen stays unseen.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<float> farthest(7 * 5);
+  for (int v = 0; v < 5; ++v)
+    for (int u = 0; u < 7; ++u) farthest[v * 7 + u] = u < 3 ? 1.0f : 2.0f;
+  for (int v = 1; v <= 3; ++v)
+    for (int u = 2; u <= 4; ++u) farthest[v * 7 + u] = nan;
+  const std::vector<float> filled = estimator::FillNeverSeen(farthest, 7, 5, 2);
+  EXPECT_EQ(filled[1 * 7 + 4], 2.0f);  // Only the far side beside it.
+  EXPECT_EQ(filled[1 * 7 + 3], 1.0f);  // The least of its seen neighbours.
+  EXPECT_EQ(filled[2 * 7 + 3], 1.0f);  // The centre, from the first ring, in the second.
+  EXPECT_EQ(filled[0], 1.0f);          // Seen pixels keep their depth.
+  // One ring only: the centre has no seen neighbour and stays unseen.
+  EXPECT_TRUE(std::isnan(estimator::FillNeverSeen(farthest, 7, 5, 1)[2 * 7 + 3]));
+  // The same in any orientation: the grid mirrored gives the mirrored fill.
+  std::vector<float> mirrored(farthest.size());
+  for (int v = 0; v < 5; ++v)
+    for (int u = 0; u < 7; ++u) mirrored[v * 7 + (6 - u)] = farthest[v * 7 + u];
+  const std::vector<float> filled_mirrored = estimator::FillNeverSeen(mirrored, 7, 5, 2);
+  for (int v = 0; v < 5; ++v)
+    for (int u = 0; u < 7; ++u) EXPECT_EQ(filled_mirrored[v * 7 + (6 - u)], filled[v * 7 + u]);
+  // Nothing seen: nothing to fill from.
+  EXPECT_TRUE(std::isnan(estimator::FillNeverSeen(std::vector<float>(4, nan), 2, 2, 5)[0]));
+}
+
 TEST(FarthestSeenDepth, ExtendsToSpaceKnownFreeWithoutConfirmation) {
   estimator::FarthestSeenDepth farthest(3);
   farthest.ExtendTo(0, 2.0f);  // Before the first frame: nothing to extend.
