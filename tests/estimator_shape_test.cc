@@ -295,20 +295,29 @@ TEST(ViewsSeeingThrough, CountsTheViewsThatShowASurfaceBeyondThePointByMoreThanT
   EXPECT_EQ(estimator::ViewsSeeingThrough(intrinsics, options, {blind}, {0.0, 0.0, 0.5}), 0);
 }
 
-TEST(SeenSolid, IsSolidBehindTheSeenSurfaceAsDeepAsABoardButNotWhereViewsSawThrough) {
-  // A 20 cm square plate 1 m in front of a camera at the body's origin, facing it, seen at 1 m
-  // by two views; 2-mm cells.
-  const common::CameraIntrinsics intrinsics{64, 48, 50.0, 50.0, 31.5, 23.5};
+/// A 20 cm square plate 1 m in front of a camera at the body's origin, facing it, and a view
+/// that shows a surface at the plate's depth everywhere; 2-mm cells, no extension.
+struct PlateScene {
+  common::CameraIntrinsics intrinsics{64, 48, 50.0, 50.0, 31.5, 23.5};
   estimator::ShapeOptions options;
-  options.pixel_stride = 1;
-  options.voxel_m = 0.002;
-  options.carve_margin_m = 0.005;
-  options.carve_margin_per_m2 = 0.0;
   world::TriangleMesh plate{
       {{-0.1, -0.1, 1.0}, {0.1, -0.1, 1.0}, {0.1, 0.1, 1.0}, {-0.1, 0.1, 1.0}},
       {{0, 2, 1}, {0, 3, 2}}};  // Normals towards the camera (-z).
   estimator::BodyView front;
-  front.depth_m.assign(64 * 48, 1.0f);
+  PlateScene() {
+    options.pixel_stride = 1;
+    options.voxel_m = 0.002;
+    options.carve_margin_m = 0.005;
+    options.carve_margin_per_m2 = 0.0;
+    options.solid_extension_m = 0.0;
+    front.depth_m.assign(64 * 48, 1.0f);
+  }
+};
+
+TEST(SeenSolid, IsSolidBehindTheSeenSurfaceAsDeepAsABoardButNotWhereViewsSawThrough) {
+  // The plate seen at 1 m by two views.
+  const PlateScene scene;
+  const auto& [intrinsics, options, plate, front] = scene;
   const world::SignedDistanceGrid solid =
       estimator::SeenSolid(intrinsics, options, {front, front}, plate);
   EXPECT_TRUE(solid.IsSolid({0.0, 0.0, 1.01}));
@@ -331,20 +340,11 @@ TEST(SeenSolid, IsSolidBehindTheSeenSurfaceAsDeepAsABoardButNotWhereViewsSawThro
 }
 
 TEST(SeenSolid, GoesOnBeyondABorderThatNoViewSawPastAndEndsWhereOneDid) {
-  // The plate of the test above, 20 cm square at 1 m; views that show a surface at its depth all
-  // around it (a wall the plate's border hides against), 2-mm cells, a 4-cm extension.
-  const common::CameraIntrinsics intrinsics{64, 48, 50.0, 50.0, 31.5, 23.5};
-  estimator::ShapeOptions options;
-  options.pixel_stride = 1;
-  options.voxel_m = 0.002;
-  options.carve_margin_m = 0.005;
-  options.carve_margin_per_m2 = 0.0;
-  options.solid_extension_m = 0.04;
-  world::TriangleMesh plate{
-      {{-0.1, -0.1, 1.0}, {0.1, -0.1, 1.0}, {0.1, 0.1, 1.0}, {-0.1, 0.1, 1.0}},
-      {{0, 2, 1}, {0, 3, 2}}};
-  estimator::BodyView front;
-  front.depth_m.assign(64 * 48, 1.0f);
+  // The plate, with views that show a surface at its depth all around it (a wall its border hides
+  // against), and a 4-cm extension.
+  PlateScene scene;
+  scene.options.solid_extension_m = 0.04;
+  auto& [intrinsics, options, plate, front] = scene;
   const world::SignedDistanceGrid solid =
       estimator::SeenSolid(intrinsics, options, {front, front}, plate);
   EXPECT_TRUE(solid.IsSolid({0.13, 0.0, 1.01}));  // 3 cm beyond the border, as deep as the plate.
