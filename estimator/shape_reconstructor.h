@@ -79,10 +79,10 @@ struct ShapeOptions {
   double unseen_margin_m = 0.0;
   double unseen_margin_per_m2 = 0.0;
   int unseen_grid_step = 2;
-  /// A pixel that never showed a depth (the arm in front of it in every frame) takes the nearest
-  /// farthest depth its seen neighbours show, up to unseen_fill_pixels looked-at pixels away
-  /// (FillNeverSeen): what hid behind the arm throughout is not known to be free. 0: such pixels
-  /// leave their rays free.
+  /// A pixel that never showed a depth (the arm in front of it in every frame) takes the least
+  /// of the farthest depths its seen neighbours show, up to unseen_fill_pixels looked-at pixels
+  /// away (FillNeverSeen): what hid behind the arm throughout is not known to be free. 0 (the
+  /// default): such pixels leave their rays free.
   int unseen_fill_pixels = 0;
   /// The unseen space is solid this deep behind its boundary (along each pixel's ray): deeper
   /// than a finger pushes in within a step, shallow enough that the boundary's border does not
@@ -285,12 +285,15 @@ world::SignedDistanceGrid SeenSolid(const common::CameraIntrinsics& intrinsics,
                                     const world::TriangleMesh& mesh_B,
                                     const std::vector<BodyView>& extension_views = {});
 
-/// SeenSolid() without (`seen`) and with (`extended`) the extension, from one pass.
+/// A part's solid without and with its extension (SeenSolidWithExtension).
 struct SeenSolids {
-  world::SignedDistanceGrid seen;
-  world::SignedDistanceGrid extended;
-  bool extension_added = false;  ///< Whether the extension took any cell.
+  world::SignedDistanceGrid seen;      ///< Behind the seen surface only.
+  world::SignedDistanceGrid extended;  ///< With the extension beyond its borders.
+  bool extension_added = false;        ///< Whether the extension took any cell.
 };
+
+/// SeenSolid() both without the extension and with it, from one pass over the grid (the seen
+/// solid is the extension's start). Where the extension takes no cell the two are the same.
 SeenSolids SeenSolidWithExtension(const common::CameraIntrinsics& intrinsics,
                                   const ShapeOptions& options, const std::vector<BodyView>& views,
                                   const world::TriangleMesh& mesh_B,
@@ -417,9 +420,8 @@ class ShapeReconstructor {
   /// The first frame's points that stayed where they were in the latest frame, in C.
   std::vector<Eigen::Vector3d> StaticPoints_C() const;
   /// The points, in B, of the reference frame that show `cloud`'s body at rest (at X_CB_rest):
-  /// they moved away
-  /// by the latest frame, lie near the body's kept points `kept_B`, and no keyframe sees through
-  /// where the body would have carried them.
+  /// they moved away by the latest frame, lie near the body's kept points `kept_B`, and no
+  /// keyframe sees through where the body would have carried them.
   std::vector<Eigen::Vector3d> RestPoints_B(const BodyCloud& cloud,
                                             const Eigen::Isometry3d& X_CB_rest,
                                             const std::vector<Eigen::Vector3d>& kept_B) const;
