@@ -375,7 +375,8 @@ int SelectCommand(const std::string& input, const std::string& out_dir, const Se
     std::cout << "a* executed by the robot: " << execution->status << ", dq "
               << execution->achieved_delta_q << " (predicted " << execution->predicted_delta_q
               << ")" << (execution->message.empty() ? "" : ": " + execution->message) << "\n";
-  std::cout << "output directory: " << fs::absolute(dir).lexically_normal().string() << "\n";
+  std::cout << "output directory: " << fs::absolute(dir).lexically_normal().string()
+            << "\nreport: " << fs::absolute(dir).lexically_normal().string() << "/report.html\n";
   return kExitOk;
 }
 
