@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <deque>
-#include <functional>
 #include <iterator>
 #include <limits>
 #include <optional>
@@ -732,9 +731,9 @@ std::vector<BodyShape> ShapeReconstructor::Reconstruct(
         SeenSolids solids =
             SeenSolidWithExtension(intrinsics_, options_, views_S, mesh_B, rest_view);
         shape.solid_S = std::make_shared<const world::SignedDistanceGrid>(std::move(solids.seen));
-        if (solids.extension_added)
+        if (solids.extended)
           shape.extended_solid_S =
-              std::make_shared<const world::SignedDistanceGrid>(std::move(solids.extended));
+              std::make_shared<const world::SignedDistanceGrid>(std::move(*solids.extended));
         shape.X_WS = X_WB * X_BS;
       }
     }
@@ -846,7 +845,7 @@ Eigen::Matrix3d DominantFaceAxes(const world::TriangleMesh& mesh) {
   // (tried as candidates in turn: each triangle's own normal, on a thinned set).
   const double kCone = std::cos(20.0 * M_PI / 180.0);
   const std::size_t stride = std::max<std::size_t>(1, normals.size() / 400);
-  auto most_faced = [&](const std::function<bool(const Eigen::Vector3d&)>& allowed) {
+  auto most_faced = [&](const auto& allowed) {
     double best_area = -1.0;
     Eigen::Vector3d best = Eigen::Vector3d::Zero();
     for (std::size_t c = 0; c < normals.size(); c += stride) {
@@ -899,7 +898,8 @@ world::SignedDistanceGrid SeenSolid(const common::CameraIntrinsics& intrinsics,
                                     const ShapeOptions& options, const std::vector<BodyView>& views,
                                     const world::TriangleMesh& mesh_B,
                                     const std::vector<BodyView>& extension_views) {
-  return SeenSolidWithExtension(intrinsics, options, views, mesh_B, extension_views).extended;
+  SeenSolids solids = SeenSolidWithExtension(intrinsics, options, views, mesh_B, extension_views);
+  return solids.extended ? std::move(*solids.extended) : std::move(solids.seen);
 }
 
 SeenSolids SeenSolidWithExtension(const common::CameraIntrinsics& intrinsics,
@@ -1056,11 +1056,8 @@ SeenSolids SeenSolidWithExtension(const common::CameraIntrinsics& intrinsics,
     return world::SignedDistanceGrid::FromOccupancy(origin + lo.cast<double>() * cell, cell, kept,
                                                     cropped);
   };
-  SeenSolids solids;
-  solids.extension_added = extension_added;
-  solids.extended = cropped_grid(solid);
-  solids.seen = extension_added ? cropped_grid(seen_solid) : solids.extended;
-  return solids;
+  if (!extension_added) return {cropped_grid(solid), std::nullopt};
+  return {cropped_grid(seen_solid), cropped_grid(solid)};
 }
 
 world::TriangleMesh ReconstructSurface(const std::vector<Eigen::Vector3d>& points,

@@ -287,13 +287,13 @@ world::SignedDistanceGrid SeenSolid(const common::CameraIntrinsics& intrinsics,
 
 /// A part's solid without and with its extension (SeenSolidWithExtension).
 struct SeenSolids {
-  world::SignedDistanceGrid seen;      ///< Behind the seen surface only.
-  world::SignedDistanceGrid extended;  ///< With the extension beyond its borders.
-  bool extension_added = false;        ///< Whether the extension took any cell.
+  world::SignedDistanceGrid seen;  ///< Behind the seen surface only.
+  /// With the extension beyond its borders; unset where the extension took no cell.
+  std::optional<world::SignedDistanceGrid> extended;
 };
 
 /// SeenSolid() both without the extension and with it, from one pass over the grid (the seen
-/// solid is the extension's start). Where the extension takes no cell the two are the same.
+/// solid is the extension's start).
 SeenSolids SeenSolidWithExtension(const common::CameraIntrinsics& intrinsics,
                                   const ShapeOptions& options, const std::vector<BodyView>& views,
                                   const world::TriangleMesh& mesh_B,
