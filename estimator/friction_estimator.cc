@@ -96,34 +96,26 @@ void FrictionEstimator::Add(const WristSample& sample) {
   last_time_ = sample.time;
   if (interactions_.empty()) BeginInteraction();
   Interaction& interaction = interactions_.back();
-  const Eigen::Vector3d weight_W = hand_.mass_kg * hand_.g_W;
-  if (!interaction.offset_known) {
-    interaction.offset_readings.push_back(w);
-    interaction.offset_poses.push_back(sample.X_WS);
-    if (static_cast<int>(interaction.offset_readings.size()) < options_.offset_samples) return;
-    // Free and at rest, the sensor reads the hand's weight; what it reads beyond is its offset.
-    Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
-    for (size_t k = 0; k < interaction.offset_readings.size(); ++k) {
-      const Eigen::Vector3d weight_S = interaction.offset_poses[k].R.transpose() * weight_W;
-      force += interaction.offset_readings[k].force_S - weight_S;
-      torque += interaction.offset_readings[k].torque_S - hand_.p_SC.cross(weight_S);
-    }
-    const double n = static_cast<double>(interaction.offset_readings.size());
-    interaction.force_offset_S = force / n;
-    interaction.torque_offset_S = torque / n;
-    interaction.offset_known = true;
-    return;
-  }
   Point point;
   point.time = sample.time;
-  point.p_WS = sample.X_WS.p;
-  point.f_raw_W = sample.X_WS.R * (w.force_S - interaction.force_offset_S);
-  point.m_raw_W = sample.X_WS.R * (w.torque_S - interaction.torque_offset_S);
-  point.p_SC_W = sample.X_WS.R * hand_.p_SC;
+  point.X_WS = sample.X_WS;
+  point.reading = w;
   interaction.points.push_back(point);
-  const int half = options_.motion_fit_half_window;
-  const int n = static_cast<int>(interaction.points.size());
-  if (n >= 2 * half + 1) FitMotion(&interaction, static_cast<size_t>(n - 1 - half));
+  const size_t half = static_cast<size_t>(options_.motion_fit_half_window);
+  const size_t n = interaction.points.size();
+  if (n < 2 * half + 1) return;
+  // The points a centred window can never reach (the first `half`) stay unfitted.
+  const size_t index = n - 1 - half;
+  FitMotion(&interaction, index);
+  interaction.fitted_count = index + 1;
+  if (interaction.offset_known) {
+    Compensate(&interaction, index);
+    return;
+  }
+  const size_t offset_end = half + static_cast<size_t>(options_.offset_samples);
+  if (interaction.fitted_count < offset_end) return;
+  EstimateOffset(&interaction, 0, offset_end);
+  for (size_t k = 0; k < interaction.fitted_count; ++k) Compensate(&interaction, k);
 }
 
 void FrictionEstimator::FitMotion(Interaction* interaction, size_t index) const {
@@ -137,7 +129,7 @@ void FrictionEstimator::FitMotion(Interaction* interaction, size_t index) const 
     const double dt = points[k].time - t0;
     const Eigen::Vector3d basis(1.0, dt, 0.5 * dt * dt);
     normal += basis * basis.transpose();
-    right += basis * points[k].p_WS.transpose();
+    right += basis * points[k].X_WS.p.transpose();
   }
   const Eigen::FullPivLU<Eigen::Matrix3d> lu(normal);
   if (!lu.isInvertible()) return;
@@ -145,17 +137,66 @@ void FrictionEstimator::FitMotion(Interaction* interaction, size_t index) const 
   Point& point = points[index];
   point.v_WS = coefficients.row(1).transpose();
   point.a_WS = coefficients.row(2).transpose();
-  // What does not depend on the joint is worked out once: the wrench on the object...
-  const Eigen::Vector3d inertial = hand_.mass_kg * (hand_.g_W - point.a_WS);
-  point.force_W = inertial - point.f_raw_W;
-  point.torque_W = point.p_SC_W.cross(inertial) - point.m_raw_W;
   point.fitted = true;
-  // ...and the touch.
+}
+
+common::Wrench FrictionEstimator::FreeHandReading(const Point& point) const {
+  // The sensor carries the hand: it reads the hand's weight less the force that accelerates it.
+  const Eigen::Vector3d inertial_S =
+      point.X_WS.R.transpose() * (hand_.mass_kg * (hand_.g_W - point.a_WS));
+  common::Wrench free;
+  free.force_S = inertial_S;
+  free.torque_S = hand_.p_SC.cross(inertial_S);
+  return free;
+}
+
+bool FrictionEstimator::EstimateOffset(Interaction* interaction, size_t begin, size_t end) const {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (size_t k = begin; k < end && k < interaction->points.size(); ++k) {
+    const Point& point = interaction->points[k];
+    if (!point.fitted) continue;
+    const common::Wrench free = FreeHandReading(point);
+    force += point.reading.force_S - free.force_S;
+    torque += point.reading.torque_S - free.torque_S;
+    ++count;
+  }
+  if (count == 0) return false;
+  interaction->force_offset_S = force / count;
+  interaction->torque_offset_S = torque / count;
+  interaction->offset_known = true;
+  return true;
+}
+
+void FrictionEstimator::Compensate(Interaction* interaction, size_t index) const {
+  // What the hand exerts on the object is what the sensor carries beyond the free hand.
+  auto compensate = [&](Point* point) {
+    const common::Wrench free = FreeHandReading(*point);
+    point->force_W =
+        point->X_WS.R * (free.force_S - (point->reading.force_S - interaction->force_offset_S));
+    point->torque_W =
+        point->X_WS.R * (free.torque_S - (point->reading.torque_S - interaction->torque_offset_S));
+    point->compensated = true;
+  };
+  Point& point = interaction->points[index];
+  if (!point.fitted) return;
+  compensate(&point);
   if (interaction->first_contact != static_cast<size_t>(-1)) return;
   interaction->above_contact_force =
       point.force_W.norm() > options_.contact_force ? interaction->above_contact_force + 1 : 0;
-  if (interaction->above_contact_force >= options_.contact_samples)
-    interaction->first_contact = index + 1 - static_cast<size_t>(options_.contact_samples);
+  if (interaction->above_contact_force < options_.contact_samples) return;
+  const size_t contact_samples = static_cast<size_t>(options_.contact_samples);
+  interaction->first_contact = index + 1 - contact_samples;
+  // Every free sample before the touch tells the offset, not only the first ones; the last
+  // contact_samples before it may already feel the object.
+  const size_t free_end = interaction->first_contact > contact_samples
+                              ? interaction->first_contact - contact_samples
+                              : 0;
+  const size_t provisional_end =
+      static_cast<size_t>(options_.motion_fit_half_window + options_.offset_samples);
+  if (free_end <= provisional_end || !EstimateOffset(interaction, 0, free_end)) return;
+  for (size_t k = 0; k < interaction->fitted_count; ++k)
+    if (interaction->points[k].compensated) compensate(&interaction->points[k]);
 }
 
 FrictionEstimator::Part FrictionEstimator::EstimateInteraction(
@@ -168,12 +209,12 @@ FrictionEstimator::Part FrictionEstimator::EstimateInteraction(
   samples.reserve(interaction.points.size());
   for (size_t k = interaction.first_contact; k < interaction.points.size(); ++k) {
     const Point& point = interaction.points[k];
-    if (!point.fitted) continue;
+    if (!point.compensated) continue;
     const Eigen::Vector3d& force = point.force_W;
     JointSample s;
     s.time = point.time;
     if (revolute) {
-      const Eigen::Vector3d r = point.p_WS - joint.point_W;
+      const Eigen::Vector3d r = point.X_WS.p - joint.point_W;
       const Eigen::Vector3d r_perp = r - r.dot(u) * u;
       s.lever = std::max(r_perp.norm(), 1e-3);
       s.tau = u.dot(point.torque_W + r.cross(force));

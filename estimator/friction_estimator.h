@@ -37,8 +37,10 @@ struct WristSample {
 
 /// Parameters of FrictionEstimator. Forces in N, torques in N m, times in seconds.
 struct FrictionEstimatorOptions {
-  /// Samples at the start of an interaction, with the hand free and at rest, whose mean less the
-  /// hand's weight is the sensor's zero offset (whether or not the robot tared it).
+  /// Samples at the start of an interaction, with the hand free, whose mean less the hand's
+  /// weight and inertia is the sensor's provisional zero offset (whether or not the robot tared
+  /// it); once the touch is found, every free sample before it (up to contact_samples before the
+  /// touch) gives the offset.
   int offset_samples = 25;
   /// The hand's speed and acceleration come from a quadratic fit over this many samples on each
   /// side (the finite-difference acceleration of a 500 Hz pose stream is mostly noise).
@@ -82,10 +84,11 @@ struct FrictionEstimatorOptions {
   template <typename Archive>
   void Serialize(Archive* a) {
     using common::Field;
-    a->Visit(Field("offset_samples", &offset_samples)
-                 .AtLeast(1)
-                 .Doc("Samples with the hand free at an interaction's start that give the sensor's "
-                      "offset."));
+    a->Visit(
+        Field("offset_samples", &offset_samples)
+            .AtLeast(1)
+            .Doc("Samples with the hand free at an interaction's start that give the sensor's "
+                 "provisional offset (the free samples before the touch give the final one)."));
     a->Visit(Field("motion_fit_half_window", &motion_fit_half_window)
                  .AtLeast(1)
                  .Doc("Samples on each side of the quadratic fit of the hand's motion."));
@@ -218,25 +221,24 @@ class FrictionEstimator {
   /// A usable sample, with what does not depend on the joint worked out.
   struct Point {
     double time = 0.0;
-    Eigen::Vector3d p_WS = Eigen::Vector3d::Zero();     // Sensor origin.
-    Eigen::Vector3d f_raw_W = Eigen::Vector3d::Zero();  // Reading less offset, in W.
-    Eigen::Vector3d m_raw_W = Eigen::Vector3d::Zero();  // About S's origin.
-    Eigen::Vector3d p_SC_W = Eigen::Vector3d::Zero();   // Hand centre of mass from S, in W.
-    // From the quadratic fit, and the wrench the hand applies to the object with its weight and
-    // inertia taken out (force, and torque about S's origin, in W); valid once `fitted`.
+    common::Pose X_WS;
+    common::Wrench reading;  // Raw, in S.
+    // From the quadratic fit; valid once `fitted`.
     Eigen::Vector3d v_WS = Eigen::Vector3d::Zero(), a_WS = Eigen::Vector3d::Zero();
-    Eigen::Vector3d force_W = Eigen::Vector3d::Zero(), torque_W = Eigen::Vector3d::Zero();
     bool fitted = false;
+    // The wrench the hand applies to the object, the offset, the hand's weight and its inertia
+    // taken out (force, and torque about S's origin, in W); valid once `compensated`.
+    Eigen::Vector3d force_W = Eigen::Vector3d::Zero(), torque_W = Eigen::Vector3d::Zero();
+    bool compensated = false;
   };
   struct Interaction {
     std::vector<Point> points;
-    std::vector<common::Wrench> offset_readings;  // Raw readings with the hand free, in S...
-    std::vector<common::Pose> offset_poses;       // ...and the sensor's poses then.
+    size_t fitted_count = 0;  // Points [0, fitted_count) had their chance of a fit.
     bool offset_known = false;
     Eigen::Vector3d force_offset_S = Eigen::Vector3d::Zero();
     Eigen::Vector3d torque_offset_S = Eigen::Vector3d::Zero();
-    // The touch: fitted points in a row above contact_force so far, and the first point of the
-    // first such run of contact_samples (the largest size_t until there is one).
+    // The touch: compensated points in a row above contact_force so far, and the first point of
+    // the first such run of contact_samples (the largest size_t until there is one).
     int above_contact_force = 0;
     size_t first_contact = static_cast<size_t>(-1);
   };
@@ -248,6 +250,13 @@ class FrictionEstimator {
   };
 
   void FitMotion(Interaction* interaction, size_t index) const;
+  /// The hand's weight and inertia at a fitted point, as the sensor reads them in S.
+  common::Wrench FreeHandReading(const Point& point) const;
+  /// The sensor's offset: the mean over the fitted points of [begin, end) of what they read
+  /// beyond the free hand's weight and inertia. False if none was fitted.
+  bool EstimateOffset(Interaction* interaction, size_t begin, size_t end) const;
+  /// Works out the point's wrench on the object from the offset, and looks for the touch.
+  void Compensate(Interaction* interaction, size_t index) const;
   Part EstimateInteraction(const Interaction& interaction, const common::JointModel& joint) const;
 
   HandInertia hand_;

@@ -30,6 +30,9 @@ struct SyntheticPull {
   Eigen::Vector3d force_offset_S{0.8, -0.5, 1.5};
   Eigen::Vector3d torque_offset_S{0.03, 0.02, -0.04};
   double noise = 0.05;  // Force noise per channel, N (torque: noise / 20).
+  /// Before the touch the free hand swings along x and back, starting at this acceleration
+  /// (m/s^2), as an arm does on its way to the grasp; 0: it rests.
+  double free_acceleration = 0.0;
 
   /// The stream, the joint it moves, and the hand.
   std::vector<WristSample> Samples(const HandInertia& hand, std::uint64_t seed,
@@ -57,7 +60,16 @@ struct SyntheticPull {
       }
       // The sensor's position and acceleration, and the force the hand applies to the part.
       Eigen::Vector3d p_WS, a_WS, force_W;
-      if (radius == 0.0) {
+      if (t < t_load && free_acceleration != 0.0) {
+        // One swing of 1 - cos over the free phase: at rest at its ends, accelerating at its start.
+        const double w = 2.0 * M_PI / t_load;
+        const double swing = free_acceleration / (w * w);
+        const Eigen::Vector3d p_W0 =
+            radius == 0.0 ? Eigen::Vector3d(0.5, 0.1, 0.7) : Eigen::Vector3d(0.0, radius, 0.7);
+        p_WS = p_W0 + Eigen::Vector3d(swing * (1.0 - std::cos(w * t)), 0.0, 0.0);
+        a_WS = Eigen::Vector3d(free_acceleration * std::cos(w * t), 0.0, 0.0);
+        force_W.setZero();
+      } else if (radius == 0.0) {
         p_WS = Eigen::Vector3d(0.5 + q, 0.1, 0.7);
         a_WS = Eigen::Vector3d(qdd, 0.0, 0.0);
         force_W = Eigen::Vector3d(tau, 0.0, 0.0);
@@ -127,6 +139,20 @@ TEST(FrictionEstimator, RecoversStictionAndKineticFrictionOfADrawerFromANoisyOff
   EXPECT_LT(std::abs(e.kinetic.mean - pull.kinetic), 3.0 * e.kinetic.std);
   EXPECT_NEAR(e.inertia, pull.inertia, 0.2 * pull.inertia);
   EXPECT_TRUE(e.note.empty()) << e.note;
+}
+
+TEST(FrictionEstimator, TheOffsetTakesOutTheInertiaOfAFreeHandOnItsWay) {
+  // A hand that accelerates at 1.5 m/s^2 while the offset is read would put 0.33 N (its mass
+  // times that) into the offset: a third of the kinetic friction.
+  SyntheticPull pull;
+  pull.free_acceleration = 1.5;
+  FrictionEstimator estimator(Hand());
+  const FrictionEstimate e = Feed(pull, 1, &estimator);
+  ASSERT_TRUE(e.kinetic.measured) << e.note;
+  EXPECT_NEAR(e.kinetic.mean, pull.kinetic, 0.03 * pull.kinetic);
+  EXPECT_LT(std::abs(e.kinetic.mean - pull.kinetic), 2.0 * e.kinetic.std);
+  ASSERT_TRUE(e.stiction.measured) << e.note;
+  EXPECT_NEAR(e.stiction.mean, pull.stiction, 0.05 * pull.stiction);
 }
 
 TEST(FrictionEstimator, RecoversTheTorquesOfADoorAboutItsHinge) {
