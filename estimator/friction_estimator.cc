@@ -170,7 +170,7 @@ bool FrictionEstimator::EstimateOffset(Interaction* interaction, size_t begin, s
 
 void FrictionEstimator::Compensate(Interaction* interaction, size_t index) const {
   // What the hand exerts on the object is what the sensor carries beyond the free hand.
-  auto compensate = [&](Point* point) {
+  auto take_out_free_hand = [&](Point* point) {
     const common::Wrench free = FreeHandReading(*point);
     point->force_W =
         point->X_WS.R * (free.force_S - (point->reading.force_S - interaction->force_offset_S));
@@ -180,7 +180,7 @@ void FrictionEstimator::Compensate(Interaction* interaction, size_t index) const
   };
   Point& point = interaction->points[index];
   if (!point.fitted) return;
-  compensate(&point);
+  take_out_free_hand(&point);
   if (interaction->first_contact != static_cast<size_t>(-1)) return;
   interaction->above_contact_force =
       point.force_W.norm() > options_.contact_force ? interaction->above_contact_force + 1 : 0;
@@ -196,7 +196,7 @@ void FrictionEstimator::Compensate(Interaction* interaction, size_t index) const
       static_cast<size_t>(options_.motion_fit_half_window + options_.offset_samples);
   if (free_end <= provisional_end || !EstimateOffset(interaction, 0, free_end)) return;
   for (size_t k = 0; k < interaction->fitted_count; ++k)
-    if (interaction->points[k].compensated) compensate(&interaction->points[k]);
+    if (interaction->points[k].compensated) take_out_free_hand(&interaction->points[k]);
 }
 
 FrictionEstimator::Part FrictionEstimator::EstimateInteraction(
