@@ -238,24 +238,17 @@ FrictionEstimator::Part FrictionEstimator::EstimateInteraction(
   for (size_t k = 1; k < samples.size(); ++k)
     travel += samples[k].speed * (samples[k].time - samples[k - 1].time);
   const double direction = travel >= 0.0 ? 1.0 : -1.0;
-  // A median of three removes the contact's single-sample spikes, then a moving mean the arm's
-  // vibration.
-  std::vector<double> despiked(samples.size());
-  for (size_t k = 0; k < samples.size(); ++k) {
-    if (k == 0 || k + 1 == samples.size()) {
-      despiked[k] = samples[k].tau;
-      continue;
-    }
-    double a = samples[k - 1].tau, b = samples[k].tau, c = samples[k + 1].tau;
-    despiked[k] = std::max(std::min(a, b), std::min(std::max(a, b), c));
-  }
+  // A moving mean takes out the arm's vibration. No median before it: a grasp's contact can ring
+  // with a period of a few control ticks, its load in one sample of three (a slow pull: -0.5,
+  // -0.5, -2.3 N), and a median of three would keep the low samples and lose a load of 1 N in
+  // 0.5; a linear filter keeps the mean, and the fit's robust weights take care of spikes.
   const int smoothing = options_.force_smoothing_samples;
   std::vector<double> tau(samples.size());
   for (size_t k = 0; k < samples.size(); ++k) {
     const size_t lo = k >= static_cast<size_t>(smoothing / 2) ? k - smoothing / 2 : 0;
     const size_t hi = std::min(samples.size() - 1, k + smoothing / 2);
     double sum = 0.0;
-    for (size_t j = lo; j <= hi; ++j) sum += despiked[j];
+    for (size_t j = lo; j <= hi; ++j) sum += samples[j].tau;
     tau[k] = direction * sum / static_cast<double>(hi - lo + 1);
   }
   double lever_typical = 1.0;

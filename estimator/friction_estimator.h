@@ -45,8 +45,8 @@ struct FrictionEstimatorOptions {
   /// The hand's speed and acceleration come from a quadratic fit over this many samples on each
   /// side (the finite-difference acceleration of a 500 Hz pose stream is mostly noise).
   int motion_fit_half_window = 10;
-  /// The working force is averaged over this many consecutive samples (odd), after a median of
-  /// three.
+  /// The working force is averaged over this many consecutive samples (odd). A linear mean: a
+  /// grasp that rings over a few samples keeps its mean load.
   int force_smoothing_samples = 3;
   /// The joint slides (for the kinetic fit) where the hand moves along it faster than this: m/s
   /// for a prismatic joint, and this over the hand's lever for a revolute one.

@@ -33,6 +33,9 @@ struct SyntheticPull {
   /// Before the touch the free hand swings along x and back, starting at this acceleration
   /// (m/s^2), as an arm does on its way to the grasp; 0: it rests.
   double free_acceleration = 0.0;
+  /// The grasp's contact rings with a period of three samples while the part slides: the load
+  /// is this much (N or N m) above its mean in one sample and half of it below in the two others.
+  double ringing = 0.0;
 
   /// The stream, the joint it moves, and the hand.
   std::vector<WristSample> Samples(const HandInertia& hand, std::uint64_t seed,
@@ -58,6 +61,7 @@ struct SyntheticPull {
         q = 0.5 * speed * (t_steady - t_break) + speed * (t - t_steady);
         tau = kinetic + damping * qd;
       }
+      if (t >= t_break) tau += ringing * (k % 3 == 0 ? 1.0 : -0.5);
       // The sensor's position and acceleration, and the force the hand applies to the part.
       Eigen::Vector3d p_WS, a_WS, force_W;
       if (t < t_load && free_acceleration != 0.0) {
@@ -153,6 +157,18 @@ TEST(FrictionEstimator, TheOffsetTakesOutTheInertiaOfAFreeHandOnItsWay) {
   EXPECT_LT(std::abs(e.kinetic.mean - pull.kinetic), 2.0 * e.kinetic.std);
   ASSERT_TRUE(e.stiction.measured) << e.note;
   EXPECT_NEAR(e.stiction.mean, pull.stiction, 0.05 * pull.stiction);
+}
+
+TEST(FrictionEstimator, AGraspThatRingsEveryThirdSampleKeepsItsMeanLoad) {
+  // 1.8 N in one sample of three and 0.1 N in the others, as a slow pull's contact does: the
+  // kinetic friction is their mean, 1 N.
+  SyntheticPull pull;
+  pull.ringing = 0.8;
+  FrictionEstimator estimator(Hand());
+  const FrictionEstimate e = Feed(pull, 1, &estimator);
+  ASSERT_TRUE(e.kinetic.measured) << e.note;
+  EXPECT_NEAR(e.kinetic.mean, pull.kinetic, 0.03 * pull.kinetic);
+  EXPECT_LT(std::abs(e.kinetic.mean - pull.kinetic), 3.0 * e.kinetic.std);
 }
 
 TEST(FrictionEstimator, RecoversTheTorquesOfADoorAboutItsHinge) {
