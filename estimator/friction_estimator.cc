@@ -239,9 +239,9 @@ FrictionEstimator::Part FrictionEstimator::EstimateInteraction(
     travel += samples[k].speed * (samples[k].time - samples[k - 1].time);
   const double direction = travel >= 0.0 ? 1.0 : -1.0;
   // A moving mean takes out the arm's vibration. No median before it: a grasp's contact can ring
-  // with a period of a few control ticks, its load in one sample of three (a slow pull: -0.5,
-  // -0.5, -2.3 N), and a median of three would keep the low samples and lose a load of 1 N in
-  // 0.5; a linear filter keeps the mean, and the fit's robust weights take care of spikes.
+  // with a period of a few control ticks, its load in one sample of three (a slow pull: 0.5,
+  // 0.5, 2.3 N), and a median of three would keep the low samples and read a load of 1 N as
+  // 0.5 N; a linear filter keeps the mean, and the fit's robust weights take care of spikes.
   const int smoothing = options_.force_smoothing_samples;
   std::vector<double> tau(samples.size());
   for (size_t k = 0; k < samples.size(); ++k) {
