@@ -56,17 +56,18 @@ std::unique_ptr<robot::RobotSelfFilter> MakeSelfFilter(const robot::SimRobotDesc
   return std::make_unique<robot::RobotSelfFilter>(arm, robot.flange_link, robot.X_FH, camera);
 }
 
-/// The distance of the belief joint's moving part, where it was first seen, from the true child
-/// link of joint `joint_index` (its origin or any of its shapes), placed by the link poses at rest
-/// X_WL_rest.
+/// The distance of the belief joint's moving part, where it was first seen, from the surface of
+/// the true child link of joint `joint_index`, placed by the link poses at rest X_WL_rest. (The
+/// distance to the shapes' centres put a drawer's features nearer to the door below it, whose
+/// handle's centre is closer than the drawer box's.)
 double DistanceToChild(const world::ArticulatedObject& object, int joint_index,
                        const std::vector<common::Pose>& X_WL_rest,
                        const estimator::JointBelief& joint) {
   const int child = object.FindLink(object.joints[joint_index].child);
-  double distance = (joint.p_WChild_first - X_WL_rest[child].p).norm();
-  for (const world::Shape& shape : object.links[child].shapes)
-    distance = std::min(distance, (joint.p_WChild_first - X_WL_rest[child] * shape.X_LG.p).norm());
-  return distance;
+  const world::Link& link = object.links[child];
+  const Eigen::Vector3d p_L = X_WL_rest[child].inverse() * joint.p_WChild_first;
+  if (link.shapes.empty()) return p_L.norm();
+  return LinkSurfaceDistance(link)(p_L);
 }
 
 /// Which belief joint belongs to which of the true joints `movable`: the closest pair (moving

@@ -226,7 +226,7 @@ class FeatureTracker::Impl {
       cv::dilate(eigen_, dilated_, cv::Mat());
       eigen_ready_ = true;
     }
-    const double max_eigen = max_eigen_;
+    const double max_eigen = StrongestResponse(frame, region);
     const double threshold =
         std::max(options_.quality_level * max_eigen, options_.min_corner_eigenvalue);
     if (!(max_eigen >= threshold) || max_eigen <= 0.0) return;
@@ -296,6 +296,28 @@ class FeatureTracker::Impl {
       f.age = 0;
       features_.push_back(f);
     }
+  }
+
+  /// The largest corner response where a corner may be taken: inside `region` if given, and
+  /// only where the depth is valid if detections need depth. Judged against the whole image's,
+  /// high-contrast prints on walls beyond the depth sensor's range set the bar, and a far wooden
+  /// part's faint corners fell under it.
+  double StrongestResponse(const common::RgbdFrame& frame,
+                           const std::vector<std::uint8_t>* region) const {
+    if (region == nullptr && !options_.detect_only_with_depth) return max_eigen_;
+    double strongest = 0.0;
+    for (int v = 0; v < eigen_.rows; ++v) {
+      const float* e = eigen_.ptr<float>(v);
+      for (int u = 0; u < eigen_.cols; ++u) {
+        const size_t i = static_cast<size_t>(v) * eigen_.cols + u;
+        if (region != nullptr && (*region)[i] == 0) continue;
+        if (options_.detect_only_with_depth &&
+            !(std::isfinite(frame.depth_m[i]) && frame.depth_m[i] > 0.0f))
+          continue;
+        strongest = std::max(strongest, static_cast<double>(e[u]));
+      }
+    }
+    return strongest;
   }
 
   // Whether the pixel nearest `p` is one the frame says to ignore.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -50,7 +51,9 @@ RigidBodyTracker::RigidBodyTracker(RigidBodyTrackerOptions options) : options_(o
           "inlier thresholds must be positive");
   Require(o.ransac_min_spread_m2 >= 0, "ransac_min_spread_m2 must not be negative");
   Require(o.outlier_frames_to_leave >= 1, "outlier_frames_to_leave must be at least 1");
-  Require(o.min_features_new_body >= 3, "min_features_new_body must be at least 3");
+  Require(o.min_features_new_body >= 3 && o.min_features_small_body >= 3,
+          "min_features_new_body and min_features_small_body must be at least 3");
+  Require(o.confirm_frames_small_body >= 1, "confirm_frames_small_body must be at least 1");
   Require(o.min_motion_to_segment_m >= 0, "min_motion_to_segment_m must not be negative");
   Require(o.history_frames >= 2, "history_frames must be at least 2");
   Require(o.rebuild_frames >= 2, "rebuild_frames must be at least 2");
@@ -153,6 +156,11 @@ Eigen::Matrix3d RigidBodyTracker::MeasurementCovariance(const Eigen::Vector3d& p
   const double axial = o.measurement_sigma_depth_m + o.measurement_sigma_depth_per_m2 * z * z +
                        o.measurement_sigma_floor_m;
   return Eigen::Vector3d(lateral * lateral, lateral * lateral, axial * axial).asDiagonal();
+}
+
+double RigidBodyTracker::AtDepth(double threshold, const Eigen::Vector3d& p_CF) const {
+  return std::max(threshold,
+                  options_.threshold_axial_sigmas * std::sqrt(MeasurementCovariance(p_CF)(2, 2)));
 }
 
 void RigidBodyTracker::Predict(int body, double dt) {
@@ -333,7 +341,7 @@ void RigidBodyTracker::AssignAndReassign(const std::vector<TrackedFeature>& feat
     if (s.body < 0) continue;
     const Eigen::Isometry3d& X_CB = bodies_[s.body].X_CB;
     const double residual = (X_CB * s.p_BF - f.p_CF).norm();
-    if (residual < threshold) {
+    if (residual < AtDepth(threshold, f.p_CF)) {
       s.outlier_frames = 0;
       // Only close fits refine the feature's place: one that is leaving the body would carry
       // the body's frame with it.
@@ -370,6 +378,7 @@ void RigidBodyTracker::AssignAndReassign(const std::vector<TrackedFeature>& feat
     if (s.body >= 0 && s.outlier_frames < options_.outlier_frames_to_leave) continue;
     if (s.body < 0 && n_bodies > 1 && s.depth_frames < options_.frames_to_assign) continue;
 
+    const double fit_threshold = AtDepth(threshold, f.p_CF);
     std::vector<double> residual(n_bodies, std::numeric_limits<double>::infinity());
     std::vector<int> fits;
     int best = -1;
@@ -377,7 +386,7 @@ void RigidBodyTracker::AssignAndReassign(const std::vector<TrackedFeature>& feat
       const std::optional<double> e = HistoryResidual(s, c);
       if (!e) continue;
       residual[c] = *e;
-      if (*e < threshold) fits.push_back(c);
+      if (*e < fit_threshold) fits.push_back(c);
       if (best < 0 || *e < residual[best]) best = c;
     }
 
@@ -402,12 +411,59 @@ void RigidBodyTracker::AssignAndReassign(const std::vector<TrackedFeature>& feat
     // A feature that left its body's fit: moves to another body that explains its recent motion
     // where its own does not. Otherwise it stays (down-weighted in the update) and may found a
     // new body in Segment().
-    if (residual[s.body] < threshold) continue;
+    if (residual[s.body] < fit_threshold) continue;
     int target = -1;
     for (int c : fits)
       if (c != s.body && (target < 0 || residual[c] < residual[target])) target = c;
     if (target >= 0) Join(s, target, f);
   }
+}
+
+namespace {
+
+/// Of `members` (indices into p), the largest group linked by neighbours nearer than √link2,
+/// ascending.
+std::vector<int> LargestLinkedGroup(const std::vector<int>& members,
+                                    const std::vector<Eigen::Vector3d>& p, double link2) {
+  const size_t n = members.size();
+  std::vector<int> group_of(n, -1);
+  std::vector<int> largest;
+  for (size_t seed = 0; seed < n; ++seed) {
+    if (group_of[seed] >= 0) continue;
+    std::vector<int> group{static_cast<int>(seed)};
+    group_of[seed] = static_cast<int>(seed);
+    for (size_t k = 0; k < group.size(); ++k)
+      for (size_t j = 0; j < n; ++j)
+        if (group_of[j] < 0 && (p[members[group[k]]] - p[members[j]]).squaredNorm() < link2) {
+          group_of[j] = static_cast<int>(seed);
+          group.push_back(static_cast<int>(j));
+        }
+    if (group.size() > largest.size()) largest = std::move(group);
+  }
+  std::vector<int> result;
+  for (int k : largest) result.push_back(members[k]);
+  // In the order of `members`, as the inliers were before.
+  std::sort(result.begin(), result.end());
+  return result;
+}
+
+}  // namespace
+
+bool RigidBodyTracker::ConfirmSmallGroup(int parent, const std::vector<int>& group,
+                                         const std::vector<const TrackedFeature*>& candidates) {
+  std::vector<int> ids;
+  for (int i : group) ids.push_back(candidates[i]->id);
+  std::sort(ids.begin(), ids.end());
+  SmallGroup& last = small_groups_[parent];
+  std::vector<int> common;
+  std::set_intersection(ids.begin(), ids.end(), last.feature_ids.begin(), last.feature_ids.end(),
+                        std::back_inserter(common));
+  // The same group: found in the previous frame's search, and most of it the same features.
+  const bool same = last.last_frame == frame_ - 1 && 4 * common.size() >= 3 * ids.size();
+  last.searches = same ? last.searches + 1 : 1;
+  last.feature_ids = std::move(ids);
+  last.last_frame = frame_;
+  return last.searches >= options_.confirm_frames_small_body;
 }
 
 void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, double time,
@@ -433,7 +489,8 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
       leaving.push_back(&f);
       leaving_now.push_back(X_BC * f.p_CF);
     }
-    if (static_cast<int>(leaving.size()) < o.min_features_new_body) continue;
+    const int fewest = std::min(o.min_features_new_body, o.min_features_small_body);
+    if (static_cast<int>(leaving.size()) < fewest) continue;
     std::vector<const TrackedFeature*> candidates;
     std::vector<Eigen::Vector3d> p_anchor, p_now;  // Both in the parent's frame.
     for (int lag = std::min<std::int64_t>(H - 1, frame_); lag >= 1; --lag) {
@@ -448,7 +505,8 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
             feature_states_.at(leaving[i]->id).history[slot(frame_ - lag)];
         if (!p_then) continue;
         const Eigen::Vector3d q_then = X_BC_then * *p_then;
-        if ((leaving_now[i] - q_then).norm() < o.min_motion_to_segment_m) continue;
+        if ((leaving_now[i] - q_then).norm() < AtDepth(o.min_motion_to_segment_m, leaving[i]->p_CF))
+          continue;
         moved.push_back(leaving[i]);
         then.push_back(q_then);
         now.push_back(leaving_now[i]);
@@ -462,20 +520,26 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
     common::SplitMix64 rng(
         common::DeriveSeed(common::DeriveSeed(o.seed, static_cast<std::uint64_t>(frame_)),
                            static_cast<std::uint64_t>(parent)));
+    std::vector<double> ransac_threshold;
+    for (const TrackedFeature* f : candidates)
+      ransac_threshold.push_back(AtDepth(o.ransac_inlier_threshold_m, f->p_CF));
     std::vector<bool> taken(candidates.size(), false);
     while (true) {
       std::vector<int> open;
       for (size_t i = 0; i < candidates.size(); ++i)
         if (!taken[i]) open.push_back(static_cast<int>(i));
       const int n = static_cast<int>(open.size());
-      if (n < o.min_features_new_body) break;
+      if (n < fewest) break;
 
+      // A part is one piece: of the features that agree with a motion, the largest group linked
+      // by neighbours nearer than segment_link_distance_m. Far apart, noise that happens to agree
+      // with a small motion (a far floor's depth steps) would otherwise join a part found early.
+      const double link2 = o.segment_link_distance_m * o.segment_link_distance_m;
       const auto inliers_of = [&](const Eigen::Isometry3d& T) {
         std::vector<int> inliers;
         for (int i : open)
-          if ((T * p_anchor[i] - p_now[i]).norm() < o.ransac_inlier_threshold_m)
-            inliers.push_back(i);
-        return inliers;
+          if ((T * p_anchor[i] - p_now[i]).norm() < ransac_threshold[i]) inliers.push_back(i);
+        return LargestLinkedGroup(inliers, p_now, link2);
       };
       std::vector<int> best;
       for (int iteration = 0; iteration < o.ransac_iterations; ++iteration) {
@@ -490,8 +554,21 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
       }
       // A part that moves carries most of what left the parent with it; a minority that agrees
       // is the debris of occluding edges (features dragged along a moving silhouette).
-      if (static_cast<int>(best.size()) < o.min_features_new_body || 2 * best.size() <= open.size())
-        break;
+      // The debris is near the part: only the open candidates within the link distance of the
+      // group count against it.
+      int near = 0;
+      for (int i : open)
+        for (int j : best)
+          if ((p_now[i] - p_now[j]).squaredNorm() < link2) {
+            ++near;
+            break;
+          }
+      if (2 * static_cast<int>(best.size()) <= near) break;
+      if (static_cast<int>(best.size()) < o.min_features_new_body) {
+        if (static_cast<int>(best.size()) < o.min_features_small_body ||
+            !ConfirmSmallGroup(parent, best, candidates))
+          break;
+      }
       // Refit on all inliers and take the inliers of the refit.
       std::vector<Eigen::Vector3d> from, to;
       for (int i : best) {
@@ -501,8 +578,10 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
       const std::optional<Eigen::Isometry3d> T = AlignPoints(to, from);
       if (T) {
         std::vector<int> refit = inliers_of(*T);
-        if (static_cast<int>(refit.size()) >= o.min_features_new_body) best = std::move(refit);
+        if (refit.size() >= std::min<size_t>(best.size(), o.min_features_new_body))
+          best = std::move(refit);
       }
+      small_groups_.erase(parent);
       for (int i : best) taken[i] = true;
 
       // A group that an existing body explains after all (its motion in the history window was
@@ -513,7 +592,7 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
         int explained = 0;
         for (int i : best) {
           const std::optional<double> e = HistoryResidual(feature_states_.at(candidates[i]->id), c);
-          explained += e && *e < o.inlier_threshold_m ? 1 : 0;
+          explained += e && *e < AtDepth(o.inlier_threshold_m, candidates[i]->p_CF) ? 1 : 0;
         }
         if (2 * explained > static_cast<int>(best.size())) existing = c;
       }
@@ -599,7 +678,7 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
         std::vector<Eigen::Vector3d> then_in, now_in;
         for (size_t k = 0; k < then.size(); ++k) {
           if ((then[k] - X_then * (X_BC_new * now[k])).norm() <
-              kRebuildInlierFactor * o.inlier_threshold_m) {
+              kRebuildInlierFactor * AtDepth(o.inlier_threshold_m, then[k])) {
             then_in.push_back(then[k]);
             now_in.push_back(now[k]);
           }

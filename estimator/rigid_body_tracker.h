@@ -55,6 +55,14 @@ struct RigidBodyTrackerOptions {
   int outlier_frames_to_leave = 2;
   /// Fewest features that move coherently for a new body.
   int min_features_new_body = 10;
+  /// A smaller group, down to this many features, founds a body once the same features (most
+  /// of them) have agreed on one motion in confirm_frames_small_body searches in a row: a small
+  /// or far part seldom keeps ten features at once.
+  int min_features_small_body = 6;
+  int confirm_frames_small_body = 5;
+  /// A new body's features are linked by neighbours nearer than this (in 3-D), and only the
+  /// leaving features this near them count in judging whether they are most of what left.
+  double segment_link_distance_m = 0.5;
   /// Features must have moved at least this far relative to their body, over a window of the
   /// history common to them, before they can found a new body.
   double min_motion_to_segment_m = 0.015;
@@ -89,6 +97,11 @@ struct RigidBodyTrackerOptions {
   double measurement_sigma_floor_m = 0.001;
   /// Focal length used for the lateral measurement noise, pixels.
   double focal_length_px = 525.0;
+  /// The distance thresholds above (inlier, RANSAC, motion to segment) hold near the camera; for
+  /// a feature whose axial noise σ(z) makes them tight they grow to this many σ(z). Far away the
+  /// depth comes in disparity steps (some 2 cm at 2.5 m) and a static feature that jumps one
+  /// leaves its body, while a moving part's features disagree with any one motion by as much.
+  double threshold_axial_sigmas = 1.5;
   /// Weight of the newest finite-difference twist in the velocity estimate (exponential
   /// smoothing), in (0, 1].
   double velocity_smoothing = 0.5;
@@ -138,6 +151,16 @@ struct RigidBodyTrackerOptions {
     a->Visit(Field("min_features_new_body", &min_features_new_body)
                  .AtLeast(3)
                  .Doc("Fewest coherently moving features for a new body."));
+    a->Visit(Field("min_features_small_body", &min_features_small_body)
+                 .AtLeast(3)
+                 .Doc("Fewest features of a body confirmed over several searches."));
+    a->Visit(Field("confirm_frames_small_body", &confirm_frames_small_body)
+                 .AtLeast(1)
+                 .Doc("Searches in a row that must find the same small group."));
+    a->Visit(Field("segment_link_distance_m", &segment_link_distance_m)
+                 .Unit("m")
+                 .Positive()
+                 .Doc("Neighbour distance that links a new body's features into one piece."));
     a->Visit(Field("min_motion_to_segment_m", &min_motion_to_segment_m)
                  .Unit("m")
                  .NonNegative()
@@ -188,6 +211,10 @@ struct RigidBodyTrackerOptions {
                  .Unit("px")
                  .Positive()
                  .Doc("Focal length used for the lateral measurement noise."));
+    a->Visit(Field("threshold_axial_sigmas", &threshold_axial_sigmas)
+                 .NonNegative()
+                 .Doc("Distance thresholds grow to this many axial noise sigmas of a feature's "
+                      "depth where that is larger (0: fixed thresholds)."));
     a->Visit(Field("velocity_smoothing", &velocity_smoothing)
                  .InRange(0.0, 1.0)
                  .Doc("Weight of the newest finite-difference twist, in (0, 1]."));
@@ -300,6 +327,13 @@ class RigidBodyTracker {
   int KeptFrames() const;  // Length of the ring buffers.
   Matrix6d MeasurementFreeCovariance() const;
   Eigen::Matrix3d MeasurementCovariance(const Eigen::Vector3d& p_CF) const;
+  /// Records that a search among `parent`'s leaving features found `group` (indices into
+  /// `candidates`), too small for a body at once; true once the same group was found in
+  /// confirm_frames_small_body searches in a row.
+  bool ConfirmSmallGroup(int parent, const std::vector<int>& group,
+                         const std::vector<const TrackedFeature*>& candidates);
+  /// `threshold`, or threshold_axial_sigmas axial noise σ of a feature at p_CF if larger.
+  double AtDepth(double threshold, const Eigen::Vector3d& p_CF) const;
   void Predict(int body, double dt);
   void Correct(int body, const std::vector<TrackedFeature>& features, double dt,
                const Eigen::Isometry3d& X_CB_before);
@@ -313,6 +347,14 @@ class RigidBodyTracker {
   std::vector<RigidBodyEstimate> bodies_;
   std::vector<BodyState> body_states_;
   std::map<int, FeatureState> feature_states_;
+  /// Per parent body, the small group the last searches found (feature ids, ascending) and in
+  /// how many searches in a row.
+  struct SmallGroup {
+    std::vector<int> feature_ids;
+    int searches = 0;
+    std::int64_t last_frame = -1;
+  };
+  std::map<int, SmallGroup> small_groups_;
   std::vector<double> frame_times_;  // Ring buffer over the frame counter, like the histories.
   std::int64_t frame_ = -1;
   double last_time_ = 0.0;

@@ -413,6 +413,33 @@ TEST(FeatureTrackerTest, UniformFramesGiveNoFeatures) {
   EXPECT_TRUE(AllFinite(bodies.bodies()));
 }
 
+// A print of strong contrast beyond the depth sensor's range (no depth) beside a faint texture
+// that has depth: the faint corners are judged against the strongest corner that could be taken,
+// so they are found.
+TEST(FeatureTrackerTest, FindsFaintCornersBesideAStrongPrintWithoutDepth) {
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
+  std::vector<std::uint8_t> rgb(3 * k.width * k.height);
+  std::vector<float> depth(k.width * k.height);
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      const bool dark = ((u / 12) + (v / 12)) % 2 == 0;
+      const bool far = u < k.width / 2;
+      const std::uint8_t grey =
+          far ? (dark ? 10 : 245) : static_cast<std::uint8_t>(dark ? 120 : 132);
+      for (int c = 0; c < 3; ++c) rgb[3 * (v * k.width + u) + c] = grey;
+      depth[v * k.width + u] = far ? 0.0f : 1.2f;
+    }
+  FeatureTracker tracker(k);
+  const common::RgbdFrame view{0.0, k.width, k.height, rgb, depth};
+  int with_depth = 0;
+  for (const TrackedFeature& f : tracker.Track(view)) {
+    EXPECT_GE(f.pixel.x(), k.width / 2 - 3);
+    with_depth += f.has_depth ? 1 : 0;
+  }
+  // The faint half has some 12 x 20 checker corners.
+  EXPECT_GT(with_depth, 100);
+}
+
 TEST(FeatureTrackerTest, IsDeterministic) {
   const common::CameraIntrinsics k = Intrinsics(320, 240);
   std::vector<std::vector<TrackedFeature>> runs[2];
@@ -659,6 +686,67 @@ TEST(RigidBodyTrackerTest, FindsAPartWhoseFeaturesAppearedAtDifferentTimesWhileI
   const Eigen::Vector3d step =
       poses.back().second.translation() - poses[poses.size() - 2].second.translation();
   EXPECT_NEAR(step.z(), -0.03, 1e-3);
+}
+
+// Far away, a depth camera's depth comes in disparity steps (some 2 cm at 2.5 m): static
+// features that jump a step from frame to frame stay with the environment, and no body is made
+// of them, while fixed centimetre thresholds let them leave.
+int FeaturesLeavingTheEnvironmentUnderDepthSteps(double threshold_axial_sigmas, int* bodies) {
+  common::SplitMix64 rng(3);
+  const std::vector<Eigen::Vector3d> far = Cloud(rng, 150, {0, 0, 2.5}, {2.0, 1.5, 0.5});
+  RigidBodyTrackerOptions options;
+  options.threshold_axial_sigmas = threshold_axial_sigmas;
+  RigidBodyTracker tracker(options);
+  int left = 0;
+  for (int k = 0; k < 40; ++k) {
+    std::vector<TrackedFeature> features = Features(far, {}, {});
+    for (TrackedFeature& f : features) {
+      const double z = f.p_CF.z();
+      const double step = z * z / (525.0 * 0.075) / 8.0;
+      // One feature in three is read a step off in any frame.
+      const double jump = (rng.Next() % 3 == 0) ? (rng.Next() % 2 == 0 ? step : -step) : 0.0;
+      f.p_CF *= (z + jump) / z;
+    }
+    tracker.Update(k / kFrameRate, features);
+    left = static_cast<int>(far.size() - tracker.bodies()[0].feature_ids.size());
+  }
+  *bodies = static_cast<int>(tracker.bodies().size());
+  return left;
+}
+
+TEST(RigidBodyTrackerTest, FarStaticFeaturesThatJumpADisparityStepStayWithTheEnvironment) {
+  int bodies = 0;
+  const int left = FeaturesLeavingTheEnvironmentUnderDepthSteps(1.5, &bodies);
+  EXPECT_EQ(bodies, 1);
+  EXPECT_LT(left, 8);  // Of 150, in the last frame.
+  int fixed_bodies = 0;
+  const int left_fixed = FeaturesLeavingTheEnvironmentUnderDepthSteps(0.0, &fixed_bodies);
+  EXPECT_GT(left_fixed, 3 * std::max(left, 1));
+}
+
+// A small part that keeps seven features: too few to found a body in one search, enough once the
+// same seven agree over several frames.
+TEST(RigidBodyTrackerTest, ASmallPartWhoseFeaturesAgreeOverSeveralFramesIsFound) {
+  common::SplitMix64 rng(5);
+  const std::vector<Eigen::Vector3d> background = Cloud(rng, 100, {0, 0, 1.5}, {1.5, 1.0, 0.05});
+  const std::vector<Eigen::Vector3d> handle = Cloud(rng, 7, {0.1, 0.0, 1.0}, {0.25, 0.1, 0.03});
+  const auto motion = [](int k) { return Translated({0.0, 0.0, -0.01 * std::max(0, k - 2)}); };
+  RigidBodyTracker tracker;
+  int created = -1;
+  for (int k = 0; k < 30; ++k) {
+    tracker.Update(k / kFrameRate, Features(background, {handle}, {motion(k)}));
+    if (created < 0 && tracker.bodies().size() > 1) created = k;
+  }
+  ASSERT_EQ(tracker.bodies().size(), 2u);
+  EXPECT_EQ(tracker.bodies()[1].feature_ids.size(), handle.size());
+  // Not at the first search that found them (1.5 cm of motion), but a few frames later.
+  EXPECT_GE(created, 5 + RigidBodyTrackerOptions{}.confirm_frames_small_body - 1);
+  // Features that are lost after fewer searches than that found nothing.
+  RigidBodyTracker brief;
+  for (int k = 0; k < 30; ++k)
+    brief.Update(k / kFrameRate, k < 7 ? Features(background, {handle}, {motion(k)})
+                                       : Features(background, {}, {}));
+  EXPECT_EQ(brief.bodies().size(), 1u);
 }
 
 TEST(RigidBodyTrackerTest, RebuiltPosesLeaveOutWhereItsFeaturesWereNotYetOnThePart) {
