@@ -58,11 +58,13 @@ struct RigidBodyTrackerOptions {
   /// A smaller group, down to this many features, founds a body once the same features (most
   /// of them) have agreed on one motion in confirm_frames_small_body searches in a row: a small
   /// or far part seldom keeps ten features at once.
-  int min_features_small_body = 6;
+  /// Off by default (as many as min_features_new_body): on the shipped door it founded a body of
+  /// 8 features that the door's silhouette dragged across the cabinet's inside.
+  int min_features_small_body = 10;
   int confirm_frames_small_body = 5;
   /// A new body's features are linked by neighbours nearer than this (in 3-D), and only the
   /// leaving features this near them count in judging whether they are most of what left.
-  double segment_link_distance_m = 0.5;
+  double segment_link_distance_m = 1.0;
   /// Features must have moved at least this far relative to their body, over a window of the
   /// history common to them, before they can found a new body.
   double min_motion_to_segment_m = 0.015;

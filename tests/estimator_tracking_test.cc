@@ -731,7 +731,9 @@ TEST(RigidBodyTrackerTest, ASmallPartWhoseFeaturesAgreeOverSeveralFramesIsFound)
   const std::vector<Eigen::Vector3d> background = Cloud(rng, 100, {0, 0, 1.5}, {1.5, 1.0, 0.05});
   const std::vector<Eigen::Vector3d> handle = Cloud(rng, 7, {0.1, 0.0, 1.0}, {0.25, 0.1, 0.03});
   const auto motion = [](int k) { return Translated({0.0, 0.0, -0.01 * std::max(0, k - 2)}); };
-  RigidBodyTracker tracker;
+  RigidBodyTrackerOptions options;
+  options.min_features_small_body = 6;
+  RigidBodyTracker tracker(options);
   int created = -1;
   for (int k = 0; k < 30; ++k) {
     tracker.Update(k / kFrameRate, Features(background, {handle}, {motion(k)}));
@@ -739,10 +741,15 @@ TEST(RigidBodyTrackerTest, ASmallPartWhoseFeaturesAgreeOverSeveralFramesIsFound)
   }
   ASSERT_EQ(tracker.bodies().size(), 2u);
   EXPECT_EQ(tracker.bodies()[1].feature_ids.size(), handle.size());
+  // By default the ten-feature minimum holds.
+  RigidBodyTracker by_default;
+  for (int k = 0; k < 30; ++k)
+    by_default.Update(k / kFrameRate, Features(background, {handle}, {motion(k)}));
+  EXPECT_EQ(by_default.bodies().size(), 1u);
   // Not at the first search that found them (1.5 cm of motion), but a few frames later.
-  EXPECT_GE(created, 5 + RigidBodyTrackerOptions{}.confirm_frames_small_body - 1);
+  EXPECT_GE(created, 5 + options.confirm_frames_small_body - 1);
   // Features that are lost after fewer searches than that found nothing.
-  RigidBodyTracker brief;
+  RigidBodyTracker brief(options);
   for (int k = 0; k < 30; ++k)
     brief.Update(k / kFrameRate, k < 7 ? Features(background, {handle}, {motion(k)})
                                        : Features(background, {}, {}));
