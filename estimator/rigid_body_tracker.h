@@ -58,9 +58,10 @@ struct RigidBodyTrackerOptions {
   /// A smaller group, down to this many features, founds a body once the same features (most
   /// of them) have agreed on one motion in confirm_frames_small_body searches in a row: a small
   /// or far part seldom keeps ten features at once.
-  /// Off by default (as many as min_features_new_body): on the shipped door it founded a body of
-  /// 8 features that the door's silhouette dragged across the cabinet's inside.
+  /// Off by default (as many as min_features_new_body): with 6, a door's silhouette dragged 8
+  /// features across the cabinet's inside as it uncovered it, and they founded a body.
   int min_features_small_body = 10;
+  /// Searches in a row that must find the same small group (see min_features_small_body).
   int confirm_frames_small_body = 5;
   /// A new body's features are linked by neighbours nearer than this (in 3-D), and only the
   /// leaving features this near them count in judging whether they are most of what left.
