@@ -221,7 +221,6 @@ class FeatureTracker::Impl {
     if (wanted <= 0) return;
     if (!eigen_ready_) {
       cv::cornerMinEigenVal(grey_, eigen_, options_.block_size, 3);
-      cv::minMaxLoc(eigen_, nullptr, &max_eigen_);
       // Local maxima of the response in 3x3 neighbourhoods (non-maximum suppression).
       cv::dilate(eigen_, dilated_, cv::Mat());
       eigen_ready_ = true;
@@ -304,8 +303,11 @@ class FeatureTracker::Impl {
   /// part's faint corners fell under it.
   double StrongestResponse(const common::RgbdFrame& frame,
                            const std::vector<std::uint8_t>* region) const {
-    if (region == nullptr && !options_.detect_only_with_depth) return max_eigen_;
     double strongest = 0.0;
+    if (region == nullptr && !options_.detect_only_with_depth) {
+      cv::minMaxLoc(eigen_, nullptr, &strongest);
+      return strongest;
+    }
     for (int v = 0; v < eigen_.rows; ++v) {
       const float* e = eigen_.ptr<float>(v);
       for (int u = 0; u < eigen_.cols; ++u) {
@@ -421,11 +423,10 @@ class FeatureTracker::Impl {
   std::vector<TrackedFeature> features_;
   std::vector<cv::Mat> previous_pyramid_;
   cv::Mat grey_, eigen_, dilated_;
-  bool eigen_ready_ = false;  // eigen_ and dilated_ are the current frame's.
-  double max_eigen_ = 0.0;
-  std::vector<float> reference_depth_;                  // The first frame's depth.
-  std::vector<std::uint8_t> changed_;                   // Pixels whose depth has changed since.
-  const std::uint8_t* ignore_ = nullptr;                // The current frame's, during Track().
+  bool eigen_ready_ = false;              // eigen_ and dilated_ are the current frame's.
+  std::vector<float> reference_depth_;    // The first frame's depth.
+  std::vector<std::uint8_t> changed_;     // Pixels whose depth has changed since.
+  const std::uint8_t* ignore_ = nullptr;  // The current frame's, during Track().
   mutable std::vector<Eigen::Vector3d> normal_points_;  // FitNormal's scratch space.
   int next_id_ = 0;
 };

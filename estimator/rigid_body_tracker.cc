@@ -148,19 +148,24 @@ Matrix6d RigidBodyTracker::MeasurementFreeCovariance() const {
   return d.asDiagonal();
 }
 
+double RigidBodyTracker::AxialSigma(const Eigen::Vector3d& p_CF) const {
+  const RigidBodyTrackerOptions& o = options_;
+  const double z = std::max(p_CF.z(), 0.05);
+  return o.measurement_sigma_depth_m + o.measurement_sigma_depth_per_m2 * z * z +
+         o.measurement_sigma_floor_m;
+}
+
 Eigen::Matrix3d RigidBodyTracker::MeasurementCovariance(const Eigen::Vector3d& p_CF) const {
   const RigidBodyTrackerOptions& o = options_;
   const double z = std::max(p_CF.z(), 0.05);
   const double lateral =
       o.measurement_sigma_px * z / o.focal_length_px + o.measurement_sigma_floor_m;
-  const double axial = o.measurement_sigma_depth_m + o.measurement_sigma_depth_per_m2 * z * z +
-                       o.measurement_sigma_floor_m;
+  const double axial = AxialSigma(p_CF);
   return Eigen::Vector3d(lateral * lateral, lateral * lateral, axial * axial).asDiagonal();
 }
 
 double RigidBodyTracker::AtDepth(double threshold, const Eigen::Vector3d& p_CF) const {
-  return std::max(threshold,
-                  options_.threshold_axial_sigmas * std::sqrt(MeasurementCovariance(p_CF)(2, 2)));
+  return std::max(threshold, options_.threshold_axial_sigmas * AxialSigma(p_CF));
 }
 
 void RigidBodyTracker::Predict(int body, double dt) {
@@ -426,16 +431,16 @@ namespace {
 std::vector<int> LargestLinkedGroup(const std::vector<int>& members,
                                     const std::vector<Eigen::Vector3d>& p, double link2) {
   const size_t n = members.size();
-  std::vector<int> group_of(n, -1);
+  std::vector<bool> grouped(n, false);
   std::vector<int> largest;
   for (size_t seed = 0; seed < n; ++seed) {
-    if (group_of[seed] >= 0) continue;
+    if (grouped[seed]) continue;
     std::vector<int> group{static_cast<int>(seed)};
-    group_of[seed] = static_cast<int>(seed);
+    grouped[seed] = true;
     for (size_t k = 0; k < group.size(); ++k)
       for (size_t j = 0; j < n; ++j)
-        if (group_of[j] < 0 && (p[members[group[k]]] - p[members[j]]).squaredNorm() < link2) {
-          group_of[j] = static_cast<int>(seed);
+        if (!grouped[j] && (p[members[group[k]]] - p[members[j]]).squaredNorm() < link2) {
+          grouped[j] = true;
           group.push_back(static_cast<int>(j));
         }
     if (group.size() > largest.size()) largest = std::move(group);
@@ -523,6 +528,10 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
     std::vector<double> ransac_threshold;
     for (const TrackedFeature* f : candidates)
       ransac_threshold.push_back(AtDepth(o.ransac_inlier_threshold_m, f->p_CF));
+    // A part is one piece: of the features that agree with a motion, the largest group linked
+    // by neighbours nearer than segment_link_distance_m. Far apart, noise that happens to agree
+    // with a small motion (a far floor's depth steps) would otherwise join a part found early.
+    const double link2 = o.segment_link_distance_m * o.segment_link_distance_m;
     std::vector<bool> taken(candidates.size(), false);
     while (true) {
       std::vector<int> open;
@@ -531,10 +540,6 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
       const int n = static_cast<int>(open.size());
       if (n < fewest) break;
 
-      // A part is one piece: of the features that agree with a motion, the largest group linked
-      // by neighbours nearer than segment_link_distance_m. Far apart, noise that happens to agree
-      // with a small motion (a far floor's depth steps) would otherwise join a part found early.
-      const double link2 = o.segment_link_distance_m * o.segment_link_distance_m;
       const auto inliers_of = [&](const Eigen::Isometry3d& T) {
         std::vector<int> inliers;
         for (int i : open)

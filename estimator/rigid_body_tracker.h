@@ -330,6 +330,8 @@ class RigidBodyTracker {
   int KeptFrames() const;  // Length of the ring buffers.
   Matrix6d MeasurementFreeCovariance() const;
   Eigen::Matrix3d MeasurementCovariance(const Eigen::Vector3d& p_CF) const;
+  /// The axial (depth) standard deviation of MeasurementCovariance, metres.
+  double AxialSigma(const Eigen::Vector3d& p_CF) const;
   /// Records that a search among `parent`'s leaving features found `group` (indices into
   /// `candidates`), too small for a body at once; true once the same group was found in
   /// confirm_frames_small_body searches in a row.
