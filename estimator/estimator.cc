@@ -413,16 +413,20 @@ ArticulationEstimator::PairEstimates ArticulationEstimator::EstimatePairs() cons
 
 void ArticulationEstimator::MergeSplitParts(const PairEstimates& estimates) {
   // Two moving bodies that the joint level finds rigidly joined, beyond doubt and over a while,
-  // are one part that the rigid-body level found twice (features found late, or an occluding
-  // edge). The half to keep (KeepFirstHalf) takes both's features.
+  // or whose features move by one rigid motion (MoveAsOne), are one part that the rigid-body
+  // level found twice (features found late, or an occluding edge). The half to keep
+  // (KeepFirstHalf) takes both's features.
   constexpr double kRigid = 0.95;
   constexpr int kMeasurements = 10;
   for (const auto& [ids, estimate] : estimates) {
     if (ids.first == 0 || bodies_.Merged(ids.first) || bodies_.Merged(ids.second)) continue;
-    if (estimate.num_measurements < kMeasurements) continue;
-    if (estimate.probabilities[static_cast<int>(common::JointType::kRigid)] < kRigid &&
-        !MovedTogether(ids.first, ids.second))
-      continue;
+    // Features that fit one motion need no joint-level evidence to wait for.
+    if (!bodies_.MoveAsOne(ids.first, ids.second)) {
+      if (estimate.num_measurements < kMeasurements) continue;
+      if (estimate.probabilities[static_cast<int>(common::JointType::kRigid)] < kRigid &&
+          !MovedTogether(ids.first, ids.second))
+        continue;
+    }
     const bool keep_first = KeepFirstHalf(
         MotionFromEnvironment(estimates, ids.first), MotionFromEnvironment(estimates, ids.second),
         static_cast<int>(bodies_.bodies()[ids.first].feature_ids.size()),

@@ -186,14 +186,27 @@ class FeatureTracker::Impl {
   void DetectWhereTheDepthChanged(const common::RgbdFrame& frame) {
     if (reference_depth_.empty()) {
       reference_depth_ = frame.depth_m;
+      next_reference_depth_ = frame.depth_m;
+      next_reference_time_ = frame.time;
       return;
+    }
+    // Two references a period apart: the one compared with is always between one and two
+    // periods old.
+    if (options_.motion_reference_age_s > 0.0 &&
+        frame.time - next_reference_time_ >= options_.motion_reference_age_s) {
+      reference_depth_.swap(next_reference_depth_);
+      next_reference_depth_ = frame.depth_m;
+      next_reference_time_ = frame.time;
     }
     changed_.assign(frame.depth_m.size(), 0);
     bool any = false;
     const float threshold = static_cast<float>(options_.motion_depth_change_m);
+    const float per_m2 = static_cast<float>(options_.motion_depth_change_per_m2);
     for (size_t i = 0; i < changed_.size(); ++i) {
       const float now = frame.depth_m[i], before = reference_depth_[i];
-      if (now > 0.0f && before > 0.0f && std::abs(now - before) > threshold) {
+      const float z = std::max(now, before);
+      if (now > 0.0f && before > 0.0f &&
+          std::abs(now - before) > std::max(threshold, per_m2 * z * z)) {
         changed_[i] = 1;
         any = true;
       }
@@ -202,10 +215,37 @@ class FeatureTracker::Impl {
     int on_changed = 0;
     for (const TrackedFeature& f : features_)
       on_changed += InMask(changed_.data(), f.pixel) ? 1 : 0;
-    // Never more than max_features + motion_features in all.
-    const int room =
-        options_.max_features + options_.motion_features - static_cast<int>(features_.size());
-    Detect(frame, std::min(options_.motion_features - on_changed, room), &changed_);
+    // Never more than max_features + motion_features in all. Features detected where a part
+    // moved before stay when it rests; to make room for those of a part moving now, the older
+    // features farthest from where the depth changes (a far floor's, plentiful) give way, as
+    // many as were detected beyond the cap.
+    const int cap = options_.max_features + options_.motion_features;
+    const size_t old_count = features_.size();
+    Detect(frame, options_.motion_features - on_changed, &changed_);
+    const int excess = static_cast<int>(features_.size()) - cap;
+    if (excess <= 0) return;
+    cv::Mat unchanged(camera_.height, camera_.width, CV_8U);
+    for (size_t i = 0; i < changed_.size(); ++i) unchanged.data[i] = changed_[i] ? 0 : 255;
+    cv::Mat distance;
+    cv::distanceTransform(unchanged, distance, cv::DIST_L2, 3);
+    std::vector<std::pair<float, size_t>> far;  // (distance, index) of the older features.
+    for (size_t i = 0; i < old_count; ++i) {
+      const Eigen::Vector2f& p = features_[i].pixel;
+      const int u = std::clamp(static_cast<int>(std::lround(p.x())), 0, camera_.width - 1);
+      const int v = std::clamp(static_cast<int>(std::lround(p.y())), 0, camera_.height - 1);
+      far.emplace_back(distance.at<float>(v, u), i);
+    }
+    // Farthest first; ties by index (the features' order is deterministic).
+    std::sort(far.begin(), far.end(), [](const auto& x, const auto& y) {
+      return x.first != y.first ? x.first > y.first : x.second < y.second;
+    });
+    std::vector<bool> drop(features_.size(), false);
+    for (int k = 0; k < excess && k < static_cast<int>(far.size()); ++k) drop[far[k].second] = true;
+    std::vector<TrackedFeature> kept;
+    kept.reserve(features_.size());
+    for (size_t i = 0; i < features_.size(); ++i)
+      if (!drop[i]) kept.push_back(features_[i]);
+    features_ = std::move(kept);
   }
 
   /// Whether the pixel nearest `p` is set in `mask` (width * height).
@@ -333,22 +373,70 @@ class FeatureTracker::Impl {
     const int r = options_.depth_window_radius_px;
     const int u0 = static_cast<int>(std::lround(f.pixel.x()));
     const int v0 = static_cast<int>(std::lround(f.pixel.y()));
-    float samples[256];
+    struct Sample {
+      float du, dv, z;  // Offset from the feature's sub-pixel place, and depth.
+    };
+    Sample samples[225];  // (2 r + 1)², r at most 7.
+    float depths[225];
     int count = 0, total = 0;
-    const int max_samples = static_cast<int>(sizeof(samples) / sizeof(samples[0]));
     for (int v = std::max(0, v0 - r); v <= std::min(frame.height - 1, v0 + r); ++v)
       for (int u = std::max(0, u0 - r); u <= std::min(frame.width - 1, u0 + r); ++u) {
         ++total;
         const float z = frame.depth_m[static_cast<size_t>(v) * frame.width + u];
-        if (std::isfinite(z) && z > 0.0f && count < max_samples) samples[count++] = z;
+        if (!(std::isfinite(z) && z > 0.0f)) continue;
+        samples[count] = {static_cast<float>(u) - f.pixel.x(), static_cast<float>(v) - f.pixel.y(),
+                          z};
+        depths[count++] = z;
       }
     if (count == 0 || count < options_.depth_min_valid_fraction * total) return;
-    std::nth_element(samples, samples + count / 2, samples + count);
-    const double z = samples[count / 2];
-    int consistent = 0;
-    for (int i = 0; i < count; ++i)
-      consistent += std::abs(samples[i] - z) <= options_.depth_consistency_m ? 1 : 0;
-    if (consistent < options_.depth_min_consistent_fraction * count) return;
+    std::nth_element(depths, depths + count / 2, depths + count);
+    double z = depths[count / 2];
+    const auto consistent_with = [&](const auto& depth_at) {
+      int consistent = 0;
+      for (int i = 0; i < count; ++i)
+        consistent += std::abs(samples[i].z - depth_at(samples[i])) <= options_.depth_consistency_m;
+      return consistent;
+    };
+    const int consistent = consistent_with([z](const Sample&) { return z; });
+    const double enough = options_.depth_min_consistent_fraction * count;
+    if (options_.depth_from_plane) {
+      // z = a + b du + c dv, fitted to the depths consistent with the median (the surface most
+      // of the window shows), then to those consistent with that plane.
+      Eigen::Vector3d plane(z, 0.0, 0.0);
+      bool fitted = false;
+      for (int pass = 0; pass < 2; ++pass) {
+        Eigen::Matrix3d normal_matrix = Eigen::Matrix3d::Zero();
+        Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+        int used = 0;
+        for (int i = 0; i < count; ++i) {
+          const Eigen::Vector3d x(1.0, samples[i].du, samples[i].dv);
+          if (std::abs(samples[i].z - plane.dot(x)) > options_.depth_consistency_m) continue;
+          normal_matrix += x * x.transpose();
+          rhs += x * static_cast<double>(samples[i].z);
+          ++used;
+        }
+        const Eigen::LDLT<Eigen::Matrix3d> solver(normal_matrix);
+        // A row or a column of depths alone does not fix a plane.
+        if (used < 6 || solver.info() != Eigen::Success || !(solver.rcond() > 1e-6)) break;
+        plane = solver.solve(rhs);
+        fitted = true;
+      }
+      if (!fitted) {
+        if (consistent < enough) return;
+      } else {
+        const int on_plane = consistent_with(
+            [&plane](const Sample& s) { return plane.dot(Eigen::Vector3d(1.0, s.du, s.dv)); });
+        if (on_plane < enough || !(plane.x() > 0.0)) return;
+        // The depth's change per pixel against a pixel's footprint at that depth: the tangent
+        // of the slant.
+        const double footprint = plane.x() / std::sqrt(camera_.fx * camera_.fy);
+        if (plane.tail<2>().norm() > std::tan(options_.depth_plane_max_slant_rad) * footprint)
+          return;
+        z = plane.x();
+      }
+    } else if (consistent < enough) {
+      return;
+    }
     f.p_CF = Eigen::Vector3d((f.pixel.x() - camera_.cx) / camera_.fx * z,
                              (f.pixel.y() - camera_.cy) / camera_.fy * z, z);
     f.has_depth = true;
@@ -423,10 +511,12 @@ class FeatureTracker::Impl {
   std::vector<TrackedFeature> features_;
   std::vector<cv::Mat> previous_pyramid_;
   cv::Mat grey_, eigen_, dilated_;
-  bool eigen_ready_ = false;              // eigen_ and dilated_ are the current frame's.
-  std::vector<float> reference_depth_;    // The first frame's depth.
-  std::vector<std::uint8_t> changed_;     // Pixels whose depth has changed since.
-  const std::uint8_t* ignore_ = nullptr;  // The current frame's, during Track().
+  bool eigen_ready_ = false;                 // eigen_ and dilated_ are the current frame's.
+  std::vector<float> reference_depth_;       // The depth that changes are taken against.
+  std::vector<float> next_reference_depth_;  // The next reference, and when it was seen.
+  double next_reference_time_ = 0.0;
+  std::vector<std::uint8_t> changed_;                   // Pixels whose depth has changed since.
+  const std::uint8_t* ignore_ = nullptr;                // The current frame's, during Track().
   mutable std::vector<Eigen::Vector3d> normal_points_;  // FitNormal's scratch space.
   int next_id_ = 0;
 };

@@ -66,11 +66,23 @@ struct FeatureTrackerOptions {
   /// ones are detected.
   double min_distance_px = 8.0;
   /// Features kept, beyond max_features and outside the buckets' caps, where the depth has
-  /// changed since the first frame: a part that moves shows there first, however small it
-  /// looks, and the static scene cannot take its share. 0 turns this off.
+  /// changed lately: a part that moves shows there first, however small it looks, and the static
+  /// scene cannot take its share. 0 turns this off.
   int motion_features = 100;
-  /// A pixel has changed once its depth differs from the first frame's by more than this, m.
+  /// A pixel has changed once its depth differs from the reference's by more than the larger
+  /// of motion_depth_change_m and motion_depth_change_per_m2 z², m. The quadratic part keeps a
+  /// far surface's depth noise (a structured-light camera's disparity steps, some 1.6 cm at
+  /// 2.2 m) from changing a quarter of the image in every frame, where the motion features then
+  /// go to noise; 0.005 does. Off (0) by default, as is motion_reference_age_s: together they
+  /// found a door at 2.2 m that is otherwise missed, but added a spurious body from silhouette
+  /// features on the shipped door and cabinet views (docs/estimator.md).
   double motion_depth_change_m = 0.01;
+  double motion_depth_change_per_m2 = 0.0;
+  /// The reference depth is that of a frame between this and twice this long ago, seconds, so
+  /// that only what moves now counts: a part that moved before and rests (a drawer pulled out
+  /// before the door below it swings) would otherwise keep the motion features' share on
+  /// itself. 0: the first frame's depth throughout.
+  double motion_reference_age_s = 0.0;
   /// Shi–Tomasi averaging block, pixels (odd).
   int block_size = 5;
   /// Lucas–Kanade window edge, pixels (odd).
@@ -88,8 +100,8 @@ struct FeatureTrackerOptions {
   double forward_backward_threshold_px = 1.0;
   /// Features closer than this to the image border are dropped, pixels.
   double border_px = 3.0;
-  /// Depth is the median of the valid depths within this radius of the pixel (a square window),
-  /// at most 7.
+  /// Depth comes from the valid depths within this radius of the pixel (a square window), at
+  /// most 7: their median, or the plane through them (depth_from_plane).
   int depth_window_radius_px = 2;
   /// The depth counts only if at least this fraction of the window is valid...
   double depth_min_valid_fraction = 0.4;
@@ -97,6 +109,17 @@ struct FeatureTrackerOptions {
   /// median, metres: a window straddling a depth discontinuity has no single depth.
   double depth_consistency_m = 0.03;
   double depth_min_consistent_fraction = 0.8;
+  /// Whether the depth is that of a plane fitted to the window's consistent depths, at the
+  /// feature's sub-pixel place, and consistency is judged against that plane. A median holds a
+  /// surface seen square-on, but on one seen at a slant (a door turning away, a front seen from
+  /// high above) the window spans more depth than depth_consistency_m and the feature loses its
+  /// depth; and a camera whose depth comes in disparity steps moves a median by whole steps where
+  /// the plane moves smoothly. Off by default: on the shipped door and drawer views it delayed
+  /// the door's segmentation and worsened the drawer's configuration (docs/estimator.md).
+  bool depth_from_plane = false;
+  /// ...up to this angle between the plane's normal and the line of sight, radians: nearer
+  /// grazing, a structured-light camera's depth is too poor to lift a feature.
+  double depth_plane_max_slant_rad = 1.31;
   /// The surface normal is fitted to the depth within this radius of the pixel (a square window,
   /// at reference_width_px; 0: no normals), over the pixels within depth_consistency_m of the
   /// feature's depth, which must be at least depth_min_consistent_fraction of the window...
@@ -140,12 +163,21 @@ struct FeatureTrackerOptions {
                  .Doc("Smallest distance between two features."));
     a->Visit(Field("motion_features", &motion_features)
                  .AtLeast(0)
-                 .Doc("Extra features kept where the depth has changed since the first frame; "
-                      "0 turns this off."));
+                 .Doc("Extra features kept where the depth has changed lately; 0 turns this "
+                      "off."));
     a->Visit(Field("motion_depth_change_m", &motion_depth_change_m)
                  .Unit("m")
                  .Positive()
                  .Doc("Depth change from the first frame that marks a pixel as changed."));
+    a->Visit(Field("motion_depth_change_per_m2", &motion_depth_change_per_m2)
+                 .Unit("1/m")
+                 .NonNegative()
+                 .Doc("... or, if larger, this times the depth squared (far surfaces' noise)."));
+    a->Visit(Field("motion_reference_age_s", &motion_reference_age_s)
+                 .Unit("s")
+                 .NonNegative()
+                 .Doc("Age (up to twice this) of the depth frame the change is taken against "
+                      "(0: the first frame)."));
     a->Visit(Field("block_size", &block_size)
                  .Unit("px")
                  .AtLeast(1)
@@ -179,7 +211,7 @@ struct FeatureTrackerOptions {
     a->Visit(Field("depth_window_radius_px", &depth_window_radius_px)
                  .Unit("px")
                  .InRange(0, 7)
-                 .Doc("A feature's depth is the median of the valid depths within this radius."));
+                 .Doc("A feature's depth comes from the valid depths within this radius."));
     a->Visit(Field("depth_min_valid_fraction", &depth_min_valid_fraction)
                  .InRange(0.0, 1.0)
                  .Doc("Fraction of the window that must hold valid depth."));
@@ -190,6 +222,14 @@ struct FeatureTrackerOptions {
     a->Visit(Field("depth_min_consistent_fraction", &depth_min_consistent_fraction)
                  .InRange(0.0, 1.0)
                  .Doc("Fraction of the valid depths that must be consistent."));
+    a->Visit(Field("depth_from_plane", &depth_from_plane)
+                 .Doc("Depth and consistency from a plane fitted to the window (slanted "
+                      "surfaces, sub-step depth), not from the median alone."));
+    a->Visit(Field("depth_plane_max_slant_rad", &depth_plane_max_slant_rad)
+                 .Unit("rad")
+                 .InRange(0.0, 1.5707963267948966)
+                 .Doc("Steepest slant (normal against line of sight) of a plane that lifts a "
+                      "feature."));
     a->Visit(Field("normal_window_radius_px", &normal_window_radius_px)
                  .Unit("px")
                  .NonNegative()

@@ -119,6 +119,65 @@ bool RigidBodyTracker::Merged(int body_id) const {
   return body_states_[body_id].retired;
 }
 
+bool RigidBodyTracker::MoveAsOne(int a, int b) const {
+  const int n = static_cast<int>(bodies_.size());
+  Require(a >= 0 && a < n && b >= 0 && b < n, "MoveAsOne of an unknown body");
+  if (a == 0 || b == 0 || a == b || body_states_[a].retired || body_states_[b].retired)
+    return false;
+  const int kept = KeptFrames();
+  const auto slot = [kept](std::int64_t frame) { return static_cast<size_t>(frame % kept); };
+  const int window = static_cast<int>(std::min<std::int64_t>(options_.history_frames - 1, frame_));
+  if (window < 2) return false;
+  constexpr double kInlierFraction = 0.8;
+  for (const int lag : {window, window / 2}) {
+    std::vector<Eigen::Vector3d> then, now;
+    std::vector<int> owner;
+    for (const auto& [id, f] : feature_states_) {
+      if ((f.body != a && f.body != b) || f.outlier_frames != 0) continue;
+      const std::optional<Eigen::Vector3d>& p_now = f.history[slot(frame_)];
+      const std::optional<Eigen::Vector3d>& p_then = f.history[slot(frame_ - lag)];
+      if (!p_now || !p_then) continue;
+      then.push_back(*p_then);
+      now.push_back(*p_now);
+      owner.push_back(f.body);
+    }
+    const int count_a = static_cast<int>(std::count(owner.begin(), owner.end(), a));
+    const int count_b = static_cast<int>(owner.size()) - count_a;
+    if (count_a < options_.min_features_update || count_b < options_.min_features_update)
+      return false;
+    const auto inliers_of = [&](const Eigen::Isometry3d& T) {
+      std::vector<bool> inlier(then.size());
+      for (size_t k = 0; k < then.size(); ++k)
+        inlier[k] =
+            (T * then[k] - now[k]).norm() < AtDepth(options_.ransac_inlier_threshold_m, now[k]);
+      return inlier;
+    };
+    std::optional<Eigen::Isometry3d> T = AlignPoints(now, then);
+    if (!T) return false;
+    // Refit on the first fit's inliers: a few features leaving either body would bias it.
+    std::vector<bool> inlier = inliers_of(*T);
+    std::vector<Eigen::Vector3d> then_in, now_in;
+    for (size_t k = 0; k < then.size(); ++k)
+      if (inlier[k]) {
+        then_in.push_back(then[k]);
+        now_in.push_back(now[k]);
+      }
+    if (static_cast<int>(then_in.size()) < options_.min_features_update) return false;
+    T = AlignPoints(now_in, then_in);
+    if (!T) return false;
+    inlier = inliers_of(*T);
+    int in_a = 0, in_b = 0, moved = 0;
+    for (size_t k = 0; k < then.size(); ++k) {
+      if (inlier[k]) ++(owner[k] == a ? in_a : in_b);
+      if ((now[k] - then[k]).norm() > AtDepth(options_.min_motion_to_segment_m, now[k])) ++moved;
+    }
+    if (in_a < kInlierFraction * count_a || in_b < kInlierFraction * count_b ||
+        2 * moved <= static_cast<int>(then.size()))
+      return false;
+  }
+  return true;
+}
+
 int RigidBodyTracker::BodyOfFeature(int feature_id) const {
   const auto it = feature_states_.find(feature_id);
   return it == feature_states_.end() ? -1 : it->second.body;
@@ -302,24 +361,50 @@ void RigidBodyTracker::Correct(int body, const std::vector<TrackedFeature>& feat
   }
 }
 
-std::optional<double> RigidBodyTracker::HistoryResidual(const FeatureState& f, int body) const {
+std::optional<int> RigidBodyTracker::OldestCommonLag(const FeatureState& f, int body) const {
   if (body_states_[body].retired) return std::nullopt;
-  const int H = options_.history_frames;
   const int kept = KeptFrames();
   const auto slot = [kept](std::int64_t frame) { return static_cast<size_t>(frame % kept); };
-  const std::optional<Eigen::Vector3d>& p_now = f.history[slot(frame_)];
-  const std::optional<Eigen::Isometry3d>& X_now = body_states_[body].history[slot(frame_)];
-  if (!p_now || !X_now) return std::nullopt;
-  // The oldest frame in the window where both are known: the longest baseline discriminates
-  // best between bodies that move slowly relative to each other.
-  for (int lag = H - 1; lag >= 1; --lag) {
+  if (!f.history[slot(frame_)] || !body_states_[body].history[slot(frame_)]) return std::nullopt;
+  for (int lag = options_.history_frames - 1; lag >= 1; --lag) {
     if (frame_ - lag < 0) continue;
-    const std::optional<Eigen::Vector3d>& p_then = f.history[slot(frame_ - lag)];
-    const std::optional<Eigen::Isometry3d>& X_then = body_states_[body].history[slot(frame_ - lag)];
-    if (!p_then || !X_then) continue;
-    return (*X_now * (X_then->inverse() * *p_then) - *p_now).norm();
+    if (f.history[slot(frame_ - lag)] && body_states_[body].history[slot(frame_ - lag)]) return lag;
   }
   return std::nullopt;
+}
+
+std::optional<Eigen::Vector3d> RigidBodyTracker::PredictionSince(const FeatureState& f, int body,
+                                                                 int lag) const {
+  const int kept = KeptFrames();
+  const auto slot = [kept](std::int64_t frame) { return static_cast<size_t>(frame % kept); };
+  const std::optional<Eigen::Isometry3d>& X_now = body_states_[body].history[slot(frame_)];
+  const std::optional<Eigen::Vector3d>& p_then = f.history[slot(frame_ - lag)];
+  const std::optional<Eigen::Isometry3d>& X_then = body_states_[body].history[slot(frame_ - lag)];
+  if (!X_now || !p_then || !X_then) return std::nullopt;
+  return Eigen::Vector3d(*X_now * (X_then->inverse() * *p_then));
+}
+
+std::optional<double> RigidBodyTracker::HistoryResidual(const FeatureState& f, int body) const {
+  const std::optional<int> lag = OldestCommonLag(f, body);
+  if (!lag) return std::nullopt;
+  const Eigen::Vector3d& p_now = *f.history[static_cast<size_t>(frame_ % KeptFrames())];
+  // The longest baseline discriminates best between bodies that move slowly relative to each
+  // other; the half-way check keeps a feature that moved late in the window from fitting a body
+  // that moved by as much early in it (a door opening along a drawer's path just after the drawer
+  // came to rest).
+  double residual = (*PredictionSince(f, body, *lag) - p_now).norm();
+  if (*lag >= 2)
+    if (const std::optional<Eigen::Vector3d> p_half = PredictionSince(f, body, *lag / 2))
+      residual = std::max(residual, (*p_half - p_now).norm());
+  return residual;
+}
+
+std::optional<double> RigidBodyTracker::RecentMotionDifference(const FeatureState& f, int a,
+                                                               int b) const {
+  const std::optional<int> lag_a = OldestCommonLag(f, a), lag_b = OldestCommonLag(f, b);
+  if (!lag_a || !lag_b) return std::nullopt;
+  const int lag = std::min(*lag_a, *lag_b);
+  return (*PredictionSince(f, a, lag) - *PredictionSince(f, b, lag)).norm();
 }
 
 void RigidBodyTracker::Join(FeatureState& f, int body, const TrackedFeature& feature) {
@@ -417,9 +502,17 @@ void RigidBodyTracker::AssignAndReassign(const std::vector<TrackedFeature>& feat
     // where its own does not. Otherwise it stays (down-weighted in the update) and may found a
     // new body in Segment().
     if (residual[s.body] < fit_threshold) continue;
+    // Only to a body whose recent motion at the feature differs from its own body's by more than
+    // the fit threshold: between two bodies that have lately been still relative to each other
+    // (a drawer at rest and the cabinet), the one that "fits" a feature starting to move on a
+    // third part does so by its pose's noise alone.
     int target = -1;
-    for (int c : fits)
-      if (c != s.body && (target < 0 || residual[c] < residual[target])) target = c;
+    for (int c : fits) {
+      if (c == s.body || (target >= 0 && residual[c] >= residual[target])) continue;
+      const std::optional<double> apart = RecentMotionDifference(s, s.body, c);
+      if (apart && *apart < fit_threshold) continue;
+      target = c;
+    }
     if (target >= 0) Join(s, target, f);
   }
 }
@@ -454,12 +547,12 @@ std::vector<int> LargestLinkedGroup(const std::vector<int>& members,
 
 }  // namespace
 
-bool RigidBodyTracker::ConfirmSmallGroup(int parent, const std::vector<int>& group,
+bool RigidBodyTracker::ConfirmSmallGroup(const std::vector<int>& group,
                                          const std::vector<const TrackedFeature*>& candidates) {
   std::vector<int> ids;
   for (int i : group) ids.push_back(candidates[i]->id);
   std::sort(ids.begin(), ids.end());
-  SmallGroup& last = small_groups_[parent];
+  SmallGroup& last = small_group_;
   std::vector<int> common;
   std::set_intersection(ids.begin(), ids.end(), last.feature_ids.begin(), last.feature_ids.end(),
                         std::back_inserter(common));
@@ -477,54 +570,50 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
   const int H = o.history_frames;
   const int kept = KeptFrames();
   const auto slot = [kept](std::int64_t frame) { return static_cast<size_t>(frame % kept); };
-  const int n_parents = static_cast<int>(bodies_.size());
-  for (int parent = 0; parent < n_parents; ++parent) {
-    // Candidates: features of `parent` that left its fit. Their motion relative to the parent is
-    // taken over one window common to all of them (where they were `lag` frames ago, in the
-    // parent's pose then, against now), the longest that enough of them moved over: features found
-    // at different times on a part that was already moving (a drawer's side as it comes out)
-    // moved by different amounts since they joined, and no single motion would explain them.
-    const Eigen::Isometry3d X_BC = bodies_[parent].X_CB.inverse();
-    std::vector<const TrackedFeature*> leaving;
-    std::vector<Eigen::Vector3d> leaving_now;  // In the parent's frame.
-    for (const TrackedFeature& f : features) {
-      if (!f.has_depth) continue;
-      const FeatureState& s = feature_states_.at(f.id);
-      if (s.body != parent || s.outlier_frames < o.outlier_frames_to_leave) continue;
-      leaving.push_back(&f);
-      leaving_now.push_back(X_BC * f.p_CF);
-    }
-    const int fewest = std::min(o.min_features_new_body, o.min_features_small_body);
-    if (static_cast<int>(leaving.size()) < fewest) continue;
+  // Candidates: the features that left their body's fit, whichever body that was: a part that
+  // starts to move may have had its features spread over the environment and a part at rest
+  // beside it, and neither share alone would be enough to found it. Their motion is taken in C,
+  // where a new part's features agree on one motion whatever bodies they leave, over one window
+  // common to all of them (where they were `lag` frames ago against now), the longest that most
+  // of them moved over relative to their own bodies: features found at different times on a part
+  // that was already moving (a drawer's side as it comes out) moved by different amounts since
+  // they joined, and no single motion would explain them.
+  std::vector<const TrackedFeature*> leaving;
+  for (const TrackedFeature& f : features) {
+    if (!f.has_depth) continue;
+    const FeatureState& s = feature_states_.at(f.id);
+    if (s.body < 0 || s.outlier_frames < o.outlier_frames_to_leave) continue;
+    leaving.push_back(&f);
+  }
+  const int fewest = std::min(o.min_features_new_body, o.min_features_small_body);
+  if (static_cast<int>(leaving.size()) < fewest) return;
+  {
     std::vector<const TrackedFeature*> candidates;
-    std::vector<Eigen::Vector3d> p_anchor, p_now;  // Both in the parent's frame.
+    std::vector<Eigen::Vector3d> p_anchor, p_now;  // Both in C.
+    int candidates_lag = 0;                        // p_anchor is where they were then.
     for (int lag = std::min<std::int64_t>(H - 1, frame_); lag >= 1; --lag) {
-      const std::optional<Eigen::Isometry3d>& X_CB_then =
-          body_states_[parent].history[slot(frame_ - lag)];
-      if (!X_CB_then) continue;
-      const Eigen::Isometry3d X_BC_then = X_CB_then->inverse();
       std::vector<const TrackedFeature*> moved;
       std::vector<Eigen::Vector3d> then, now;
-      for (size_t i = 0; i < leaving.size(); ++i) {
-        const std::optional<Eigen::Vector3d>& p_then =
-            feature_states_.at(leaving[i]->id).history[slot(frame_ - lag)];
-        if (!p_then) continue;
-        const Eigen::Vector3d q_then = X_BC_then * *p_then;
-        if ((leaving_now[i] - q_then).norm() < AtDepth(o.min_motion_to_segment_m, leaving[i]->p_CF))
-          continue;
-        moved.push_back(leaving[i]);
-        then.push_back(q_then);
-        now.push_back(leaving_now[i]);
+      for (const TrackedFeature* f : leaving) {
+        const FeatureState& s = feature_states_.at(f->id);
+        const std::optional<Eigen::Vector3d>& p_then = s.history[slot(frame_ - lag)];
+        // Where its body's motion since then would have carried it.
+        const std::optional<Eigen::Vector3d> p_carried = PredictionSince(s, s.body, lag);
+        if (!p_then || !p_carried) continue;
+        if ((f->p_CF - *p_carried).norm() < AtDepth(o.min_motion_to_segment_m, f->p_CF)) continue;
+        moved.push_back(f);
+        then.push_back(*p_then);
+        now.push_back(f->p_CF);
       }
       if (moved.size() > candidates.size()) {
         candidates = std::move(moved);
         p_anchor = std::move(then);
         p_now = std::move(now);
+        candidates_lag = lag;
       }
     }
-    common::SplitMix64 rng(
-        common::DeriveSeed(common::DeriveSeed(o.seed, static_cast<std::uint64_t>(frame_)),
-                           static_cast<std::uint64_t>(parent)));
+    common::SplitMix64 rng(common::DeriveSeed(
+        common::DeriveSeed(o.seed, static_cast<std::uint64_t>(frame_)), std::uint64_t{0}));
     std::vector<double> ransac_threshold;
     for (const TrackedFeature* f : candidates)
       ransac_threshold.push_back(AtDepth(o.ransac_inlier_threshold_m, f->p_CF));
@@ -557,10 +646,9 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
         std::vector<int> inliers = inliers_of(*T);
         if (inliers.size() > best.size()) best = std::move(inliers);
       }
-      // A part that moves carries most of what left the parent with it; a minority that agrees
-      // is the debris of occluding edges (features dragged along a moving silhouette).
-      // The debris is near the part: only the open candidates within the link distance of the
-      // group count against it.
+      // A part that moves carries with it most of the leaving features around it; a minority
+      // that agrees is the debris of occluding edges (features dragged along a moving
+      // silhouette). Only the open candidates within the link distance of the group count.
       int near = 0;
       for (int i : open)
         for (int j : best)
@@ -571,7 +659,7 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
       if (2 * static_cast<int>(best.size()) <= near) break;
       if (static_cast<int>(best.size()) < o.min_features_new_body) {
         if (static_cast<int>(best.size()) < o.min_features_small_body ||
-            !ConfirmSmallGroup(parent, best, candidates))
+            !ConfirmSmallGroup(best, candidates))
           break;
       }
       // Refit on all inliers and take the inliers of the refit.
@@ -586,19 +674,66 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
         if (refit.size() >= std::min<size_t>(best.size(), o.min_features_new_body))
           best = std::move(refit);
       }
-      small_groups_.erase(parent);
+      small_group_ = SmallGroup{};
       for (int i : best) taken[i] = true;
 
       // A group that an existing body explains after all (its motion in the history window was
       // too small to tell before) joins that body instead of duplicating it.
+      // The group's motion, fitted to all of it, is compared with each body's over the same
+      // frames at the group's points (less noisy than each feature's own track), since the
+      // window began and since half as long: a door that swings just after a drawer above it
+      // came to rest may have moved as far as the drawer did over the window, but not when.
+      // Only a body whose motion differs there from that of the body a feature left counts: one
+      // at rest with it explains the feature's small motion no better.
+      const auto motion_of = [&](int body, int lag) -> std::optional<Eigen::Isometry3d> {
+        const std::optional<Eigen::Isometry3d>& X_then =
+            body_states_[body].history[slot(frame_ - lag)];
+        const std::optional<Eigen::Isometry3d>& X_now = body_states_[body].history[slot(frame_)];
+        if (body_states_[body].retired || !X_then || !X_now) return std::nullopt;
+        return Eigen::Isometry3d(*X_now * X_then->inverse());
+      };
+      // Per member of best, whether body c moved with the group over `lag` frames; a member
+      // without a position then is not judged (true).
+      const auto moved_with = [&](int c, int lag) {
+        std::vector<bool> with(best.size(), false);
+        std::vector<Eigen::Vector3d> then, now;
+        std::vector<size_t> known;
+        for (size_t k = 0; k < best.size(); ++k) {
+          const std::optional<Eigen::Vector3d>& p =
+              feature_states_.at(candidates[best[k]]->id).history[slot(frame_ - lag)];
+          if (!p) continue;
+          then.push_back(*p);
+          now.push_back(p_now[best[k]]);
+          known.push_back(k);
+        }
+        const std::optional<Eigen::Isometry3d> M_c = motion_of(c, lag);
+        const std::optional<Eigen::Isometry3d> T_group =
+            static_cast<int>(known.size()) >= o.min_features_update ? AlignPoints(now, then)
+                                                                    : std::nullopt;
+        if (!M_c || !T_group) return with;
+        for (size_t j = 0; j < known.size(); ++j) {
+          const size_t k = known[j];
+          const int i = best[k];
+          const int own = feature_states_.at(candidates[i]->id).body;
+          if (c == own) continue;
+          const Eigen::Vector3d p_c = *M_c * then[j];
+          if ((p_c - *T_group * then[j]).norm() >= ransac_threshold[i]) continue;
+          const std::optional<Eigen::Isometry3d> M_own = motion_of(own, lag);
+          if (M_own && (p_c - *M_own * then[j]).norm() < ransac_threshold[i]) continue;
+          with[k] = true;
+        }
+        for (size_t k = 0; k < best.size(); ++k)
+          if (std::find(known.begin(), known.end(), k) == known.end())
+            with[k] = feature_states_.at(candidates[best[k]]->id).body != c;
+        return with;
+      };
       int existing = -1;
       for (int c = 0; c < static_cast<int>(bodies_.size()) && existing < 0; ++c) {
-        if (c == parent) continue;
+        const std::vector<bool> whole = moved_with(c, candidates_lag);
+        const std::vector<bool> half =
+            candidates_lag >= 2 ? moved_with(c, candidates_lag / 2) : whole;
         int explained = 0;
-        for (int i : best) {
-          const std::optional<double> e = HistoryResidual(feature_states_.at(candidates[i]->id), c);
-          explained += e && *e < AtDepth(o.inlier_threshold_m, candidates[i]->p_CF) ? 1 : 0;
-        }
+        for (size_t k = 0; k < best.size(); ++k) explained += whole[k] && half[k] ? 1 : 0;
         if (2 * explained > static_cast<int>(best.size())) existing = c;
       }
       if (existing >= 0) {

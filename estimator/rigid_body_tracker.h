@@ -299,6 +299,14 @@ class RigidBodyTracker {
   /// unknown body.
   bool Merged(int body_id) const;
 
+  /// Whether moving bodies `a` and `b` are one part found twice: their supporting features,
+  /// together, moved by one rigid motion over the history window and over its second half (most
+  /// of each body's within the RANSAC inlier threshold of it), and most of them moved by more
+  /// than min_motion_to_segment_m. Judged on the features rather than on the bodies' poses, whose
+  /// orientation is poorly known while a body has few or clustered features. False for the
+  /// environment or a merged body. Throws std::invalid_argument for an unknown body.
+  bool MoveAsOne(int a, int b) const;
+
   /// The body that feature `feature_id` belongs to, or -1 (unknown, not yet assigned, or left
   /// its body and not yet placed).
   int BodyOfFeature(int feature_id) const;
@@ -332,18 +340,29 @@ class RigidBodyTracker {
   Eigen::Matrix3d MeasurementCovariance(const Eigen::Vector3d& p_CF) const;
   /// The axial (depth) standard deviation of MeasurementCovariance, metres.
   double AxialSigma(const Eigen::Vector3d& p_CF) const;
-  /// Records that a search among `parent`'s leaving features found `group` (indices into
+  /// Records that a search among the leaving features found `group` (indices into
   /// `candidates`), too small for a body at once; true once the same group was found in
   /// confirm_frames_small_body searches in a row.
-  bool ConfirmSmallGroup(int parent, const std::vector<int>& group,
+  bool ConfirmSmallGroup(const std::vector<int>& group,
                          const std::vector<const TrackedFeature*>& candidates);
   /// `threshold`, or threshold_axial_sigmas axial noise σ of a feature at p_CF if larger.
   double AtDepth(double threshold, const Eigen::Vector3d& p_CF) const;
   void Predict(int body, double dt);
   void Correct(int body, const std::vector<TrackedFeature>& features, double dt,
                const Eigen::Isometry3d& X_CB_before);
-  // Residual of a feature over the recent history if it belonged to `body`, with the lag used.
+  /// The most frames back, under history_frames, at which both the feature and `body` are
+  /// known (and both are known now); none without such a frame.
+  std::optional<int> OldestCommonLag(const FeatureState& f, int body) const;
+  /// Where the feature would be now had it moved with `body` since `lag` frames ago; none where
+  /// either is unknown then or now.
+  std::optional<Eigen::Vector3d> PredictionSince(const FeatureState& f, int body, int lag) const;
+  /// How far the feature now lies from where moving with `body` would have taken it: the larger
+  /// of that since OldestCommonLag and since half as long.
   std::optional<double> HistoryResidual(const FeatureState& f, int body) const;
+  /// How far apart the recent motions of bodies `a` and `b` would have taken the feature (over
+  /// the longer window both know): below the fit threshold, neither explains a motion of the
+  /// feature better than the other.
+  std::optional<double> RecentMotionDifference(const FeatureState& f, int a, int b) const;
   void AssignAndReassign(const std::vector<TrackedFeature>& features);
   void Segment(const std::vector<TrackedFeature>& features, double time, double dt);
   void Join(FeatureState& f, int body, const TrackedFeature& feature);
@@ -352,14 +371,14 @@ class RigidBodyTracker {
   std::vector<RigidBodyEstimate> bodies_;
   std::vector<BodyState> body_states_;
   std::map<int, FeatureState> feature_states_;
-  /// Per parent body, the small group the last searches found (feature ids, ascending) and in
-  /// how many searches in a row.
+  /// The small group the last searches found (feature ids, ascending) and in how many searches
+  /// in a row.
   struct SmallGroup {
     std::vector<int> feature_ids;
     int searches = 0;
     std::int64_t last_frame = -1;
   };
-  std::map<int, SmallGroup> small_groups_;
+  SmallGroup small_group_;
   std::vector<double> frame_times_;  // Ring buffer over the frame counter, like the histories.
   std::int64_t frame_ = -1;
   double last_time_ = 0.0;

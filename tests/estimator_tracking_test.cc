@@ -440,6 +440,103 @@ TEST(FeatureTrackerTest, FindsFaintCornersBesideAStrongPrintWithoutDepth) {
   EXPECT_GT(with_depth, 100);
 }
 
+// A checkered plane seen at a slant of some 70 degrees: a 5 x 5 depth window spans more than
+// depth_consistency_m, so no median lifts its features, while a plane through the window does,
+// to the true depth.
+TEST(FeatureTrackerTest, LiftsFeaturesOnASlantedSurfaceWithAPlaneThroughTheirWindow) {
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
+  const double theta = 72.0 * kPi / 180.0, z0 = 2.0;
+  const Eigen::Vector3d n(std::sin(theta), 0.0, -std::cos(theta));  // Through (0, 0, z0).
+  const auto ray = [&](double u, double v) {
+    return Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+  };
+  const auto true_depth = [&](double u, double v) { return z0 * n.z() / n.dot(ray(u, v)); };
+  std::vector<std::uint8_t> rgb(3 * k.width * k.height);
+  std::vector<float> depth(k.width * k.height, 0.0f);
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      const double z = true_depth(u, v);
+      if (!(z > 0.5 && z < 3.5)) continue;
+      // A checker on the plane itself, so that its squares shrink with the slant.
+      const Eigen::Vector3d p = z * ray(u, v);
+      const int a = static_cast<int>(std::floor(p.z() / 0.04)),
+                b = static_cast<int>(std::floor(p.y() / 0.04));
+      const std::uint8_t grey = (a + b) % 2 == 0 ? 40 : 220;
+      for (int c = 0; c < 3; ++c) rgb[3 * (v * k.width + u) + c] = grey;
+      depth[v * k.width + u] = static_cast<float>(z);
+    }
+  const common::RgbdFrame view{0.0, k.width, k.height, rgb, depth};
+  // Features where the slant is at most 74 degrees (the line of sight turns with the pixel) and
+  // the window spans more depth than depth_consistency_m.
+  const auto lifted = [&](bool from_plane, int* candidates, double* worst_error_m) {
+    FeatureTrackerOptions options;
+    options.depth_from_plane = from_plane;
+    FeatureTracker tracker(k, options);
+    int with_depth = 0;
+    *candidates = 0;
+    *worst_error_m = 0.0;
+    for (const TrackedFeature& f : tracker.Track(view)) {
+      const Eigen::Vector3d sight = ray(f.pixel.x(), f.pixel.y()).normalized();
+      if (std::acos(std::abs(n.dot(sight))) > 74.0 * kPi / 180.0) continue;
+      // Nearer, two pixels change the depth by less than depth_consistency_m.
+      if (true_depth(f.pixel.x(), f.pixel.y()) < 1.7) continue;
+      ++*candidates;
+      if (!f.has_depth) continue;
+      ++with_depth;
+      *worst_error_m =
+          std::max(*worst_error_m, std::abs(f.p_CF.z() - true_depth(f.pixel.x(), f.pixel.y())));
+    }
+    return with_depth;
+  };
+  int candidates = 0, candidates_median = 0;
+  double worst = 0.0, worst_median = 0.0;
+  const int with_plane = lifted(true, &candidates, &worst);
+  const int with_median = lifted(false, &candidates_median, &worst_median);
+  std::printf("slanted plane: %d of %d lifted by a plane (worst %.2f mm), %d of %d by the median\n",
+              with_plane, candidates, worst * 1e3, with_median, candidates_median);
+  // Lifted or not, a corner is only kept where it has a depth: the median keeps none there.
+  EXPECT_GE(with_plane, 15);
+  EXPECT_EQ(with_plane, candidates);
+  EXPECT_LT(worst, 0.003);
+  EXPECT_LT(3 * with_median, with_plane);
+}
+
+/// Features on front B at the end of a scene where front A comes 20 cm toward the camera and
+/// rests, and then B does the same, under a budget of motion features that A alone would fill.
+int FeaturesOnTheSecondMovingFront(double motion_reference_age_s) {
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
+  SyntheticScene scene(k,
+                       {Background(), DrawerFront({-0.2, -0.13, 1.2}, {0.0, 0.0, -1.0}, 2, 10),
+                        DrawerFront({0.2, 0.13, 1.2}, {0.0, 0.0, -1.0}, 30, 10)},
+                       false);
+  FeatureTrackerOptions options;
+  options.max_features = 60;
+  options.motion_features = 30;
+  options.motion_reference_age_s = motion_reference_age_s;
+  FeatureTracker tracker(k, options);
+  int on_b = 0;
+  for (int frame = 0; frame < 42; ++frame) {
+    const std::vector<TrackedFeature>& features = tracker.Track(scene.View(frame));
+    if (frame < 41) continue;
+    const Eigen::Isometry3d X_MC = scene.box(2).X_CM(frame).inverse();
+    for (const TrackedFeature& f : features)
+      if (f.has_depth && std::abs((X_MC * f.p_CF).z() + scene.box(2).size.z() / 2) < 0.005) ++on_b;
+  }
+  return on_b;
+}
+
+// The motion features go where the depth changes now: against the first frame, the front that
+// moved first and rests keeps them, and the one moving now gets none.
+TEST(FeatureTrackerTest, MotionFeaturesGoWhereTheDepthChangesNow) {
+  const int against_first = FeaturesOnTheSecondMovingFront(0.0);
+  const int against_recent = FeaturesOnTheSecondMovingFront(0.2);
+  std::printf(
+      "features on the second moving front: %d against the first frame, %d against a "
+      "recent one\n",
+      against_first, against_recent);
+  EXPECT_GE(against_recent, against_first + 10);
+}
+
 TEST(FeatureTrackerTest, IsDeterministic) {
   const common::CameraIntrinsics k = Intrinsics(320, 240);
   std::vector<std::vector<TrackedFeature>> runs[2];
@@ -754,6 +851,110 @@ TEST(RigidBodyTrackerTest, ASmallPartWhoseFeaturesAgreeOverSeveralFramesIsFound)
     brief.Update(k / kFrameRate, k < 7 ? Features(background, {handle}, {motion(k)})
                                        : Features(background, {}, {}));
   EXPECT_EQ(brief.bodies().size(), 1u);
+}
+
+// A drawer moves 3 cm and rests; a little later a door beside it moves as far in the same
+// direction. Over the history window both moved by as much, but not at the same time: the
+// door's features do not join the drawer, they found a body of their own.
+TEST(RigidBodyTrackerTest, APartThatStartsMovingJustAfterAnotherCameToRestIsNotTakenForIt) {
+  common::SplitMix64 rng(11);
+  const std::vector<Eigen::Vector3d> background = Cloud(rng, 100, {0, 0, 1.5}, {1.5, 1.0, 0.05});
+  const std::vector<Eigen::Vector3d> drawer = Cloud(rng, 30, {-0.3, 0.2, 1.0}, {0.3, 0.1, 0.05});
+  const std::vector<Eigen::Vector3d> door = Cloud(rng, 30, {0.2, -0.2, 1.0}, {0.3, 0.3, 0.05});
+  const auto drawer_motion = [](int k) {
+    return Translated({0.0, 0.0, -0.01 * std::clamp(k - 2, 0, 3)});
+  };
+  const auto door_motion = [](int k) {
+    return Translated({0.0, 0.0, -0.01 * std::max(0, k - 12)});
+  };
+  RigidBodyTracker tracker;
+  for (int k = 0; k < 22; ++k)
+    tracker.Update(k / kFrameRate,
+                   Features(background, {drawer, door}, {drawer_motion(k), door_motion(k)}));
+  const int first_door_id = static_cast<int>(background.size() + drawer.size());
+  ASSERT_EQ(tracker.bodies().size(), 3u);
+  int on_drawer = 0, on_door = 0;
+  for (size_t i = 0; i < door.size(); ++i) {
+    const int body = tracker.BodyOfFeature(first_door_id + static_cast<int>(i));
+    on_drawer += body == 1;
+    on_door += body == 2;
+  }
+  EXPECT_EQ(on_drawer, 0);
+  EXPECT_GE(on_door, 27);
+}
+
+// Of a part's sixteen features, eight joined the drawer resting beside it (they lay among its
+// features when they were found) and eight the environment: neither share alone is enough for a
+// body, but when the part moves, the features that left both are found as one.
+TEST(RigidBodyTrackerTest, APartWhoseFeaturesLeaveTwoBodiesIsFoundAsOne) {
+  common::SplitMix64 rng(13);
+  const std::vector<Eigen::Vector3d> background = Cloud(rng, 100, {0, 0, 1.5}, {1.5, 1.0, 0.05});
+  const std::vector<Eigen::Vector3d> drawer = Cloud(rng, 30, {-0.2, 0.2, 1.0}, {0.3, 0.1, 0.05});
+  // The part's features: the first eight a millimetre from drawer features, the others a
+  // millimetre from background ones (each joins the body of its nearest neighbour).
+  std::vector<Eigen::Vector3d> part;
+  for (int i = 0; i < 8; ++i) part.push_back(drawer[3 * i] + Eigen::Vector3d(0.001, 0, 0));
+  for (int i = 0; i < 8; ++i) part.push_back(background[7 * i] + Eigen::Vector3d(0.001, 0, 0));
+  const auto drawer_motion = [](int k) {
+    return Translated({0.0, 0.0, -0.01 * std::clamp(k - 2, 0, 5)});
+  };
+  // The part shows (gets its features) at frame 12 and moves along x from frame 18 on.
+  const auto part_motion = [](int k) { return Translated({0.01 * std::max(0, k - 18), 0.0, 0.0}); };
+  const int first_part_id = static_cast<int>(background.size() + drawer.size());
+  RigidBodyTracker tracker;
+  bool split = false;
+  for (int k = 0; k < 30; ++k) {
+    std::vector<TrackedFeature> features = Features(background, {drawer}, {drawer_motion(k)});
+    if (k >= 12)
+      for (size_t i = 0; i < part.size(); ++i)
+        features.push_back({first_part_id + static_cast<int>(i),
+                            {0, 0},
+                            part_motion(k) * (i < 8 ? drawer_motion(k) * part[i] : part[i]),
+                            true,
+                            k - 12});
+    tracker.Update(k / kFrameRate, features);
+    if (k == 17) {
+      int with_drawer = 0, with_environment = 0;
+      for (size_t i = 0; i < part.size(); ++i) {
+        const int body = tracker.BodyOfFeature(first_part_id + static_cast<int>(i));
+        with_drawer += body == 1;
+        with_environment += body == 0;
+      }
+      split = with_drawer == 8 && with_environment == 8;
+    }
+  }
+  ASSERT_TRUE(split) << "the part's features did not split between the drawer and the environment";
+  ASSERT_EQ(tracker.bodies().size(), 3u);
+  for (size_t i = 0; i < part.size(); ++i)
+    EXPECT_EQ(tracker.BodyOfFeature(first_part_id + static_cast<int>(i)), 2) << "feature " << i;
+}
+
+// Two bodies that move by one rigid motion over the window are one part found twice; two that
+// move apart are not.
+TEST(RigidBodyTrackerTest, TwoBodiesMoveAsOneOnlyWhileTheirFeaturesFollowOneMotion) {
+  const auto run = [](double second_speed) {
+    common::SplitMix64 rng(17);
+    const std::vector<Eigen::Vector3d> background = Cloud(rng, 300, {0, 0, 1.5}, {1.5, 1.0, 0.05});
+    const std::vector<Eigen::Vector3d> first = Cloud(rng, 20, {-0.2, 0.0, 1.0}, {0.2, 0.2, 0.05});
+    const std::vector<Eigen::Vector3d> second = Cloud(rng, 20, {0.2, 0.0, 1.0}, {0.2, 0.2, 0.05});
+    // The first moves from frame 2 at 15 cm/s, the second from frame 12 along the same line
+    // as fast (or half as fast).
+    const auto first_motion = [](int k) {
+      return Translated({0.005 * std::max(0, k - 2), 0.0, 0.0});
+    };
+    const auto second_motion = [second_speed](int k) {
+      return Translated({second_speed * 0.005 * std::max(0, k - 12), 0.0, 0.0});
+    };
+    RigidBodyTracker tracker;
+    for (int k = 0; k < 40; ++k) {
+      tracker.Update(k / kFrameRate,
+                     Features(background, {first, second}, {first_motion(k), second_motion(k)}));
+    }
+    EXPECT_EQ(tracker.bodies().size(), 3u);
+    return tracker.bodies().size() == 3u && tracker.MoveAsOne(1, 2);
+  };
+  EXPECT_TRUE(run(1.0));
+  EXPECT_FALSE(run(0.5));
 }
 
 TEST(RigidBodyTrackerTest, RebuiltPosesLeaveOutWhereItsFeaturesWereNotYetOnThePart) {
