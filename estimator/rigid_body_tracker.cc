@@ -587,254 +587,253 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
   }
   const int fewest = std::min(o.min_features_new_body, o.min_features_small_body);
   if (static_cast<int>(leaving.size()) < fewest) return;
-  {
-    std::vector<const TrackedFeature*> candidates;
-    std::vector<Eigen::Vector3d> p_anchor, p_now;  // Both in C.
-    int candidates_lag = 0;                        // p_anchor is where they were then.
-    for (int lag = std::min<std::int64_t>(H - 1, frame_); lag >= 1; --lag) {
-      std::vector<const TrackedFeature*> moved;
-      std::vector<Eigen::Vector3d> then, now;
-      for (const TrackedFeature* f : leaving) {
-        const FeatureState& s = feature_states_.at(f->id);
-        const std::optional<Eigen::Vector3d>& p_then = s.history[slot(frame_ - lag)];
-        // Where its body's motion since then would have carried it.
-        const std::optional<Eigen::Vector3d> p_carried = PredictionSince(s, s.body, lag);
-        if (!p_then || !p_carried) continue;
-        if ((f->p_CF - *p_carried).norm() < AtDepth(o.min_motion_to_segment_m, f->p_CF)) continue;
-        moved.push_back(f);
-        then.push_back(*p_then);
-        now.push_back(f->p_CF);
-      }
-      if (moved.size() > candidates.size()) {
-        candidates = std::move(moved);
-        p_anchor = std::move(then);
-        p_now = std::move(now);
-        candidates_lag = lag;
-      }
+  std::vector<const TrackedFeature*> candidates;
+  std::vector<Eigen::Vector3d> p_anchor, p_now;  // Both in C.
+  int candidates_lag = 0;                        // p_anchor is where they were then.
+  for (int lag = std::min<std::int64_t>(H - 1, frame_); lag >= 1; --lag) {
+    std::vector<const TrackedFeature*> moved;
+    std::vector<Eigen::Vector3d> then, now;
+    for (const TrackedFeature* f : leaving) {
+      const FeatureState& s = feature_states_.at(f->id);
+      const std::optional<Eigen::Vector3d>& p_then = s.history[slot(frame_ - lag)];
+      // Where its body's motion since then would have carried it.
+      const std::optional<Eigen::Vector3d> p_carried = PredictionSince(s, s.body, lag);
+      if (!p_then || !p_carried) continue;
+      if ((f->p_CF - *p_carried).norm() < AtDepth(o.min_motion_to_segment_m, f->p_CF)) continue;
+      moved.push_back(f);
+      then.push_back(*p_then);
+      now.push_back(f->p_CF);
     }
-    common::SplitMix64 rng(common::DeriveSeed(
-        common::DeriveSeed(o.seed, static_cast<std::uint64_t>(frame_)), std::uint64_t{0}));
-    std::vector<double> ransac_threshold;
-    for (const TrackedFeature* f : candidates)
-      ransac_threshold.push_back(AtDepth(o.ransac_inlier_threshold_m, f->p_CF));
-    // A part is one piece: of the features that agree with a motion, the largest group linked
-    // by neighbours nearer than segment_link_distance_m. Far apart, noise that happens to agree
-    // with a small motion (a far floor's depth steps) would otherwise join a part found early.
-    const double link2 = o.segment_link_distance_m * o.segment_link_distance_m;
-    std::vector<bool> taken(candidates.size(), false);
-    while (true) {
-      std::vector<int> open;
-      for (size_t i = 0; i < candidates.size(); ++i)
-        if (!taken[i]) open.push_back(static_cast<int>(i));
-      const int n = static_cast<int>(open.size());
-      if (n < fewest) break;
+    if (moved.size() > candidates.size()) {
+      candidates = std::move(moved);
+      p_anchor = std::move(then);
+      p_now = std::move(now);
+      candidates_lag = lag;
+    }
+  }
+  common::SplitMix64 rng(common::DeriveSeed(
+      common::DeriveSeed(o.seed, static_cast<std::uint64_t>(frame_)), std::uint64_t{0}));
+  std::vector<double> ransac_threshold;
+  for (const TrackedFeature* f : candidates)
+    ransac_threshold.push_back(AtDepth(o.ransac_inlier_threshold_m, f->p_CF));
+  // A part is one piece: of the features that agree with a motion, the largest group linked
+  // by neighbours nearer than segment_link_distance_m. Far apart, noise that happens to agree
+  // with a small motion (a far floor's depth steps) would otherwise join a part found early.
+  const double link2 = o.segment_link_distance_m * o.segment_link_distance_m;
+  std::vector<bool> taken(candidates.size(), false);
+  while (true) {
+    std::vector<int> open;
+    for (size_t i = 0; i < candidates.size(); ++i)
+      if (!taken[i]) open.push_back(static_cast<int>(i));
+    const int n = static_cast<int>(open.size());
+    if (n < fewest) break;
 
-      const auto inliers_of = [&](const Eigen::Isometry3d& T) {
-        std::vector<int> inliers;
-        for (int i : open)
-          if ((T * p_anchor[i] - p_now[i]).norm() < ransac_threshold[i]) inliers.push_back(i);
-        return LargestLinkedGroup(inliers, p_now, link2);
-      };
-      std::vector<int> best;
-      for (int iteration = 0; iteration < o.ransac_iterations; ++iteration) {
-        const int a = open[rng.Next() % n], b = open[rng.Next() % n], c = open[rng.Next() % n];
-        if (a == b || b == c || a == c) continue;
-        const std::optional<Eigen::Isometry3d> T =
-            AlignPoints({p_now[a], p_now[b], p_now[c]}, {p_anchor[a], p_anchor[b], p_anchor[c]},
-                        o.ransac_min_spread_m2);
-        if (!T) continue;
-        std::vector<int> inliers = inliers_of(*T);
-        if (inliers.size() > best.size()) best = std::move(inliers);
-      }
-      // A part that moves carries with it most of the leaving features around it; a minority
-      // that agrees is the debris of occluding edges (features dragged along a moving
-      // silhouette). Only the open candidates within the link distance of the group count.
-      int near = 0;
+    const auto inliers_of = [&](const Eigen::Isometry3d& T) {
+      std::vector<int> inliers;
       for (int i : open)
-        for (int j : best)
-          if ((p_now[i] - p_now[j]).squaredNorm() < link2) {
-            ++near;
-            break;
-          }
-      if (2 * static_cast<int>(best.size()) <= near) break;
-      if (static_cast<int>(best.size()) < o.min_features_new_body) {
-        if (static_cast<int>(best.size()) < o.min_features_small_body ||
-            !ConfirmSmallGroup(best, candidates))
-          break;
-      }
-      // Refit on all inliers and take the inliers of the refit.
-      std::vector<Eigen::Vector3d> from, to;
-      for (int i : best) {
-        from.push_back(p_anchor[i]);
-        to.push_back(p_now[i]);
-      }
-      const std::optional<Eigen::Isometry3d> T = AlignPoints(to, from);
-      if (T) {
-        std::vector<int> refit = inliers_of(*T);
-        if (refit.size() >= std::min<size_t>(best.size(), o.min_features_new_body))
-          best = std::move(refit);
-      }
-      small_group_ = SmallGroup{};
-      for (int i : best) taken[i] = true;
-
-      // A group that an existing body explains after all (its motion in the history window was
-      // too small to tell before) joins that body instead of duplicating it.
-      // The group's motion, fitted to all of it, is compared with each body's over the same
-      // frames at the group's points (less noisy than each feature's own track), since the
-      // window began and since half as long: a door that swings just after a drawer above it
-      // came to rest may have moved as far as the drawer did over the window, but not when.
-      // Only a body whose motion differs there from that of the body a feature left counts: one
-      // at rest with it explains the feature's small motion no better.
-      const auto motion_of = [&](int body, int lag) -> std::optional<Eigen::Isometry3d> {
-        const std::optional<Eigen::Isometry3d>& X_then =
-            body_states_[body].history[slot(frame_ - lag)];
-        const std::optional<Eigen::Isometry3d>& X_now = body_states_[body].history[slot(frame_)];
-        if (body_states_[body].retired || !X_then || !X_now) return std::nullopt;
-        return Eigen::Isometry3d(*X_now * X_then->inverse());
-      };
-      // Per member of best, whether body c moved with the group over `lag` frames; a member
-      // without a position then is not judged (true).
-      const auto moved_with = [&](int c, int lag) {
-        std::vector<bool> with(best.size(), false);
-        std::vector<Eigen::Vector3d> then, now;
-        std::vector<size_t> known;
-        for (size_t k = 0; k < best.size(); ++k) {
-          const std::optional<Eigen::Vector3d>& p =
-              feature_states_.at(candidates[best[k]]->id).history[slot(frame_ - lag)];
-          if (!p) continue;
-          then.push_back(*p);
-          now.push_back(p_now[best[k]]);
-          known.push_back(k);
-        }
-        const std::optional<Eigen::Isometry3d> M_c = motion_of(c, lag);
-        const std::optional<Eigen::Isometry3d> T_group =
-            static_cast<int>(known.size()) >= o.min_features_update ? AlignPoints(now, then)
-                                                                    : std::nullopt;
-        if (!M_c || !T_group) return with;
-        for (size_t j = 0; j < known.size(); ++j) {
-          const size_t k = known[j];
-          const int i = best[k];
-          const int own = feature_states_.at(candidates[i]->id).body;
-          if (c == own) continue;
-          const Eigen::Vector3d p_c = *M_c * then[j];
-          if ((p_c - *T_group * then[j]).norm() >= ransac_threshold[i]) continue;
-          const std::optional<Eigen::Isometry3d> M_own = motion_of(own, lag);
-          if (M_own && (p_c - *M_own * then[j]).norm() < ransac_threshold[i]) continue;
-          with[k] = true;
-        }
-        for (size_t k = 0; k < best.size(); ++k)
-          if (std::find(known.begin(), known.end(), k) == known.end())
-            with[k] = feature_states_.at(candidates[best[k]]->id).body != c;
-        return with;
-      };
-      int existing = -1;
-      for (int c = 0; c < static_cast<int>(bodies_.size()) && existing < 0; ++c) {
-        const std::vector<bool> whole = moved_with(c, candidates_lag);
-        const std::vector<bool> half =
-            candidates_lag >= 2 ? moved_with(c, candidates_lag / 2) : whole;
-        int explained = 0;
-        for (size_t k = 0; k < best.size(); ++k) explained += whole[k] && half[k] ? 1 : 0;
-        if (2 * explained > static_cast<int>(best.size())) existing = c;
-      }
-      if (existing >= 0) {
-        for (int i : best) Join(feature_states_.at(candidates[i]->id), existing, *candidates[i]);
-        continue;
-      }
-
-      // A new body: origin at its features' centroid, axes parallel to C's.
-      const int id = static_cast<int>(bodies_.size());
-      RigidBodyEstimate body;
-      body.id = id;
-      body.created_time = time;
-      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-      for (int i : best) centroid += candidates[i]->p_CF;
-      centroid /= static_cast<double>(best.size());
-      body.X_CB = Eigen::Isometry3d::Identity();
-      body.X_CB.translation() = centroid;
-
-      // Its covariance: what its features say about the pose, plus a weak prior.
-      Matrix6d information = MeasurementFreeCovariance().inverse();
-      for (int i : best) {
-        const Eigen::Vector3d p_BF = candidates[i]->p_CF - centroid;
-        const Eigen::Matrix<double, 3, 6> J = PointJacobian(body.X_CB, p_BF);
-        information +=
-            J.transpose() * (2.0 * MeasurementCovariance(candidates[i]->p_CF)).inverse() * J;
-      }
-      body.covariance = Symmetrized(information.inverse());
-
-      // Its past poses, from where its features were in the history window (so that history
-      // tests can judge other features against it at once), and from the last step its velocity.
-      BodyState state;
-      state.history.assign(kept, std::nullopt);
-      state.history[slot(frame_)] = body.X_CB;
-      // Its features' positions in B are fixed; where they were `lag` frames ago gives its pose
-      // then. Few or clustered features pin its position but not its orientation (a 5-cm patch
-      // with millimetres of tracking drift turns by tenths of a radian): where n features of
-      // spread s (m) give an orientation worse than kMaxRotationSigma under the noise σ their fit
-      // leaves (σ / (√n s), σ at least the measurement floor), the orientation of the pose a frame
-      // later is kept and only the position is fitted.
-      constexpr double kMaxRotationSigma = 0.02;
-      const Eigen::Isometry3d X_BC_new = body.X_CB.inverse();
-      Eigen::Matrix3d R_later = body.X_CB.linear();
-      const auto pose_then = [&](const std::vector<Eigen::Vector3d>& then,
-                                 const std::vector<Eigen::Vector3d>& now) {
-        std::optional<Eigen::Isometry3d> S = AlignPoints(now, then, o.ransac_min_spread_m2);
-        if (S) {
-          double squared = 0.0;
-          for (size_t k = 0; k < then.size(); ++k) squared += (now[k] - *S * then[k]).squaredNorm();
-          const double n = static_cast<double>(then.size());
-          const double sigma = std::max(o.measurement_sigma_floor_m, std::sqrt(squared / n));
-          S = AlignPoints(now, then, sigma * sigma / (kMaxRotationSigma * kMaxRotationSigma * n));
-        }
-        if (S) return Eigen::Isometry3d(S->inverse() * body.X_CB);  // p_now = S p_then
-        Eigen::Vector3d mean_then = Eigen::Vector3d::Zero(), mean_B = Eigen::Vector3d::Zero();
-        for (size_t k = 0; k < then.size(); ++k) {
-          mean_then += then[k];
-          mean_B += X_BC_new * now[k];
-        }
-        mean_then /= static_cast<double>(then.size());
-        mean_B /= static_cast<double>(then.size());
-        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-        X.linear() = R_later;
-        X.translation() = mean_then - R_later * mean_B;
-        return X;
-      };
-      // Going back, the features' recorded positions end where they were not yet on the part
-      // (an edge feature that slid onto it, a depth from the background behind): the rebuild
-      // stops at the first frame where fewer than half of them fit its pose within
-      // kRebuildInlierFactor inlier thresholds, and a minority that does not is left out of it.
-      constexpr double kRebuildInlierFactor = 2.0;
-      for (int lag = 1; lag < kept && frame_ - lag >= 0; ++lag) {
-        std::vector<Eigen::Vector3d> then, now;
-        for (int i : best) {
-          const std::optional<Eigen::Vector3d>& p =
-              feature_states_.at(candidates[i]->id).history[slot(frame_ - lag)];
-          if (!p) continue;
-          then.push_back(*p);
-          now.push_back(candidates[i]->p_CF);
-        }
-        if (static_cast<int>(then.size()) < o.min_features_update) continue;
-        Eigen::Isometry3d X_then = pose_then(then, now);
-        std::vector<Eigen::Vector3d> then_in, now_in;
-        for (size_t k = 0; k < then.size(); ++k) {
-          if ((then[k] - X_then * (X_BC_new * now[k])).norm() <
-              kRebuildInlierFactor * AtDepth(o.inlier_threshold_m, then[k])) {
-            then_in.push_back(then[k]);
-            now_in.push_back(now[k]);
-          }
-        }
-        if (2 * then_in.size() < then.size() ||
-            static_cast<int>(then_in.size()) < o.min_features_update)
-          break;
-        if (then_in.size() < then.size()) X_then = pose_then(then_in, now_in);
-        R_later = X_then.linear();
-        state.history[slot(frame_ - lag)] = X_then;
-        if (lag == 1 && dt > 0) body.velocity = LogSE3(X_then.inverse() * body.X_CB) / dt;
-      }
-      bodies_.push_back(body);
-      body_states_.push_back(std::move(state));
-      for (int i : best) Join(feature_states_.at(candidates[i]->id), id, *candidates[i]);
+        if ((T * p_anchor[i] - p_now[i]).norm() < ransac_threshold[i]) inliers.push_back(i);
+      return LargestLinkedGroup(inliers, p_now, link2);
+    };
+    std::vector<int> best;
+    for (int iteration = 0; iteration < o.ransac_iterations; ++iteration) {
+      const int a = open[rng.Next() % n], b = open[rng.Next() % n], c = open[rng.Next() % n];
+      if (a == b || b == c || a == c) continue;
+      const std::optional<Eigen::Isometry3d> T =
+          AlignPoints({p_now[a], p_now[b], p_now[c]}, {p_anchor[a], p_anchor[b], p_anchor[c]},
+                      o.ransac_min_spread_m2);
+      if (!T) continue;
+      std::vector<int> inliers = inliers_of(*T);
+      if (inliers.size() > best.size()) best = std::move(inliers);
     }
+    // A part that moves carries with it most of the leaving features around it; a minority
+    // that agrees is the debris of occluding edges (features dragged along a moving
+    // silhouette). Only the open candidates within the link distance of the group count.
+    int near = 0;
+    for (int i : open)
+      for (int j : best)
+        if ((p_now[i] - p_now[j]).squaredNorm() < link2) {
+          ++near;
+          break;
+        }
+    if (2 * static_cast<int>(best.size()) <= near) break;
+    if (static_cast<int>(best.size()) < o.min_features_new_body) {
+      if (static_cast<int>(best.size()) < o.min_features_small_body ||
+          !ConfirmSmallGroup(best, candidates))
+        break;
+    }
+    // Refit on all inliers and take the inliers of the refit.
+    std::vector<Eigen::Vector3d> from, to;
+    for (int i : best) {
+      from.push_back(p_anchor[i]);
+      to.push_back(p_now[i]);
+    }
+    const std::optional<Eigen::Isometry3d> T = AlignPoints(to, from);
+    if (T) {
+      std::vector<int> refit = inliers_of(*T);
+      if (refit.size() >= std::min<size_t>(best.size(), o.min_features_new_body))
+        best = std::move(refit);
+    }
+    small_group_ = SmallGroup{};
+    for (int i : best) taken[i] = true;
+
+    // A group that an existing body explains after all (its motion in the history window was
+    // too small to tell before) joins that body instead of duplicating it.
+    // The group's motion, fitted to all of it, is compared with each body's over the same
+    // frames at the group's points (less noisy than each feature's own track), since the
+    // window began and since half as long: a door that swings just after a drawer above it
+    // came to rest may have moved as far as the drawer did over the window, but not when.
+    // Only a body whose motion differs there from that of the body a feature left counts: one
+    // at rest with it explains the feature's small motion no better.
+    const auto motion_of = [&](int body, int lag) -> std::optional<Eigen::Isometry3d> {
+      const std::optional<Eigen::Isometry3d>& X_then =
+          body_states_[body].history[slot(frame_ - lag)];
+      const std::optional<Eigen::Isometry3d>& X_now = body_states_[body].history[slot(frame_)];
+      if (body_states_[body].retired || !X_then || !X_now) return std::nullopt;
+      return Eigen::Isometry3d(*X_now * X_then->inverse());
+    };
+    // Per member of best, whether body c moved with the group over `lag` frames (none where
+    // either motion is unknown); a member without a position then is not judged (true,
+    // unless it left c).
+    const auto moved_with = [&](int c, int lag) {
+      std::vector<bool> with(best.size(), false);
+      std::vector<Eigen::Vector3d> then, now;
+      std::vector<size_t> known;
+      for (size_t k = 0; k < best.size(); ++k) {
+        const FeatureState& s = feature_states_.at(candidates[best[k]]->id);
+        const std::optional<Eigen::Vector3d>& p = s.history[slot(frame_ - lag)];
+        if (!p) {
+          with[k] = s.body != c;
+          continue;
+        }
+        then.push_back(*p);
+        now.push_back(p_now[best[k]]);
+        known.push_back(k);
+      }
+      const std::optional<Eigen::Isometry3d> M_c = motion_of(c, lag);
+      const std::optional<Eigen::Isometry3d> T_group =
+          static_cast<int>(known.size()) >= o.min_features_update ? AlignPoints(now, then)
+                                                                  : std::nullopt;
+      if (!M_c || !T_group) return std::vector<bool>(best.size(), false);
+      for (size_t j = 0; j < known.size(); ++j) {
+        const size_t k = known[j];
+        const int i = best[k];
+        const int own = feature_states_.at(candidates[i]->id).body;
+        if (c == own) continue;
+        const Eigen::Vector3d p_c = *M_c * then[j];
+        if ((p_c - *T_group * then[j]).norm() >= ransac_threshold[i]) continue;
+        const std::optional<Eigen::Isometry3d> M_own = motion_of(own, lag);
+        if (M_own && (p_c - *M_own * then[j]).norm() < ransac_threshold[i]) continue;
+        with[k] = true;
+      }
+      return with;
+    };
+    int existing = -1;
+    for (int c = 0; c < static_cast<int>(bodies_.size()) && existing < 0; ++c) {
+      const std::vector<bool> whole = moved_with(c, candidates_lag);
+      const std::vector<bool> half =
+          candidates_lag >= 2 ? moved_with(c, candidates_lag / 2) : whole;
+      int explained = 0;
+      for (size_t k = 0; k < best.size(); ++k) explained += whole[k] && half[k] ? 1 : 0;
+      if (2 * explained > static_cast<int>(best.size())) existing = c;
+    }
+    if (existing >= 0) {
+      for (int i : best) Join(feature_states_.at(candidates[i]->id), existing, *candidates[i]);
+      continue;
+    }
+
+    // A new body: origin at its features' centroid, axes parallel to C's.
+    const int id = static_cast<int>(bodies_.size());
+    RigidBodyEstimate body;
+    body.id = id;
+    body.created_time = time;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (int i : best) centroid += candidates[i]->p_CF;
+    centroid /= static_cast<double>(best.size());
+    body.X_CB = Eigen::Isometry3d::Identity();
+    body.X_CB.translation() = centroid;
+
+    // Its covariance: what its features say about the pose, plus a weak prior.
+    Matrix6d information = MeasurementFreeCovariance().inverse();
+    for (int i : best) {
+      const Eigen::Vector3d p_BF = candidates[i]->p_CF - centroid;
+      const Eigen::Matrix<double, 3, 6> J = PointJacobian(body.X_CB, p_BF);
+      information +=
+          J.transpose() * (2.0 * MeasurementCovariance(candidates[i]->p_CF)).inverse() * J;
+    }
+    body.covariance = Symmetrized(information.inverse());
+
+    // Its past poses, from where its features were in the history window (so that history
+    // tests can judge other features against it at once), and from the last step its velocity.
+    BodyState state;
+    state.history.assign(kept, std::nullopt);
+    state.history[slot(frame_)] = body.X_CB;
+    // Its features' positions in B are fixed; where they were `lag` frames ago gives its pose
+    // then. Few or clustered features pin its position but not its orientation (a 5-cm patch
+    // with millimetres of tracking drift turns by tenths of a radian): where n features of
+    // spread s (m) give an orientation worse than kMaxRotationSigma under the noise σ their fit
+    // leaves (σ / (√n s), σ at least the measurement floor), the orientation of the pose a frame
+    // later is kept and only the position is fitted.
+    constexpr double kMaxRotationSigma = 0.02;
+    const Eigen::Isometry3d X_BC_new = body.X_CB.inverse();
+    Eigen::Matrix3d R_later = body.X_CB.linear();
+    const auto pose_then = [&](const std::vector<Eigen::Vector3d>& then,
+                               const std::vector<Eigen::Vector3d>& now) {
+      std::optional<Eigen::Isometry3d> S = AlignPoints(now, then, o.ransac_min_spread_m2);
+      if (S) {
+        double squared = 0.0;
+        for (size_t k = 0; k < then.size(); ++k) squared += (now[k] - *S * then[k]).squaredNorm();
+        const double n = static_cast<double>(then.size());
+        const double sigma = std::max(o.measurement_sigma_floor_m, std::sqrt(squared / n));
+        S = AlignPoints(now, then, sigma * sigma / (kMaxRotationSigma * kMaxRotationSigma * n));
+      }
+      if (S) return Eigen::Isometry3d(S->inverse() * body.X_CB);  // p_now = S p_then
+      Eigen::Vector3d mean_then = Eigen::Vector3d::Zero(), mean_B = Eigen::Vector3d::Zero();
+      for (size_t k = 0; k < then.size(); ++k) {
+        mean_then += then[k];
+        mean_B += X_BC_new * now[k];
+      }
+      mean_then /= static_cast<double>(then.size());
+      mean_B /= static_cast<double>(then.size());
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.linear() = R_later;
+      X.translation() = mean_then - R_later * mean_B;
+      return X;
+    };
+    // Going back, the features' recorded positions end where they were not yet on the part
+    // (an edge feature that slid onto it, a depth from the background behind): the rebuild
+    // stops at the first frame where fewer than half of them fit its pose within
+    // kRebuildInlierFactor inlier thresholds, and a minority that does not is left out of it.
+    constexpr double kRebuildInlierFactor = 2.0;
+    for (int lag = 1; lag < kept && frame_ - lag >= 0; ++lag) {
+      std::vector<Eigen::Vector3d> then, now;
+      for (int i : best) {
+        const std::optional<Eigen::Vector3d>& p =
+            feature_states_.at(candidates[i]->id).history[slot(frame_ - lag)];
+        if (!p) continue;
+        then.push_back(*p);
+        now.push_back(candidates[i]->p_CF);
+      }
+      if (static_cast<int>(then.size()) < o.min_features_update) continue;
+      Eigen::Isometry3d X_then = pose_then(then, now);
+      std::vector<Eigen::Vector3d> then_in, now_in;
+      for (size_t k = 0; k < then.size(); ++k) {
+        if ((then[k] - X_then * (X_BC_new * now[k])).norm() <
+            kRebuildInlierFactor * AtDepth(o.inlier_threshold_m, then[k])) {
+          then_in.push_back(then[k]);
+          now_in.push_back(now[k]);
+        }
+      }
+      if (2 * then_in.size() < then.size() ||
+          static_cast<int>(then_in.size()) < o.min_features_update)
+        break;
+      if (then_in.size() < then.size()) X_then = pose_then(then_in, now_in);
+      R_later = X_then.linear();
+      state.history[slot(frame_ - lag)] = X_then;
+      if (lag == 1 && dt > 0) body.velocity = LogSE3(X_then.inverse() * body.X_CB) / dt;
+    }
+    bodies_.push_back(body);
+    body_states_.push_back(std::move(state));
+    for (int i : best) Join(feature_states_.at(candidates[i]->id), id, *candidates[i]);
   }
 }
 
