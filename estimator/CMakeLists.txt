@@ -23,6 +23,7 @@ add_library(ipsim_estimator
   rigid_body_tracker.cc
   belief.cc
   friction_estimator.cc
+  hand_hold.cc
   shape_reconstructor.cc
   estimator.cc
 )

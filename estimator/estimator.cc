@@ -70,6 +70,7 @@ ArticulationEstimator::ArticulationEstimator(const common::CameraCalibration& ca
       options_(std::move(options)),
       features_(camera.intrinsics, options_.features),
       bodies_(options_.bodies),
+      hand_hold_(options_.hand_hold),
       shapes_(camera, options_.shapes) {}
 
 FrameEstimate ArticulationEstimator::ProcessFrame(const common::RgbdFrame& frame,
@@ -105,6 +106,11 @@ FrameEstimate ArticulationEstimator::ProcessFrame(const common::RgbdFrame& frame
   // The belief of the previous frame (belief_) predicts this one.
   if (options_.feed_back_joint_prediction) FeedBackPredictions(frame.time);
   bodies_.Update(frame.time, features);
+  // The hand's pose at this frame: the latest wrist sample, unless the wrist stream went silent.
+  constexpr double kWristSilence = 0.1;  // s
+  if (latest_X_WS_ && frame.time - latest_wrist_time_ <= kWristSilence)
+    hand_hold_.AddHandPose(frame.time, X_WC_.inverse() * latest_X_WS_->ToIsometry());
+  hand_hold_.Update(frame.time, bodies_);
   UpdateJoints(frame.time);
   // Merging moves features between bodies but leaves every pair's joint level as it is.
   const PairEstimates estimates = EstimatePairs();
@@ -234,7 +240,7 @@ bool ArticulationEstimator::FeedPosesSinceRest(const RigidBodyEstimate& parent,
     m.time = poses[i].first;
     m.p_AB = poses[i].second.translation();
     m.R_AB = Eigen::Quaterniond(poses[i].second.linear());
-    pair->joint.Update(m);
+    Feed(m, pair);
   }
   // Where the child started, with the parent where it is now (the belief is drawn in W at the
   // parent's current pose).
@@ -267,8 +273,16 @@ void ArticulationEstimator::UpdateJoints(double time) {
     }
   }
   for (const RigidBodyEstimate& child : bodies) {
-    if (child.id == 0 || static_cast<int>(child.feature_ids.size()) < options_.min_body_features)
+    if (child.id == 0) continue;
+    if (static_cast<int>(child.feature_ids.size()) < options_.min_body_features) {
+      // Too little of it seen for its pose; the hand that holds it still knows where it is.
+      if (child.id != hand_hold_.held_body()) continue;
+      const auto it = pairs_.find({0, child.id});
+      if (it == pairs_.end()) continue;
+      if (const std::optional<JointMeasurement> m = HandMeasurement(bodies.front(), time))
+        Feed(*m, &it->second);
       continue;
+    }
     for (const RigidBodyEstimate& parent : bodies) {
       if (parent.id >= child.id) continue;
       const std::pair<int, int> ids{parent.id, child.id};
@@ -299,6 +313,7 @@ void ArticulationEstimator::UpdateJoints(double time) {
         // before the child was found measures the child's motion before that.
         if ((parent.id == 0 || parent.created_time < child.created_time) &&
             FeedPosesSinceRest(parent, child, measurement, &state, &from_rest, &X_AB_first_fed)) {
+          state.from_rest = from_rest;
           if (from_rest) {
             // The joint level has seen the motion from rest: nothing to add afterwards.
             state.has_motion_before_segmentation = false;
@@ -309,9 +324,65 @@ void ArticulationEstimator::UpdateJoints(double time) {
           }
         }
       }
-      it->second.joint.Update(measurement);
+      PairState& state = it->second;
+      Feed(measurement, &state);
+      // Found late, the part was already moving; if the hand holds it, the hand's poses reach
+      // back to its rest.
+      if (parent.id == 0 && child.id == hand_hold_.held_body() && !state.from_rest &&
+          !state.rebuilt_from_hand && RebuildFromHandRest(parent, &state))
+        state.from_rest = state.rebuilt_from_hand = true;
     }
   }
+}
+
+void ArticulationEstimator::Feed(const JointMeasurement& m, PairState* pair) {
+  pair->joint.Update(m);
+  pair->fed.push_back(m);
+}
+
+std::optional<JointMeasurement> ArticulationEstimator::HandMeasurement(
+    const RigidBodyEstimate& environment, double time) const {
+  const std::optional<Eigen::Isometry3d> X_CB = hand_hold_.HeldPose(time);
+  if (!X_CB) return std::nullopt;
+  const Eigen::Isometry3d X_AB = environment.X_CB.inverse() * *X_CB;
+  JointMeasurement m;
+  m.time = time;
+  m.p_AB = X_AB.translation();
+  m.R_AB = Eigen::Quaterniond(X_AB.linear());
+  m.position_sigma = std::max(options_.min_position_sigma, hand_hold_.position_scatter());
+  m.rotation_sigma = std::max(options_.min_rotation_sigma, hand_hold_.angle_scatter());
+  return m;
+}
+
+bool ArticulationEstimator::RebuildFromHandRest(const RigidBodyEstimate& environment,
+                                                PairState* pair) const {
+  if (pair->fed.empty()) return false;
+  const JointMeasurement& first = pair->fed.front();
+  const std::optional<JointMeasurement> hand_first = HandMeasurement(environment, first.time);
+  if (!hand_first || !first.R_AB) return false;
+  // The hand and the camera must agree on where the part was when the joint level began: the
+  // hold's bounds, with room for that first pose being rebuilt from features found later.
+  constexpr double kAgreement = 3.0;
+  const Eigen::Isometry3d off = (Eigen::Translation3d(first.p_AB) * *first.R_AB).inverse() *
+                                (Eigen::Translation3d(hand_first->p_AB) * *hand_first->R_AB);
+  if (off.translation().norm() > kAgreement * options_.hand_hold.max_position_scatter ||
+      Eigen::AngleAxisd(off.linear()).angle() > kAgreement * options_.hand_hold.max_angle_scatter)
+    return false;
+  const std::vector<std::pair<double, Eigen::Isometry3d>> before =
+      hand_hold_.PosesSinceHandRest(first.time);
+  if (before.empty()) return false;
+  std::vector<JointMeasurement> fed;
+  fed.reserve(before.size() + pair->fed.size());
+  for (const auto& [time, X_CB] : before)
+    if (std::optional<JointMeasurement> m = HandMeasurement(environment, time)) fed.push_back(*m);
+  if (fed.empty()) return false;
+  fed.insert(fed.end(), pair->fed.begin(), pair->fed.end());
+  pair->joint = JointModelEstimator(options_.joints);
+  pair->fed.clear();
+  for (const JointMeasurement& m : fed) Feed(m, pair);
+  pair->has_motion_before_segmentation = false;
+  pair->p_WChild_first = X_WC_ * before.front().second.translation();
+  return true;
 }
 
 JointBelief ArticulationEstimator::ToWorld(int parent_id, int child_id, const PairState& pair,
@@ -553,6 +624,7 @@ void ArticulationEstimator::SetHand(const HandInertia& hand) {
 }
 
 void ArticulationEstimator::BeginInteraction() {
+  hand_hold_.Release();
   if (friction_) friction_->BeginInteraction();
 }
 
@@ -561,7 +633,8 @@ void ArticulationEstimator::SetHandVolume(const Eigen::AlignedBox3d& box_S) {
 }
 
 void ArticulationEstimator::AddWristSample(const WristSample& sample) {
-  if (hand_volume_S_) latest_X_WS_ = sample.X_WS;
+  latest_X_WS_ = sample.X_WS;
+  latest_wrist_time_ = sample.time;
   if (friction_) friction_->Add(sample);
 }
 

@@ -20,6 +20,7 @@
 #include "estimator/belief.h"
 #include "estimator/feature_tracker.h"
 #include "estimator/friction_estimator.h"
+#include "estimator/hand_hold.h"
 #include "estimator/joint_model_estimator.h"
 #include "estimator/rigid_body_tracker.h"
 #include "estimator/shape_reconstructor.h"
@@ -33,6 +34,7 @@ struct EstimatorOptions {
   JointModelOptions joints;
   FrictionEstimatorOptions friction;
   ShapeOptions shapes;
+  HandHoldOptions hand_hold;
   /// Whether the joint level's prediction of a body's pose is fed back as its motion model.
   bool feed_back_joint_prediction = true;
   /// Standard deviations of that fed-back prediction ([ω; v] tangent, rad and m).
@@ -43,7 +45,8 @@ struct EstimatorOptions {
   double min_position_sigma = 0.003;
   double min_rotation_sigma = 0.03;
 
-  /// A body supported by fewer features than this is tracked but not handed to the joint level.
+  /// A body supported by fewer features than this is tracked but not handed to the joint level;
+  /// where the hand holds it (HandHold), the hand's pose is handed instead.
   int min_body_features = 6;
   /// Fewest features, tracked since the same first frame, from whose centroid the motion a body
   /// made before it was segmented is recovered.
@@ -59,6 +62,8 @@ struct EstimatorOptions {
     a->Visit(Field("friction", &friction).Doc("Stiction and friction from the wrist wrench."));
     a->Visit(
         Field("shapes", &shapes).Doc("Link shapes from the depth points that move with them."));
+    a->Visit(Field("hand_hold", &hand_hold)
+                 .Doc("The part the robot's hand holds, carried by the hand's measured pose."));
     a->Visit(Field("feed_back_joint_prediction", &feed_back_joint_prediction)
                  .Doc("Feed the joint level's prediction back as the bodies' motion model."));
     a->Visit(Field("prediction_rotation_sigma", &prediction_rotation_sigma)
@@ -133,11 +138,12 @@ class ArticulationEstimator {
   void SetHandVolume(const Eigen::AlignedBox3d& box_S);
 
   /// The hand is free of the object and at rest now: a new interaction starts (see
-  /// FrictionEstimator::BeginInteraction). Ignored without SetHand.
+  /// FrictionEstimator::BeginInteraction; the hand holds nothing).
   void BeginInteraction();
 
   /// One wrist reading with the sensor's pose then; it enters the belief of the next frame.
-  /// Ignored without SetHand; unusable samples are dropped (FrictionEstimator::Add).
+  /// The pose tells which part the hand holds (HandHold) also without SetHand; the wrench is
+  /// ignored without it, and unusable samples are dropped (FrictionEstimator::Add).
   void AddWristSample(const WristSample& sample);
 
   /// The belief after the latest frame. Its shapes are empty: meshing costs far more than a
@@ -162,7 +168,24 @@ class ArticulationEstimator {
     bool has_motion_before_segmentation = false;
     Eigen::Vector3d p_A_first = Eigen::Vector3d::Zero();
     Eigen::Vector3d p_A_segmented = Eigen::Vector3d::Zero();
+    /// Every measurement the joint level got, in order: it is fed again behind the hand's
+    /// poses from rest once the hand is found to hold the child (RebuildFromHandRest).
+    std::vector<JointMeasurement> fed = {};
+    /// Whether the joint level saw the child's motion from rest (from its rebuilt poses or from
+    /// the hand's).
+    bool from_rest = false;
+    bool rebuilt_from_hand = false;
   };
+
+  /// Hands `m` to the pair's joint level and keeps it.
+  static void Feed(const JointMeasurement& m, PairState* pair);
+  /// The child's pose from the hand that holds it, relative to the environment at `time`.
+  std::optional<JointMeasurement> HandMeasurement(const RigidBodyEstimate& environment,
+                                                  double time) const;
+  /// Restarts the pair's joint level from the hand's rest before its first measurement, with
+  /// the held child's poses from the hand up to there, then everything it was fed; false (and
+  /// nothing changed) where the hand was not seen at rest or disagrees with that measurement.
+  bool RebuildFromHandRest(const RigidBodyEstimate& environment, PairState* pair) const;
 
   /// Feeds the child's rebuilt poses relative to the parent to the pair's joint level; false if
   /// there were none. `from_rest`: whether they start at rest; `X_AB_first_fed`: the first fed.
@@ -202,6 +225,8 @@ class ArticulationEstimator {
   std::optional<FrictionEstimator> friction_;
   std::optional<Eigen::AlignedBox3d> hand_volume_S_;
   std::optional<common::Pose> latest_X_WS_;  ///< Of the latest wrist sample.
+  double latest_wrist_time_ = -1e300;
+  HandHold hand_hold_;
   ShapeReconstructor shapes_;
   double last_time_ = -1e300;
   Belief belief_;  ///< After the latest frame.

@@ -74,7 +74,7 @@ ipsim_add_test_executable(estimator_tracking_tests
 # The estimator (joint-model level; the pipeline's tests join this executable).
 ipsim_add_test_executable(estimator_tests
   SOURCES estimator_joint_test.cc estimator_joint_tum_test.cc estimator_joint_track_io_test.cc
-          estimator_friction_test.cc estimator_shape_test.cc
+          estimator_friction_test.cc estimator_shape_test.cc estimator_hand_hold_test.cc
   LIBS ipsim_estimator)
 # The whole estimator on rendered streams and on the live robot scenarios.
 ipsim_add_test_executable(estimator_pipeline_tests
