@@ -893,6 +893,10 @@ void RigidBodyTracker::Update(double time, const std::vector<TrackedFeature>& fe
   const int n_bodies = static_cast<int>(bodies_.size());
   for (int b = 0; b < n_bodies; ++b) {
     const Eigen::Isometry3d X_before = bodies_[b].X_CB;
+    if (b == 0 && options_.static_environment) {
+      body_states_[b].history[slot] = bodies_[b].X_CB;
+      continue;
+    }
     Predict(b, dt);
     Correct(b, usable, dt, X_before);
     body_states_[b].history[slot] = bodies_[b].X_CB;

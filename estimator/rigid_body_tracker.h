@@ -80,6 +80,11 @@ struct RigidBodyTrackerOptions {
   int frames_to_assign = 3;
   /// A body is updated only with at least this many measurements; otherwise it only predicts.
   int min_features_update = 3;
+  /// Whether the environment (body 0) stays where it was at the first frame: the camera is
+  /// static and calibrated, so any motion the environment's features would give it is the pull
+  /// of moving features not yet segmented (or depth noise), and it would enter every joint's
+  /// measurement. Off for a camera that may move.
+  bool static_environment = true;
   /// Gauss–Newton iterations of each of the two stages of the iterated EKF update (robust,
   /// then gated).
   int update_iterations = 4;
@@ -180,6 +185,8 @@ struct RigidBodyTrackerOptions {
     a->Visit(Field("min_features_update", &min_features_update)
                  .AtLeast(1)
                  .Doc("Fewest measurements for an update (otherwise the body only predicts)."));
+    a->Visit(Field("static_environment", &static_environment)
+                 .Doc("The environment keeps its first pose (a static camera)."));
     a->Visit(Field("update_iterations", &update_iterations)
                  .AtLeast(1)
                  .Doc("Gauss-Newton iterations of each stage of the iterated EKF update."));

@@ -843,8 +843,11 @@ TEST(RigidBodyTrackerTest, ASmallPartWhoseFeaturesAgreeOverSeveralFramesIsFound)
   for (int k = 0; k < 30; ++k)
     by_default.Update(k / kFrameRate, Features(background, {handle}, {motion(k)}));
   EXPECT_EQ(by_default.bodies().size(), 1u);
-  // Not at the first search that found them (1.5 cm of motion), but a few frames later.
-  EXPECT_GE(created, 5 + options.confirm_frames_small_body - 1);
+  // Not at the first search that could find them (the first frame with more than
+  // min_motion_to_segment_m of motion), but confirm_frames_small_body searches later.
+  int first_search = 0;
+  while (0.01 * std::max(0, first_search - 2) <= options.min_motion_to_segment_m) ++first_search;
+  EXPECT_GE(created, first_search + options.confirm_frames_small_body - 1);
   // Features that are lost after fewer searches than that found nothing.
   RigidBodyTracker brief(options);
   for (int k = 0; k < 30; ++k)
@@ -1006,7 +1009,7 @@ TEST(RigidBodyTrackerTest, RebuiltPosesLeaveOutWhereItsFeaturesWereNotYetOnThePa
 double TurnErrorOfALeafSeenAlongItsEdge(bool with_normals) {
   common::SplitMix64 rng(11);
   const std::vector<Eigen::Vector3d> background = Cloud(rng, 100, {0, 0, 1.5}, {1.5, 1.0, 0.05});
-  const std::vector<Eigen::Vector3d> strip = Cloud(rng, 20, {0.3, 0.0, 1.0}, {0.05, 0.6, 0.002});
+  const std::vector<Eigen::Vector3d> strip = Cloud(rng, 20, {0.3, 0.0, 1.0}, {0.03, 0.6, 0.002});
   const Eigen::Vector3d hinge(0.0, 0.0, 1.0);  // The strip is 0.3 m from the hinge line.
   constexpr double kTurnPerFrame = 0.02;
   constexpr double kPositionNoise = 0.003, kNormalNoise = 0.03;
