@@ -314,6 +314,7 @@ void ArticulationEstimator::UpdateJoints(double time) {
         if ((parent.id == 0 || parent.created_time < child.created_time) &&
             FeedPosesSinceRest(parent, child, measurement, &state, &from_rest, &X_AB_first_fed)) {
           state.from_rest = from_rest;
+          if (from_rest) state.fed.clear();  // Never fed again.
           if (from_rest) {
             // The joint level has seen the motion from rest: nothing to add afterwards.
             state.has_motion_before_segmentation = false;
@@ -330,21 +331,28 @@ void ArticulationEstimator::UpdateJoints(double time) {
       // back to its rest.
       if (parent.id == 0 && child.id == hand_hold_.held_body() && !state.from_rest &&
           !state.rebuilt_from_hand && RebuildFromHandRest(parent, &state))
-        state.from_rest = state.rebuilt_from_hand = true;
+        state.rebuilt_from_hand = true;
     }
   }
 }
 
 void ArticulationEstimator::Feed(const JointMeasurement& m, PairState* pair) {
   pair->joint.Update(m);
-  pair->fed.push_back(m);
+  // Kept only while the hand's poses could still be put before them.
+  if (!pair->from_rest) pair->fed.push_back(m);
 }
 
 std::optional<JointMeasurement> ArticulationEstimator::HandMeasurement(
     const RigidBodyEstimate& environment, double time) const {
   const std::optional<Eigen::Isometry3d> X_CB = hand_hold_.HeldPose(time);
   if (!X_CB) return std::nullopt;
-  const Eigen::Isometry3d X_AB = environment.X_CB.inverse() * *X_CB;
+  return HandMeasurement(environment, time, *X_CB);
+}
+
+JointMeasurement ArticulationEstimator::HandMeasurement(const RigidBodyEstimate& environment,
+                                                        double time,
+                                                        const Eigen::Isometry3d& X_CB) const {
+  const Eigen::Isometry3d X_AB = environment.X_CB.inverse() * X_CB;
   JointMeasurement m;
   m.time = time;
   m.p_AB = X_AB.translation();
@@ -373,12 +381,11 @@ bool ArticulationEstimator::RebuildFromHandRest(const RigidBodyEstimate& environ
   if (before.empty()) return false;
   std::vector<JointMeasurement> fed;
   fed.reserve(before.size() + pair->fed.size());
-  for (const auto& [time, X_CB] : before)
-    if (std::optional<JointMeasurement> m = HandMeasurement(environment, time)) fed.push_back(*m);
-  if (fed.empty()) return false;
+  for (const auto& [time, X_CB] : before) fed.push_back(HandMeasurement(environment, time, X_CB));
   fed.insert(fed.end(), pair->fed.begin(), pair->fed.end());
   pair->joint = JointModelEstimator(options_.joints);
   pair->fed.clear();
+  pair->from_rest = true;
   for (const JointMeasurement& m : fed) Feed(m, pair);
   pair->has_motion_before_segmentation = false;
   pair->p_WChild_first = X_WC_ * before.front().second.translation();

@@ -168,8 +168,9 @@ class ArticulationEstimator {
     bool has_motion_before_segmentation = false;
     Eigen::Vector3d p_A_first = Eigen::Vector3d::Zero();
     Eigen::Vector3d p_A_segmented = Eigen::Vector3d::Zero();
-    /// Every measurement the joint level got, in order: it is fed again behind the hand's
-    /// poses from rest once the hand is found to hold the child (RebuildFromHandRest).
+    /// Every measurement the joint level got, in order, until it has seen the child's motion
+    /// from rest: it is fed again behind the hand's poses from rest once the hand is found to
+    /// hold the child (RebuildFromHandRest).
     std::vector<JointMeasurement> fed = {};
     /// Whether the joint level saw the child's motion from rest (from its rebuilt poses or from
     /// the hand's).
@@ -182,6 +183,9 @@ class ArticulationEstimator {
   /// The child's pose from the hand that holds it, relative to the environment at `time`.
   std::optional<JointMeasurement> HandMeasurement(const RigidBodyEstimate& environment,
                                                   double time) const;
+  /// The measurement of the held child at X_CB (where the hand put it at `time`).
+  JointMeasurement HandMeasurement(const RigidBodyEstimate& environment, double time,
+                                   const Eigen::Isometry3d& X_CB) const;
   /// Restarts the pair's joint level from the hand's rest before its first measurement, with
   /// the held child's poses from the hand up to there, then everything it was fed; false (and
   /// nothing changed) where the hand was not seen at rest or disagrees with that measurement.
