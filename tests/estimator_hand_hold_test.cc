@@ -9,6 +9,7 @@
 #include "estimator/hand_hold.h"
 #include "estimator/lie.h"
 #include "estimator/rigid_body_tracker.h"
+#include "tests/synthetic_points.h"
 
 namespace ipsim::estimator {
 namespace {
@@ -16,15 +17,7 @@ namespace {
 constexpr double kFrameRate = 25.0;
 constexpr int kRestFrames = 8;  // The door starts to turn after these frames.
 
-std::vector<Eigen::Vector3d> Cloud(common::SplitMix64& rng, int n, const Eigen::Vector3d& centre,
-                                   const Eigen::Vector3d& extent) {
-  std::vector<Eigen::Vector3d> points;
-  for (int i = 0; i < n; ++i)
-    points.push_back(centre + Eigen::Vector3d(rng.Uniform01() - 0.5, rng.Uniform01() - 0.5,
-                                              rng.Uniform01() - 0.5)
-                                  .cwiseProduct(extent));
-  return points;
-}
+using ipsim::testing::Cloud;
 
 /// A door leaf turning about a vertical hinge (C's y axis) at 0.8 rad/s after kRestFrames, a
 /// static background behind it, and a hand whose pose in C is given per frame.
@@ -67,16 +60,30 @@ class DoorAndHand {
 
 double Angle(const Eigen::Matrix3d& R) { return LogSO3(R).norm(); }
 
-TEST(HandHoldTest, APartThatKeepsItsPoseInTheMovingHandIsHeldAndCarriedByIt) {
-  const DoorAndHand scene;
+/// The rigid-body level and the hold, frame by frame.
+struct Pipeline {
   RigidBodyTracker tracker;
   HandHold hold;
-  for (int k = 0; k < 40; ++k) {
+
+  /// Frame k of `scene` with the hand at X_CS.
+  void Step(const DoorAndHand& scene, int k, const Eigen::Isometry3d& X_CS) {
     const double t = k / kFrameRate;
     tracker.Update(t, scene.Features(k));
-    hold.AddHandPose(t, scene.HandOnHandle(k));
+    hold.AddHandPose(t, X_CS);
     hold.Update(t, tracker);
   }
+  /// Frames 0 to frames - 1 with the hand on the handle.
+  void Carry(const DoorAndHand& scene, int frames) {
+    for (int k = 0; k < frames; ++k) Step(scene, k, scene.HandOnHandle(k));
+  }
+};
+
+TEST(HandHoldTest, APartThatKeepsItsPoseInTheMovingHandIsHeldAndCarriedByIt) {
+  const DoorAndHand scene;
+  Pipeline run;
+  run.Carry(scene, 40);
+  const RigidBodyTracker& tracker = run.tracker;
+  const HandHold& hold = run.hold;
   ASSERT_EQ(tracker.bodies().size(), 2u);
   ASSERT_EQ(hold.held_body(), 1);
   // Exact features: the hand puts the leaf where the camera sees it.
@@ -92,14 +99,10 @@ TEST(HandHoldTest, APartThatKeepsItsPoseInTheMovingHandIsHeldAndCarriedByIt) {
 
 TEST(HandHoldTest, ThePosesFromTheHandReachBackToWhereTheHandStoodStill) {
   const DoorAndHand scene;
-  RigidBodyTracker tracker;
-  HandHold hold;
-  for (int k = 0; k < 40; ++k) {
-    const double t = k / kFrameRate;
-    tracker.Update(t, scene.Features(k));
-    hold.AddHandPose(t, scene.HandOnHandle(k));
-    hold.Update(t, tracker);
-  }
+  Pipeline run;
+  run.Carry(scene, 40);
+  const RigidBodyTracker& tracker = run.tracker;
+  const HandHold& hold = run.hold;
   ASSERT_EQ(hold.held_body(), 1);
   const RigidBodyEstimate& body = tracker.bodies()[1];
   const int created = static_cast<int>(std::lround(body.created_time * kFrameRate));
@@ -124,16 +127,14 @@ TEST(HandHoldTest, ThePosesFromTheHandReachBackToWhereTheHandStoodStill) {
 
 TEST(HandHoldTest, AHandThatMovesOnItsOwnBesideAMovingPartHoldsNothing) {
   const DoorAndHand scene;
-  RigidBodyTracker tracker;
-  HandHold hold;
+  Pipeline run;
   for (int k = 0; k < 40; ++k) {
-    const double t = k / kFrameRate;
-    tracker.Update(t, scene.Features(k));
     Eigen::Isometry3d X_CS = scene.HandOnHandle(0);
     X_CS.translation() += Eigen::Vector3d(0.0, -0.006 * k, 0.0);  // Up, at 15 cm/s.
-    hold.AddHandPose(t, X_CS);
-    hold.Update(t, tracker);
+    run.Step(scene, k, X_CS);
   }
+  const RigidBodyTracker& tracker = run.tracker;
+  const HandHold& hold = run.hold;
   ASSERT_EQ(tracker.bodies().size(), 2u);
   EXPECT_EQ(hold.held_body(), -1);
   EXPECT_FALSE(hold.HeldPose(39 / kFrameRate).has_value());
@@ -142,38 +143,28 @@ TEST(HandHoldTest, AHandThatMovesOnItsOwnBesideAMovingPartHoldsNothing) {
 
 TEST(HandHoldTest, AHoldEndsWhenThePartStaysBehindTheHandOrTheHandLetsGo) {
   const DoorAndHand scene;
-  RigidBodyTracker tracker;
-  HandHold hold;
+  Pipeline run;
   int last_held = -1;
   for (int k = 0; k < 60; ++k) {
-    const double t = k / kFrameRate;
     // From frame 40 on the hand slides along the leaf, away from the hinge, at 10 cm/s.
     Eigen::Isometry3d X_CS = scene.HandOnHandle(k);
     if (k > 40)
       X_CS.translation() += scene.Motion(k).linear() * Eigen::Vector3d(0.004 * (k - 40), 0, 0);
-    tracker.Update(t, scene.Features(k));
-    hold.AddHandPose(t, X_CS);
-    hold.Update(t, tracker);
-    if (hold.held_body() == 1) last_held = k;
+    run.Step(scene, k, X_CS);
+    if (run.hold.held_body() == 1) last_held = k;
   }
   // Held until twice the scatter bound (2 cm) is exceeded for slip_frames frames in a row.
   EXPECT_GE(last_held, 40);
   EXPECT_LE(last_held, 50);
-  EXPECT_EQ(hold.held_body(), -1);
+  EXPECT_EQ(run.hold.held_body(), -1);
 
   // Held again, then let go.
-  HandHold again;
-  RigidBodyTracker tracker2;
-  for (int k = 0; k < 40; ++k) {
-    const double t = k / kFrameRate;
-    tracker2.Update(t, scene.Features(k));
-    again.AddHandPose(t, scene.HandOnHandle(k));
-    again.Update(t, tracker2);
-  }
-  ASSERT_EQ(again.held_body(), 1);
-  again.Release();
-  EXPECT_EQ(again.held_body(), -1);
-  EXPECT_FALSE(again.HeldPose(39 / kFrameRate).has_value());
+  Pipeline again;
+  again.Carry(scene, 40);
+  ASSERT_EQ(again.hold.held_body(), 1);
+  again.hold.Release();
+  EXPECT_EQ(again.hold.held_body(), -1);
+  EXPECT_FALSE(again.hold.HeldPose(39 / kFrameRate).has_value());
 }
 
 TEST(HandHoldTest, RejectsOptionsOutsideTheirDomain) {

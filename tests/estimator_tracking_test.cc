@@ -23,6 +23,7 @@
 #include "sensors/depth_noise.h"
 #include "sensors/rgbd_renderer.h"
 #include "sensors/scene_meshes.h"
+#include "tests/synthetic_points.h"
 
 namespace ipsim::estimator {
 namespace {
@@ -605,15 +606,7 @@ std::vector<TrackedFeature> Features(const std::vector<Eigen::Vector3d>& static_
   return features;
 }
 
-std::vector<Eigen::Vector3d> Cloud(common::SplitMix64& rng, int n, const Eigen::Vector3d& centre,
-                                   const Eigen::Vector3d& extent) {
-  std::vector<Eigen::Vector3d> points;
-  for (int i = 0; i < n; ++i)
-    points.push_back(centre + Eigen::Vector3d(rng.Uniform01() - 0.5, rng.Uniform01() - 0.5,
-                                              rng.Uniform01() - 0.5)
-                                  .cwiseProduct(extent));
-  return points;
-}
+using ipsim::testing::Cloud;
 
 TEST(RigidBodyTrackerTest, SegmentsAndTracksExactSyntheticMotion) {
   common::SplitMix64 rng(11);
