@@ -267,6 +267,16 @@ TEST(FeatureTrackerTest, TracksATexturedMovingPartWithSubpixelError) {
   EXPECT_LT(p90, 1.0);
 }
 
+/// How many of `features` (with depth) lie on the face of `box` nearest the camera at frame k,
+/// its -z face in the box's frame M, within 5 mm.
+int FeaturesOnFrontFace(const std::vector<TrackedFeature>& features, const SceneBox& box, int k) {
+  const Eigen::Isometry3d X_MC = box.X_CM(k).inverse();
+  int count = 0;
+  for (const TrackedFeature& f : features)
+    if (f.has_depth && std::abs((X_MC * f.p_CF).z() + box.size.z() / 2) < 0.005) ++count;
+  return count;
+}
+
 /// Features on the drawer front at the last of `frames` frames of a front that comes 20 cm
 /// towards the camera, with a feature budget the textured background fills.
 int FeaturesOnAMovingFront(int motion_features) {
@@ -277,16 +287,8 @@ int FeaturesOnAMovingFront(int motion_features) {
   options.max_features = 60;
   options.motion_features = motion_features;
   FeatureTracker tracker(k, options);
-  int on_front = 0;
-  for (int frame = 0; frame < 20; ++frame) {
-    const std::vector<TrackedFeature>& features = tracker.Track(scene.View(frame));
-    if (frame < 19) continue;
-    const Eigen::Isometry3d X_MC = scene.box(1).X_CM(frame).inverse();
-    for (const TrackedFeature& f : features)
-      if (f.has_depth && std::abs((X_MC * f.p_CF).z() + scene.box(1).size.z() / 2) < 0.005)
-        ++on_front;
-  }
-  return on_front;
+  for (int frame = 0; frame < 19; ++frame) tracker.Track(scene.View(frame));
+  return FeaturesOnFrontFace(tracker.Track(scene.View(19)), scene.box(1), 19);
 }
 
 TEST(FeatureTrackerTest, MotionFeaturesGatherWhereTheDepthHasChanged) {
@@ -515,15 +517,8 @@ int FeaturesOnTheSecondMovingFront(double motion_reference_age_s) {
   options.motion_features = 30;
   options.motion_reference_age_s = motion_reference_age_s;
   FeatureTracker tracker(k, options);
-  int on_b = 0;
-  for (int frame = 0; frame < 42; ++frame) {
-    const std::vector<TrackedFeature>& features = tracker.Track(scene.View(frame));
-    if (frame < 41) continue;
-    const Eigen::Isometry3d X_MC = scene.box(2).X_CM(frame).inverse();
-    for (const TrackedFeature& f : features)
-      if (f.has_depth && std::abs((X_MC * f.p_CF).z() + scene.box(2).size.z() / 2) < 0.005) ++on_b;
-  }
-  return on_b;
+  for (int frame = 0; frame < 41; ++frame) tracker.Track(scene.View(frame));
+  return FeaturesOnFrontFace(tracker.Track(scene.View(41)), scene.box(2), 41);
 }
 
 // The motion features go where the depth changes now: against the first frame, the front that
