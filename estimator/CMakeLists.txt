@@ -25,6 +25,7 @@ add_library(ipsim_estimator
   friction_estimator.cc
   hand_hold.cc
   shape_reconstructor.cc
+  surface_alignment.cc
   estimator.cc
 )
 target_include_directories(ipsim_estimator PUBLIC ${IPSIM_SOURCE_ROOT})

@@ -70,6 +70,7 @@ ArticulationEstimator::ArticulationEstimator(const common::CameraCalibration& ca
       options_(std::move(options)),
       features_(camera.intrinsics, options_.features),
       bodies_(options_.bodies),
+      surface_(camera.intrinsics, options_.surface_alignment, options_.bodies),
       hand_hold_(options_.hand_hold),
       shapes_(camera, options_.shapes) {}
 
@@ -105,7 +106,9 @@ FrameEstimate ArticulationEstimator::ProcessFrame(const common::RgbdFrame& frame
   std::erase_if(first_time_, [&](const auto& entry) { return !tracked.count(entry.first); });
   // The belief of the previous frame (belief_) predicts this one.
   if (options_.feed_back_joint_prediction) FeedBackPredictions(frame.time);
-  bodies_.Update(frame.time, features);
+  surface_.SetFrame(frame, ignore);
+  bodies_.Update(frame.time, features, &surface_);
+  surface_.TakeSurfaces(bodies_, features);
   // The hand's pose at this frame: the latest wrist sample, unless the wrist stream went silent.
   constexpr double kWristSilence = 0.1;  // s
   if (latest_X_WS_ && frame.time - latest_wrist_time_ <= kWristSilence)
@@ -197,9 +200,8 @@ bool ArticulationEstimator::FeedPosesSinceRest(const RigidBodyEstimate& parent,
                                                Eigen::Isometry3d* X_AB_first_fed) const {
   // The rigid-body level reconstructs a new body's poses over its history window from its
   // features. The joint level gets the child's poses relative to the parent (both as recorded
-  // at the same frames) from the last one at rest on (at rest: within kRestDistance and
-  // kRestAngle of the oldest), so that it sees the motion from its start, as the paper's
-  // estimator does with the demonstration. The current pose is left to the caller.
+  // at the same frames) from its rest on, so that it sees the motion from its start, as the
+  // paper's estimator does with the demonstration. The current pose is left to the caller.
   constexpr double kRestDistance = 0.003, kRestAngle = 0.01;
   const std::vector<std::pair<double, Eigen::Isometry3d>> child_poses =
       bodies_.RecentPoses(child.id);
@@ -221,30 +223,41 @@ bool ArticulationEstimator::FeedPosesSinceRest(const RigidBodyEstimate& parent,
   }
   if (poses.size() < 2) return false;
   poses.pop_back();
-  const Eigen::Isometry3d& X_oldest = poses.front().second;
-  size_t start = 0;  // The oldest pose is at rest by definition.
-  for (size_t i = 1; i < poses.size(); ++i) {
-    const Eigen::Isometry3d X_rel = X_oldest.inverse() * poses[i].second;
-    if (X_rel.translation().norm() > kRestDistance ||
-        Eigen::AngleAxisd(X_rel.linear()).angle() > kRestAngle)
+  // The poses before the motion's onset: each within the rest bounds of the mean of those before
+  // it (the bounds grow to the measurement noise, which at a few metres scatters a part at rest
+  // by millimetres). They share their errors (the same features on the same depth steps), so
+  // they are fed as one measurement, their mean: forty of them would pin the rest place forty
+  // times as hard as any pose of the motion, and a millimetre's offset there tilts the axis.
+  const double rest_distance = std::max(kRestDistance, 2.0 * now.position_sigma);
+  const double rest_angle = std::max(kRestAngle, now.rotation_sigma);
+  Eigen::Isometry3d X_rest = poses.front().second;
+  Vector6d sum = Vector6d::Zero();  // Of the rest poses' tangents at the oldest.
+  size_t onset = 1;
+  for (; onset < poses.size(); ++onset) {
+    const Eigen::Isometry3d X_rel = X_rest.inverse() * poses[onset].second;
+    if (X_rel.translation().norm() > rest_distance ||
+        Eigen::AngleAxisd(X_rel.linear()).angle() > rest_angle)
       break;
-    start = i;
+    sum += LogSE3(poses.front().second.inverse() * poses[onset].second);
+    X_rest = poses.front().second * ExpSE3(sum / static_cast<double>(onset + 1));
   }
   // At rest only if the oldest poses agree: a body already moving when its window began reached
   // rest before it, and what it moved then is added from its features (ToWorld).
-  *from_rest = start > 0;
-  *X_AB_first_fed = poses[start].second;
-  for (size_t i = start; i < poses.size(); ++i) {
-    if (!(poses[i].first < now.time)) continue;
+  *from_rest = onset > 1;
+  *X_AB_first_fed = X_rest;
+  const auto feed = [&](double time, const Eigen::Isometry3d& X_AB) {
+    if (!(time < now.time)) return;
     JointMeasurement m = now;
-    m.time = poses[i].first;
-    m.p_AB = poses[i].second.translation();
-    m.R_AB = Eigen::Quaterniond(poses[i].second.linear());
-    Feed(m, pair);
-  }
+    m.time = time;
+    m.p_AB = X_AB.translation();
+    m.R_AB = Eigen::Quaterniond(X_AB.linear());
+    pair->joint.Update(m);
+  };
+  feed(poses[onset - 1].first, X_rest);
+  for (size_t i = onset; i < poses.size(); ++i) feed(poses[i].first, poses[i].second);
   // Where the child started, with the parent where it is now (the belief is drawn in W at the
   // parent's current pose).
-  pair->p_WChild_first = X_WC_ * (parent.X_CB * poses[start].second.translation());
+  pair->p_WChild_first = X_WC_ * (parent.X_CB * X_rest.translation());
   return true;
 }
 

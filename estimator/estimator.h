@@ -24,6 +24,7 @@
 #include "estimator/joint_model_estimator.h"
 #include "estimator/rigid_body_tracker.h"
 #include "estimator/shape_reconstructor.h"
+#include "estimator/surface_alignment.h"
 
 namespace ipsim::estimator {
 
@@ -35,6 +36,7 @@ struct EstimatorOptions {
   FrictionEstimatorOptions friction;
   ShapeOptions shapes;
   HandHoldOptions hand_hold;
+  SurfaceAlignmentOptions surface_alignment;
   /// Whether the joint level's prediction of a body's pose is fed back as its motion model.
   bool feed_back_joint_prediction = true;
   /// Standard deviations of that fed-back prediction ([ω; v] tangent, rad and m).
@@ -64,6 +66,8 @@ struct EstimatorOptions {
         Field("shapes", &shapes).Doc("Link shapes from the depth points that move with them."));
     a->Visit(Field("hand_hold", &hand_hold)
                  .Doc("The part the robot's hand holds, carried by the hand's measured pose."));
+    a->Visit(Field("surface_alignment", &surface_alignment)
+                 .Doc("Moving bodies' surfaces aligned with each depth image."));
     a->Visit(Field("feed_back_joint_prediction", &feed_back_joint_prediction)
                  .Doc("Feed the joint level's prediction back as the bodies' motion model."));
     a->Visit(Field("prediction_rotation_sigma", &prediction_rotation_sigma)
@@ -220,6 +224,7 @@ class ArticulationEstimator {
   EstimatorOptions options_;
   FeatureTracker features_;
   RigidBodyTracker bodies_;
+  SurfaceAlignment surface_;
   /// The first 3-D position of every feature (in C), to recover the motion a body made before
   /// it was segmented from the environment.
   std::map<int, Eigen::Vector3d> first_position_C_;

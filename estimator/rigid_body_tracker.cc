@@ -207,11 +207,14 @@ Matrix6d RigidBodyTracker::MeasurementFreeCovariance() const {
   return d.asDiagonal();
 }
 
-double RigidBodyTracker::AxialSigma(const Eigen::Vector3d& p_CF) const {
-  const RigidBodyTrackerOptions& o = options_;
-  const double z = std::max(p_CF.z(), 0.05);
+double AxialDepthSigma(const RigidBodyTrackerOptions& o, double z) {
+  z = std::max(z, 0.05);
   return o.measurement_sigma_depth_m + o.measurement_sigma_depth_per_m2 * z * z +
          o.measurement_sigma_floor_m;
+}
+
+double RigidBodyTracker::AxialSigma(const Eigen::Vector3d& p_CF) const {
+  return AxialDepthSigma(options_, p_CF.z());
 }
 
 Eigen::Matrix3d RigidBodyTracker::MeasurementCovariance(const Eigen::Vector3d& p_CF) const {
@@ -258,7 +261,7 @@ void RigidBodyTracker::Predict(int body, double dt) {
 }
 
 void RigidBodyTracker::Correct(int body, const std::vector<TrackedFeature>& features, double dt,
-                               const Eigen::Isometry3d& X_CB_before) {
+                               const Eigen::Isometry3d& X_CB_before, const PoseEvidence* evidence) {
   RigidBodyEstimate& b = bodies_[body];
   struct Measurement {
     Eigen::Vector3d p_BF, p_CF;
@@ -329,6 +332,8 @@ void RigidBodyTracker::Correct(int body, const std::vector<TrackedFeature>& feat
         A.topLeftCorner<3, 3>().noalias() += w * J.transpose() * J;
         g.head<3>().noalias() += w * J.transpose() * r;
       }
+      if (evidence != nullptr && body != 0)
+        evidence->Accumulate(body, X, {gated, options_.measurement_gate_sigma}, &A, &g);
       const Vector6d epsilon = A.ldlt().solve(g);
       if (!epsilon.allFinite()) return false;
       X = X * ExpSE3(epsilon);
@@ -837,7 +842,8 @@ void RigidBodyTracker::Segment(const std::vector<TrackedFeature>& features, doub
   }
 }
 
-void RigidBodyTracker::Update(double time, const std::vector<TrackedFeature>& features) {
+void RigidBodyTracker::Update(double time, const std::vector<TrackedFeature>& features,
+                              const PoseEvidence* evidence) {
   Require(std::isfinite(time), "time is not finite");
   Require(frame_ < 0 || time >= last_time_, "time went backwards");
   {
@@ -898,7 +904,7 @@ void RigidBodyTracker::Update(double time, const std::vector<TrackedFeature>& fe
       continue;
     }
     Predict(b, dt);
-    Correct(b, usable, dt, X_before);
+    Correct(b, usable, dt, X_before, evidence);
     body_states_[b].history[slot] = bodies_[b].X_CB;
   }
   AssignAndReassign(usable);

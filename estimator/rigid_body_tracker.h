@@ -256,6 +256,29 @@ struct RigidBodyTrackerOptions {
   }
 };
 
+/// The axial (depth) standard deviation of a depth point at depth z (metres) under `options`'
+/// measurement noise: measurement_sigma_depth_m + measurement_sigma_depth_per_m2 z² +
+/// measurement_sigma_floor_m.
+double AxialDepthSigma(const RigidBodyTrackerOptions& options, double z);
+
+/// Evidence on a moving body's pose beyond its features (its surface against a depth image),
+/// added to the features' in the Gauss–Newton steps of the body's update.
+class PoseEvidence {
+ public:
+  /// How the evidence weighs its residuals: first robustly (Cauchy weights, as the features'),
+  /// then, `gated`, at full weight within `gate_sigma` standard deviations and none beyond.
+  struct Stage {
+    bool gated = false;
+    double gate_sigma = 3.0;
+  };
+  virtual ~PoseEvidence() = default;
+  /// Adds body `body_id`'s evidence at the pose X_CB to the normal equations: J^T W J to *A and
+  /// J^T W r to *g, with r = measured - predicted and J the derivative of the prediction by the
+  /// right perturbation [ω; v] in B. Adds nothing where it has no evidence on the body.
+  virtual void Accumulate(int body_id, const Eigen::Isometry3d& X_CB, const Stage& stage,
+                          Matrix6d* A, Vector6d* g) const = 0;
+};
+
 /// Tracks rigid bodies from the 3-D point features of a FeatureTracker.
 ///
 /// Each body has an iterated extended Kalman filter over its pose on SE(3) with a right
@@ -276,8 +299,10 @@ class RigidBodyTracker {
 
   /// One frame at `time` (seconds, non-decreasing): predicts every body, updates each with its
   /// features, reassigns features and finds new moving bodies. Features absent from `features`
-  /// are forgotten. Throws std::invalid_argument if time decreases or two features share an id.
-  void Update(double time, const std::vector<TrackedFeature>& features);
+  /// are forgotten. `evidence` (optional) adds to the features' in each moving body's update.
+  /// Throws std::invalid_argument if time decreases or two features share an id.
+  void Update(double time, const std::vector<TrackedFeature>& features,
+              const PoseEvidence* evidence = nullptr);
 
   /// The joint level's feedback: for the next Update only, body `body_id` is predicted by fusing
   /// the constant-velocity prediction with X_CB_predicted of `covariance` (right perturbation in
@@ -356,7 +381,7 @@ class RigidBodyTracker {
   double AtDepth(double threshold, const Eigen::Vector3d& p_CF) const;
   void Predict(int body, double dt);
   void Correct(int body, const std::vector<TrackedFeature>& features, double dt,
-               const Eigen::Isometry3d& X_CB_before);
+               const Eigen::Isometry3d& X_CB_before, const PoseEvidence* evidence);
   /// The most frames back, under history_frames, at which both the feature and `body` are
   /// known (and both are known now); none without such a frame.
   std::optional<int> OldestCommonLag(const FeatureState& f, int body) const;

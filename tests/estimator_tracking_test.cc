@@ -20,6 +20,7 @@
 #include "estimator/lie.h"
 #include "estimator/rigid_alignment.h"
 #include "estimator/rigid_body_tracker.h"
+#include "estimator/surface_alignment.h"
 #include "sensors/depth_noise.h"
 #include "sensors/rgbd_renderer.h"
 #include "sensors/scene_meshes.h"
@@ -148,14 +149,16 @@ struct RunResult {
 };
 
 /// Runs both levels over frames [0, frames) of the scene; `blank_depth(k)` replaces frame k's
-/// depth by NaN.
+/// depth by NaN. With `surfaces`, the moving bodies' surfaces are aligned with the depth too.
 RunResult RunBothLevels(
     SyntheticScene& scene, int frames,
-    const std::function<bool(int)>& blank_depth = [](int) { return false; }) {
+    const std::function<bool(int)>& blank_depth = [](int) { return false; },
+    bool surfaces = false) {
   FeatureTracker tracker(scene.intrinsics());
   RigidBodyTrackerOptions options;
   options.focal_length_px = scene.intrinsics().fx;
   RigidBodyTracker bodies(options);
+  SurfaceAlignment alignment(scene.intrinsics(), {}, options);
   RunResult result;
   std::vector<float> nan_depth;
   for (int k = 0; k < frames; ++k) {
@@ -166,7 +169,13 @@ RunResult RunBothLevels(
       view.depth_m = nan_depth;
     }
     const std::vector<TrackedFeature>& features = tracker.Track(view);
-    bodies.Update(view.time, features);
+    if (surfaces) {
+      alignment.SetFrame(view, nullptr);
+      bodies.Update(view.time, features, &alignment);
+      alignment.TakeSurfaces(bodies, features);
+    } else {
+      bodies.Update(view.time, features);
+    }
     result.bodies.push_back(bodies.bodies());
     result.min_features = std::min(result.min_features, static_cast<int>(features.size()));
     if (!blank_depth(k)) {
@@ -1129,6 +1138,79 @@ TEST(RigidBodyTrackerTest, FindsAndTracksAnOpeningDoor) {
 
 TEST(RigidBodyTrackerTest, FindsAndTracksAnOpeningDoorWithDepthNoise) {
   ExpectPartFound(Intrinsics(640, 480), true, Door(), 0.01, 2.0);
+}
+
+// A door 2.3 m away seen at 320 x 240: its features' depths come in disparity steps of some
+// 1.3 cm, and the few features on its leaf leave its turn uncertain by degrees (9° here). The
+// leaf's depth pixels, hundreds of them, pin it (under 3°).
+TEST(SurfaceAlignmentTest, TheSurfaceOfAFarDoorCutsTheErrorOfItsTurn) {
+  const Eigen::Vector3d size(0.5, 0.6, 0.025);
+  const SceneBox door{
+      size, Look(sensors::RenderMesh::kWoodGrain, 0.15f, {0.8f, 0.9f, 1.0f}), [=](int k) {
+        const double s = std::clamp(k - 3, 0, 40) / 40.0;
+        Eigen::Isometry3d X_CH = Translated({-0.3, 0.0, 2.3});
+        X_CH.linear() =
+            Eigen::AngleAxisd(40.0 * kPi / 180.0 * s, Eigen::Vector3d::UnitY()).toRotationMatrix();
+        return X_CH * Translated({size.x() / 2, 0.0, 0.0});
+      }};
+  SceneBox wall = Background();
+  wall.size = {3.0, 2.0, 0.02};
+  wall.X_CM = [](int) { return Translated({0.0, 0.0, 2.6}); };
+  MotionError errors[2];
+  for (const bool surfaces : {false, true}) {
+    SyntheticScene scene(Intrinsics(320, 240), {wall, door}, true);
+    const RunResult run = RunBothLevels(
+        scene, 46, [](int) { return false; }, surfaces);
+    ASSERT_GE(run.bodies.back().size(), 2u);
+    errors[surfaces] = CompareMotion(run, scene.box(1), 1);
+    EXPECT_GT(errors[surfaces].frames_compared, 25);
+    std::printf("surfaces %d: worst motion error %.2f mm, %.2f deg over %d frames\n", surfaces,
+                errors[surfaces].position_m * 1e3, errors[surfaces].rotation_deg,
+                errors[surfaces].frames_compared);
+  }
+  EXPECT_LT(errors[1].rotation_deg, 0.5 * errors[0].rotation_deg);
+  EXPECT_LT(errors[1].position_m, errors[0].position_m);
+}
+
+TEST(SurfaceAlignmentTest, TakesASurfaceOnlyForAMovingBodyWithEnoughFeaturesAndRejectsBadOptions) {
+  SurfaceAlignmentOptions bad;
+  bad.min_points = bad.max_points + 1;
+  EXPECT_THROW(SurfaceAlignment(Intrinsics(320, 240), bad, {}), std::invalid_argument);
+  bad = {};
+  bad.sigma_scale = 0.0;
+  EXPECT_THROW(SurfaceAlignment(Intrinsics(320, 240), bad, {}), std::invalid_argument);
+
+  const common::CameraIntrinsics k = Intrinsics(320, 240);
+  SyntheticScene scene(k, {Background(), DrawerFront({0.05, 0.05, 1.0}, {0.2, 0.1, -1.0})}, false);
+  FeatureTracker tracker(k);
+  RigidBodyTrackerOptions options;
+  options.focal_length_px = k.fx;
+  RigidBodyTracker bodies(options);
+  SurfaceAlignment alignment(k, {}, options);
+  int first_surface_frame = -1, first_body_frame = -1;
+  for (int f = 0; f < 20; ++f) {
+    const common::RgbdFrame view = scene.View(f);
+    const std::vector<TrackedFeature>& features = tracker.Track(view);
+    alignment.SetFrame(view, nullptr);
+    bodies.Update(view.time, features, &alignment);
+    alignment.TakeSurfaces(bodies, features);
+    // The environment never gets a surface: it is not aligned.
+    EXPECT_EQ(alignment.SurfacePoints(0), 0);
+    if (first_body_frame < 0 && bodies.bodies().size() > 1) first_body_frame = f;
+    if (first_surface_frame < 0 && alignment.SurfacePoints(1) > 0) first_surface_frame = f;
+  }
+  ASSERT_GE(first_body_frame, 0);
+  EXPECT_EQ(first_surface_frame, first_body_frame);
+  EXPECT_GE(alignment.SurfacePoints(1), SurfaceAlignmentOptions{}.min_points);
+  EXPECT_LE(alignment.SurfacePoints(1), SurfaceAlignmentOptions{}.max_points);
+  // Without a depth image nothing is taken or aligned.
+  SurfaceAlignment empty(k, {}, options);
+  empty.TakeSurfaces(bodies, tracker.features());
+  EXPECT_EQ(empty.SurfacePoints(1), 0);
+  Matrix6d A = Matrix6d::Zero();
+  Vector6d g = Vector6d::Zero();
+  empty.Accumulate(1, bodies.bodies()[1].X_CB, {}, &A, &g);
+  EXPECT_EQ(A.norm(), 0.0);
 }
 
 TEST(RigidBodyTrackerTest, TwoIndependentlyMovingPartsGiveTwoBodies) {
