@@ -82,8 +82,9 @@ void SurfaceAlignment::TakeSurfaces(const RigidBodyTracker& bodies,
           Eigen::Vector3d q;
           if (!DepthPoint(u0 + du, v0 + dv, &q)) continue;
           if (std::abs(q.z() - f.p_CF.z()) > options_.depth_tolerance_m) continue;
-          // The pixel is the body's only if no feature of another body lies nearer in the image:
-          // a window at the part's edge reaches onto the cabinet beside it.
+          // The pixel is the body's only if no feature off it (on another body, or not yet
+          // placed) lies nearer in the image: a window at the part's edge reaches onto the
+          // cabinet beside it.
           const Eigen::Vector2d pixel(u0 + du, v0 + dv);
           double nearest_own = std::numeric_limits<double>::infinity();
           double nearest_other = nearest_own;
