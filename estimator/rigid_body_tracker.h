@@ -57,10 +57,10 @@ struct RigidBodyTrackerOptions {
   int min_features_new_body = 10;
   /// A smaller group, down to this many features, founds a body once the same features (most
   /// of them) have agreed on one motion in confirm_frames_small_body searches in a row: a small
-  /// or far part seldom keeps ten features at once.
-  /// Off by default (as many as min_features_new_body): with 6, a door's silhouette dragged 8
-  /// features across the cabinet's inside as it uncovered it, and they founded a body.
-  int min_features_small_body = 10;
+  /// or far part seldom keeps ten features at once. (Before the surfaces were aligned with the
+  /// depth, 6 let a door's silhouette drag 8 features across the cabinet's inside into a body
+  /// on door_estimate; it no longer does.)
+  int min_features_small_body = 6;
   /// Searches in a row that must find the same small group (see min_features_small_body).
   int confirm_frames_small_body = 5;
   /// A new body's features are linked by neighbours nearer than this (in 3-D), and only the

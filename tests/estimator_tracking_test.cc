@@ -835,11 +835,13 @@ TEST(RigidBodyTrackerTest, ASmallPartWhoseFeaturesAgreeOverSeveralFramesIsFound)
   }
   ASSERT_EQ(tracker.bodies().size(), 2u);
   EXPECT_EQ(tracker.bodies()[1].feature_ids.size(), handle.size());
-  // By default the ten-feature minimum holds.
-  RigidBodyTracker by_default;
+  // With small bodies off (as many as min_features_new_body), the ten-feature minimum holds.
+  RigidBodyTrackerOptions off;
+  off.min_features_small_body = off.min_features_new_body;
+  RigidBodyTracker without_small_bodies(off);
   for (int k = 0; k < 30; ++k)
-    by_default.Update(k / kFrameRate, Features(background, {handle}, {motion(k)}));
-  EXPECT_EQ(by_default.bodies().size(), 1u);
+    without_small_bodies.Update(k / kFrameRate, Features(background, {handle}, {motion(k)}));
+  EXPECT_EQ(without_small_bodies.bodies().size(), 1u);
   // Not at the first search that could find them (the first frame with more than
   // min_motion_to_segment_m of motion), but confirm_frames_small_body searches later.
   int first_search = 0;
