@@ -251,7 +251,7 @@ bool ArticulationEstimator::FeedPosesSinceRest(const RigidBodyEstimate& parent,
     m.time = time;
     m.p_AB = X_AB.translation();
     m.R_AB = Eigen::Quaterniond(X_AB.linear());
-    pair->joint.Update(m);
+    Feed(m, pair);
   };
   feed(poses[onset - 1].first, X_rest);
   for (size_t i = onset; i < poses.size(); ++i) feed(poses[i].first, poses[i].second);
